@@ -1,0 +1,1 @@
+# IDL types (issue 2)
