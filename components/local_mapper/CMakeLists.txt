@@ -1,0 +1,8 @@
+# Known map (OctoMap) of one drone: pure library, no DDS.
+swarmsight_add_library(NAME swarmsight_known_map
+  SOURCES src/known_map.cpp
+  LIBS swarmsight_common octomap octomath opencv_core Eigen3::Eigen)
+
+swarmsight_add_gtest(NAME known_map_test
+  SOURCES test/known_map_test.cpp
+  LIBS swarmsight_known_map)

@@ -1,0 +1,211 @@
+#include "swarmsight/mapping/known_map.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+namespace swarmsight::mapping {
+namespace {
+
+// Camera at p_WC looking along +x of W: optical z -> W x, optical x (right)
+// -> W -y, optical y (down) -> W -z.
+Eigen::Matrix3d forward_camera() {
+  Eigen::Matrix3d R_WC;
+  R_WC.col(0) = Eigen::Vector3d(0, -1, 0);
+  R_WC.col(1) = Eigen::Vector3d(0, 0, -1);
+  R_WC.col(2) = Eigen::Vector3d(1, 0, 0);
+  return R_WC;
+}
+
+PinholeIntrinsics small_intrinsics() { return {40.0, 40.0, 32.0, 24.0}; }
+
+KnownMapParams dense_params() {
+  KnownMapParams p;
+  p.pixel_stride = 1;
+  p.drone_mask_margin = 0;
+  return p;
+}
+
+TEST(KnownMap, DepthInsertMarksWallOccupiedAndSpaceBeforeItFree) {
+  KnownMap sut(dense_params());
+  const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(4.1f));
+  const auto r = sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.points_inserted, 48u * 64u);
+  EXPECT_TRUE(sut.is_occupied({4.1, 0.0, 1.0}));
+  EXPECT_TRUE(sut.is_occupied({4.1, 1.0, 1.5}));
+  EXPECT_EQ(sut.occupancy({2.0, 0.0, 1.0}), Occupancy::kFree);
+  EXPECT_EQ(sut.occupancy({1.0, 0.3, 1.1}), Occupancy::kFree);
+}
+
+TEST(KnownMap, SpaceBehindWallAndOutsideFovStaysUnknown) {
+  KnownMap sut(dense_params());
+  const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(4.1f));
+  sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  EXPECT_EQ(sut.occupancy({6.0, 0.0, 1.0}), Occupancy::kUnknown);
+  EXPECT_EQ(sut.occupancy({-2.0, 0.0, 1.0}), Occupancy::kUnknown);
+  EXPECT_FALSE(sut.is_known({2.0, 0.0, 5.0}));
+}
+
+TEST(KnownMap, MillimetreDepthImageGivesTheSameWall) {
+  KnownMap sut(dense_params());
+  const cv::Mat depth(48, 64, CV_16UC1, cv::Scalar(4100));
+  ASSERT_TRUE(sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0}).ok());
+  EXPECT_TRUE(sut.is_occupied({4.1, 0.0, 1.0}));
+  EXPECT_EQ(sut.occupancy({2.0, 0.0, 1.0}), Occupancy::kFree);
+}
+
+TEST(KnownMap, DepthBeyondMaxRangeOnlyClearsFreeSpace) {
+  KnownMapParams p = dense_params();
+  p.max_range = 3.0;
+  KnownMap sut(p);
+  const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(4.1f));
+  sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  EXPECT_FALSE(sut.is_occupied({4.1, 0.0, 1.0}));
+  EXPECT_EQ(sut.occupancy({2.0, 0.0, 1.0}), Occupancy::kFree);
+}
+
+TEST(KnownMap, DroneBoundingBoxIsNotMappedAsObstacle) {
+  // Background wall at 6 m, a drone 2 m ahead filling pixels [24, 40) x [16, 32).
+  cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(6.1f));
+  const cv::Rect drone(24, 16, 16, 16);
+  depth(drone).setTo(cv::Scalar(2.1f));
+  KnownMap masked(dense_params());
+  KnownMap unmasked(dense_params());
+
+  const auto r = masked.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0}, {drone});
+  unmasked.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+
+  EXPECT_EQ(r.pixels_masked, 16u * 16u);
+  EXPECT_TRUE(unmasked.is_occupied({2.1, 0.0, 1.0}));
+  EXPECT_FALSE(masked.is_occupied({2.1, 0.0, 1.0}));
+  EXPECT_TRUE(masked.is_occupied({6.1, 2.0, 1.0}));  // the wall beside it is still mapped
+}
+
+TEST(KnownMap, MaskMarginGrowsTheDroneBox) {
+  cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(6.1f));
+  const cv::Rect drone(24, 16, 16, 16);
+  // The detector's box is 2 px too small on every side.
+  depth(cv::Rect(22, 14, 20, 20)).setTo(cv::Scalar(2.1f));
+  KnownMapParams p = dense_params();
+  p.drone_mask_margin = 2;
+  KnownMap sut(p);
+  const auto r = sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0}, {drone});
+  EXPECT_EQ(r.pixels_masked, 20u * 20u);
+  EXPECT_FALSE(sut.is_occupied({2.1, 0.24, 1.0}));
+}
+
+TEST(KnownMap, StrideSubsamplesPixels) {
+  KnownMapParams p = dense_params();
+  p.pixel_stride = 4;
+  KnownMap sut(p);
+  const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(4.1f));
+  const auto r = sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  EXPECT_EQ(r.points_inserted, 12u * 16u);
+}
+
+TEST(KnownMap, InvalidPixelsAreCountedAndSkipped) {
+  KnownMap sut(dense_params());
+  cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(4.1f));
+  depth.at<float>(0, 0) = std::numeric_limits<float>::quiet_NaN();
+  depth.at<float>(0, 1) = std::numeric_limits<float>::infinity();
+  depth.at<float>(0, 2) = 0.0f;
+  depth.at<float>(0, 3) = 0.05f;  // below min_depth
+  const auto r = sut.insert_depth(depth, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  EXPECT_EQ(r.pixels_invalid, 4u);
+  EXPECT_EQ(r.points_inserted, 48u * 64u - 4u);
+}
+
+TEST(KnownMap, RejectsBadImagesWithoutTouchingTheMap) {
+  KnownMap sut(dense_params());
+  const auto empty = sut.insert_depth(cv::Mat(), small_intrinsics(), forward_camera(), {0, 0, 1});
+  const auto bytes = sut.insert_depth(cv::Mat(4, 4, CV_8UC1, cv::Scalar(3)), small_intrinsics(),
+                                      forward_camera(), {0, 0, 1});
+  const auto intr = sut.insert_depth(cv::Mat(4, 4, CV_32FC1, cv::Scalar(3.f)), {0, 40, 2, 2},
+                                     forward_camera(), {0, 0, 1});
+  const auto pose = sut.insert_depth(cv::Mat(4, 4, CV_32FC1, cv::Scalar(3.f)), small_intrinsics(),
+                                     2.0 * forward_camera(), {0, 0, 1});
+  EXPECT_EQ(empty.error, InsertError::kEmptyImage);
+  EXPECT_EQ(bytes.error, InsertError::kUnsupportedType);
+  EXPECT_STREQ(to_string(bytes.error), "unsupported depth type (need CV_32FC1 or CV_16UC1)");
+  EXPECT_EQ(intr.error, InsertError::kBadIntrinsics);
+  EXPECT_EQ(pose.error, InsertError::kBadPose);
+  EXPECT_EQ(sut.leaf_count(), 0u);
+}
+
+TEST(KnownMap, PointCloudInsertMarksHitsOccupied) {
+  KnownMap sut(dense_params());
+  std::vector<Eigen::Vector3d> pts;
+  for (double y = -1.0; y <= 1.0; y += 0.1) pts.emplace_back(3.1, y, 1.0);
+  pts.emplace_back(std::nan(""), 0.0, 0.0);
+  const auto r = sut.insert_point_cloud(pts, {0.0, 0.0, 1.0});
+  EXPECT_EQ(r.pixels_invalid, 1u);
+  EXPECT_TRUE(sut.is_occupied({3.1, 0.5, 1.0}));
+  EXPECT_EQ(sut.occupancy({1.5, 0.0, 1.0}), Occupancy::kFree);
+}
+
+TEST(KnownMap, RayThroughWallOfVoxelsIsBlocked) {
+  KnownMap sut;
+  sut.set_box({-1, -3, 0}, {5, 3, 2}, false);
+  sut.set_box({2.0, -3, 0}, {2.2, 3, 2}, true);
+  EXPECT_TRUE(sut.ray_blocked({0, 0, 1}, {4, 0.5, 1}));
+  EXPECT_FALSE(sut.ray_blocked({0, 0, 1}, {1.5, 0.5, 1}));
+}
+
+TEST(KnownMap, UnknownSpaceDoesNotBlockARay) {
+  KnownMap sut;
+  sut.set_box({2.0, -3, 0}, {2.2, 3, 2}, true);
+  EXPECT_FALSE(sut.ray_blocked({0, 0, 1}, {1.9, 0, 1}));
+  EXPECT_FALSE(sut.ray_blocked({0, 0, 1}, {4, 0, 4}));  // passes above the wall
+}
+
+TEST(KnownMap, SetBoxCoversExactlyTheVoxelsInside) {
+  KnownMap sut;
+  sut.set_box({0.0, 0.0, 0.0}, {0.4, 0.2, 0.2}, true);
+  EXPECT_TRUE(sut.is_occupied({0.1, 0.1, 0.1}));
+  EXPECT_TRUE(sut.is_occupied({0.3, 0.1, 0.1}));
+  EXPECT_FALSE(sut.is_known({0.5, 0.1, 0.1}));
+  EXPECT_FALSE(sut.is_known({-0.1, 0.1, 0.1}));
+}
+
+TEST(KnownMap, FirstUnknownAlongSegmentIsAtTheFreeBoxBorder) {
+  KnownMap sut;
+  sut.set_box({-1, -1, 0}, {3, 1, 2}, false);
+  const auto hit = sut.first_unknown_or_occupied({0, 0, 1}, {5, 0, 1});
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->x(), 3.1, 1e-6);
+  EXPECT_FALSE(sut.first_unknown_or_occupied({0, 0, 1}, {2.9, 0, 1}).has_value());
+}
+
+TEST(KnownMap, FirstOccupiedAlongSegmentIsTheObstacle) {
+  KnownMap sut;
+  sut.set_box({-1, -1, 0}, {5, 1, 2}, false);
+  sut.set_box({1.6, -1, 0}, {1.8, 1, 2}, true);
+  const auto hit = sut.first_unknown_or_occupied({0, 0, 1}, {4, 0, 1});
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->x(), 1.7, 1e-6);
+}
+
+TEST(KnownMap, FreeAroundNeedsTheWholeNeighbourhoodKnownFree) {
+  KnownMap sut;
+  sut.set_box({-1, -1, 0}, {3, 1, 2}, false);
+  EXPECT_TRUE(sut.is_free_around({0, 0, 1}, 0.25));
+  EXPECT_TRUE(sut.is_free_around({2.9, 0, 1}, 0.0));
+  EXPECT_FALSE(sut.is_free_around({2.9, 0, 1}, 0.25));  // reaches x = 3.1, unknown
+  EXPECT_FALSE(sut.is_free_around({std::nan(""), 0, 1}, 0.25));
+}
+
+TEST(KnownMapParams, RejectsMinDepthNotBelowMaxRange) {
+  KnownMapParams p;
+  p.min_depth = 9.0;
+  try {
+    params::validate(p, "local_mapper");
+    FAIL() << "no error";
+  } catch (const params::ParamError& e) {
+    EXPECT_STREQ(e.what(), "local_mapper: parameter 'min_depth' = 9.000000 violates rule: < max_range");
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight::mapping
