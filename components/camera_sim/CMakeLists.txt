@@ -1,0 +1,12 @@
+# Camera simulator, pure part (issue 5): renders depth + gray + drone-id images
+# from a scene of tree cylinders and drone spheroids, and the fast geometric
+# detection mode that skips rendering. The DDS component goes on top.
+swarmsight_add_library(NAME swarmsight_camera_sim
+  SOURCES
+    src/camera_renderer.cpp
+  LIBS swarmsight_common swarmsight_drone_detector Eigen3::Eigen opencv_core)
+
+swarmsight_add_gtest(NAME camera_sim_test
+  SOURCES
+    test/camera_renderer_test.cpp
+  LIBS swarmsight_camera_sim opencv_imgproc)

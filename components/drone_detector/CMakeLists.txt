@@ -1,0 +1,15 @@
+# Drone detector, pure part (issue 5): box backends (classical on depth, YOLOv8
+# ONNX through cv::dnn), the paper's depth rule, the noise model. The DDS
+# component (depth + gray + camera_info in, detections out) goes on top.
+swarmsight_add_library(NAME swarmsight_drone_detector
+  SOURCES
+    src/depth_rule.cpp
+    src/classical_box_detector.cpp
+    src/drone_detector.cpp
+  LIBS swarmsight_common Eigen3::Eigen opencv_core opencv_imgproc opencv_dnn)
+
+swarmsight_add_gtest(NAME drone_detector_test
+  SOURCES
+    test/depth_rule_test.cpp
+    test/drone_detector_test.cpp
+  LIBS swarmsight_drone_detector swarmsight_camera_sim)

@@ -1,0 +1,89 @@
+#include "swarmsight/perception/classical_box_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace swarmsight::perception {
+
+std::vector<BoxCandidate> ClassicalBoxDetector::detect(const cv::Mat& depth_m, const cv::Mat& /*gray*/,
+                                                       const CameraIntrinsics& K) {
+  std::vector<BoxCandidate> out;
+  if (depth_m.empty() || depth_m.type() != CV_32FC1) return out;
+  const int W = depth_m.cols;
+  const int H = depth_m.rows;
+  if (p_.median_prefilter) {
+    cv::medianBlur(depth_m, filtered_, 3);
+  } else {
+    depth_m.copyTo(filtered_);
+  }
+  const float lo = static_cast<float>(p_.min_depth);
+  const float hi = static_cast<float>(p_.max_depth);
+  const float rel = static_cast<float>(p_.edge_rel);
+  const float kn = static_cast<float>(p_.edge_sigmas * std::sqrt(2.0) * p_.noise_k);
+
+  binary_.create(H, W, CV_8UC1);
+  for (int v = 0; v < H; ++v) {
+    const float* d = filtered_.ptr<float>(v);
+    uint8_t* b = binary_.ptr<uint8_t>(v);
+    for (int u = 0; u < W; ++u) b[u] = (d[u] >= lo && d[u] <= hi) ? 1 : 0;
+  }
+  // Cut the farther pixel of every discontinuous neighbour pair.
+  auto cut = [&](float za, float zb, uint8_t& ba, uint8_t& bb) {
+    const float zn = std::min(za, zb);
+    if (std::fabs(za - zb) > zn * (rel + kn * zn)) (za > zb ? ba : bb) = 0;
+  };
+  for (int v = 0; v < H; ++v) {
+    const float* d = filtered_.ptr<float>(v);
+    const float* dn = v + 1 < H ? filtered_.ptr<float>(v + 1) : nullptr;
+    uint8_t* b = binary_.ptr<uint8_t>(v);
+    uint8_t* bn = v + 1 < H ? binary_.ptr<uint8_t>(v + 1) : nullptr;
+    for (int u = 0; u < W; ++u) {
+      const bool valid = d[u] >= lo && d[u] <= hi;
+      if (!valid) continue;
+      if (u + 1 < W && d[u + 1] >= lo && d[u + 1] <= hi) cut(d[u], d[u + 1], b[u], b[u + 1]);
+      if (dn && dn[u] >= lo && dn[u] <= hi) cut(d[u], dn[u], b[u], bn[u]);
+    }
+  }
+  const int n = cv::connectedComponentsWithStats(binary_, labels_, stats_, centroids_, 4, CV_32S);
+  if (n <= 1) return out;
+  sum_.assign(n, 0.0);
+  sum2_.assign(n, 0.0);
+  for (int v = 0; v < H; ++v) {
+    const int* l = labels_.ptr<int>(v);
+    const float* d = filtered_.ptr<float>(v);
+    for (int u = 0; u < W; ++u) {
+      if (l[u] > 0) {
+        sum_[l[u]] += d[u];
+        sum2_[l[u]] += double(d[u]) * d[u];
+      }
+    }
+  }
+  const int m = p_.border_margin_px;
+  for (int i = 1; i < n; ++i) {
+    const int* s = stats_.ptr<int>(i);
+    const int x = s[cv::CC_STAT_LEFT], y = s[cv::CC_STAT_TOP];
+    const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT];
+    const int area = s[cv::CC_STAT_AREA];
+    if (area < p_.min_area_px) continue;
+    if (p_.reject_border && (x < m || y < m || x + w > W - m || y + h > H - m)) continue;
+    const double z = sum_[i] / area;
+    const double z_std = std::sqrt(std::max(0.0, sum2_[i] / area - z * z));
+    const double metric_w = w * z / K.fx;
+    const double metric_h = h * z / K.fy;
+    if (metric_w < p_.min_metric_width || metric_w > p_.max_metric_width) continue;
+    if (metric_h < p_.min_metric_height || metric_h > p_.max_metric_height) continue;
+    const double fill = double(area) / (double(w) * h);
+    if (fill < p_.min_fill) continue;
+    if (z_std > p_.max_depth_std + 2.0 * p_.noise_k * z * z) continue;
+    BoxCandidate c;
+    c.box = {x, y, w, h};
+    c.score = std::min(1.0, fill / 0.785);  // an ellipse fills pi/4 of its box
+    cv::compare(labels_(cv::Rect(x, y, w, h)), i, c.mask, cv::CMP_EQ);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace swarmsight::perception
