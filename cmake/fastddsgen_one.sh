@@ -1,0 +1,16 @@
+#!/bin/sh
+# Generates one IDL file with fastddsgen into a private scratch folder and copies
+# only that type's four files to the output folder (fastddsgen also writes the
+# code of every included IDL, which must not be compiled twice).
+# usage: fastddsgen_one.sh FASTDDSGEN INCLUDE_DIR IDL_FILE SCRATCH OUT_DIR
+set -e
+gen="$1"; inc="$2"; idl="$3"; scratch="$4"; out="$5"
+type=$(basename "$idl" .idl)
+rm -rf "$scratch"; mkdir -p "$scratch" "$out"
+if ! "$gen" -typeros2 -replace -cs -I "$inc" -d "$scratch" "$idl" > "$scratch.log" 2>&1; then
+  cat "$scratch.log" >&2; exit 1
+fi
+if grep -q -i 'error' "$scratch.log"; then cat "$scratch.log" >&2; exit 1; fi
+for f in "$type.h" "$type.cxx" "${type}PubSubTypes.h" "${type}PubSubTypes.cxx"; do
+  cp "$scratch/$f" "$out/$f"
+done
