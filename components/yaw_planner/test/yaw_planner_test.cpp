@@ -1,0 +1,341 @@
+#include "swarmsight/planning/yaw_planner.hpp"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "swarmsight/common/angles.hpp"
+
+namespace swarmsight::planning {
+namespace {
+
+double deg(double d) { return d * kPi / 180.0; }
+
+DroneInput drone(DroneId id, double x, double y, double yaw_deg = 0.0) {
+  DroneInput d;
+  d.id = id;
+  d.p_W = {x, y, 1.0};
+  d.p_vio_W = d.p_W;
+  d.yaw = deg(yaw_deg);
+  return d;
+}
+
+// Independent drifts: P = blockdiag(var_i · I3), so tr_ij = 3 (var_i + var_j).
+Eigen::MatrixXd independent(const std::vector<double>& var) {
+  const int n = static_cast<int>(var.size());
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  for (int i = 0; i < n; ++i) P.block<3, 3>(3 * i, 3 * i) = var[i] * Eigen::Matrix3d::Identity();
+  return P;
+}
+
+constexpr double kHigh = 0.05;  // tr = 0.3 for two such drones: above 0.2
+constexpr double kLow = 0.02;   // tr = 0.12: below
+
+TaskStatus status_of(const ObservationTask& t, TaskState s, TaskReason r = TaskReason::kNone) {
+  TaskStatus st;
+  st.task_id = t.task_id;
+  st.leader_term = t.leader_term;
+  st.observer_id = t.observer_id;
+  st.target_id = t.target_id;
+  st.status = s;
+  st.reason = r;
+  return st;
+}
+
+TEST(YawPlanner, CreatesATaskForAPairAboveTheThreshold) {
+  YawPlanner sut({}, 7, 3);
+  const auto tasks = sut.plan(10.0, {drone(1, 0, 0), drone(2, 2, 0)}, independent({kHigh, kHigh}));
+  ASSERT_EQ(tasks.size(), 1u);
+  EXPECT_EQ(tasks[0].leader_id, 7u);
+  EXPECT_EQ(tasks[0].leader_term, 3u);
+  EXPECT_EQ(tasks[0].task_id, 1u);
+  EXPECT_DOUBLE_EQ(tasks[0].expires, 10.0 + sut.params().task_lifespan);
+  EXPECT_DOUBLE_EQ(tasks[0].hold_time, 1.5);
+}
+
+TEST(YawPlanner, IgnoresAPairBelowTheThreshold) {
+  YawPlanner sut({}, 7, 3);
+  EXPECT_TRUE(sut.plan(0.0, {drone(1, 0, 0), drone(2, 2, 0)}, independent({kLow, kLow})).empty());
+}
+
+TEST(YawPlanner, IgnoresAPairOutOfRange) {
+  YawPlanner sut({}, 7, 3);
+  EXPECT_TRUE(sut.plan(0.0, {drone(1, 0, 0), drone(2, 4.5, 0)}, independent({kHigh, kHigh})).empty());
+}
+
+TEST(YawPlanner, TakesAPairJustOutOfRangeWhenItsDistanceIsUncertain) {
+  // 3.4 m apart along x; σ_x of the relative position = sqrt(2·0.06) ≈ 0.35 m,
+  // so distance − 2σ ≈ 2.7 m <= 3 m: worth a try.
+  YawPlanner sut({}, 7, 3);
+  const auto tasks = sut.plan(0.0, {drone(1, 0, 0), drone(2, 3.4, 0)}, independent({0.06, 0.06}));
+  EXPECT_EQ(tasks.size(), 1u);
+}
+
+TEST(YawPlanner, UncertaintyAcrossTheLineOfSightDoesNotExtendTheRange) {
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(6, 6);
+  const Eigen::Vector3d var(1e-4, 0.15, 0.01);  // all in y and z, none along x
+  P.block<3, 3>(0, 0) = var.asDiagonal();
+  P.block<3, 3>(3, 3) = var.asDiagonal();
+  YawPlanner sut({}, 7, 3);
+  EXPECT_TRUE(sut.plan(0.0, {drone(1, 0, 0), drone(2, 3.4, 0)}, P).empty());
+}
+
+TEST(YawPlanner, ObserverIsTheDroneWithTheSmallerTurn) {
+  // 1 at the origin heading +x toward 2: no turn; 2 heads +x, away from 1.
+  YawPlanner sut({}, 7, 3);
+  const auto tasks =
+      sut.plan(0.0, {drone(1, 0, 0, 0.0), drone(2, 2.5, 0, 0.0)}, independent({kHigh, kHigh}));
+  ASSERT_EQ(tasks.size(), 1u);
+  EXPECT_EQ(tasks[0].observer_id, 1u);
+  EXPECT_EQ(tasks[0].target_id, 2u);
+  EXPECT_NEAR(tasks[0].desired_yaw, 0.0, 1e-12);
+  EXPECT_NEAR(tasks[0].turn_time, 0.0, 1e-12);
+}
+
+TEST(YawPlanner, ObserverSelectionComparesWrappedAngles) {
+  // 1 needs bearing 180° and heads -179° (1° away once wrapped, 359° if not);
+  // 2 needs 0° and heads 60°.
+  YawPlanner sut({}, 7, 3);
+  const auto tasks =
+      sut.plan(0.0, {drone(1, 0, 0, -179.0), drone(2, -2.5, 0, 60.0)}, independent({kHigh, kHigh}));
+  ASSERT_EQ(tasks.size(), 1u);
+  EXPECT_EQ(tasks[0].observer_id, 1u);
+}
+
+TEST(YawPlanner, TurnTimeIsTwiceTheTurnOverOmega) {
+  YawPlanner sut({}, 7, 3);
+  // Both face away from each other: one must turn (paper eq. t_turn).
+  const auto tasks =
+      sut.plan(0.0, {drone(1, 0, 0, 180.0), drone(2, 0, 2.5, 90.0)}, independent({kHigh, kHigh}));
+  ASSERT_EQ(tasks.size(), 1u);
+  const auto& t = tasks[0];
+  const double yaw_obs = t.observer_id == 1 ? deg(180.0) : deg(90.0);
+  EXPECT_NEAR(t.turn_time, 2.0 * std::abs(angle_diff(t.desired_yaw, yaw_obs)) / (kPi / 3), 1e-12);
+  EXPECT_GT(t.turn_time, 0.5);
+}
+
+TEST(YawPlanner, TargetPositionIsInTheObserversVioFrame) {
+  auto a = drone(1, 0, 0);
+  auto b = drone(2, 2.5, 0, 180.0);
+  a.p_vio_W = {10.0, -5.0, 1.2};  // a's VIO has drifted by (10, -5, 0.2)
+  YawPlanner sut({}, 7, 3);
+  const auto tasks = sut.plan(0.0, {a, b}, independent({kHigh, kHigh}));
+  ASSERT_EQ(tasks.size(), 1u);
+  ASSERT_EQ(tasks[0].observer_id, 1u);
+  EXPECT_TRUE(tasks[0].target_position.isApprox(Eigen::Vector3d(12.5, -5.0, 1.2)));
+}
+
+TEST(YawPlanner, WorstPairIsServedFirst) {
+  // Two separate pairs 20 m apart; the second pair is more uncertain.
+  YawPlanner sut({}, 7, 3);
+  const auto tasks = sut.plan(0.0, {drone(1, 0, 0), drone(2, 2, 0), drone(3, 20, 0), drone(4, 22, 0)},
+                              independent({kHigh, kHigh, 0.2, 0.2}));
+  ASSERT_EQ(tasks.size(), 2u);
+  EXPECT_EQ(tasks[0].observer_id, 3u);
+  EXPECT_EQ(tasks[1].observer_id, 1u);
+}
+
+TEST(YawPlanner, ADroneObservesOneTargetButMayBeAnothersTarget) {
+  // 1 heads +x and sees both 2 and 3 without turning; it takes the first,
+  // and 3 observes 1 instead.
+  // 2 and 3 drift together (fully correlated), so only the pairs with 1 are
+  // uncertain; equal tr, the tie goes to the smaller ids (1, 2).
+  Eigen::MatrixXd P = independent({kHigh, 0.2, 0.2});
+  P.block<3, 3>(3, 6) = P.block<3, 3>(6, 3) = 0.2 * Eigen::Matrix3d::Identity();
+  YawPlanner sut({}, 7, 3);
+  const auto tasks =
+      sut.plan(0.0, {drone(1, 0, 0, 0.0), drone(2, 2, 0.2, 0.0), drone(3, 2, -0.2, 0.0)}, P);
+  ASSERT_EQ(tasks.size(), 2u);
+  EXPECT_EQ(tasks[0].observer_id, 1u);
+  EXPECT_EQ(tasks[0].target_id, 2u);
+  EXPECT_EQ(tasks[1].observer_id, 3u);
+  EXPECT_EQ(tasks[1].target_id, 1u);
+}
+
+TEST(YawPlanner, BusyObserverIsNotGivenAnotherTask) {
+  YawPlanner sut({}, 7, 3);
+  const std::vector<DroneInput> d = {drone(1, 0, 0, 0.0), drone(2, 2, 0, 0.0)};
+  const auto first = sut.plan(0.0, d, independent({kHigh, kHigh}));
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(sut.on_status(0.1, status_of(first[0], TaskState::kAccepted)), StatusOutcome::kApplied);
+  EXPECT_TRUE(sut.is_observing(1));
+  EXPECT_TRUE(sut.plan(0.2, d, independent({kHigh, kHigh})).empty());
+}
+
+TEST(YawPlanner, PairInCooldownAfterDoneIsNotRetasked) {
+  YawPlanner sut({}, 7, 3);
+  const std::vector<DroneInput> d = {drone(1, 0, 0), drone(2, 2, 0)};
+  const auto P = independent({kHigh, kHigh});
+  const auto first = sut.plan(0.0, d, P);
+  ASSERT_EQ(first.size(), 1u);
+  sut.on_status(0.1, status_of(first[0], TaskState::kAccepted));
+  sut.on_status(2.0, status_of(first[0], TaskState::kDone));
+  EXPECT_FALSE(sut.is_observing(1));
+  EXPECT_TRUE(sut.in_cooldown(2, 1, 5.9));
+  EXPECT_TRUE(sut.plan(5.9, d, P).empty());
+  EXPECT_EQ(sut.plan(6.1, d, P).size(), 1u);
+}
+
+TEST(YawPlanner, RejectionFreesBothDronesWithTheShorterCooldown) {
+  YawPlanner sut({}, 7, 3);
+  const std::vector<DroneInput> d = {drone(1, 0, 0), drone(2, 2, 0)};
+  const auto P = independent({kHigh, kHigh});
+  const auto first = sut.plan(0.0, d, P);
+  ASSERT_EQ(first.size(), 1u);
+  sut.on_status(0.1, status_of(first[0], TaskState::kRejected, TaskReason::kSafety));
+  EXPECT_FALSE(sut.is_observing(1));
+  EXPECT_TRUE(sut.active_tasks().empty());
+  EXPECT_EQ(sut.counters().rejected[static_cast<int>(TaskReason::kSafety)], 1u);
+  EXPECT_TRUE(sut.plan(2.0, d, P).empty());
+  EXPECT_EQ(sut.plan(2.2, d, P).size(), 1u);
+}
+
+TEST(YawPlanner, FreesDronesWhenNoStatusArrives) {
+  YawPlanner sut({}, 7, 3);
+  const std::vector<DroneInput> d = {drone(1, 0, 0), drone(2, 2, 0)};
+  const auto P = independent({kHigh, kHigh});
+  ASSERT_EQ(sut.plan(0.0, d, P).size(), 1u);
+  sut.plan(0.9, d, P);
+  EXPECT_TRUE(sut.is_observing(1));
+  sut.plan(1.1, d, P);  // status_timeout = 1 s
+  EXPECT_FALSE(sut.is_observing(1));
+  EXPECT_EQ(sut.counters().timeouts_no_ack, 1u);
+  EXPECT_TRUE(sut.in_cooldown(1, 2, 1.2));
+}
+
+TEST(YawPlanner, AcceptedTaskTimesOutAfterTurnHoldAndSlack) {
+  YawPlanner sut({}, 7, 3);
+  const std::vector<DroneInput> d = {drone(1, 0, 0), drone(2, 2, 0)};
+  const auto P = independent({kHigh, kHigh});
+  const auto t = sut.plan(0.0, d, P);
+  ASSERT_EQ(t.size(), 1u);
+  sut.on_status(0.5, status_of(t[0], TaskState::kAccepted));
+  const double deadline = 0.5 + t[0].turn_time + t[0].hold_time + 1.0;
+  sut.plan(deadline - 0.01, d, P);
+  EXPECT_TRUE(sut.is_observing(1));
+  sut.plan(deadline + 0.01, d, P);
+  EXPECT_FALSE(sut.is_observing(1));
+  EXPECT_EQ(sut.counters().timeouts_no_result, 1u);
+}
+
+TEST(YawPlanner, IgnoresStatusFromAnotherTermOrTaskOrObserver) {
+  YawPlanner sut({}, 7, 3);
+  const auto t = sut.plan(0.0, {drone(1, 0, 0), drone(2, 2, 0)}, independent({kHigh, kHigh}));
+  ASSERT_EQ(t.size(), 1u);
+  auto old_term = status_of(t[0], TaskState::kDone);
+  old_term.leader_term = 2;
+  auto unknown = status_of(t[0], TaskState::kDone);
+  unknown.task_id = 99;
+  auto wrong = status_of(t[0], TaskState::kDone);
+  wrong.observer_id = 2;
+  EXPECT_EQ(sut.on_status(0.1, old_term), StatusOutcome::kStaleTerm);
+  EXPECT_EQ(sut.on_status(0.1, unknown), StatusOutcome::kUnknownTask);
+  EXPECT_EQ(sut.on_status(0.1, wrong), StatusOutcome::kWrongObserver);
+  EXPECT_STREQ(to_string(StatusOutcome::kWrongObserver), "observer does not match the task");
+  EXPECT_TRUE(sut.is_observing(1));
+  EXPECT_EQ(sut.on_status(0.1, status_of(t[0], TaskState::kAccepted)), StatusOutcome::kApplied);
+  EXPECT_EQ(sut.on_status(0.2, status_of(t[0], TaskState::kAccepted)), StatusOutcome::kDuplicate);
+}
+
+TEST(YawPlanner, NewLeaderTermForgetsTheOldTasks) {
+  YawPlanner sut({}, 7, 3);
+  ASSERT_EQ(sut.plan(0.0, {drone(1, 0, 0), drone(2, 2, 0)}, independent({kHigh, kHigh})).size(), 1u);
+  sut.set_leader(7, 4);
+  EXPECT_TRUE(sut.active_tasks().empty());
+  EXPECT_FALSE(sut.is_observing(1));
+}
+
+TEST(YawPlanner, CovarianceOfTheWrongSizeIsCountedAndPlansNothing) {
+  YawPlanner sut({}, 7, 3);
+  EXPECT_TRUE(sut.plan(0.0, {drone(1, 0, 0), drone(2, 2, 0)}, independent({kHigh})).empty());
+  EXPECT_EQ(sut.counters().bad_covariance, 1u);
+}
+
+TEST(YawPlanner, DroneWithNaNPositionIsSkippedAndCounted) {
+  auto bad = drone(2, 2, 0);
+  bad.p_W.x() = std::nan("");
+  YawPlanner sut({}, 7, 3);
+  EXPECT_TRUE(sut.plan(0.0, {drone(1, 0, 0), bad}, independent({kHigh, kHigh})).empty());
+  EXPECT_EQ(sut.counters().invalid_drones, 1u);
+}
+
+TEST(YawPlanner, DuplicateDroneIdIsSkippedAndCounted) {
+  YawPlanner sut({}, 7, 3);
+  sut.plan(0.0, {drone(1, 0, 0), drone(1, 2, 0)}, independent({kHigh, kHigh}));
+  EXPECT_EQ(sut.counters().duplicate_drones, 1u);
+  EXPECT_TRUE(sut.active_tasks().empty());
+}
+
+TEST(YawPlanner, CallbackCovarianceGivesTheSameTasksAsTheMatrix) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0.0, 12.0), V(0.01, 0.2), Y(-kPi, kPi);
+  std::vector<DroneInput> d;
+  std::vector<double> var;
+  for (DroneId i = 0; i < 40; ++i) {
+    d.push_back(drone(i, U(rng), U(rng), Y(rng) * 180 / kPi));
+    var.push_back(V(rng));
+  }
+  const auto P = independent(var);
+  YawPlanner a({}, 7, 3), b({}, 7, 3);
+  const auto ta = a.plan(0.0, d, P);
+  const auto tb = b.plan(0.0, d, [&](std::size_t i, std::size_t j) -> Eigen::Matrix3d {
+    return P.block<3, 3>(3 * i, 3 * i) + P.block<3, 3>(3 * j, 3 * j);
+  });
+  ASSERT_EQ(ta.size(), tb.size());
+  ASSERT_GT(ta.size(), 5u);
+  for (std::size_t k = 0; k < ta.size(); ++k) {
+    EXPECT_EQ(ta[k].observer_id, tb[k].observer_id);
+    EXPECT_EQ(ta[k].target_id, tb[k].target_id);
+    EXPECT_DOUBLE_EQ(ta[k].desired_yaw, tb[k].desired_yaw);
+  }
+}
+
+TEST(YawPlanner, GridFindsExactlyThePairsThatBruteForceFinds) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-15.0, 15.0), Z(0.0, 3.0), V(0.01, 0.3);
+  std::vector<DroneInput> d;
+  std::vector<double> var;
+  for (DroneId i = 0; i < 300; ++i) {
+    auto x = drone(i, U(rng), U(rng));
+    x.p_W.z() = Z(rng);
+    d.push_back(x);
+    var.push_back(V(rng));
+  }
+  const PlannerParams p;
+  std::size_t expected = 0;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    for (std::size_t j = i + 1; j < d.size(); ++j) {
+      const double tr = 3.0 * (var[i] + var[j]);
+      const double dist = (d[i].p_W - d[j].p_W).norm();
+      const double margin = std::min(p.range_sigma * std::sqrt(var[i] + var[j]), p.range_margin_max);
+      expected += tr >= p.threshold && dist - margin <= p.sensing_range;
+    }
+  YawPlanner sut(p, 7, 3);
+  sut.plan(0.0, d, independent(var));
+  EXPECT_EQ(sut.last_cycle().candidates, expected);
+  EXPECT_GT(expected, 50u);
+}
+
+TEST(YawPlanner, SpreadOutSwarmDoesNotVisitAllPairs) {
+  std::vector<DroneInput> d;
+  for (DroneId i = 0; i < 1000; ++i) d.push_back(drone(i, 3.0 * (i % 40), 3.0 * (i / 40)));
+  YawPlanner sut({}, 7, 3);
+  sut.plan(0.0, d, independent(std::vector<double>(1000, kHigh)));
+  EXPECT_LT(sut.last_cycle().pairs_examined, 20u * 1000u);  // n² / 2 would be 499 500
+  EXPECT_GT(sut.last_cycle().tasks, 400u);
+}
+
+TEST(PlannerParams, RejectsAFovOfAFullTurn) {
+  PlannerParams p;
+  p.horizontal_fov = 7.0;
+  try {
+    params::validate(p, "yaw_planner");
+    FAIL() << "no error";
+  } catch (const params::ParamError& e) {
+    EXPECT_STREQ(e.what(), "yaw_planner: parameter 'horizontal_fov' = 7 violates rule: in (0, 6.28319)");
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight::planning
