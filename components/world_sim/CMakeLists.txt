@@ -1,0 +1,32 @@
+# World simulator core (pure, no DDS): forest, scenarios, kinematics, VIO drift
+# model, formation controller, the in-process SimWorld, metrics and the report
+# writer. The DDS `swarmsight sim` / launcher wrap this (issue 6).
+swarmsight_add_library(NAME swarmsight_world_sim
+  SOURCES
+    src/forest.cpp
+    src/scenario.cpp
+    src/vio_drift.cpp
+    src/kinematics.cpp
+    src/formation_controller.cpp
+    src/sim_world.cpp
+    src/metrics.cpp
+    src/report.cpp
+  LIBS swarmsight_common Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json)
+
+swarmsight_add_gtest(NAME world_sim_test
+  SOURCES
+    test/forest_test.cpp
+    test/scenario_test.cpp
+    test/kinematics_test.cpp
+    test/vio_drift_test.cpp
+    test/sim_world_test.cpp
+    test/metrics_test.cpp
+    test/report_test.cpp
+  LIBS swarmsight_world_sim opencv_core opencv_imgcodecs
+  TIMEOUT 120)
+
+swarmsight_add_bench(SOURCES bench/world_sim_bench.cpp LIBS swarmsight_world_sim swarmsight_world_sim_bench_defs)
+
+# The benchmark reads the shipped scenarios.
+add_library(swarmsight_world_sim_bench_defs INTERFACE)
+target_compile_definitions(swarmsight_world_sim_bench_defs INTERFACE SWARMSIGHT_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
