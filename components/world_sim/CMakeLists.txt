@@ -11,6 +11,7 @@ swarmsight_add_library(NAME swarmsight_world_sim
     src/sim_world.cpp
     src/metrics.cpp
     src/report.cpp
+    src/flight_runner.cpp
   LIBS swarmsight_common Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json)
 
 swarmsight_add_gtest(NAME world_sim_test
@@ -22,6 +23,7 @@ swarmsight_add_gtest(NAME world_sim_test
     test/sim_world_test.cpp
     test/metrics_test.cpp
     test/report_test.cpp
+    test/flight_runner_test.cpp
   LIBS swarmsight_world_sim opencv_core opencv_imgcodecs
   TIMEOUT 120)
 
