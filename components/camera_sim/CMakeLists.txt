@@ -4,9 +4,14 @@
 swarmsight_add_library(NAME swarmsight_camera_sim
   SOURCES
     src/camera_renderer.cpp
+    src/geometric_detections.cpp
   LIBS swarmsight_common swarmsight_drone_detector Eigen3::Eigen opencv_core)
 
 swarmsight_add_gtest(NAME camera_sim_test
   SOURCES
     test/camera_renderer_test.cpp
   LIBS swarmsight_camera_sim opencv_imgproc)
+
+# Calibration of the detection noise model against the renderer (see docs/perception.md).
+add_executable(calibrate_detection_noise bench/calibrate_detection_noise.cpp)
+target_link_libraries(calibrate_detection_noise PRIVATE swarmsight_camera_sim swarmsight_drone_detector)

@@ -69,6 +69,7 @@ std::vector<BoxCandidate> ClassicalBoxDetector::detect(const cv::Mat& depth_m, c
     if (area < p_.min_area_px) continue;
     if (p_.reject_border && (x < m || y < m || x + w > W - m || y + h > H - m)) continue;
     const double z = sum_[i] / area;
+    if (z > p_.max_detection_depth) continue;
     const double z_std = std::sqrt(std::max(0.0, sum2_[i] / area - z * z));
     const double metric_w = w * z / K.fx;
     const double metric_h = h * z / K.fy;
@@ -77,6 +78,19 @@ std::vector<BoxCandidate> ClassicalBoxDetector::detect(const cv::Mat& depth_m, c
     const double fill = double(area) / (double(w) * h);
     if (fill < p_.min_fill) continue;
     if (z_std > p_.max_depth_std + 2.0 * p_.noise_k * z * z) continue;
+    // A piece of a taller structure (a trunk cut by noise) continues above or
+    // below the box at about the same depth; a flying drone does not.
+    const float tol = static_cast<float>(z * (rel + kn * z));
+    int continued = 0, probed = 0;
+    for (const int row : {y - 2, y + h + 1}) {
+      if (row < 0 || row >= H) continue;
+      const float* d = filtered_.ptr<float>(row);
+      for (int u = x; u < x + w; ++u) {
+        ++probed;
+        continued += (d[u] >= lo && d[u] <= hi && std::fabs(d[u] - z) < tol) ? 1 : 0;
+      }
+    }
+    if (probed > 0 && continued > p_.max_continuation * probed) continue;
     BoxCandidate c;
     c.box = {x, y, w, h};
     c.score = std::min(1.0, fill / 0.785);  // an ellipse fills pi/4 of its box

@@ -31,8 +31,8 @@ struct CameraSimParams {
   double min_depth = 0.3;  ///< [m]
   double max_depth = 5.0;  ///< [m]
   double depth_noise_k = 0.01;             ///< [1/m] total per-pixel std k z^2 (D430: ~2% at 2 m)
-  int noise_block_px = 8;                  ///< [px] correlation block of the stereo error
-  double noise_correlated_fraction = 0.6;  ///< [1] share of the variance in the block part
+  int noise_block_px = 12;                 ///< [px] correlation block of the stereo error
+  double noise_correlated_fraction = 0.8;  ///< [1] share of the variance in the block part
   double gray_noise = 2.0;                 ///< [gray levels] std
   double gray_max_distance = 25.0;         ///< [m] objects farther are not drawn at all
   int seed = 1;

@@ -12,6 +12,8 @@
 //    0.3 m x 0.1 m body (a tree trunk is far too tall, ground patches too
 //    deep), enough fill of the box, a small depth spread, and (by default) not
 //    touching the image border, because a cut silhouette biases the bearing.
+// 5. No vertical continuation: a trunk piece cut out by noise continues just
+//    above or below its box at the same depth; a flying drone does not.
 // The gray image is not needed by this backend.
 #include <string>
 #include <vector>
@@ -26,8 +28,10 @@ struct ClassicalDetectorParams {
   double max_depth = 5.0;  ///< [m]
   bool median_prefilter = true;
   double edge_rel = 0.06;       ///< [1] discontinuity threshold, relative part
-  double edge_sigmas = 5.0;     ///< [1] discontinuity threshold in noise stds
-  double noise_k = 0.004;       ///< [1/m] per-pixel depth noise std = k z^2 after the prefilter
+  double edge_sigmas = 4.0;     ///< [1] discontinuity threshold in noise stds
+  double noise_k = 0.009;       ///< [1/m] depth noise std k z^2 after the prefilter (patch-correlated part survives it)
+  double max_detection_depth = 4.5;  ///< [m] farther components are dropped (noise near max_depth fragments trunks)
+  double max_continuation = 0.3;     ///< [1] share of the rows just above + below the box at the same depth
   double min_metric_width = 0.10;   ///< [m]
   double max_metric_width = 0.45;   ///< [m]
   double min_metric_height = 0.04;  ///< [m]
@@ -46,6 +50,10 @@ struct ClassicalDetectorParams {
     v("edge_rel", edge_rel, "1", "depth discontinuity threshold, part relative to depth", params::non_negative());
     v("edge_sigmas", edge_sigmas, "1", "depth discontinuity threshold, in noise stds", params::non_negative());
     v("noise_k", noise_k, "1/m", "per-pixel depth noise std k z^2 seen by the segmentation", params::non_negative());
+    v("max_detection_depth", max_detection_depth, "m", "components farther away are dropped", params::positive());
+    v("max_continuation", max_continuation, "1",
+      "drop a component when this share of the rows just above and below it continues at its depth (trunk pieces)",
+      params::range(0.0, 1.0));
     v("min_metric_width", min_metric_width, "m", "narrowest accepted component", params::non_negative());
     v("max_metric_width", max_metric_width, "m", "widest accepted component", params::positive());
     v("min_metric_height", min_metric_height, "m", "lowest accepted component", params::non_negative());

@@ -16,8 +16,8 @@ struct DepthRuleParams {
   double min_depth = 0.3;          ///< [m] smaller depths are invalid
   double max_depth = 5.0;          ///< [m] larger depths are invalid
   double quantile = 0.25;          ///< fraction of the smallest valid depths averaged
-  double surface_to_centre = 0.135;  ///< [m] added along the ray: surface -> body centre
-  double depth_bias_k = 0.0;       ///< [1/m] also added along the ray: k z^2 (quantile selection bias)
+  double surface_to_centre = 0.138;  ///< [m] added along the ray: surface -> body centre (calibrated)
+  double depth_bias_k = 0.0085;    ///< [1/m] also added along the ray: k z^2 (quantile selection bias, calibrated)
   int min_valid_pixels = 4;        ///< fewer valid depths in the box: no position
 
   template <class V>

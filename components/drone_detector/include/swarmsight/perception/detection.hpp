@@ -7,6 +7,7 @@
 #include <random>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/perception/camera_model.hpp"
@@ -39,29 +40,35 @@ struct Detection {
 
 /// Depth-dependent detection noise (the sensor model of the detector).
 ///
-/// Along the viewing ray: sigma_ray(z) = sqrt(s0^2 + (k z^2)^2), the stereo
-/// law sigma_z = z^2 sigma_d / (f b) plus a floor; perpendicular to the ray
-/// the box-centre error in pixels scales with range: sigma = r sigma_px / f.
+/// Along the viewing ray: sigma_ray(z) = sqrt(s0^2 + (k z^p)^2). Per pixel,
+/// stereo depth noise follows sigma_z = z^2 sigma_d / (f b); the depth rule
+/// averages over the drone's pixels, whose number falls as 1/z^2, and with
+/// patch-correlated noise this gives p = 3 (measured, docs/perception.md).
+/// Perpendicular to the ray: sigma = sqrt(s_lat0^2 + (r sigma_px / f)^2).
 /// bias_ray(z) = b z^2 is the mean error along the ray left after the depth
 /// rule (measured on rendered images, see docs/perception.md); fast mode adds
 /// it so both modes agree, the detector reports it in no way but documents it.
 struct DetectionNoiseModel {
-  double sigma_ray_0 = 0.01;     ///< [m]
-  double sigma_ray_k = 0.004;    ///< [1/m]
-  double sigma_u_px = 0.8;       ///< [px] horizontal box-centre error
-  double sigma_v_px = 0.5;       ///< [px] vertical box-centre error
-  double bias_ray_k = 0.0;       ///< [1/m] mean error along the ray = bias_ray_k z^2
+  double sigma_ray_0 = 0.002;     ///< [m]
+  double sigma_ray_k = 0.0016;    ///< [m^(1-p)]
+  double sigma_ray_exponent = 3.0;  ///< [1] p
+  double sigma_lateral_0 = 0.0012;  ///< [m]
+  double sigma_u_px = 0.22;       ///< [px] horizontal box-centre error
+  double sigma_v_px = 0.18;       ///< [px] vertical box-centre error
+  double bias_ray_k = 0.0;        ///< [1/m] mean error along the ray = bias_ray_k z^2
 
   template <class V>
   void visit(V& v) {
     v("noise_sigma_ray_0", sigma_ray_0, "m", "range-independent std along the viewing ray", params::non_negative());
-    v("noise_sigma_ray_k", sigma_ray_k, "1/m", "std along the ray grows as k z^2 (stereo law)", params::non_negative());
+    v("noise_sigma_ray_k", sigma_ray_k, "m^(1-p)", "std along the ray grows as k z^p", params::non_negative());
+    v("noise_sigma_ray_exponent", sigma_ray_exponent, "1", "p in k z^p", params::range(0.0, 4.0));
+    v("noise_sigma_lateral_0", sigma_lateral_0, "m", "range-independent std across the ray", params::non_negative());
     v("noise_sigma_u_px", sigma_u_px, "px", "horizontal box-centre std", params::non_negative());
     v("noise_sigma_v_px", sigma_v_px, "px", "vertical box-centre std", params::non_negative());
     v("noise_bias_ray_k", bias_ray_k, "1/m", "mean error along the ray = k z^2 (fast mode reproduces it)", params::range(-1.0, 1.0));
   }
 
-  double sigma_ray(double z) const { return std::hypot(sigma_ray_0, sigma_ray_k * z * z); }
+  double sigma_ray(double z) const { return std::hypot(sigma_ray_0, sigma_ray_k * std::pow(z, sigma_ray_exponent)); }
   double bias_ray(double z) const { return bias_ray_k * z * z; }
 
   /// Orthonormal basis (columns e_u, e_v, e_ray) at a camera-frame target:
@@ -82,7 +89,8 @@ struct DetectionNoiseModel {
   /// Standard deviations (u, v, ray) [m] for a target at p_CT_C.
   Eigen::Vector3d sigmas(const Eigen::Vector3d& p_CT_C, const CameraIntrinsics& K) const {
     const double r = p_CT_C.norm();
-    return {r * sigma_u_px / K.fx, r * sigma_v_px / K.fy, sigma_ray(p_CT_C.z())};
+    return {std::hypot(sigma_lateral_0, r * sigma_u_px / K.fx), std::hypot(sigma_lateral_0, r * sigma_v_px / K.fy),
+            sigma_ray(p_CT_C.z())};
   }
 
   /// Covariance of p_CT_C in the camera frame [m^2].
