@@ -1,6 +1,7 @@
 #include "swarmsight/sim/scenario.hpp"
 
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -155,6 +156,23 @@ TEST(FormationOffsets, GridHasRowsOfColumnsSpacedApart) {
   EXPECT_DOUBLE_EQ(sut[0].x() - sut[10].x(), 2.0);
   EXPECT_DOUBLE_EQ(sut[0].y() - sut[1].y(), 2.0);
   EXPECT_DOUBLE_EQ(sut[0].y(), 9.0);
+}
+
+}  // namespace
+}  // namespace swarmsight::sim
+
+namespace swarmsight::sim {
+namespace {
+
+TEST(ScenarioDocs, ListEveryParameterWithItsCurrentDefault) {
+  std::ifstream in(std::string(SWARMSIGHT_SOURCE_DIR) + "/docs/simulation.md");
+  ASSERT_TRUE(in) << "docs/simulation.md is missing";
+  std::stringstream text;
+  text << in.rdbuf();
+  // Regenerate the tables with sim::scenario_parameter_tables() when this fails.
+  EXPECT_NE(text.str().find(scenario_parameter_tables()), std::string::npos)
+      << "docs/simulation.md is out of date; its parameter tables must be:\n"
+      << scenario_parameter_tables();
 }
 
 }  // namespace
