@@ -1,4 +1,31 @@
-# Component runtime: filled in by the foundation work (issue 2).
+# Component runtime (issue 2): component API, registry/loader, executor, clock,
+# QoS presets, participant set-up, container, process supervision.
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()
+
+# Shared: the container and every component .so must see one registry, one
+# type support and one spdlog registry.
+add_library(swarmsight_runtime SHARED
+  src/clock.cpp
+  src/component.cpp
+  src/container.cpp
+  src/executor.cpp
+  src/logging.cpp
+  src/participant.cpp
+  src/process_group.cpp
+  src/qos.cpp
+  src/registry.cpp
+  src/topics.cpp)
+target_include_directories(swarmsight_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(swarmsight_runtime PUBLIC swarmsight_msgs swarmsight_common fastrtps fastcdr
+  spdlog::spdlog yaml-cpp Threads::Threads ${CMAKE_DL_LIBS})
+# Components find the runtime and message libraries next to the executable.
+set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN")
+
+swarmsight_add_command(NAME container SOURCES cli/container_command.cpp LIBS swarmsight_runtime)
+
+swarmsight_add_gtest(NAME runtime_test
+  SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp
+          test/container_config_test.cpp
+  LIBS swarmsight_runtime)

@@ -1,0 +1,116 @@
+#pragma once
+// One process per drone: one DDS participant (drone id in USER_DATA), the
+// components listed in its config loaded into it, executor thread(s), and an
+// orderly shutdown. See docs/architecture.md ("Container config") for the file
+// format; every key is validated and an unknown key is an error naming it.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "swarmsight/runtime/clock.hpp"
+#include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/executor.hpp"
+#include "swarmsight/runtime/participant.hpp"
+
+namespace swarmsight::runtime {
+
+struct ContainerSettings {
+  std::string on_load_error = "exit";  ///< exit: a failed component stops the container; continue: run without it
+  std::string log_level = "info";      ///< default for components without their own
+  bool use_sim_time = false;           ///< follow /clock (ROS 2 convention)
+  /// off: leader-only components stay inactive; on: active from the start
+  /// (a fixed leader); election: a leader_election component decides.
+  std::string leader = "election";
+  bool can_lead = true;                ///< announced in USER_DATA
+  double status_period_s = 1.0;        ///< ComponentStatus on /swarm/status [s]; 0 = off
+  std::string role = "drone";          ///< drone | sim | tool (announced in USER_DATA)
+
+  template <class V>
+  void visit(V& v) {
+    v("on_load_error", on_load_error, "", "what a failed component does", params::one_of({"exit", "continue"}));
+    v("log_level", log_level, "", "default log level",
+      params::one_of({"trace", "debug", "info", "warn", "error", "off"}));
+    v("use_sim_time", use_sim_time, "", "follow /clock");
+    v("leader", leader, "", "who activates leader-only components", params::one_of({"off", "on", "election"}));
+    v("can_lead", can_lead, "", "this drone may become leader");
+    v("status_period_s", status_period_s, "s", "component status period (0 = off)", params::range(0, 3600));
+    v("role", role, "", "participant role", params::one_of({"drone", "sim", "tool"}));
+  }
+};
+
+struct ComponentSpec {
+  std::string component;  ///< registered name = library libswarmsight_<component>.so
+  std::string name;       ///< instance name (default: component)
+  std::string log_level;  ///< empty: the container's
+  bool dedicated_thread = false;
+  YAML::Node params;
+};
+
+struct ContainerConfig {
+  std::string source = "<inline>";  ///< file the config came from (for messages)
+  uint32_t drone_id = 0;
+  ContainerSettings settings;
+  DdsConfig dds;
+  std::vector<ComponentSpec> components;
+
+  /// Parses and validates; throws params::ParamError naming file, key, value and rule.
+  static ContainerConfig from_yaml(const YAML::Node& root, const std::string& source, uint32_t drone_id);
+  static ContainerConfig from_file(const std::string& path, uint32_t drone_id);
+};
+
+class Container {
+ public:
+  explicit Container(ContainerConfig cfg);
+  ~Container();
+  Container(const Container&) = delete;
+  Container& operator=(const Container&) = delete;
+
+  /// Loads and constructs every component. With on_load_error = exit the first
+  /// failure throws LoadError("component 'x': <reason>"); with continue it is
+  /// logged and listed in failures().
+  void load();
+  /// Starts the executors (and, with leader = on, activates leader-only components).
+  void start();
+  /// on_shutdown() of every component, then stops executors and tears down DDS.
+  /// Idempotent.
+  void shutdown();
+
+  const std::vector<std::string>& failures() const { return failures_; }
+  Component* find(const std::string& instance_name) const;
+  const std::vector<std::unique_ptr<Component>>& components() const { return components_; }
+  eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
+  Clock& clock() { return clock_; }
+  const ContainerConfig& config() const { return cfg_; }
+
+  /// Activates (leader) or deactivates every leader-only component.
+  void set_leader(bool leader, uint64_t term);
+  bool is_leader() const { return leader_; }
+
+ private:
+  class ClockListener;
+  void publish_status();
+
+  ContainerConfig cfg_;
+  Clock clock_;
+  Logger logger_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::unique_ptr<TopicCache> topics_;
+  std::unique_ptr<Executor> main_executor_;
+  std::vector<std::unique_ptr<Executor>> dedicated_executors_;
+  std::vector<std::unique_ptr<Component>> components_;
+  std::vector<std::string> failures_;
+  std::unique_ptr<ClockListener> clock_listener_;
+  eprosima::fastdds::dds::DataReader* clock_reader_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
+  uint64_t status_timer_ = 0;
+  bool leader_ = false;
+  bool started_ = false;
+  bool shut_down_ = false;
+};
+
+}  // namespace swarmsight::runtime

@@ -1,0 +1,123 @@
+#include "swarmsight/runtime/component.hpp"
+
+#include <stdexcept>
+
+namespace swarmsight::runtime {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+TopicCache::~TopicCache() {
+  for (auto* t : topics_) participant_->delete_topic(t);
+}
+
+dds::Topic* TopicCache::get(const std::string& dds_name, dds::TypeSupport type) {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto* t : topics_) {
+    if (t->get_name() == dds_name) {
+      if (t->get_type_name() != type.get_type_name())
+        throw std::runtime_error("topic '" + dds_name + "' is already used with type " + t->get_type_name() +
+                                 ", not " + type.get_type_name());
+      return t;
+    }
+  }
+  if (!participant_->find_type(type.get_type_name()).empty()) {
+    // already registered
+  } else if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot register type " + type.get_type_name());
+  }
+  dds::Topic* t = participant_->create_topic(dds_name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (!t) throw std::runtime_error("cannot create topic '" + dds_name + "'");
+  topics_.push_back(t);
+  return t;
+}
+
+void SubscriptionBase::on_data_available(dds::DataReader* reader) {
+  if (!reader_.load()) reader_.store(reader);
+  if (closed_ || pending_.exchange(true)) return;
+  std::weak_ptr<SubscriptionBase> weak = weak_from_this();
+  executor_->post([weak] {
+    if (auto self = weak.lock()) self->drain();
+  });
+}
+
+MessageInfo SubscriptionBase::make_info(const dds::SampleInfo& si) const {
+  MessageInfo info;
+  info.source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
+  info.from_self = si.sample_identity.writer_guid().guidPrefix == self_;
+  return info;
+}
+
+Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)) {
+  if (!ctx_.participant || !ctx_.clock || !ctx_.executor || !ctx_.topics || !ctx_.logger)
+    throw std::logic_error("component '" + ctx_.instance_name + "' constructed without a full context");
+}
+
+Component::~Component() {
+  close_ports();
+  for (auto id : timers_) ctx_.executor->cancel_timer(id);
+  for (auto& [r, l] : readers_) {
+    r->set_listener(nullptr);
+    ctx_.subscriber->delete_datareader(r);
+  }
+  for (auto* w : writers_) ctx_.publisher->delete_datawriter(w);
+}
+
+void Component::close_ports() {
+  for (auto& [r, l] : readers_) l->close();
+}
+
+void Component::set_active(bool active, uint64_t term) {
+  ctx_.executor->post([this, active, term] {
+    leader_term_ = term;
+    if (active_.exchange(active) == active) return;
+    if (active) {
+      ctx_.logger->info("activated");
+      on_activate();
+    } else {
+      ctx_.logger->info("deactivated");
+      on_deactivate();
+    }
+  });
+}
+
+uint64_t Component::create_timer(double period_s, std::function<void()> cb) {
+  const uint64_t id = ctx_.executor->add_timer(period_s, std::move(cb));
+  timers_.push_back(id);
+  return id;
+}
+
+void Component::cancel_timer(uint64_t id) { ctx_.executor->cancel_timer(id); }
+
+void Component::drop(const std::string& reason, const std::string& detail) {
+  const uint64_t n = drops_.add(reason);
+  if (drop_log_limiter_.allow(reason))
+    ctx_.logger->warn("dropped input ({}, {} so far){}{}", reason, n, detail.empty() ? "" : ": ", detail);
+}
+
+eprosima::fastrtps::rtps::GuidPrefix_t Component::self_prefix() const {
+  return ctx_.participant->guid().guidPrefix;
+}
+
+dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset preset, dds::TypeSupport type,
+                                        const std::string& ros_type) {
+  dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
+  dds::DataWriter* w = ctx_.publisher->create_datawriter(topic, writer_qos(preset, ctx_.qos));
+  if (!w) throw std::runtime_error("cannot create writer on '" + ros_topic + "' with QoS " + to_string(preset));
+  writers_.push_back(w);
+  ports_.push_back({PortInfo::Direction::kOut, ros_topic, ros_type, preset});
+  return w;
+}
+
+dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset preset, dds::TypeSupport type,
+                                        const std::string& ros_type, std::shared_ptr<SubscriptionBase> listener) {
+  dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
+  dds::DataReader* r = ctx_.subscriber->create_datareader(topic, reader_qos(preset, ctx_.qos), listener.get(),
+                                                          dds::StatusMask::data_available());
+  if (!r) throw std::runtime_error("cannot create reader on '" + ros_topic + "' with QoS " + to_string(preset));
+  readers_.emplace_back(r, listener);
+  ports_.push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
+  return r;
+}
+
+}  // namespace swarmsight::runtime

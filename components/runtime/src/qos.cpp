@@ -1,0 +1,101 @@
+#include "swarmsight/runtime/qos.hpp"
+
+#include <stdexcept>
+
+namespace swarmsight::runtime {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+
+namespace {
+Duration_t seconds(double s) {
+  const auto sec = static_cast<int32_t>(s);
+  return Duration_t(sec, static_cast<uint32_t>((s - sec) * 1e9));
+}
+
+struct Shape {
+  bool reliable;
+  bool transient_local;
+  int depth;
+  double lifespan_s;  // 0 = infinite
+};
+
+Shape shape_of(QosPreset p, const QosTuning& t, bool reader) {
+  switch (p) {
+    case QosPreset::kSensor: return {false, false, 5, 0.0};
+    case QosPreset::kState: return {false, false, reader ? t.state_reader_depth : 1, t.state_lifespan_s};
+    case QosPreset::kReliableState: return {true, true, 1, 0.0};
+    case QosPreset::kSnapshot: return {true, true, 1, 0.0};
+    case QosPreset::kCommand: return {true, false, 20, t.command_lifespan_s};
+    case QosPreset::kEvent: return {true, false, t.event_depth, 0.0};
+    case QosPreset::kViz: return {true, false, 10, 0.0};
+    case QosPreset::kClock: return {false, false, 1, 0.0};
+    case QosPreset::kStatus: return {false, false, 10, 0.0};
+  }
+  throw std::logic_error("unhandled QoS preset");
+}
+
+template <class Q>
+void apply_common(Q& q, const Shape& s) {
+  q.reliability().kind = s.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = s.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = s.depth;
+  if (s.lifespan_s > 0.0) q.lifespan().duration = seconds(s.lifespan_s);
+  // Variable-size types (images, snapshots, marker arrays): grow buffers on demand.
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+}
+}  // namespace
+
+const char* to_string(QosPreset p) {
+  switch (p) {
+    case QosPreset::kSensor: return "sensor";
+    case QosPreset::kState: return "state";
+    case QosPreset::kReliableState: return "reliable_state";
+    case QosPreset::kSnapshot: return "snapshot";
+    case QosPreset::kCommand: return "command";
+    case QosPreset::kEvent: return "event";
+    case QosPreset::kViz: return "viz";
+    case QosPreset::kClock: return "clock";
+    case QosPreset::kStatus: return "status";
+  }
+  return "?";
+}
+
+std::vector<QosPreset> all_presets() {
+  return {QosPreset::kSensor, QosPreset::kState,  QosPreset::kReliableState,
+          QosPreset::kSnapshot, QosPreset::kCommand, QosPreset::kEvent,
+          QosPreset::kViz,    QosPreset::kClock,  QosPreset::kStatus};
+}
+
+QosPreset preset_from_string(const std::string& name) {
+  std::string names;
+  for (auto p : all_presets()) {
+    if (name == to_string(p)) return p;
+    names += (names.empty() ? "" : ", ") + std::string(to_string(p));
+  }
+  throw std::invalid_argument("unknown QoS preset '" + name + "' (known: " + names + ")");
+}
+
+dds::DataWriterQos writer_qos(QosPreset p, const QosTuning& t) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  const Shape s = shape_of(p, t, false);
+  apply_common(q, s);
+  if (s.reliable) {
+    q.reliable_writer_qos().times.heartbeatPeriod = seconds(t.heartbeat_period_s);
+    q.reliable_writer_qos().times.nackResponseDelay = seconds(t.nack_response_delay_s);
+  }
+  if (p == QosPreset::kSnapshot) {
+    q.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
+    q.publish_mode().flow_controller_name = kSnapshotFlowController;
+  }
+  return q;
+}
+
+dds::DataReaderQos reader_qos(QosPreset p, const QosTuning& t) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  apply_common(q, shape_of(p, t, true));
+  return q;
+}
+
+}  // namespace swarmsight::runtime

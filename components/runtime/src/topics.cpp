@@ -1,0 +1,28 @@
+#include "swarmsight/runtime/topics.hpp"
+
+#include <cctype>
+
+namespace swarmsight::runtime {
+
+std::string dds_topic_name(const std::string& n) {
+  auto bad = [&](const char* why) {
+    return std::invalid_argument("invalid ROS topic name '" + n + "': " + why);
+  };
+  if (n.empty() || n[0] != '/') throw bad("must start with '/'");
+  if (n.size() > 1 && n.back() == '/') throw bad("must not end with '/'");
+  if (n.find("//") != std::string::npos) throw bad("must not contain '//'");
+  for (char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/'))
+      throw bad("only letters, digits, '_' and '/' are allowed");
+  for (size_t i = 0; i + 1 < n.size(); ++i)
+    if (n[i] == '/' && std::isdigit(static_cast<unsigned char>(n[i + 1])))
+      throw bad("a name token must not start with a digit");
+  return "rt" + n;
+}
+
+std::string expand_topic(const std::string& name, uint32_t drone_id) {
+  if (!name.empty() && name[0] == '~') return "/" + drone_ns(drone_id) + name.substr(1);
+  return name;
+}
+
+}  // namespace swarmsight::runtime

@@ -1,0 +1,81 @@
+#include "swarmsight/runtime/container.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace swarmsight::runtime {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string error_of(const std::string& yaml) {
+  try {
+    ContainerConfig::from_yaml(YAML::Load(yaml), "drone.yaml", 1);
+  } catch (const params::ParamError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ContainerConfig, ParsesComponentsWithPerComponentSettings) {
+  const auto sut = ContainerConfig::from_yaml(YAML::Load(R"(
+container: {log_level: warn}
+dds: {domain_id: 7}
+components:
+  - component: state_publisher
+    log_level: debug
+    dedicated_thread: true
+    params: {rate_hz: 10}
+  - component: swarm_monitor
+    name: monitor
+)"),
+                                              "drone.yaml", 3);
+  EXPECT_EQ(sut.drone_id, 3u);
+  EXPECT_EQ(sut.dds.domain_id, 7);
+  ASSERT_EQ(sut.components.size(), 2u);
+  EXPECT_EQ(sut.components[0].name, "state_publisher");
+  EXPECT_EQ(sut.components[0].log_level, "debug");
+  EXPECT_TRUE(sut.components[0].dedicated_thread);
+  EXPECT_EQ(sut.components[0].params["rate_hz"].as<double>(), 10.0);
+  EXPECT_EQ(sut.components[1].name, "monitor");
+}
+
+TEST(ContainerConfig, UnknownTopLevelKeyNamesFileAndKey) {
+  EXPECT_THAT(error_of("{components: [], dsd: {}}"), HasSubstr("drone.yaml: unknown key 'dsd'"));
+}
+
+TEST(ContainerConfig, UnknownComponentKeyNamesTheIndex) {
+  EXPECT_THAT(error_of("{components: [{component: a, parms: {}}]}"),
+              HasSubstr("drone.yaml: components[0]: unknown key 'parms'"));
+}
+
+TEST(ContainerConfig, MissingComponentName) {
+  EXPECT_THAT(error_of("{components: [{name: a}]}"), HasSubstr("components[0]: missing key 'component'"));
+}
+
+TEST(ContainerConfig, DuplicateInstanceNames) {
+  EXPECT_THAT(error_of("{components: [{component: a}, {component: a}]}"),
+              HasSubstr("duplicate component name 'a'"));
+}
+
+TEST(ContainerConfig, BadLogLevelNamesValue) {
+  EXPECT_THAT(error_of("{components: [{component: a, log_level: loud}]}"),
+              HasSubstr("key 'log_level' = loud violates rule: unknown log level 'loud'"));
+}
+
+TEST(ContainerConfig, DdsErrorsNameTheSection) {
+  EXPECT_THAT(error_of("{dds: {transport: carrier_pigeon}}"),
+              HasSubstr("drone.yaml: dds: parameter 'transport' = carrier_pigeon violates rule: one of {udp, shm, udp+shm}"));
+}
+
+TEST(ContainerConfig, MissingFileIsAClearError) {
+  try {
+    ContainerConfig::from_file("/nonexistent/x.yaml", 0);
+    FAIL();
+  } catch (const params::ParamError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/x.yaml: cannot open container config"));
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight::runtime

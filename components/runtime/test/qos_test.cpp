@@ -1,0 +1,80 @@
+#include "swarmsight/runtime/qos.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace swarmsight::runtime {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+
+TEST(QosPresets, SensorIsBestEffortVolatile) {
+  const auto w = writer_qos(QosPreset::kSensor);
+  EXPECT_EQ(w.reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(w.durability().kind, dds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(w.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+}
+
+TEST(QosPresets, StateHasLifespanAndDeepReaderHistory) {
+  QosTuning t;
+  t.state_lifespan_s = 0.25;
+  t.state_reader_depth = 300;
+  const auto w = writer_qos(QosPreset::kState, t);
+  const auto r = reader_qos(QosPreset::kState, t);
+  EXPECT_EQ(w.reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(w.lifespan().duration.seconds, 0);
+  EXPECT_EQ(w.lifespan().duration.nanosec, 250000000u);
+  EXPECT_EQ(r.history().depth, 300);
+}
+
+TEST(QosPresets, ReliableStateIsTransientLocalKeepLastOne) {
+  for (auto p : {QosPreset::kReliableState, QosPreset::kSnapshot}) {
+    const auto w = writer_qos(p);
+    const auto r = reader_qos(p);
+    EXPECT_EQ(w.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(w.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+    EXPECT_EQ(r.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+    EXPECT_EQ(w.history().depth, 1);
+  }
+}
+
+TEST(QosPresets, CommandIsReliableWithLifespan) {
+  QosTuning t;
+  t.command_lifespan_s = 2.0;
+  const auto w = writer_qos(QosPreset::kCommand, t);
+  EXPECT_EQ(w.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(w.lifespan().duration.seconds, 2);
+}
+
+TEST(QosPresets, ReliableWritersUseTunedHeartbeat) {
+  QosTuning t;
+  t.heartbeat_period_s = 0.05;
+  const auto w = writer_qos(QosPreset::kEvent, t);
+  EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.seconds, 0);
+  EXPECT_EQ(w.reliable_writer_qos().times.heartbeatPeriod.nanosec, 50000000u);
+}
+
+TEST(QosPresets, SnapshotWriterIsAsynchronousBehindTheFlowController) {
+  const auto w = writer_qos(QosPreset::kSnapshot);
+  EXPECT_EQ(w.publish_mode().kind, dds::ASYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_STREQ(w.publish_mode().flow_controller_name, kSnapshotFlowController);
+}
+
+TEST(QosPresets, VizWriterIsReliableSoBothRvizAndEchoDefaultsMatch) {
+  const auto w = writer_qos(QosPreset::kViz);
+  EXPECT_EQ(w.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(w.durability().kind, dds::VOLATILE_DURABILITY_QOS);
+}
+
+TEST(QosPresets, NamesRoundTripAndUnknownNameListsValidOnes) {
+  for (auto p : all_presets()) EXPECT_EQ(preset_from_string(to_string(p)), p);
+  try {
+    preset_from_string("fast");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("unknown QoS preset 'fast' (known: sensor, state,"));
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight::runtime

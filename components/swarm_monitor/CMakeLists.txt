@@ -1,0 +1,7 @@
+add_library(swarmsight_swarm_monitor_core STATIC swarm_monitor.cpp)
+target_include_directories(swarmsight_swarm_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+swarmsight_add_gtest(NAME swarm_monitor_test SOURCES swarm_monitor_test.cpp LIBS swarmsight_swarm_monitor_core)
+if(NOT SWARMSIGHT_WITH_DDS)
+  return()
+endif()
+swarmsight_add_component(NAME swarm_monitor SOURCES swarm_monitor_component.cpp LIBS swarmsight_swarm_monitor_core)
