@@ -158,6 +158,12 @@ Occupancy KnownMap::occupancy(const Eigen::Vector3d& p_W) const {
   return tree_->isNodeOccupied(n) ? Occupancy::kOccupied : Occupancy::kFree;
 }
 
+std::optional<std::array<std::uint16_t, 3>> KnownMap::voxel_key(const Eigen::Vector3d& p_W) const {
+  octomap::OcTreeKey k;
+  if (!finite3(p_W) || !tree_->coordToKeyChecked(to_o(p_W), k)) return std::nullopt;
+  return std::array<std::uint16_t, 3>{k[0], k[1], k[2]};
+}
+
 bool KnownMap::is_free_around(const Eigen::Vector3d& p_W, double radius) const {
   if (!finite3(p_W) || !std::isfinite(radius)) return false;
   octomap::OcTreeKey c;

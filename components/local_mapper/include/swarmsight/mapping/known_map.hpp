@@ -10,6 +10,7 @@
 // Not thread-safe: queries reuse one ray buffer (OctoMap's KeyRay allocates
 // 100 000 keys on construction, far too costly per query).
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -123,6 +124,10 @@ class KnownMap {
   /// keys; the voxel containing `to` is excluded). Unknown voxels do not
   /// block: only obstacles in the known map hide a target (paper V-C).
   bool ray_blocked(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W) const;
+
+  /// OctoMap key (voxel index) of p_W; nullopt outside the octree or for
+  /// non-finite p. Two points are in the same voxel iff their keys are equal.
+  std::optional<std::array<std::uint16_t, 3>> voxel_key(const Eigen::Vector3d& p_W) const;
 
   double resolution() const { return params_.resolution; }
   std::size_t leaf_count() const;

@@ -1,0 +1,11 @@
+# Observation executor (every drone): validity checks and the turn/hold/return
+# state machine. Pure library, no DDS.
+swarmsight_add_library(NAME swarmsight_observation_executor
+  SOURCES src/validity_checks.cpp src/observation_executor.cpp
+  LIBS swarmsight_common swarmsight_known_map swarmsight_yaw_planner Eigen3::Eigen)
+
+swarmsight_add_gtest(NAME observation_executor_test
+  SOURCES test/validity_checks_test.cpp test/observation_executor_test.cpp
+  LIBS swarmsight_observation_executor)
+
+swarmsight_add_bench(SOURCES bench/validity_bench.cpp LIBS swarmsight_observation_executor)

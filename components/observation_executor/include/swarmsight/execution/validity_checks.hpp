@@ -1,0 +1,78 @@
+#pragma once
+// The observer's validity checks before and during a turn (paper section
+// V-C): safety (can the drone still stop inside its known map after looking
+// away?) and visibility (is the target within range and not hidden by an
+// obstacle of the known map?). Pure functions, time passed in.
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "swarmsight/execution/executor_params.hpp"
+#include "swarmsight/mapping/known_map.hpp"
+
+namespace swarmsight::execution {
+
+/// One sample of the planned trajectory, in the drone's VIO world frame W.
+struct TrajectorySample {
+  double t = 0.0;                                 ///< [s]
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  ///< [m/s]
+};
+using Trajectory = std::vector<TrajectorySample>;
+
+struct DroneState {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< [m] VIO position
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  ///< [m/s]
+  double yaw = 0.0;         ///< [rad] current yaw
+  double flight_yaw = 0.0;  ///< [rad] the heading the flight planner wants (to return to)
+};
+
+struct SafetyResult {
+  bool ok = false;
+  double t_blind = 0.0;  ///< [s] time without a forward view (t_turn, plus hold if configured)
+  double t_out = 0.0;    ///< [s] when the trajectory leaves the known free space (+inf: never)
+  double v_after = 0.0;  ///< [m/s] speed at t_now + t_blind
+  bool bad_trajectory = false;  ///< non-finite or non-increasing sample times
+};
+
+/// t_out: the time of the first trajectory sample (t > t_now) whose
+/// neighbourhood (safety_radius) is not known free, or of the first unknown /
+/// occupied voxel on the straight segments between samples (interpolated),
+/// starting from the current position. +inf if the trajectory stays known free
+/// and ends slower than stationary_speed (it stops inside the map); else the
+/// last sample's time. Returns t_now if the drone is already outside.
+double time_out_of_known_map(double t_now, const DroneState& state, const Trajectory& trajectory,
+                             const mapping::KnownMap& map, const ExecutorParams& params,
+                             bool* bad_trajectory = nullptr);
+
+/// Paper eq. (safe turning): ok iff a_max·(t_out − t_now − t_blind) >= v,
+/// with v the planned speed at t_now + t_blind.
+SafetyResult check_safety(double t_now, double t_blind, const DroneState& state,
+                          const Trajectory& trajectory, const mapping::KnownMap& map,
+                          const ExecutorParams& params);
+
+/// t_turn = 2|Δψ|/ω (paper), plus the hold if hold_counts_as_blind.
+double blind_time(double current_yaw, double desired_yaw, double hold_time,
+                  const ExecutorParams& params);
+
+enum class VisibilityVerdict { kVisible, kOutOfRange, kBlocked, kInvalid };
+struct VisibilityResult {
+  VisibilityVerdict verdict = VisibilityVerdict::kInvalid;
+  double range = 0.0;  ///< [m] camera to target estimate
+  bool ok() const { return verdict == VisibilityVerdict::kVisible; }
+};
+
+/// Target within max_range of the camera and no occupied voxel of the known
+/// map on the ray camera → target (ending target_clearance short of it, so
+/// the voxel around the target itself does not count). Unknown space does
+/// not hide a target.
+VisibilityResult check_visibility(const Eigen::Vector3d& p_W_camera,
+                                  const Eigen::Vector3d& p_W_target, const mapping::KnownMap& map,
+                                  const ExecutorParams& params);
+
+/// Camera position from the body pose (yaw only; roll/pitch are small in
+/// the offset's effect).
+Eigen::Vector3d camera_position(const DroneState& state, const ExecutorParams& params);
+
+}  // namespace swarmsight::execution
