@@ -1,6 +1,9 @@
 # Camera simulator, pure part (issue 5): renders depth + gray + drone-id images
 # from a scene of tree cylinders and drone spheroids, and the fast geometric
 # detection mode that skips rendering. The DDS component goes on top.
+#
+# The fast mode samples the drone detector's noise model and its tests run the
+# image pipeline, so this library links swarmsight_drone_detector (pure too).
 swarmsight_add_library(NAME swarmsight_camera_sim
   SOURCES
     src/camera_renderer.cpp
@@ -10,7 +13,11 @@ swarmsight_add_library(NAME swarmsight_camera_sim
 swarmsight_add_gtest(NAME camera_sim_test
   SOURCES
     test/camera_renderer_test.cpp
-  LIBS swarmsight_camera_sim opencv_imgproc)
+    test/geometric_detections_test.cpp
+  LIBS swarmsight_camera_sim swarmsight_drone_detector opencv_imgproc)
+if(TARGET camera_sim_test)
+  target_include_directories(camera_sim_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../drone_detector/test)
+endif()
 
 # Calibration of the detection noise model against the renderer (see docs/perception.md).
 add_executable(calibrate_detection_noise bench/calibrate_detection_noise.cpp)

@@ -24,7 +24,7 @@ namespace swarmsight::perception {
 
 struct GeometricDetectionParams {
   double min_depth = 0.3;  ///< [m] target centre depth
-  double max_depth = 5.0;  ///< [m]
+  double max_depth = 4.6;  ///< [m] classical detector: components up to 4.5 m (surface) are kept
   int border_margin_px = 1;
   double min_visible_fraction = 0.5;
   bool report_ids = false;  ///< true: detections carry the true target id

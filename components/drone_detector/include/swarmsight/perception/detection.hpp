@@ -50,11 +50,11 @@ struct Detection {
 /// it so both modes agree, the detector reports it in no way but documents it.
 struct DetectionNoiseModel {
   double sigma_ray_0 = 0.002;     ///< [m]
-  double sigma_ray_k = 0.0016;    ///< [m^(1-p)]
+  double sigma_ray_k = 0.0019;    ///< [m^(1-p)]
   double sigma_ray_exponent = 3.0;  ///< [1] p
   double sigma_lateral_0 = 0.0012;  ///< [m]
-  double sigma_u_px = 0.22;       ///< [px] horizontal box-centre error
-  double sigma_v_px = 0.18;       ///< [px] vertical box-centre error
+  double sigma_u_px = 0.45;       ///< [px] horizontal box-centre error
+  double sigma_v_px = 0.2;        ///< [px] vertical box-centre error
   double bias_ray_k = 0.0;        ///< [1/m] mean error along the ray = bias_ray_k z^2
 
   template <class V>
