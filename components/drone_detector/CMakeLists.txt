@@ -6,10 +6,12 @@ swarmsight_add_library(NAME swarmsight_drone_detector
     src/depth_rule.cpp
     src/classical_box_detector.cpp
     src/drone_detector.cpp
+    src/yolo_onnx_box_detector.cpp
   LIBS swarmsight_common Eigen3::Eigen opencv_core opencv_imgproc opencv_dnn)
 
 swarmsight_add_gtest(NAME drone_detector_test
   SOURCES
     test/depth_rule_test.cpp
     test/drone_detector_test.cpp
+    test/yolo_onnx_box_detector_test.cpp
   LIBS swarmsight_drone_detector swarmsight_camera_sim)

@@ -1,0 +1,64 @@
+#pragma once
+// YOLOv8 box backend through cv::dnn (paper, Sec. V: YOLOv8 on a 2-channel
+// depth + gray image). Input: one NCHW float blob [1, 2, H, W] with channel 0
+// = depth / depth_norm (clipped to [0, 1], 0 = invalid) and channel 1 = gray /
+// 255, letterboxed (aspect kept, centred, padding 0 / 114/255). Output: the
+// YOLOv8 head [1, 4 + classes, anchors] with rows (cx, cy, w, h) in input
+// pixels followed by class scores; boxes above score_threshold go through NMS.
+//
+// Construction fails fast with std::runtime_error naming the model path and
+// the reason: no path, missing file, unreadable model, input size the model
+// does not accept, or an output that is not a YOLOv8 head.
+#include <string>
+#include <vector>
+
+#include <opencv2/dnn.hpp>
+
+#include "swarmsight/common/params.hpp"
+#include "swarmsight/perception/box_detector.hpp"
+
+namespace swarmsight::perception {
+
+struct YoloDetectorParams {
+  std::string model_path;
+  int input_width = 640;   ///< [px] network input, multiple of 32 for YOLOv8
+  int input_height = 480;  ///< [px]
+  double depth_norm = 5.0;       ///< [m] depth that maps to 1.0
+  double score_threshold = 0.5;  ///< [1]
+  double nms_threshold = 0.45;   ///< [1] IoU
+  int class_id = 0;              ///< drone class index; -1 = best class, any
+
+  template <class V>
+  void visit(V& v) {
+    v("model_path", model_path, "", "YOLOv8 ONNX model (2-channel depth + gray input)");
+    v("input_width", input_width, "px", "network input width", params::range(8, 4096));
+    v("input_height", input_height, "px", "network input height", params::range(8, 4096));
+    v("depth_norm", depth_norm, "m", "depth mapped to 1.0 in the input", params::positive());
+    v("score_threshold", score_threshold, "1", "minimum class score", params::range(0.0, 1.0));
+    v("nms_threshold", nms_threshold, "1", "IoU threshold of non-maximum suppression", params::range(0.0, 1.0));
+    v("class_id", class_id, "1", "class index of drones (-1: any class)", params::range(-1, 10000));
+  }
+};
+
+class YoloOnnxBoxDetector final : public BoxDetector {
+ public:
+  /// Throws std::runtime_error (path + reason) when the model cannot be used.
+  explicit YoloOnnxBoxDetector(const YoloDetectorParams& p);
+  std::vector<BoxCandidate> detect(const cv::Mat& depth_m, const cv::Mat& gray, const CameraIntrinsics& K) override;
+  std::string name() const override { return "yolo_onnx"; }
+  int classes() const { return classes_; }
+
+ private:
+  struct Letterbox {
+    double scale = 1.0;
+    int pad_x = 0, pad_y = 0;
+  };
+  Letterbox make_blob(const cv::Mat& depth_m, const cv::Mat& gray);
+
+  YoloDetectorParams p_;
+  cv::dnn::Net net_;
+  int classes_ = 0;
+  cv::Mat blob_, plane_d_, plane_g_;
+};
+
+}  // namespace swarmsight::perception
