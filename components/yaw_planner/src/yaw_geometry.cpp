@@ -9,19 +9,28 @@
 
 namespace swarmsight::planning {
 
+Eigen::Matrix2d ellipse_factor(const Eigen::Matrix2d& C, double s) {
+  // Eigen-decomposition of the xy covariance (paper eq. "xy covariance");
+  // negative eigenvalues from round-off are clamped to 0.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+  es.computeDirect(0.5 * (C + C.transpose()));
+  return es.eigenvectors() * (s * es.eigenvalues().cwiseMax(0.0)).cwiseSqrt().asDiagonal();
+}
+
 EllipseBearings ellipse_bearings(const Eigen::Vector2d& p_O, const Eigen::Vector2d& p_T,
                                  const Eigen::Matrix2d& C, double s) {
+  return ellipse_bearings_from_factor(p_O, p_T, ellipse_factor(C, s));
+}
+
+EllipseBearings ellipse_bearings_from_factor(const Eigen::Vector2d& p_O, const Eigen::Vector2d& p_T,
+                                             const Eigen::Matrix2d& L) {
   EllipseBearings b;
   const Eigen::Vector2d d = p_T - p_O;
   const double dist2 = d.squaredNorm();
   b.centre = dist2 > 0.0 ? std::atan2(d.y(), d.x()) : 0.0;
 
-  // Eigen-decomposition of the xy covariance (paper eq. "xy covariance"):
-  // L = V·diag(sqrt(s·λ)) maps the unit circle onto the ellipse.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
-  es.computeDirect(0.5 * (C + C.transpose()));
-  const Eigen::Vector2d sq = (s * es.eigenvalues().cwiseMax(0.0)).cwiseSqrt();
-  const Eigen::Matrix2d L = es.eigenvectors() * sq.asDiagonal();
+  // Semi-axis lengths (column norms of L, which has orthogonal columns).
+  const Eigen::Vector2d sq = L.colwise().norm().transpose();
   const double det_L = L.determinant();
   const Eigen::Vector2d g = L.transpose() * Eigen::Vector2d(-d.y(), d.x());  // Lᵀ Jᵀ d
   const double g_norm = g.norm();
@@ -63,8 +72,14 @@ EllipseBearings ellipse_bearings(const Eigen::Vector2d& p_O, const Eigen::Vector
 
 YawSolution solve_yaw(const Eigen::Vector2d& p_O, double current_yaw, const Eigen::Vector2d& p_T,
                       const Eigen::Matrix2d& C, double s, double horizontal_fov) {
+  return solve_yaw_from_factor(p_O, current_yaw, p_T, ellipse_factor(C, s), horizontal_fov);
+}
+
+YawSolution solve_yaw_from_factor(const Eigen::Vector2d& p_O, double current_yaw,
+                                  const Eigen::Vector2d& p_T, const Eigen::Matrix2d& L,
+                                  double horizontal_fov) {
   YawSolution sol;
-  sol.bearings = ellipse_bearings(p_O, p_T, C, s);
+  sol.bearings = ellipse_bearings_from_factor(p_O, p_T, L);
   const EllipseBearings& b = sol.bearings;
   const double h = 0.5 * horizontal_fov;
   const double psi = wrap_angle(current_yaw);

@@ -125,11 +125,13 @@ std::vector<ObservationTask> YawPlanner::plan(double t_now, const std::vector<Dr
   diag_trace_.resize(drones.size());
   for (std::size_t i = 0; i < drones.size(); ++i)
     diag_trace_[i] = P.block<3, 3>(3 * i, 3 * i).trace();
-  // tr_ij = tr P_ii + tr P_jj − 2 tr P_ij (tr P_ji = tr P_ijᵀ): 3 reads per
-  // pair; the full 3×3 block only for the few pairs above the threshold.
+  // tr_ij = tr P_ii + tr P_jj − 2 tr P_ji (tr P_ij = tr P_jiᵀ, P symmetric):
+  // 3 reads per pair; the full 3×3 block only for pairs above the threshold.
+  // Reading P_ji (column block i) makes the pair loop, which holds i and
+  // walks j upward, stream down three columns instead of jumping columns.
   const auto trace = [&](std::size_t i, std::size_t j) {
     return diag_trace_[i] + diag_trace_[j] -
-           2.0 * (P(3 * i, 3 * j) + P(3 * i + 1, 3 * j + 1) + P(3 * i + 2, 3 * j + 2));
+           2.0 * (P(3 * j, 3 * i) + P(3 * j + 1, 3 * i + 1) + P(3 * j + 2, 3 * i + 2));
   };
   const auto rel_cov = [&](std::size_t i, std::size_t j) -> Eigen::Matrix3d {
     return P.block<3, 3>(3 * i, 3 * i) + P.block<3, 3>(3 * j, 3 * j) -
@@ -139,9 +141,9 @@ std::vector<ObservationTask> YawPlanner::plan(double t_now, const std::vector<Dr
   // three cache misses per pair. Prefetching a few pairs ahead overlaps them.
   const auto prefetch = [&](std::size_t i, std::size_t j) {
 #if defined(__GNUC__)
-    __builtin_prefetch(&P(3 * i, 3 * j));
-    __builtin_prefetch(&P(3 * i + 1, 3 * j + 1));
-    __builtin_prefetch(&P(3 * i + 2, 3 * j + 2));
+    __builtin_prefetch(&P(3 * j, 3 * i));
+    __builtin_prefetch(&P(3 * j + 1, 3 * i + 1));
+    __builtin_prefetch(&P(3 * j + 2, 3 * i + 2));
 #endif
   };
   return plan_impl(t_now, drones, rel_cov, trace, prefetch);
@@ -310,15 +312,15 @@ std::vector<ObservationTask> YawPlanner::plan_impl(double t_now,
         ++counters_.bad_covariance;
         continue;
       }
-      const Eigen::Matrix2d C_xy = C.topLeftCorner<2, 2>();
+      const Eigen::Matrix2d L = ellipse_factor(C.topLeftCorner<2, 2>(), chi2_scale_);
       const DroneInput& di = drones[c.i];
       const DroneInput& dj = drones[c.j];
       // Both orderings (paper V-A); cov(x̂_i − x̂_j) = cov(x̂_j − x̂_i).
       YawSolution si, sj;
       if (free_i)
-        si = solve_yaw(di.p_W.head<2>(), di.yaw, dj.p_W.head<2>(), C_xy, chi2_scale_, fov);
+        si = solve_yaw_from_factor(di.p_W.head<2>(), di.yaw, dj.p_W.head<2>(), L, fov);
       if (free_j)
-        sj = solve_yaw(dj.p_W.head<2>(), dj.yaw, di.p_W.head<2>(), C_xy, chi2_scale_, fov);
+        sj = solve_yaw_from_factor(dj.p_W.head<2>(), dj.yaw, di.p_W.head<2>(), L, fov);
       bool i_observes = free_i;
       if (free_i && free_j) {
         const double ai = std::abs(si.delta), aj = std::abs(sj.delta);

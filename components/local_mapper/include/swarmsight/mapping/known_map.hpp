@@ -33,7 +33,7 @@ struct KnownMapParams {
   double resolution = 0.2;       ///< [m] voxel edge length
   double max_range = 8.0;        ///< [m] depth beyond this only clears free space up to it
   double min_depth = 0.1;        ///< [m] smaller depths are invalid (stereo blind zone)
-  int pixel_stride = 4;          ///< [px] use every stride-th pixel in u and v
+  int pixel_stride = 8;          ///< [px] use every stride-th pixel in u and v (8: 1.2° at 640 px, 80°)
   double prob_hit = 0.7;         ///< [1] occupancy probability of a hit
   double prob_miss = 0.4;        ///< [1] occupancy probability of a miss (free ray)
   int drone_mask_margin = 4;     ///< [px] grow each drone bounding box by this on every side

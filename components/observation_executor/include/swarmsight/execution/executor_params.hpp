@@ -37,7 +37,7 @@ struct ExecutorParams {
     v("stationary_speed", stationary_speed, "m/s",
       "a trajectory ending below this speed never leaves the known map", params::non_negative());
     v("turn_timeout_slack", turn_timeout_slack, "s",
-      "abort if the desired yaw is not reached by 2|dpsi|/omega + this", params::positive());
+      "abort if the desired yaw is not reached by 2*abs(dpsi)/omega + this", params::positive());
     v("camera_offset_B", camera_offset_B, "m", "camera position in the body frame (FLU)");
   }
 };

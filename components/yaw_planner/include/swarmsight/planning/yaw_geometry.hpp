@@ -32,6 +32,15 @@ struct EllipseBearings {
 EllipseBearings ellipse_bearings(const Eigen::Vector2d& p_O, const Eigen::Vector2d& p_T,
                                  const Eigen::Matrix2d& C, double s);
 
+/// L = V·diag(sqrt(s·λ)) for C = V Λ Vᵀ: maps the unit circle onto the
+/// ellipse boundary. Both orderings of a pair share it (cov(x̂_i − x̂_j) is
+/// symmetric in i, j), so the planner computes it once.
+Eigen::Matrix2d ellipse_factor(const Eigen::Matrix2d& C, double s);
+
+/// ellipse_bearings with a precomputed factor L (see ellipse_factor).
+EllipseBearings ellipse_bearings_from_factor(const Eigen::Vector2d& p_O, const Eigen::Vector2d& p_T,
+                                             const Eigen::Matrix2d& L);
+
 struct YawSolution {
   double desired_yaw = 0.0;  ///< [rad] wrapped to (-pi, pi]
   double delta = 0.0;        ///< [rad] angle_diff(desired_yaw, current_yaw), the turn
@@ -50,5 +59,10 @@ struct YawSolution {
 /// centred on the bearing to p_T, partial (if p_O == p_T, no turn).
 YawSolution solve_yaw(const Eigen::Vector2d& p_O, double current_yaw, const Eigen::Vector2d& p_T,
                       const Eigen::Matrix2d& C, double s, double horizontal_fov);
+
+/// solve_yaw with a precomputed factor L (see ellipse_factor).
+YawSolution solve_yaw_from_factor(const Eigen::Vector2d& p_O, double current_yaw,
+                                  const Eigen::Vector2d& p_T, const Eigen::Matrix2d& L,
+                                  double horizontal_fov);
 
 }  // namespace swarmsight::planning
