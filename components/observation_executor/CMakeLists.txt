@@ -8,4 +8,8 @@ swarmsight_add_gtest(NAME observation_executor_test
   SOURCES test/validity_checks_test.cpp test/observation_executor_test.cpp
   LIBS swarmsight_observation_executor)
 
+swarmsight_add_gtest(NAME planner_docs_test
+  SOURCES test/planner_docs_test.cpp
+  LIBS swarmsight_observation_executor)
+
 swarmsight_add_bench(SOURCES bench/validity_bench.cpp LIBS swarmsight_observation_executor)
