@@ -22,3 +22,6 @@ endif()
 # Calibration of the detection noise model against the renderer (see docs/perception.md).
 add_executable(calibrate_detection_noise bench/calibrate_detection_noise.cpp)
 target_link_libraries(calibrate_detection_noise PRIVATE swarmsight_camera_sim swarmsight_drone_detector)
+
+swarmsight_add_bench(SOURCES bench/perception_bench.cpp
+  LIBS swarmsight_camera_sim swarmsight_drone_detector)

@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 
+#include "swarmsight/common/check.hpp"
+
 namespace swarmsight::perception {
 namespace {
 
@@ -79,6 +81,8 @@ bool screen_rect(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eig
 
 CameraRenderer::CameraRenderer(const CameraSimParams& p, const CameraMount& mount)
     : p_(p), K_(p.camera.intrinsics()), mount_(mount), rng_(static_cast<uint64_t>(p.seed)) {
+  SWARMSIGHT_CHECK(K_.valid(), "CameraRenderer: intrinsics must be finite and positive (validate CameraSimParams)");
+  SWARMSIGHT_CHECK(p.noise_block_px >= 1, "CameraRenderer: noise_block_px >= 1");
   normal_table_.resize(kTableSize);
   std::normal_distribution<float> n01(0.0f, 1.0f);
   for (float& x : normal_table_) x = n01(rng_);
@@ -92,6 +96,18 @@ CameraRenderer::CameraRenderer(const CameraSimParams& p, const CameraMount& moun
 void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Vector3d& p_WB,
                             const Eigen::Matrix3d& R_WB, RenderedFrame& out) {
   const int W = K_.width, H = K_.height;
+  ++frames_;
+  if (!p_WB.allFinite() || !R_WB.allFinite()) {
+    // Bad pose: an all-invalid frame (no surface), counted, never a crash.
+    ++bad_poses_;
+    out.depth_m.create(H, W, CV_32FC1);
+    out.depth_m.setTo(0.0f);
+    out.gray.create(H, W, CV_8UC1);
+    out.gray.setTo(0);
+    out.drone_id.create(H, W, CV_32SC1);
+    out.drone_id.setTo(kNoDrone);
+    return;
+  }
   const Eigen::Matrix3d R_WC = R_WB * mount_.R_BC;
   const Eigen::Matrix3d R_CW = R_WC.transpose();
   const Eigen::Vector3d p_WC = p_WB + R_WB * mount_.p_BC;
@@ -132,6 +148,11 @@ void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Ve
 
   // Trees: ray vs vertical cylinder in the xy plane, then the height test.
   for (const TreeCylinder& tr : scene.trees) {
+    if (!(std::isfinite(tr.x) && std::isfinite(tr.y) && std::isfinite(tr.radius) && std::isfinite(tr.z_min) &&
+          std::isfinite(tr.z_max) && tr.radius > 0.0)) {
+      ++bad_objects_;
+      continue;
+    }
     const Eigen::Vector2d dxy(tr.x - p_WC.x(), tr.y - p_WC.y());
     const double dist = dxy.norm();
     if (dist <= tr.radius || dist - tr.radius > far) continue;
@@ -174,6 +195,10 @@ void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Ve
   // Other drones: ray vs ellipsoid in the drone's scaled body frame.
   for (const DroneShape& dr : scene.drones) {
     if (dr.id == observer_id) continue;
+    if (!dr.p_WD.allFinite() || !dr.R_WD.allFinite() || !dr.semi_axes.allFinite()) {
+      ++bad_objects_;
+      continue;
+    }
     const double R = dr.semi_axes.maxCoeff();
     if ((dr.p_WD - p_WC).norm() - R > far || !(dr.semi_axes.minCoeff() > 0.0)) continue;
     Rect r;

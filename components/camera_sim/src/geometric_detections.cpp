@@ -83,10 +83,11 @@ std::vector<Detection> geometric_detections(const Scene& scene, int observer_id,
                                             std::mt19937_64& rng, std::vector<int>* truth_ids) {
   std::vector<Detection> out;
   if (truth_ids) truth_ids->clear();
+  if (!p_WB.allFinite() || !R_WB.allFinite()) return out;
   const Eigen::Matrix3d R_WC = R_WB * mount.R_BC;
   const Eigen::Vector3d p_WC = p_WB + R_WB * mount.p_BC;
   for (const DroneShape& d : scene.drones) {
-    if (d.id == observer_id) continue;
+    if (d.id == observer_id || !d.p_WD.allFinite() || !d.semi_axes.allFinite()) continue;
     const Eigen::Vector3d p_CT_C = R_WC.transpose() * (d.p_WD - p_WC);
     const double z = p_CT_C.z();
     if (!(z >= p.min_depth && z <= p.max_depth)) continue;

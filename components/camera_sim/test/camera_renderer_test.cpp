@@ -126,6 +126,23 @@ TEST(CameraRenderer, SameSeedGivesTheSameFrames) {
   EXPECT_EQ(cv::norm(fa.gray, fb.gray, cv::NORM_INF), 0.0);
 }
 
+TEST(CameraRenderer, RendersAnAllInvalidFrameForANaNPoseAndCountsIt) {
+  CameraRenderer sut(CameraSimParams{}, CameraMount{});
+  const RenderedFrame f =
+      sut.render(one_drone_at({2.0, 0.0, 1.5}), 0, Eigen::Vector3d(std::nan(""), 0.0, 1.5), kLevel);
+  EXPECT_EQ(cv::countNonZero(f.depth_m), 0);
+  EXPECT_EQ(sut.bad_poses(), 1u);
+}
+
+TEST(CameraRenderer, SkipsAndCountsADroneWithNaNPosition) {
+  CameraRenderer sut(noiseless(), CameraMount{});
+  Scene s = one_drone_at({2.0, 0.0, 1.52});
+  s.drones.push_back({9, Eigen::Vector3d(std::nan(""), 0.0, 0.0), kLevel, {0.15, 0.15, 0.05}});
+  const RenderedFrame f = sut.render(s, 0, kObserver, kLevel);
+  EXPECT_EQ(f.drone_id.at<int>(243, 321), 7);
+  EXPECT_EQ(sut.bad_objects(), 1u);
+}
+
 TEST(DepthToMm, RoundsMetresToMillimetresAndKeepsInvalidZero) {
   cv::Mat m = (cv::Mat_<float>(1, 3) << 0.0f, 1.2344f, 2.5f);
   const cv::Mat sut = depth_to_mm(m);

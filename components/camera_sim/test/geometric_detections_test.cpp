@@ -66,6 +66,13 @@ TEST(GeometricDetections, DetectsADroneWhenLessThanHalfIsHidden) {
   EXPECT_EQ(detect(s, rng).size(), 1u);
 }
 
+TEST(GeometricDetections, ReturnsNothingForANaNObserverPose) {
+  std::mt19937_64 rng(1);
+  const auto sut = geometric_detections(scene_with_targets({{2.0, 0.0, 0.0}}), 0, Eigen::Vector3d(0.0, std::nan(""), 1.5),
+                                        kLevel, CameraIntrinsics{}, CameraMount{}, GeometricDetectionParams{}, rng);
+  EXPECT_TRUE(sut.empty());
+}
+
 TEST(GeometricDetections, ReportsTrueIdsWhenConfigured) {
   GeometricDetectionParams p;
   p.report_ids = true;

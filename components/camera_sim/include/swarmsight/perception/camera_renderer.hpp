@@ -68,7 +68,8 @@ class CameraRenderer {
   CameraRenderer(const CameraSimParams& p, const CameraMount& mount);
 
   /// Renders what drone `observer_id` (not drawn itself) sees from its true
-  /// body pose (p_WB, R_WB). Reuses `out`'s buffers.
+  /// body pose (p_WB, R_WB). Reuses `out`'s buffers. A NaN/Inf pose gives an
+  /// all-invalid frame and NaN/Inf objects are skipped; both are counted.
   void render(const Scene& scene, int observer_id, const Eigen::Vector3d& p_WB, const Eigen::Matrix3d& R_WB,
               RenderedFrame& out);
   RenderedFrame render(const Scene& scene, int observer_id, const Eigen::Vector3d& p_WB,
@@ -81,6 +82,11 @@ class CameraRenderer {
   const CameraIntrinsics& intrinsics() const { return K_; }
   const CameraMount& mount() const { return mount_; }
   const CameraSimParams& params() const { return p_; }
+  uint64_t frames() const { return frames_; }
+  /// Frames rendered all-invalid because the pose was NaN/Inf.
+  uint64_t bad_poses() const { return bad_poses_; }
+  /// Scene objects skipped because of NaN/Inf or non-positive sizes (per frame).
+  uint64_t bad_objects() const { return bad_objects_; }
 
  private:
   CameraSimParams p_;
@@ -92,6 +98,7 @@ class CameraRenderer {
   std::vector<float> block_noise_;
   std::vector<int> block_col_;
   cv::Mat zbuf_, shade_;
+  uint64_t frames_ = 0, bad_poses_ = 0, bad_objects_ = 0;
 };
 
 /// 32FC1 metres -> 16UC1 millimetres (rounded; 0 stays 0, > 65.535 m -> 0).
