@@ -63,6 +63,58 @@ bool Forest::segment_blocked(const Eigen::Vector3d& a_W, const Eigen::Vector3d& 
   return blocked;
 }
 
+std::vector<Eigen::Vector3d> Forest::visible_surface_points(const Eigen::Vector3d& p_WC, double yaw, double fov_h,
+                                                            double fov_v, double range, double spacing,
+                                                            bool occlusion) const {
+  std::vector<Eigen::Vector3d> out;
+  if (!p_WC.allFinite() || !std::isfinite(yaw) || !(range > 0.0) || !(spacing > 0.0)) return out;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double tan_h = std::tan(0.5 * std::min(fov_h, 3.1)), tan_v = std::tan(0.5 * std::min(fov_v, 3.1));
+  std::vector<std::size_t> near;
+  for_each_in_x(p_WC.x() - range, p_WC.x() + range, [&](std::size_t i, const Tree& t) {
+    if (std::hypot(t.x - p_WC.x(), t.y - p_WC.y()) - t.radius <= range) near.push_back(i);
+  });
+  for (const std::size_t i : near) {
+    const Tree& t = trees_[i];
+    const int n_around = std::max(8, static_cast<int>(std::ceil(2.0 * 3.14159265358979323846 * t.radius / spacing)));
+    const int n_up = static_cast<int>(std::floor(t.height / spacing)) + 1;
+    for (int a = 0; a < n_around; ++a) {
+      const double th = 2.0 * 3.14159265358979323846 * a / n_around;
+      const Eigen::Vector2d n(std::cos(th), std::sin(th));
+      const Eigen::Vector2d q(t.x + t.radius * n.x(), t.y + t.radius * n.y());
+      const Eigen::Vector2d to_cam = p_WC.head<2>() - q;
+      if (n.dot(to_cam) <= 0.0) continue;  // the back of the trunk
+      // Body-frame (FLU) coordinates of the point seen from the camera.
+      const double fwd = c * -to_cam.x() + s * -to_cam.y();
+      const double left = -s * -to_cam.x() + c * -to_cam.y();
+      if (fwd <= 0.0 || std::abs(left) > tan_h * fwd) continue;
+      for (int k = 0; k < n_up; ++k) {
+        const Eigen::Vector3d p(q.x(), q.y(), std::min(t.height, k * spacing));
+        const double up = p.z() - p_WC.z();
+        if (std::abs(up) > tan_v * fwd) continue;
+        if ((p - p_WC).norm() > range) continue;
+        bool hidden = false;
+        if (occlusion) {
+          for (const std::size_t j : near) {
+            if (j == i) continue;
+            const Tree& o = trees_[j];
+            const Eigen::Vector2d ab = q - p_WC.head<2>();
+            const Eigen::Vector2d co(o.x - p_WC.x(), o.y - p_WC.y());
+            const double u = std::clamp(co.dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+            if ((u * ab - co).squaredNorm() < o.radius * o.radius &&
+                p_WC.z() + u * (p.z() - p_WC.z()) <= o.height) {
+              hidden = true;
+              break;
+            }
+          }
+        }
+        if (!hidden) out.push_back(p);
+      }
+    }
+  }
+  return out;
+}
+
 Forest generate_forest(const ForestParams& params, std::uint64_t seed, ForestStats* stats) {
   Rng rng(derive_seed(seed, 0xF0125EULL));
   std::vector<Tree> trees;

@@ -97,3 +97,43 @@ TEST(Forest, BlocksASegmentThroughATrunk) {
 
 }  // namespace
 }  // namespace swarmsight::sim
+
+namespace swarmsight::sim {
+namespace {
+
+constexpr double kFovH = 80.0 * 3.14159265358979323846 / 180.0;
+constexpr double kFovV = 60.0 * 3.14159265358979323846 / 180.0;
+
+TEST(ForestSurfacePoints, SeesTheFacingSideOfATrunkAheadWithinRangeAndFov) {
+  const Forest sut({Tree{3.0, 0.0, 0.2, 6.0}});
+  const Eigen::Vector3d p_WC(0.0, 0.0, 1.5);
+  const auto points = sut.visible_surface_points(p_WC, 0.0, kFovH, kFovV, 5.0, 0.1);
+  ASSERT_GT(points.size(), 50u);
+  for (const auto& p : points) {
+    EXPECT_NEAR(std::hypot(p.x() - 3.0, p.y()), 0.2, 1e-9);  // on the surface
+    EXPECT_LT(p.x(), 3.0);                                   // the side facing the camera
+    EXPECT_LE((p - p_WC).norm(), 5.0);
+    EXPECT_LE(std::abs(p.z() - 1.5), std::tan(0.5 * kFovV) * p.x() + 1e-9);
+  }
+}
+
+TEST(ForestSurfacePoints, SeesNothingBehindTheCameraOrOutOfRange) {
+  const Forest sut({Tree{-3.0, 0.0, 0.2, 6.0}, Tree{9.0, 0.0, 0.2, 6.0}});
+  EXPECT_TRUE(sut.visible_surface_points({0.0, 0.0, 1.5}, 0.0, kFovH, kFovV, 5.0, 0.1).empty());
+  // Turned around, the first trunk is in view.
+  EXPECT_FALSE(sut.visible_surface_points({0.0, 0.0, 1.5}, 3.14159265358979323846, kFovH, kFovV, 5.0, 0.1).empty());
+}
+
+TEST(ForestSurfacePoints, DropsPointsHiddenBehindAnotherTrunk) {
+  const Forest sut({Tree{2.0, 0.0, 0.3, 6.0}, Tree{4.0, 0.0, 0.2, 6.0}});
+  const auto with = sut.visible_surface_points({0.0, 0.0, 1.5}, 0.0, kFovH, kFovV, 5.0, 0.05, true);
+  const auto without = sut.visible_surface_points({0.0, 0.0, 1.5}, 0.0, kFovH, kFovV, 5.0, 0.05, false);
+  int far_with = 0, far_without = 0;
+  for (const auto& p : with) far_with += p.x() > 3.0 ? 1 : 0;
+  for (const auto& p : without) far_without += p.x() > 3.0 ? 1 : 0;
+  EXPECT_GT(far_without, 0);
+  EXPECT_EQ(far_with, 0);  // the 0.3 m trunk at 2 m hides the 0.2 m trunk at 4 m entirely
+}
+
+}  // namespace
+}  // namespace swarmsight::sim

@@ -40,6 +40,16 @@ class Forest {
   /// `margin` (for line-of-sight / occlusion tests of the geometric detector).
   bool segment_blocked(const Eigen::Vector3d& a_W, const Eigen::Vector3d& b_W, double margin = 0.0) const;
 
+  /// Points on trunk surfaces that a level forward camera at p_WC with heading
+  /// `yaw` would see: within `range`, inside the horizontal and vertical FoV
+  /// [rad], on the side of each trunk facing the camera, every `spacing`
+  /// metres around and up the trunk; with `occlusion`, points hidden behind
+  /// another trunk are dropped. For filling a known map (local_mapper) from
+  /// the true obstacles without rendering depth images.
+  std::vector<Eigen::Vector3d> visible_surface_points(const Eigen::Vector3d& p_WC, double yaw, double fov_h,
+                                                      double fov_v, double range, double spacing,
+                                                      bool occlusion = true) const;
+
   /// Calls f(index, tree) for every tree whose x is within [x_lo, x_hi].
   template <class F>
   void for_each_in_x(double x_lo, double x_hi, F&& f) const {
