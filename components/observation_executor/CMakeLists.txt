@@ -6,6 +6,7 @@ swarmsight_add_library(NAME swarmsight_observation_executor
 
 swarmsight_add_gtest(NAME observation_executor_test
   SOURCES test/validity_checks_test.cpp test/observation_executor_test.cpp
+          test/planner_executor_loop_test.cpp
   LIBS swarmsight_observation_executor)
 
 swarmsight_add_gtest(NAME planner_docs_test
