@@ -45,6 +45,15 @@ foreach(f ${idl_files})
   string(APPEND traits_text "#include \"${rel_dir}/${type}PubSubTypes.h\"\n")
   string(APPEND traits_text "template <> struct swarmsight::msgs::Traits<${pkg_dir}::msg::${type}> {\n  using PubSubType = ${pkg_dir}::msg::${type}PubSubType;\n  static constexpr const char* ros_name() { return \"${pkg_dir}/msg/${type}\"; }\n};\n")
 endforeach()
+# SWARMSIGHT_FOR_EACH_MSG(X) calls X(cpp_type) for every type (tests, tools).
+string(APPEND traits_text "\n#define SWARMSIGHT_FOR_EACH_MSG(X) \\\n")
+foreach(f ${idl_files})
+  get_filename_component(type ${f} NAME_WE)
+  get_filename_component(rel_dir ${f} DIRECTORY)
+  get_filename_component(pkg_dir ${rel_dir} DIRECTORY)
+  string(APPEND traits_text "  X(${pkg_dir}::msg::${type}) \\\n")
+endforeach()
+string(APPEND traits_text "\n")
 file(GENERATE OUTPUT ${traits} CONTENT "${traits_text}")
 
 # One shared library: the container and every component .so must share a single
@@ -55,3 +64,5 @@ target_link_libraries(swarmsight_msgs PUBLIC fastrtps fastcdr)
 # Generated code is not ours to warn about.
 target_compile_options(swarmsight_msgs PRIVATE -w)
 set_property(GLOBAL PROPERTY SWARMSIGHT_IDL_FILES "${idl_files}")
+
+swarmsight_add_gtest(NAME msgs_test SOURCES test/msgs_test.cpp LIBS swarmsight_msgs)

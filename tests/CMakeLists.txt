@@ -1,1 +1,33 @@
-# integration tests
+# Integration, multi-process, stress and fault tests (unit tests sit beside the code).
+add_library(swarmsight_test_support STATIC support/test_support.cpp)
+target_include_directories(swarmsight_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(swarmsight_test_support PUBLIC swarmsight_runtime)
+target_compile_definitions(swarmsight_test_support PRIVATE
+  SWARMSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SWARMSIGHT_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+# FAKE components, only for the loader tests; kept out of lib/swarmsight.
+set(fake_dir ${CMAKE_BINARY_DIR}/tests/fake_components)
+foreach(fake fake_throwing fake_misnamed)
+  add_library(${fake} MODULE fakes/${fake}_component.cpp)
+  target_link_libraries(${fake} PRIVATE swarmsight_runtime)
+  set_target_properties(${fake} PROPERTIES OUTPUT_NAME swarmsight_${fake} PREFIX "lib"
+    LIBRARY_OUTPUT_DIRECTORY ${fake_dir})
+endforeach()
+# A file that is not a shared library at all.
+file(WRITE ${fake_dir}/libswarmsight_fake_corrupt.so "not an ELF file\n")
+
+swarmsight_add_gtest(NAME container_load_test
+  SOURCES integration/container_load_test.cpp
+  LIBS swarmsight_test_support
+  LABELS integration)
+target_compile_definitions(container_load_test PRIVATE SWARMSIGHT_FAKE_COMPONENT_DIR="${fake_dir}")
+add_dependencies(container_load_test fake_throwing fake_misnamed swarmsight_component_state_publisher
+  swarmsight_component_swarm_monitor)
+
+swarmsight_add_gtest(NAME multi_process_test
+  SOURCES integration/multi_process_test.cpp
+  LIBS swarmsight_test_support
+  LABELS integration
+  TIMEOUT 120)
+add_dependencies(multi_process_test swarmsight fake_throwing)
+target_compile_definitions(multi_process_test PRIVATE SWARMSIGHT_FAKE_COMPONENT_DIR="${fake_dir}")

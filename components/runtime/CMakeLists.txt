@@ -24,6 +24,7 @@ target_link_libraries(swarmsight_runtime PUBLIC swarmsight_msgs swarmsight_commo
 set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN")
 
 swarmsight_add_command(NAME container SOURCES cli/container_command.cpp LIBS swarmsight_runtime)
+swarmsight_add_command(NAME swarm SOURCES cli/swarm_command.cpp LIBS swarmsight_runtime)
 
 swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp

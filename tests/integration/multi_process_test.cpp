@@ -1,0 +1,134 @@
+// Real containers as separate processes on loopback: discovery, exchange,
+// clean stop on SIGTERM/SIGINT, and load failures as exit codes.
+#include <signal.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+#include "test_support.hpp"
+
+namespace swarmsight {
+namespace {
+
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+using runtime::ProcessGroup;
+
+class MultiProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::unique_domain();
+    dir_ = testing::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override {
+    group_.stop_all(3s);
+    runtime::clean_stale_shm();
+  }
+  std::string write_config(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  size_t start_drone(uint32_t id, const std::string& config) {
+    return group_.spawn("drone_" + std::to_string(id),
+                        {testing::swarmsight_binary(), "container", "--drone-id", std::to_string(id), "--config", config},
+                        {"SWARMSIGHT_COMPONENT_PATH=" SWARMSIGHT_FAKE_COMPONENT_DIR},
+                        dir_ + "/drone_" + std::to_string(id) + ".log");
+  }
+  std::string log_of(uint32_t id) { return testing::read_file(dir_ + "/drone_" + std::to_string(id) + ".log"); }
+
+  std::string dir_;
+  ProcessGroup group_;
+};
+
+TEST_F(MultiProcess, TwoContainersDiscoverEachOtherAndStopCleanlyOnSigterm) {
+  const auto cfg = testing::source_dir() + "/config/containers/heartbeat.yaml";
+  const size_t a = start_drone(1, cfg);
+  const size_t b = start_drone(2, cfg);
+
+  testing::TestParticipant tp;
+  testing::Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, runtime::QosPreset::kState);
+  ASSERT_TRUE(states.wait_for(
+      [](const auto& v) {
+        std::set<uint32_t> ids;
+        for (const auto& s : v) ids.insert(s.drone_id());
+        return ids.count(1) && ids.count(2);
+      },
+      15s))
+      << "no states from both containers";
+  // Each container must have heard the other, not just the probe: wait for
+  // their monitors to report it on /swarm/status.
+  testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus,
+                                                               runtime::QosPreset::kStatus);
+  auto heard = [](const std::vector<swarmsight_msgs::msg::ComponentStatus>& v, uint32_t who, uint32_t whom) {
+    for (const auto& s : v) {
+      if (s.drone_id() != who || s.component_name() != "swarm_monitor") continue;
+      for (size_t i = 0; i < s.counter_names().size(); ++i)
+        if (s.counter_names()[i] == "drone_" + std::to_string(whom) + ".received" && s.counter_values()[i] > 0)
+          return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(status.wait_for([&](const auto& v) { return heard(v, 1, 2) && heard(v, 2, 1); }, 15s))
+      << "the containers did not hear each other";
+
+  const auto t0 = std::chrono::steady_clock::now();
+  group_.signal(a, SIGTERM);
+  group_.signal(b, SIGTERM);
+  ASSERT_TRUE(group_.wait_all(5s));
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(stop_s, 2.0) << "containers must stop within 2 s of SIGTERM";
+  EXPECT_EQ(group_.children()[a].exit_code, 0) << log_of(1);
+  EXPECT_EQ(group_.children()[b].exit_code, 0) << log_of(2);
+  EXPECT_THAT(log_of(1), HasSubstr("summary drone_1 swarm_monitor: 1 peer(s); drone_2"));
+  EXPECT_THAT(log_of(2), HasSubstr("summary drone_2 swarm_monitor: 1 peer(s); drone_1"));
+  EXPECT_THAT(log_of(1), HasSubstr("stopped on SIGTERM"));
+}
+
+TEST_F(MultiProcess, SigintStopsCleanlyToo) {
+  const size_t a = start_drone(3, testing::source_dir() + "/config/containers/heartbeat.yaml");
+  testing::TestParticipant tp;
+  testing::Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, runtime::QosPreset::kState);
+  ASSERT_TRUE(states.wait_for([](const auto& v) { return !v.empty(); }, 15s));
+  group_.signal(a, SIGINT);
+  ASSERT_TRUE(group_.wait_all(3s));
+  EXPECT_EQ(group_.children()[a].exit_code, 0);
+  EXPECT_THAT(log_of(3), HasSubstr("stopped on SIGINT"));
+}
+
+TEST_F(MultiProcess, ComponentThatThrowsMakesTheContainerExitNonZeroWithItsName) {
+  const auto cfg = write_config("bad.yaml", "components:\n  - component: fake_throwing\n");
+  const size_t a = start_drone(4, cfg);
+  ASSERT_TRUE(group_.wait_all(10s)) << "container hung on a load error";
+  EXPECT_EQ(group_.children()[a].exit_code, 2);
+  EXPECT_EQ(group_.children()[a].term_signal, 0) << "must not crash";
+  EXPECT_THAT(log_of(4), HasSubstr("component 'fake_throwing' (fake_throwing): constructor failed: fake failure"));
+}
+
+TEST_F(MultiProcess, MalformedConfigExitsWithTwoAndNamesTheKey) {
+  const auto cfg = write_config("typo.yaml", "components:\n  - component: state_publisher\n    parms: {}\n");
+  const size_t a = start_drone(5, cfg);
+  ASSERT_TRUE(group_.wait_all(10s));
+  EXPECT_EQ(group_.children()[a].exit_code, 2);
+  EXPECT_THAT(log_of(5), HasSubstr("components[0]: unknown key 'parms'"));
+}
+
+TEST_F(MultiProcess, ContinueModeRunsTheRemainingComponents) {
+  const auto cfg = write_config("cont.yaml",
+                                "container: {on_load_error: continue}\n"
+                                "components:\n  - component: fake_throwing\n"
+                                "  - component: state_publisher\n    params: {source: hover}\n");
+  start_drone(6, cfg);
+  testing::TestParticipant tp;
+  testing::Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, runtime::QosPreset::kState);
+  EXPECT_TRUE(states.wait_for([](const auto& v) { return !v.empty() && v.back().drone_id() == 6; }, 15s));
+  group_.stop_all(3s);
+  EXPECT_EQ(group_.children()[0].exit_code, 0);
+  EXPECT_THAT(log_of(6), HasSubstr("continuing without it"));
+}
+
+}  // namespace
+}  // namespace swarmsight

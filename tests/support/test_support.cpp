@@ -1,0 +1,65 @@
+#include "test_support.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <filesystem>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+namespace swarmsight::testing {
+
+int unique_domain() {
+  static const int d = [] {
+    const int dom = 20 + static_cast<int>(getpid() % 200);
+    setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(dom).c_str(), 1);
+    return dom;
+  }();
+  return d;
+}
+
+std::string source_dir() { return SWARMSIGHT_SOURCE_DIR; }
+std::string binary_dir() { return SWARMSIGHT_BINARY_DIR; }
+std::string swarmsight_binary() { return binary_dir() + "/bin/swarmsight"; }
+
+bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds deadline,
+                std::chrono::milliseconds poll) {
+  const auto end = std::chrono::steady_clock::now() + deadline;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() >= end) return pred();
+    std::this_thread::sleep_for(poll);  // polling interval of a condition, not synchronisation
+  }
+  return true;
+}
+
+TestParticipant::TestParticipant(const std::string& name, runtime::DdsConfig cfg) {
+  cfg.domain_id = unique_domain();
+  runtime::ParticipantIdentity id{9999, false, "tool"};
+  participant_ = runtime::create_participant(cfg, name, id);
+  publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
+  topics_ = std::make_unique<runtime::TopicCache>(participant_);
+}
+
+TestParticipant::~TestParticipant() {
+  topics_.reset();
+  participant_->delete_publisher(publisher_);
+  participant_->delete_subscriber(subscriber_);
+  eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string temp_dir(const std::string& tag) {
+  namespace fs = std::filesystem;
+  const auto p = fs::temp_directory_path() / ("swarmsight_" + tag + "_" + std::to_string(getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+}  // namespace swarmsight::testing
