@@ -348,12 +348,14 @@ std::vector<ObservationTask> YawPlanner::plan_impl(double t_now,
       active_.push_back({t, false, t_now, 0.0});
       out.push_back(t);
     }
-    candidates_.erase(candidates_.begin(), candidates_.begin() + K);
-    candidates_.erase(std::remove_if(candidates_.begin(), candidates_.end(),
-                                     [&](const Candidate& c) {
-                                       return !observer_free_[c.i] && !observer_free_[c.j];
-                                     }),
-                      candidates_.end());
+    // Drop the served round and every candidate nobody can observe any more,
+    // in one pass.
+    std::size_t kept = 0;
+    for (std::size_t k = K; k < candidates_.size(); ++k) {
+      const Candidate& c = candidates_[k];
+      if (observer_free_[c.i] || observer_free_[c.j]) candidates_[kept++] = c;
+    }
+    candidates_.resize(kept);
   }
   stats_.tasks = out.size();
   counters_.tasks_created += out.size();

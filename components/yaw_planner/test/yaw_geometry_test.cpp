@@ -36,7 +36,8 @@ double line_min_quad(const Eigen::Vector2d& p_O, double theta, const Eigen::Vect
 // Largest |bearing − yaw| over the ellipse boundary (dense sampling).
 double max_offset_from(double yaw, const Eigen::Vector2d& p_O, const Eigen::Vector2d& p_T,
                        const Eigen::Matrix2d& C) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+  es.computeDirect(C);
   const Eigen::Matrix2d L =
       es.eigenvectors() * (kS * es.eigenvalues().cwiseMax(0.0)).cwiseSqrt().asDiagonal();
   double worst = 0.0;
@@ -143,7 +144,8 @@ TEST(SolveYaw, DoesNotTurnWhenTheEllipseIsAlreadyInView) {
 // boundary: an independent check of the closed-form tangents.
 std::pair<double, double> sampled_interval(const Eigen::Vector2d& p_O, const Eigen::Vector2d& p_T,
                                            const Eigen::Matrix2d& C, double centre) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+  es.computeDirect(C);
   const Eigen::Matrix2d L =
       es.eigenvectors() * (kS * es.eigenvalues().cwiseMax(0.0)).cwiseSqrt().asDiagonal();
   double lo = 0.0, hi = 0.0;

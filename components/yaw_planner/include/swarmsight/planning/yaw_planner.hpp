@@ -85,7 +85,8 @@ class YawPlanner {
   void set_leader(DroneId leader_id, std::uint64_t leader_term);
 
   /// One planning cycle with the full 3n×3n drift covariance, drones in list
-  /// order. A P of the wrong size is bad data: no task, counted.
+  /// order; P must be symmetric (the filter keeps it so; tr_ij reads P_ji).
+  /// A P of the wrong size is bad data: no task, counted.
   std::vector<ObservationTask> plan(double t_now, const std::vector<DroneInput>& drones,
                                     const Eigen::MatrixXd& P);
   /// Same with a callback giving the relative covariance of a pair.
