@@ -31,6 +31,7 @@ swarmsight_add_gtest(NAME world_sim_test
     test/report_test.cpp
     test/flight_runner_test.cpp
     test/scenario_cli_test.cpp
+    test/closed_loop_test.cpp
   LIBS swarmsight_world_sim swarmsight_world_sim_cli opencv_core opencv_imgcodecs
   TIMEOUT 120)
 
@@ -39,3 +40,7 @@ swarmsight_add_bench(SOURCES bench/world_sim_bench.cpp LIBS swarmsight_world_sim
 # The benchmark reads the shipped scenarios.
 add_library(swarmsight_world_sim_bench_defs INTERFACE)
 target_compile_definitions(swarmsight_world_sim_bench_defs INTERFACE SWARMSIGHT_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Eigen's dense 3n x 3n products in the reference loop trip a GCC 12 false
+# positive inside the AVX-512 intrinsics headers with -march=native.
+set_source_files_properties(test/closed_loop_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
