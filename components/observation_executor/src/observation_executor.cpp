@@ -78,7 +78,8 @@ double ObservationExecutor::step_toward_(double target, double dt) const {
   return wrap_angle(cmd_yaw_ + std::clamp(err, -max_step, max_step));
 }
 
-std::string ObservationExecutor::check_(double t_now, double t_blind, const ObservationTask& t,
+std::string ObservationExecutor::check_(double t_now, double t_blind,
+                                        const Eigen::Vector3d& p_W_target,
                                         const DroneState& state, const mapping::KnownMap& map,
                                         const Trajectory& traj, TaskReason& reason) const {
   const SafetyResult s = check_safety(t_now, t_blind, state, traj, map, params_);
@@ -89,7 +90,7 @@ std::string ObservationExecutor::check_(double t_now, double t_blind, const Obse
     return format("a_max*(t_out - t_now - t_turn) = %.2f m/s < v = %.2f m/s",
                   params_.a_max * (s.t_out - t_now - s.t_blind), s.v_after);
   }
-  const VisibilityResult v = check_visibility(camera_position(state, params_), t.target_position, map, params_);
+  const VisibilityResult v = check_visibility(camera_position(state, params_), p_W_target, map, params_);
   if (!v.ok()) {
     reason = TaskReason::kVisibility;
     switch (v.verdict) {
@@ -144,13 +145,14 @@ void ObservationExecutor::handle_new_(const ObservationTask& t, double t_now,
   }
   TaskReason reason = TaskReason::kNone;
   const std::string why =
-      check_(t_now, blind_time(state.yaw, t.desired_yaw, t.hold_time, params_), t, state, map, traj,
-             reason);
+      check_(t_now, blind_time(state.yaw, t.desired_yaw, t.hold_time, params_), t.target_position,
+             state, map, traj, reason);
   if (!why.empty()) {
     reject(reason, why);
     return;
   }
   task_ = t;
+  target_offset_W_ = t.target_position - state.p_W;
   phase_ = Phase::kTurning;
   t_phase_ = t_now;
   turn_deadline_ = t_now + 2.0 * std::abs(angle_diff(t.desired_yaw, state.yaw)) / params_.omega +
@@ -187,7 +189,8 @@ TickOutput ObservationExecutor::tick(double t_now, const DroneState& state,
            std::abs(angle_diff(state.flight_yaw, t.desired_yaw))) / params_.omega +
           (params_.hold_counts_as_blind ? t.hold_time : 0.0);
       TaskReason reason = TaskReason::kNone;
-      const std::string why = check_(t_now, t_blind, t, state, map, traj, reason);
+      const std::string why =
+          check_(t_now, t_blind, state.p_W + target_offset_W_, state, map, traj, reason);
       if (!why.empty()) {
         abort_(reason, why, out);
         break;

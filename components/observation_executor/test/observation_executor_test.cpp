@@ -227,6 +227,20 @@ TEST(ObservationExecutor, AbortsTheTurnWhenTheTrajectoryHeadsIntoUnknownSpace) {
   EXPECT_EQ(out.statuses[0].reason, TaskReason::kSafety);
 }
 
+TEST(ObservationExecutor, RechecksTheTargetAtItsFormationOffsetWhileFlying) {
+  // Target 2.5 m to the left at acceptance; both fly +x in formation. At
+  // x = 4 the stale absolute position would be 4.7 m away (> 4 m).
+  auto map = corridor(20.0);
+  ObservationExecutor sut({}, kSelf);
+  auto t = task(9, 90);
+  t.target_position = {0.0, 2.5, 1.5};
+  sut.receive(t);
+  sut.tick(0.0, flying_state(0.0), map, straight(0.0, 20.0));
+  const auto out = sut.tick(4.0, flying_state(4.0), map, straight(4.0, 15.0));
+  EXPECT_TRUE(out.statuses.empty());
+  EXPECT_EQ(sut.phase(), Phase::kTurning);
+}
+
 TEST(ObservationExecutor, IgnoresTasksForOtherDronesAndDuplicates) {
   ObservationExecutor sut({}, kSelf);
   auto other = task(9, 90);

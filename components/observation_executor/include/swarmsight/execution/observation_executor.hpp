@@ -12,6 +12,9 @@
 // validity_checks.hpp). A task of a newer term supersedes the current one
 // (ABORTED, SUPERSEDED). DONE is sent when the hold ends; the return to the
 // flight heading follows, during which a new task may be accepted.
+// The re-checks while turning take the target at its offset from the observer
+// at acceptance (the swarm flies in formation), not at the stale absolute
+// target_position: at 1 m/s the drones move ~3 m during a turn and hold.
 // The yaw set-point ramps at ω toward the desired yaw (turn) and back toward
 // the current flight heading (return); the command carries the task id while
 // a task's turn/hold/return is under way and 0 ("follow the flight heading")
@@ -76,7 +79,7 @@ class ObservationExecutor {
   void handle_new_(const ObservationTask& t, double t_now, const DroneState& state,
                    const mapping::KnownMap& map, const Trajectory& traj, TickOutput& out);
   /// Empty string = both checks hold; else sets reason and returns the detail.
-  std::string check_(double t_now, double t_blind, const ObservationTask& t,
+  std::string check_(double t_now, double t_blind, const Eigen::Vector3d& p_W_target,
                      const DroneState& state, const mapping::KnownMap& map,
                      const Trajectory& traj, TaskReason& reason) const;
   void abort_(TaskReason r, std::string detail, TickOutput& out);
@@ -94,6 +97,7 @@ class ObservationExecutor {
   double t_last_ = 0.0;
   double t_phase_ = 0.0;     // when the current phase began
   double turn_deadline_ = 0.0;
+  Eigen::Vector3d target_offset_W_ = Eigen::Vector3d::Zero();  // target − observer at acceptance
   YawCommand last_command_;
   ExecutorCounters counters_;
 };
