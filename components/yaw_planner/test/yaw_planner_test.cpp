@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -335,6 +336,73 @@ TEST(PlannerParams, RejectsAFovOfAFullTurn) {
   } catch (const params::ParamError& e) {
     EXPECT_STREQ(e.what(), "yaw_planner: parameter 'horizontal_fov' = 7 violates rule: in (0, 6.28319)");
   }
+}
+
+}  // namespace
+}  // namespace swarmsight::planning
+
+namespace swarmsight::planning {
+namespace {
+
+// Lossy link: random statuses are lost, delayed, duplicated or stale; the
+// invariants hold in every cycle and nothing stays active forever.
+TEST(YawPlanner, KeepsItsInvariantsOnALossyLink) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> U(0.0, 1.0), X(0.0, 9.0), Y(-kPi, kPi), V(0.02, 0.2);
+  std::vector<DroneInput> d;
+  std::vector<double> var;
+  for (DroneId i = 1; i <= 30; ++i) {
+    d.push_back(drone(i, X(rng), X(rng), Y(rng) * 180 / kPi));
+    var.push_back(V(rng));
+  }
+  const auto P = independent(var);
+  YawPlanner sut({}, 7, 3);
+  std::vector<std::pair<double, TaskStatus>> in_flight;  // (arrival time, status)
+  double t = 0.0;
+  for (int cycle = 0; cycle < 2000; ++cycle, t += 0.1) {
+    for (auto& x : d) x.yaw = wrap_angle(x.yaw + 0.05 * (U(rng) - 0.5));
+    for (const auto& task : sut.plan(t, d, P)) {
+      // The observer answers ACCEPTED (or REJECTED) and later DONE/ABORTED; each
+      // message is lost with 30%, delayed up to 0.5 s, duplicated with 10%.
+      const bool reject = U(rng) < 0.3;
+      const double t_end = t + 0.1 + task.turn_time + task.hold_time;
+      const std::vector<std::pair<double, TaskStatus>> msgs = {
+          {t + 0.05, status_of(task, reject ? TaskState::kRejected : TaskState::kAccepted,
+                               reject ? TaskReason::kSafety : TaskReason::kNone)},
+          {t_end, status_of(task, U(rng) < 0.8 ? TaskState::kDone : TaskState::kAborted)}};
+      for (std::size_t k = 0; k < (reject ? 1u : 2u); ++k) {
+        if (U(rng) < 0.3) continue;
+        in_flight.push_back({msgs[k].first + 0.5 * U(rng), msgs[k].second});
+        if (U(rng) < 0.1) in_flight.push_back({msgs[k].first + 0.6, msgs[k].second});
+      }
+      if (U(rng) < 0.05) {
+        auto stale = msgs[0].second;
+        stale.leader_term = 2;
+        in_flight.push_back({t + 0.1, stale});
+      }
+    }
+    for (std::size_t k = 0; k < in_flight.size();) {
+      if (in_flight[k].first <= t) {
+        sut.on_status(t, in_flight[k].second);
+        in_flight[k] = in_flight.back();
+        in_flight.pop_back();
+      } else {
+        ++k;
+      }
+    }
+    // Invariants: one task per observer, one per pair, none older than its deadline.
+    std::set<DroneId> observers;
+    std::set<std::pair<DroneId, DroneId>> pairs;
+    for (const auto& a : sut.active_tasks()) {
+      EXPECT_TRUE(observers.insert(a.task.observer_id).second) << "cycle " << cycle;
+      EXPECT_TRUE(pairs.insert(std::minmax(a.task.observer_id, a.task.target_id)).second);
+      EXPECT_LE(t - a.t_sent, a.task.turn_time + a.task.hold_time + 1.0 + 1.0 + 0.11);
+    }
+  }
+  EXPECT_GT(sut.counters().done, 100u);
+  EXPECT_GT(sut.counters().timeouts_no_ack + sut.counters().timeouts_no_result, 10u);
+  EXPECT_GT(sut.counters().status_stale_term, 0u);
+  EXPECT_GT(sut.counters().status_duplicate + sut.counters().status_unknown_task, 0u);
 }
 
 }  // namespace
