@@ -283,6 +283,30 @@ void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Ve
   }
 }
 
+void attach_true_ids(std::vector<Detection>& detections, const cv::Mat& drone_id) {
+  for (Detection& d : detections) {
+    d.target_id = kAnonymousTarget;
+    if (drone_id.type() != CV_32SC1) continue;
+    const cv::Rect r = cv::Rect(d.box.x, d.box.y, d.box.width, d.box.height) & cv::Rect(0, 0, drone_id.cols, drone_id.rows);
+    std::vector<std::pair<int, int>> counts;  // (id, pixels): few drones per box
+    for (int v = r.y; v < r.y + r.height; ++v) {
+      const int* row = drone_id.ptr<int>(v);
+      for (int u = r.x; u < r.x + r.width; ++u) {
+        if (row[u] == kNoDrone) continue;
+        auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& c) { return c.first == row[u]; });
+        if (it == counts.end()) counts.emplace_back(row[u], 1);
+        else ++it->second;
+      }
+    }
+    int best = 0;
+    for (const auto& c : counts)
+      if (c.second > best) {
+        best = c.second;
+        d.target_id = c.first;
+      }
+  }
+}
+
 cv::Mat depth_to_mm(const cv::Mat& depth_m) {
   cv::Mat mm(depth_m.size(), CV_16UC1);
   for (int v = 0; v < depth_m.rows; ++v) {

@@ -99,6 +99,17 @@ TEST(GeometricDetections, SameSeedGivesTheSameDetections) {
   EXPECT_EQ(detect(s, a)[0].p_BT_B, detect(s, b)[0].p_BT_B);
 }
 
+TEST(AttachTrueIds, GivesImageDetectionsTheIdOfTheDroneInTheirBox) {
+  CameraRenderer renderer = make_renderer();
+  const Scene s = scene_with_targets({{1.8, 0.5, 0.0}, {3.2, -0.6, 0.2}});
+  const RenderedFrame f = renderer.render(s, 0, kObserverW, kLevel);
+  DroneDetector det = make_detector();
+  std::vector<Detection> sut = det.process(f.depth_m, f.gray, renderer.intrinsics()).detections;
+  ASSERT_EQ(sut.size(), 2u);
+  attach_true_ids(sut, f.drone_id);
+  for (const auto& d : sut) EXPECT_EQ(d.target_id, d.p_BT_B.y() > 0 ? 1 : 2);
+}
+
 // --- Both modes describe the same sensor --------------------------------------
 
 struct ErrorStats {

@@ -245,6 +245,16 @@ TEST_F(BadInput, BackendExceptionIsCountedWithItsMessage) {
   EXPECT_EQ(fake.counters().frame(FrameStatus::kBackendError), 1u);
 }
 
+TEST(IntrinsicsFromCameraInfo, ReadsFocalLengthsAndPrincipalPointFromK) {
+  const CameraIntrinsics sut = intrinsics_from_camera_info(640, 480, {387.0, 0.0, 321.0, 0.0, 388.0, 243.0, 0.0, 0.0, 1.0});
+  EXPECT_EQ(sut.width, 640);
+  EXPECT_EQ(sut.height, 480);
+  EXPECT_DOUBLE_EQ(sut.fx, 387.0);
+  EXPECT_DOUBLE_EQ(sut.fy, 388.0);
+  EXPECT_DOUBLE_EQ(sut.cx, 321.0);
+  EXPECT_DOUBLE_EQ(sut.cy, 243.0);
+}
+
 // --- Parameters ---------------------------------------------------------------
 
 TEST(DroneDetectorParams, RejectsUnknownKeyNamingIt) {

@@ -18,6 +18,7 @@
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/perception/camera_model.hpp"
+#include "swarmsight/perception/detection.hpp"
 #include "swarmsight/perception/scene.hpp"
 
 namespace swarmsight::perception {
@@ -49,7 +50,7 @@ struct CameraSimParams {
       params::range(0.0, 1.0));
     v("gray_noise", gray_noise, "1", "gray-level noise std", params::non_negative());
     v("gray_max_distance", gray_max_distance, "m", "draw distance of objects in the gray image", params::positive());
-    v("seed", seed, "1", "noise seed", params::range(0, 2147483647));
+    v("seed", seed, "1", "noise seed", params::range(0, 1000000000));
   }
   void check(params::Validator& v) const {
     if (!(min_depth < max_depth))
@@ -100,6 +101,11 @@ class CameraRenderer {
   cv::Mat zbuf_, shade_;
   uint64_t frames_ = 0, bad_poses_ = 0, bad_objects_ = 0;
 };
+
+/// Simulation only: gives each image-mode detection the id of the drone that
+/// covers most of its box in the ground-truth drone_id mask (kAnonymousTarget
+/// when no drone pixel is inside), for evaluation or an "ideal association".
+void attach_true_ids(std::vector<Detection>& detections, const cv::Mat& drone_id);
 
 /// 32FC1 metres -> 16UC1 millimetres (rounded; 0 stays 0, > 65.535 m -> 0).
 cv::Mat depth_to_mm(const cv::Mat& depth_m);

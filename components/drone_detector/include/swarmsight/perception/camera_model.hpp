@@ -8,6 +8,7 @@
 // centre at integer coordinates (OpenCV / ROS CameraInfo convention).
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include <Eigen/Core>
 
@@ -41,6 +42,13 @@ struct CameraIntrinsics {
   double hfov() const { return std::atan2(cx + 0.5, fx) + std::atan2(width - 0.5 - cx, fx); }
   double vfov() const { return std::atan2(cy + 0.5, fy) + std::atan2(height - 0.5 - cy, fy); }
 };
+
+/// From a sensor_msgs/CameraInfo: width, height and the row-major 3x3 K
+/// (fx = k[0], cx = k[2], fy = k[4], cy = k[5]). Not validated here: the
+/// detector counts invalid intrinsics per frame (CameraIntrinsics::valid).
+inline CameraIntrinsics intrinsics_from_camera_info(uint32_t width, uint32_t height, const std::array<double, 9>& k) {
+  return {static_cast<int>(width), static_cast<int>(height), k[0], k[4], k[2], k[5]};
+}
 
 /// R_BC for a forward-looking optical camera on an FLU body:
 /// x_C = -y_B (right), y_C = -z_B (down), z_C = x_B (forward).
