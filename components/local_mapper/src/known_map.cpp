@@ -122,8 +122,16 @@ void KnownMap::insert_cloud_(const octomap::Pointcloud& cloud, const Eigen::Vect
   if (cloud.size() == 0) return;
   // discretize=true: one ray per end voxel, which is what makes dense depth
   // images affordable; points beyond max_range clear free space up to it.
-  tree_->insertPointCloud(cloud, to_o(origin), params_.max_range, /*lazy_eval=*/false,
+  // lazy_eval: inner nodes are updated once at the end instead of per voxel.
+  tree_->insertPointCloud(cloud, to_o(origin), params_.max_range, /*lazy_eval=*/true,
                           /*discretize=*/true);
+  tree_->updateInnerOccupancy();
+  // Lazy updates do not prune; collapsing uniform subtrees now and then
+  // keeps the tree (and its query depth) small over a long flight.
+  if (++inserts_since_prune_ >= kPruneEvery) {
+    tree_->prune();
+    inserts_since_prune_ = 0;
+  }
 }
 
 void KnownMap::set_box(const Eigen::Vector3d& min_W, const Eigen::Vector3d& max_W, bool occupied) {

@@ -141,6 +141,8 @@ class KnownMap {
   KnownMapParams params_;
   std::unique_ptr<octomap::OcTree> tree_;
   std::unique_ptr<octomap::KeyRay> ray_;  // reused query buffer
+  static constexpr int kPruneEvery = 10;   // inserts between prunes
+  int inserts_since_prune_ = 0;
 };
 
 }  // namespace swarmsight::mapping
