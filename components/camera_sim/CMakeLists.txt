@@ -14,9 +14,21 @@ swarmsight_add_gtest(NAME camera_sim_test
   SOURCES
     test/camera_renderer_test.cpp
     test/geometric_detections_test.cpp
+    test/forest_detection_test.cpp
   LIBS swarmsight_camera_sim swarmsight_drone_detector opencv_imgproc)
-if(TARGET camera_sim_test)
-  target_include_directories(camera_sim_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../drone_detector/test)
+# The same forest test with many more scenes (ctest -L stress).
+swarmsight_add_gtest(NAME camera_sim_stress_test
+  SOURCES test/forest_detection_test.cpp
+  LIBS swarmsight_camera_sim swarmsight_drone_detector
+  LABELS stress
+  TIMEOUT 600)
+foreach(t camera_sim_test camera_sim_stress_test)
+  if(TARGET ${t})
+    target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../drone_detector/test)
+  endif()
+endforeach()
+if(TARGET camera_sim_stress_test)
+  target_compile_definitions(camera_sim_stress_test PRIVATE SWARMSIGHT_FOREST_SCENES=400)
 endif()
 
 # Calibration of the detection noise model against the renderer (see docs/perception.md).

@@ -26,6 +26,20 @@ TEST(GeometricDetections, DetectsADroneAheadInRange) {
   EXPECT_EQ(sut[0].target_id, kAnonymousTarget);
 }
 
+TEST(GeometricDetections, ExpressesTheDetectionInTheRotatedObserverBody) {
+  const Eigen::Matrix3d R_WB = (Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
+                                   .toRotationMatrix();
+  const Eigen::Vector3d p_BT_B(2.0, 0.2, -0.1);
+  Scene s = scene_with_targets({});
+  s.drones.push_back(drone(1, kObserverW + R_WB * p_BT_B));
+  std::mt19937_64 rng(1);
+  const auto sut =
+      geometric_detections(s, 0, kObserverW, R_WB, CameraIntrinsics{}, CameraMount{}, GeometricDetectionParams{}, rng);
+  ASSERT_EQ(sut.size(), 1u);
+  EXPECT_LT((sut[0].p_BT_B - p_BT_B).norm(), 0.05);
+}
+
 TEST(GeometricDetections, IgnoresADroneBeyondMaxDepth) {
   std::mt19937_64 rng(1);
   EXPECT_TRUE(detect(scene_with_targets({{4.8, 0.0, 0.0}}), rng).empty());

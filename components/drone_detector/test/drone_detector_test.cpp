@@ -56,12 +56,30 @@ TEST(DroneDetector, LocatesADronePartlyHiddenBehindATree) {
   s.trees.push_back({1.2, y_edge + 0.02, 0.06, 0.0, 8.0});
   CameraRenderer renderer = make_renderer();
   const RenderedFrame f = renderer.render(s, 0, kObserverW, kLevel);
-  const int seen = cv::countNonZero(f.drone_id == 1);
-  ASSERT_GT(seen, 0);
+  const RenderedFrame unoccluded = renderer.render(scene_with_targets({p_BT_B}), 0, kObserverW, kLevel);
+  const double hidden = 1.0 - double(cv::countNonZero(f.drone_id == 1)) / cv::countNonZero(unoccluded.drone_id == 1);
+  ASSERT_GT(hidden, 0.2);
+  ASSERT_LT(hidden, 0.5);
   DroneDetector sut = make_detector();
   const FrameResult r = sut.process(f.depth_m, f.gray, renderer.intrinsics());
   ASSERT_EQ(r.detections.size(), 1u);
   EXPECT_LT((r.detections[0].p_BT_B - p_BT_B).norm(), tolerance(2.5));
+}
+
+TEST(DroneDetector, LocatesADroneFromARolledAndPitchedObserver) {
+  const Eigen::Matrix3d R_WB = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(0.12, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX()))
+                                   .toRotationMatrix();
+  const Eigen::Vector3d p_BT_B(2.2, -0.3, 0.25);
+  Scene s = scene_with_targets({});
+  s.drones.push_back(drone(1, kObserverW + R_WB * p_BT_B));
+  CameraRenderer renderer = make_renderer();
+  const RenderedFrame f = renderer.render(s, 0, kObserverW, R_WB);
+  DroneDetector sut = make_detector();
+  const FrameResult r = sut.process(f.depth_m, f.gray, renderer.intrinsics());
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_LT((r.detections[0].p_BT_B - p_BT_B).norm(), tolerance(p_BT_B.norm()));
 }
 
 TEST(DroneDetector, FindsNothingWhenTheDroneIsFullyBehindATree) {
