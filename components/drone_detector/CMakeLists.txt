@@ -3,6 +3,7 @@
 # component (depth + gray + camera_info in, detections out) goes on top.
 swarmsight_add_library(NAME swarmsight_drone_detector
   SOURCES
+    src/association.cpp
     src/depth_rule.cpp
     src/classical_box_detector.cpp
     src/drone_detector.cpp
@@ -11,6 +12,7 @@ swarmsight_add_library(NAME swarmsight_drone_detector
 
 swarmsight_add_gtest(NAME drone_detector_test
   SOURCES
+    test/association_test.cpp
     test/depth_rule_test.cpp
     test/drone_detector_test.cpp
     test/yolo_onnx_box_detector_test.cpp
