@@ -109,4 +109,17 @@ YawSolution solve_yaw_from_factor(const Eigen::Vector2d& p_O, double current_yaw
   return sol;
 }
 
+std::vector<Eigen::Vector2d> ellipse_polygon(const Eigen::Vector2d& p_T, const Eigen::Matrix2d& C,
+                                             double s, int n) {
+  std::vector<Eigen::Vector2d> out;
+  if (n <= 0) return out;
+  const Eigen::Matrix2d L = ellipse_factor(C, s);
+  out.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const double phi = 2.0 * kPi * k / n;
+    out.push_back(p_T + L * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
+  }
+  return out;
+}
+
 }  // namespace swarmsight::planning

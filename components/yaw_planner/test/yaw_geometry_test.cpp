@@ -251,5 +251,14 @@ TEST(SolveYaw, TargetEstimateItselfIsAlwaysInView) {
   EXPECT_LE(std::abs(angle_diff(std::atan2(-1.0, -2.0), sut.desired_yaw)), kFov / 2 + 1e-12);
 }
 
+TEST(EllipsePolygon, PointsLieOnTheScaledEllipse) {
+  const Eigen::Matrix2d C = rotated_cov(0.3, 0.1, 0.4);
+  const Eigen::Vector2d p_T(1.0, -2.0);
+  const auto sut = ellipse_polygon(p_T, C, kS, 36);
+  ASSERT_EQ(sut.size(), 36u);
+  const Eigen::Matrix2d Q = (kS * C).inverse();
+  for (const auto& x : sut) EXPECT_NEAR((x - p_T).dot(Q * (x - p_T)), 1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace swarmsight::planning

@@ -3,6 +3,8 @@
 // section V-B, eq. "elliptical" and Fig. "cover"). Pure 2-D geometry in the
 // horizontal plane of the world frame W; angles in rad, counter-clockwise
 // positive (z up).
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace swarmsight::planning {
@@ -64,5 +66,10 @@ YawSolution solve_yaw(const Eigen::Vector2d& p_O, double current_yaw, const Eige
 YawSolution solve_yaw_from_factor(const Eigen::Vector2d& p_O, double current_yaw,
                                   const Eigen::Vector2d& p_T, const Eigen::Matrix2d& L,
                                   double horizontal_fov);
+
+/// `n` points on the boundary of the confidence ellipse around p_T (for the
+/// /swarm/markers LINE_STRIP of the 95% ellipse; close it by repeating the first).
+std::vector<Eigen::Vector2d> ellipse_polygon(const Eigen::Vector2d& p_T, const Eigen::Matrix2d& C,
+                                             double s, int n);
 
 }  // namespace swarmsight::planning
