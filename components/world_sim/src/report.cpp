@@ -1,5 +1,6 @@
 #include "swarmsight/sim/report.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -64,6 +65,13 @@ std::string run_gnuplot(const std::string& gnuplot, const fs::path& dir, const f
 template <class T>
 std::size_t stride_for(const std::vector<T>& v, std::size_t max_points) {
   return max_points == 0 || v.size() <= max_points ? 1 : (v.size() + max_points - 1) / max_points;
+}
+
+/// A mode name made safe for a file name.
+std::string file_token(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? std::string("mode") : out;
 }
 
 bool ends_with_png(const fs::path& p) { return fs::exists(p) && fs::file_size(p) > 0; }
@@ -247,7 +255,7 @@ ReportFiles write_report(const std::string& dir_text, const ReportInput& in, con
     std::string plot = "plot ";
     bool first = true;
     for (const auto& m : in.modes) {
-      const std::string name = "rpe_" + m.mode + ".dat";
+      const std::string name = "rpe_" + file_token(m.mode) + ".dat";
       std::ostringstream dat;
       dat << std::setprecision(8) << "# t rpe_paper rpe_pair_mean formation_error\n";
       const std::size_t stride = stride_for(m.rpe, options.max_plot_points);
@@ -317,7 +325,7 @@ ReportFiles write_report(const std::string& dir_text, const ReportInput& in, con
        << "set style fill solid 0.6 noborder\n";
     if (in.modes.empty()) gp << "plot 'trees.dat' using 1:2:3 with circles lc rgb '#707070' title 'trees'\n";
     for (const auto& m : in.modes) {
-      const std::string name = "tracks_" + m.mode + ".dat";
+      const std::string name = "tracks_" + file_token(m.mode) + ".dat";
       std::ostringstream dat;
       dat << std::setprecision(8) << "# blocks per drone: t x_true y_true x_est y_est\n";
       for (std::size_t i = 0; i < m.tracks.size(); ++i) {

@@ -1,5 +1,6 @@
 #include "swarmsight/sim/sim_world.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "swarmsight/common/angles.hpp"
@@ -56,7 +57,7 @@ void SimWorld::step(double dt) {
   // A small tolerance so step(0.1) with a 200 Hz tick runs exactly 20 ticks
   // despite rounding.
   const double eps = 1e-9 * std::max(1.0, requested_time_);
-  samples_.reserve(drones_.size() * static_cast<std::size_t>(dt / tick_ + 2));
+  samples_.reserve(drones_.size() * static_cast<std::size_t>(std::min(dt / tick_ + 2.0, 4096.0)));
   while (static_cast<double>(ticks_ + 1) * tick_ <= requested_time_ + eps) {
     controller_.advance_reference(ref_, tick_);
     ++ticks_;
@@ -162,7 +163,10 @@ std::vector<TrajectorySample> SimWorld::planned_trajectory(int drone, double hor
   const Eigen::Vector3d e = estimated_position(i) - s.p_WB;
   const Eigen::Vector3d shift = frame == PlanFrame::kEstimated ? e : Eigen::Vector3d::Zero();
   const double t0 = time();
-  const int n_out = static_cast<int>(std::floor(horizon / dt + 1e-9));
+  // Bounded: a planning horizon is seconds; a huge request must not stall the caller.
+  horizon = std::min(horizon, kMaxPlanHorizon);
+  constexpr double kMaxSamples = 100000.0;
+  const int n_out = static_cast<int>(std::min(kMaxSamples, std::floor(horizon / dt + 1e-9)));
   out.reserve(static_cast<std::size_t>(n_out) + 1);
   out.push_back({t0, s.p_WB + shift, s.v_W});
   double t_sim = 0.0;

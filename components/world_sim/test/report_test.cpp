@@ -124,6 +124,18 @@ TEST_F(ReportWriterTest, DrawsRpeAndTrajectoryPlots) {
   EXPECT_TRUE(fs::exists(fs::path(dir_) / "plots" / "trajectories.gp"));  // reproducible
 }
 
+TEST_F(ReportWriterTest, ModeNamesThatAreNotFileNamesStillPlot) {
+  ASSERT_TRUE(gnuplot_available());
+  SimWorld world(load_scenario_file(testing::scenario_path("line4")));
+  ReportInput in = short_flight_report(world);
+  in.modes[0].mode = "vio/raw 1";
+  const ReportFiles files = write_report(dir_, in);
+  EXPECT_TRUE(files.warnings.empty()) << files.warnings.front();
+  EXPECT_TRUE(fs::exists(fs::path(dir_) / "plots" / "rpe_vio_raw_1.dat"));
+  const auto j = nlohmann::json::parse(read(fs::path(dir_) / "report.json"));
+  EXPECT_TRUE(j["modes"].contains("vio/raw 1"));
+}
+
 TEST_F(ReportWriterTest, MissingGnuplotIsAWarningNotAFailure) {
   SimWorld world(load_scenario_file(testing::scenario_path("line4")));
   ReportOptions opt;

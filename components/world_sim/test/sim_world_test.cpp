@@ -242,3 +242,26 @@ TEST(SimWorld, FinishesAtTheDurationLimit) {
 
 }  // namespace
 }  // namespace swarmsight::sim
+
+namespace swarmsight::sim {
+namespace {
+
+TEST(SimWorldLimits, HugePlanningHorizonIsBounded) {
+  SimWorld sut(testing::small_scenario(1));
+  EXPECT_EQ(sut.planned_trajectory(0, 1e9, 1.0).size(), 61u);  // capped at 60 s
+  EXPECT_EQ(sut.planned_trajectory(0, 10.0, 1e-5).size(), 100001u);
+  EXPECT_TRUE(sut.planned_trajectory(0, std::numeric_limits<double>::quiet_NaN(), 0.1).empty());
+  EXPECT_TRUE(sut.planned_trajectory(0, 1.0, 0.0).empty());
+}
+
+TEST(SimWorldLimits, NonPositiveOrNonFiniteStepDoesNothing) {
+  SimWorld sut(testing::small_scenario(1));
+  sut.step(0.0);
+  sut.step(-1.0);
+  sut.step(std::numeric_limits<double>::infinity());
+  EXPECT_EQ(sut.ticks(), 0);
+  EXPECT_TRUE(sut.vio_samples().empty());
+}
+
+}  // namespace
+}  // namespace swarmsight::sim

@@ -78,6 +78,8 @@ struct InputCounters {
 
 class SimWorld {
  public:
+  static constexpr double kMaxPlanHorizon = 60.0;  ///< [s]
+
   explicit SimWorld(const Scenario& scenario);
 
   /// Advances the world by dt seconds (whole VIO ticks; see the class comment).
@@ -130,7 +132,8 @@ class SimWorld {
   /// Samples {t, p, v} every `dt` seconds from now to now + horizon of where
   /// the controller will fly `drone` (forward simulation of the controller and
   /// vehicle with the current estimate error frozen). Empty for an unknown id
-  /// or bad horizon/dt.
+  /// or bad horizon/dt; the horizon is capped at kMaxPlanHorizon and the
+  /// count at 100000 samples.
   std::vector<TrajectorySample> planned_trajectory(int drone, double horizon, double dt,
                                                    PlanFrame frame = PlanFrame::kEstimated) const;
 
