@@ -37,3 +37,6 @@ target_link_libraries(calibrate_detection_noise PRIVATE swarmsight_camera_sim sw
 
 swarmsight_add_bench(SOURCES bench/perception_bench.cpp
   LIBS swarmsight_camera_sim swarmsight_drone_detector)
+
+swarmsight_add_command(NAME camera_snapshot SOURCES cli/camera_snapshot_command.cpp
+  LIBS swarmsight_camera_sim swarmsight_drone_detector opencv_imgcodecs opencv_imgproc)
