@@ -20,6 +20,7 @@ using swarmsight::estimation::UpdateOutcome;
 // moved (variance grown) and a chain of updates has correlated everyone.
 DriftFilter make_filter(int n) {
   DriftFilter f{DriftFilterParams{}};
+  f.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     f.add_drone(static_cast<std::uint32_t>(k), 0.01);
     f.propagate(static_cast<std::uint32_t>(k), 0.0, Eigen::Vector3d::Zero());

@@ -1,5 +1,6 @@
 #include "swarmsight/estimation/drift_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -73,10 +74,11 @@ DriftFilter::DriftFilter(const DriftFilterParams& params)
 bool DriftFilter::add_drone(DroneId id, double initial_variance) {
   if (has_drone(id) || !(initial_variance >= 0.0) || !std::isfinite(initial_variance)) return false;
   const Index n3 = static_cast<Index>(3 * ids_.size());
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n3 + 3, n3 + 3);
-  P.topLeftCorner(n3, n3) = P_;
-  P.diagonal().tail<3>().setConstant(initial_variance);
-  P_.swap(P);
+  if (P_.rows() < n3 + 3) reserve(std::max<std::size_t>(2 * ids_.size(), ids_.size() + 1));
+  // Nothing is known about the newcomer: zero cross-covariance (its column
+  // of the upper triangle), drift 0.
+  P_.block(0, n3, n3 + 3, 3).setZero();
+  P_.block<3, 3>(n3, n3).diagonal().setConstant(initial_variance);
   x_.conservativeResize(n3 + 3);
   x_.tail<3>().setZero();
   index_[id] = ids_.size();
@@ -84,6 +86,15 @@ bool DriftFilter::add_drone(DroneId id, double initial_variance) {
   last_.push_back(LastOdometry{});
   G_.resize(n3 + 3, 3);
   return true;
+}
+
+void DriftFilter::reserve(std::size_t n) {
+  const Index cap = static_cast<Index>(3 * n);
+  if (P_.rows() >= cap) return;
+  const Index n3 = static_cast<Index>(3 * ids_.size());
+  Eigen::MatrixXd P(cap, cap);  // only the used top-left block is ever read
+  P.topLeftCorner(n3, n3) = P_.topLeftCorner(n3, n3);
+  P_.swap(P);
 }
 
 bool DriftFilter::remove_drone(DroneId id) {
@@ -96,10 +107,10 @@ bool DriftFilter::remove_drone(DroneId id) {
   keep.reserve(3 * ids_.size());
   for (Index r = 0; r < static_cast<Index>(3 * ids_.size()); ++r)
     if (r / 3 != static_cast<Index>(k)) keep.push_back(r);
-  Eigen::MatrixXd P = P_(keep, keep);
-  Eigen::VectorXd x = x_(keep);
-  P_.swap(P);
-  x_.swap(x);
+  const Eigen::MatrixXd P = P_(keep, keep);  // a copy: the view would alias
+  const Eigen::VectorXd x = x_(keep);
+  P_.topLeftCorner(P.rows(), P.cols()) = P;
+  x_ = x;
   ids_.erase(ids_.begin() + static_cast<std::ptrdiff_t>(k));
   last_.erase(last_.begin() + static_cast<std::ptrdiff_t>(k));
   index_.clear();
@@ -150,12 +161,9 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
 // ---------------------------------------------------------------------------
 
 std::optional<DriftFilter::Innovation> DriftFilter::innovation(const RelativeMeasurement& m) const {
+  if (check(m) != UpdateOutcome::kApplied) return std::nullopt;
   const auto ia = index_.find(m.observer);
   const auto ib = index_.find(m.target);
-  if (ia == index_.end() || ib == index_.end() || ia->second == ib->second) return std::nullopt;
-  if (!m.p_WO_vio.allFinite() || !m.p_WT_vio.allFinite() || !m.p_OT_O.allFinite() ||
-      !m.q_WO_vio.coeffs().allFinite() || m.q_WO_vio.norm() < 1e-6 || !is_covariance(m.N_O))
-    return std::nullopt;
   const Eigen::Matrix3d R = m.q_WO_vio.normalized().toRotationMatrix();
   const Index a = static_cast<Index>(3 * ia->second);
   const Index b = static_cast<Index>(3 * ib->second);
@@ -169,26 +177,28 @@ std::optional<DriftFilter::Innovation> DriftFilter::innovation(const RelativeMea
   return inn;
 }
 
-UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
-  UpdateResult res;
+UpdateOutcome DriftFilter::check(const RelativeMeasurement& m) const {
   const auto ia = index_.find(m.observer);
   const auto ib = index_.find(m.target);
-  if (ia == index_.end() || ib == index_.end()) {
-    ++counters_.updates_unknown_drone;
-    res.outcome = UpdateOutcome::kUnknownDrone;
-    return res;
-  }
-  if (ia->second == ib->second) {
-    ++counters_.updates_same_drone;
-    res.outcome = UpdateOutcome::kSameDrone;
-    return res;
-  }
+  if (ia == index_.end() || ib == index_.end()) return UpdateOutcome::kUnknownDrone;
+  if (ia->second == ib->second) return UpdateOutcome::kSameDrone;
   if (!m.p_WO_vio.allFinite() || !m.p_WT_vio.allFinite() || !m.p_OT_O.allFinite() ||
-      !m.q_WO_vio.coeffs().allFinite() || m.q_WO_vio.norm() < 1e-6 || !is_covariance(m.N_O)) {
-    ++counters_.updates_invalid;
-    res.outcome = UpdateOutcome::kInvalid;
-    return res;
+      !m.q_WO_vio.coeffs().allFinite() || m.q_WO_vio.norm() < 1e-6 || !is_covariance(m.N_O))
+    return UpdateOutcome::kInvalid;
+  return UpdateOutcome::kApplied;  // i.e. "may be applied"
+}
+
+UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
+  UpdateResult res;
+  res.outcome = check(m);
+  switch (res.outcome) {
+    case UpdateOutcome::kUnknownDrone: ++counters_.updates_unknown_drone; return res;
+    case UpdateOutcome::kSameDrone: ++counters_.updates_same_drone; return res;
+    case UpdateOutcome::kInvalid: ++counters_.updates_invalid; return res;
+    default: break;
   }
+  const auto ia = index_.find(m.observer);
+  const auto ib = index_.find(m.target);
   const Index n3 = static_cast<Index>(3 * ids_.size());
   const Index a = static_cast<Index>(3 * ia->second);
   const Index b = static_cast<Index>(3 * ib->second);
@@ -208,9 +218,9 @@ UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
     const Index ci = a + k;
     auto g = G_.col(k);
     g.head(cj + 1) = P_.col(cj).head(cj + 1);
-    g.tail(n3 - cj - 1) = P_.row(cj).tail(n3 - cj - 1).transpose();
+    g.tail(n3 - cj - 1) = P_.row(cj).segment(cj + 1, n3 - cj - 1).transpose();
     g.head(ci + 1) -= P_.col(ci).head(ci + 1);
-    g.tail(n3 - ci - 1) -= P_.row(ci).tail(n3 - ci - 1).transpose();
+    g.tail(n3 - ci - 1) -= P_.row(ci).segment(ci + 1, n3 - ci - 1).transpose();
   }
   // S = H P Hᵀ + N = G_j − G_i + N.
   Eigen::Matrix3d S = G_.middleRows<3>(b) - G_.middleRows<3>(a) + N;
@@ -324,7 +334,8 @@ std::optional<LastOdometry> DriftFilter::last_odometry(DroneId id) const {
 }
 
 Eigen::MatrixXd DriftFilter::covariance() const {
-  Eigen::MatrixXd P = P_.selfadjointView<Eigen::Upper>();
+  const Index n3 = static_cast<Index>(3 * ids_.size());
+  Eigen::MatrixXd P = P_.topLeftCorner(n3, n3).selfadjointView<Eigen::Upper>();
   return P;
 }
 
@@ -336,7 +347,7 @@ DriftFilterSnapshot DriftFilter::export_snapshot() const {
   DriftFilterSnapshot s;
   s.drone_ids = ids_;
   s.drift.assign(x_.data(), x_.data() + x_.size());
-  const Index n3 = P_.rows();
+  const Index n3 = static_cast<Index>(3 * ids_.size());
   s.covariance_upper.reserve(static_cast<std::size_t>(n3 * (n3 + 1) / 2));
   for (Index r = 0; r < n3; ++r)
     for (Index c = r; c < n3; ++c) s.covariance_upper.push_back(P_(r, c));

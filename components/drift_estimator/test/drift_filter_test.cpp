@@ -101,6 +101,22 @@ TEST(DriftFilter, GatesOutlierAndLeavesStateUnchanged) {
   EXPECT_EQ(sut.counters().updates_applied, 0u);
 }
 
+TEST(DriftFilter, InnovationAgreesWithUpdateMahalanobisDistance) {
+  DriftFilter sut = three_moved_drones();
+  RelativeMeasurement m = measurement(2, 0, sut);
+  m.q_WO_vio = yaw_quaternion(0.7);
+  m.p_OT_O = Eigen::Vector3d(0.3, -1.2, 0.1);
+  const auto inn = sut.innovation(m);
+  ASSERT_TRUE(inn.has_value());
+  const double expected = inn->r.dot(inn->S.inverse() * inn->r);
+
+  const UpdateResult res = sut.update(m);
+
+  EXPECT_NEAR(res.mahalanobis_sq, expected, 1e-9 * expected);
+  m.target = 2;
+  EXPECT_FALSE(sut.innovation(m).has_value());
+}
+
 TEST(DriftFilter, GateThresholdIsChiSquareQuantileOfGateProbability) {
   DriftFilterParams p;
   p.gate_probability = 0.999;

@@ -142,6 +142,9 @@ class DriftFilter {
   bool add_drone(DroneId id, double initial_variance);
   /// As above with params.initial_variance.
   bool add_drone(DroneId id) { return add_drone(id, params_.initial_variance); }
+  /// Pre-allocates storage for n drones, so joins up to n cost O(n) instead
+  /// of a reallocation (storage also grows geometrically on its own).
+  void reserve(std::size_t n);
   /// Marginalises the drone out (drops its rows and columns). O(n²).
   /// Returns false if unknown.
   bool remove_drone(DroneId id);
@@ -199,6 +202,8 @@ class DriftFilter {
   Status import_snapshot(const DriftFilterSnapshot& s);
 
  private:
+  // kApplied if m may be applied, else the rejection reason (not counted).
+  UpdateOutcome check(const RelativeMeasurement& m) const;
   // P(r, c) for any r, c, reading the stored upper triangle.
   double p_at(Eigen::Index r, Eigen::Index c) const { return r <= c ? P_(r, c) : P_(c, r); }
   Eigen::Matrix3d block_at(std::size_t a, std::size_t b) const;
@@ -209,7 +214,9 @@ class DriftFilter {
   std::unordered_map<DroneId, std::size_t> index_;
   std::vector<LastOdometry> last_;
   Eigen::VectorXd x_;   // d̂, 3n
-  Eigen::MatrixXd P_;   // upper triangle valid, 3n×3n
+  // P lives in the top-left 3n×3n block (upper triangle valid) of a larger
+  // capacity×capacity buffer, so joining does not reallocate every time.
+  Eigen::MatrixXd P_;
   Eigen::Matrix<double, Eigen::Dynamic, 3> G_;  // scratch 3n×3, reused
   DriftFilterCounters counters_;
 };
