@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace swarmsight::perception {
@@ -47,10 +48,15 @@ YoloOnnxBoxDetector::YoloOnnxBoxDetector(const YoloDetectorParams& p) : p_(p) {
   const int dims[] = {1, 2, p.input_height, p.input_width};
   cv::Mat zeros(4, dims, CV_32F, cv::Scalar(0));
   cv::Mat out;
+  // OpenCV logs its own multi-line ERROR before throwing; our exception says
+  // it in one line, so silence the library while probing.
+  const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   try {
     net_.setInput(zeros);
     out = net_.forward();
+    cv::utils::logging::setLogLevel(level);
   } catch (const cv::Exception& e) {
+    cv::utils::logging::setLogLevel(level);
     throw std::runtime_error(who + "does not accept input [1, 2, " + std::to_string(p.input_height) + ", " +
                              std::to_string(p.input_width) + "]: " + first_line(e.what()));
   }
