@@ -2,7 +2,8 @@
 # history, identity association and the trace replay. No DDS here; the DDS
 # component glue goes inside if(SWARMSIGHT_WITH_DDS) below when written.
 swarmsight_add_library(NAME swarmsight_drift_filter
-  SOURCES src/drift_filter.cpp src/pose_history.cpp src/association.cpp src/replay.cpp
+  SOURCES src/drift_filter.cpp src/pose_history.cpp src/swarm_pose_history.cpp src/association.cpp
+    src/replay.cpp
   LIBS swarmsight_common Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp)
 
 swarmsight_add_command(NAME replay
@@ -25,6 +26,21 @@ swarmsight_add_gtest(NAME association_test
 swarmsight_add_gtest(NAME replay_test
   SOURCES test/replay_test.cpp
   LIBS swarmsight_drift_filter)
+
+if(SWARMSIGHT_BUILD_TESTS)
+  # The CLI end to end: the sample trace (skipped if the shared data is absent)
+  # and a malformed trace (exit code 2, error naming the line).
+  set(sample ${PROJECT_SOURCE_DIR}/../shared/data/replay/sample_trace.jsonl)
+  add_test(NAME replay_cli_sample_trace
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swarmsight> -DTRACE=${sample} -DRC=0
+            "-DEXPECT=\"updates_applied\":158" -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_replay_cli.cmake)
+  add_test(NAME replay_cli_malformed_line_exits_2
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swarmsight>
+            -DTRACE=${CMAKE_CURRENT_SOURCE_DIR}/test/data/malformed_trace.jsonl -DRC=2
+            "-DEXPECT=line 2: odometry: missing 'drone'" -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_replay_cli.cmake)
+  set_tests_properties(replay_cli_sample_trace replay_cli_malformed_line_exits_2 PROPERTIES
+    LABELS unit TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP:")
+endif()
 
 if(SWARMSIGHT_BUILD_BENCH)
   swarmsight_add_bench(SOURCES bench/drift_filter_bench.cpp LIBS swarmsight_drift_filter)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "swarmsight/common/angles.hpp"
+#include "swarmsight/estimation/swarm_pose_history.hpp"
 
 namespace swarmsight::estimation {
 namespace {
@@ -143,6 +144,62 @@ TEST(PoseHistory, LatestAtOrBeforeDoesNotInterpolate) {
 
 TEST(PoseHistoryParams, RejectsNonPositiveMaxAge) {
   EXPECT_THROW(params::load<PoseHistoryParams>(YAML::Load("{max_age: 0}"), "pose_history"), params::ParamError);
+}
+
+class SwarmPoseHistoryTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sut.insert(1, sample(1.0, 0.0, 0.0));
+    sut.insert(1, sample(2.0, 2.0, 1.0));
+    sut.insert(2, sample(1.0, 10.0, 0.0));
+    sut.insert(2, sample(2.0, 12.0, 0.0));
+  }
+  SwarmPoseHistory sut;
+  Eigen::Vector3d z{1.0, 0.0, 0.0};
+  Eigen::Matrix3d N = 0.01 * Eigen::Matrix3d::Identity();
+};
+
+TEST_F(SwarmPoseHistoryTest, BuildsMeasurementFromPosesAtImageTime) {
+  sut.insert(1, sample(3.0, 50.0, 2.0));  // newer poses arrive before the late detection
+
+  const MeasurementBuild b = sut.measurement_at(1, 2, 1.5, z, N);
+
+  ASSERT_EQ(b.outcome, PoseLookupOutcome::kOk);
+  EXPECT_NEAR(b.measurement.p_WO_vio.x(), 1.0, 1e-12);
+  EXPECT_NEAR(b.measurement.p_WT_vio.x(), 11.0, 1e-12);
+  EXPECT_NEAR(yaw_of(b.measurement.q_WO_vio), 0.5, 1e-12);
+  EXPECT_EQ(b.measurement.observer, 1u);
+  EXPECT_EQ(b.measurement.target, 2u);
+  EXPECT_EQ(b.measurement.p_OT_O, z);
+  EXPECT_EQ(sut.counters().built, 1u);
+}
+
+TEST_F(SwarmPoseHistoryTest, CountsDetectionOlderThanHistory) {
+  EXPECT_EQ(sut.measurement_at(1, 2, 0.5, z, N).outcome, PoseLookupOutcome::kTooOld);
+  EXPECT_EQ(sut.counters().too_old, 1u);
+}
+
+TEST_F(SwarmPoseHistoryTest, CountsDetectionNewerThanNewestPose) {
+  EXPECT_EQ(sut.measurement_at(1, 2, 5.0, z, N).outcome, PoseLookupOutcome::kTooNew);
+  EXPECT_EQ(sut.counters().too_new, 1u);
+}
+
+TEST_F(SwarmPoseHistoryTest, CountsDetectionOfDroneWithoutPoses) {
+  EXPECT_EQ(sut.measurement_at(1, 7, 1.5, z, N).outcome, PoseLookupOutcome::kEmpty);
+  EXPECT_EQ(sut.counters().unknown_drone, 1u);
+}
+
+TEST_F(SwarmPoseHistoryTest, ListsCandidatesExceptObserver) {
+  const auto c = sut.candidates_at(1.5, 1);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].id, 2u);
+  EXPECT_NEAR(c[0].p_WT_vio.x(), 11.0, 1e-12);
+}
+
+TEST_F(SwarmPoseHistoryTest, ForgetsRemovedDrone) {
+  sut.remove(2);
+  EXPECT_FALSE(sut.has_drone(2));
+  EXPECT_EQ(sut.history(2), nullptr);
 }
 
 }  // namespace
