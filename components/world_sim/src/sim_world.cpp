@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "swarmsight/common/angles.hpp"
 
@@ -12,13 +13,15 @@ Eigen::Quaterniond quaternion_from_yaw(double yaw) {
 }
 
 namespace {
-Forest make_forest(const Scenario& s, ForestStats* stats) { return generate_forest(s.forest, s.seed(), stats); }
+std::shared_ptr<const Forest> make_forest(const Scenario& s, ForestStats* stats) {
+  return std::make_shared<const Forest>(generate_forest(s.forest, s.seed(), stats));
+}
 }  // namespace
 
 SimWorld::SimWorld(const Scenario& scenario)
     : scenario_(scenario),
       forest_(make_forest(scenario, &forest_stats_)),
-      controller_(scenario.flight, formation_offsets(scenario.formation, scenario.drones()), &forest_),
+      controller_(scenario.flight, formation_offsets(scenario.formation, scenario.drones()), forest_.get()),
       limits_(VehicleLimits::from(scenario.flight)),
       tick_(1.0 / scenario.vio.rate_hz) {
   const std::size_t n = static_cast<std::size_t>(scenario.drones());
@@ -136,7 +139,7 @@ InputResult SimWorld::clear_yaw_setpoint(int drone) {
 CameraTruth SimWorld::camera_truth(int drone) const {
   CameraTruth out;
   out.t = time();
-  out.forest = &forest_;
+  out.forest = forest_.get();
   auto pose = [&](std::size_t i) {
     const auto& s = drones_[i].truth;
     return DronePose{static_cast<int>(i), s.p_WB, s.v_W, s.yaw, quaternion_from_yaw(s.yaw)};

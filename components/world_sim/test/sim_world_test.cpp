@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -261,6 +262,25 @@ TEST(SimWorldLimits, NonPositiveOrNonFiniteStepDoesNothing) {
   sut.step(std::numeric_limits<double>::infinity());
   EXPECT_EQ(sut.ticks(), 0);
   EXPECT_TRUE(sut.vio_samples().empty());
+}
+
+}  // namespace
+}  // namespace swarmsight::sim
+
+namespace swarmsight::sim {
+namespace {
+
+TEST(SimWorldCopy, ACopyFliesOnIndependentlyAndOutlivesTheOriginal) {
+  auto original = std::make_unique<SimWorld>(testing::small_scenario(2, 75));
+  original->step(1.0);
+  SimWorld copy = *original;
+  SimWorld moved = std::move(*original);
+  original.reset();
+  copy.step(5.0);
+  moved.step(5.0);
+  EXPECT_EQ(copy.truth(0).p_WB, moved.truth(0).p_WB);
+  EXPECT_EQ(copy.forest().size(), 75u);
+  EXPECT_EQ(copy.camera_truth(0).forest, &copy.forest());
 }
 
 }  // namespace

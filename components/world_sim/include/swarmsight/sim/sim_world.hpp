@@ -17,6 +17,7 @@
 // end is within the requested time, so calling step(0.1) or ten step(0.01)
 // gives the same result.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -65,7 +66,7 @@ struct CameraTruth {
   double t = 0.0;
   DronePose observer;
   std::vector<DronePose> others;  ///< every other drone, by id
-  const Forest* forest = nullptr;  ///< valid while the SimWorld lives
+  const Forest* forest = nullptr;  ///< valid while the SimWorld (or a copy of it) lives
 };
 
 /// Result of a caller input; bad inputs are dropped and counted, never fatal.
@@ -93,7 +94,7 @@ class SimWorld {
 
   std::size_t num_drones() const { return drones_.size(); }
   const Scenario& scenario() const { return scenario_; }
-  const Forest& forest() const { return forest_; }
+  const Forest& forest() const { return *forest_; }
   const ForestStats& forest_stats() const { return forest_stats_; }
   const FormationController& controller() const { return controller_; }
   const ReferenceState& reference() const { return ref_; }
@@ -153,7 +154,9 @@ class SimWorld {
 
   Scenario scenario_;
   ForestStats forest_stats_;
-  Forest forest_;
+  // Immutable and on the heap, so the controller's pointer to it survives
+  // copies and moves of the world (copies share it).
+  std::shared_ptr<const Forest> forest_;
   FormationController controller_;
   VehicleLimits limits_;
   ReferenceState ref_;
