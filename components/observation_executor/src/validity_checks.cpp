@@ -101,6 +101,19 @@ VisibilityResult check_visibility(const Eigen::Vector3d& p_W_camera,
   return r;
 }
 
+Trajectory constant_velocity_trajectory(const DroneState& state, double t_now, double horizon,
+                                        double dt) {
+  Trajectory tr;
+  if (!(dt > 0.0) || !(horizon > 0.0) || !std::isfinite(horizon)) return tr;
+  const int n = static_cast<int>(std::ceil(horizon / dt - 1e-9));
+  tr.reserve(static_cast<std::size_t>(n));
+  for (int k = 1; k <= n; ++k) {
+    const double t = std::min(k * dt, horizon);
+    tr.push_back({t_now + t, state.p_W + t * state.v_W, state.v_W});
+  }
+  return tr;
+}
+
 Eigen::Vector3d camera_position(const DroneState& state, const ExecutorParams& params) {
   const double c = std::cos(state.yaw), s = std::sin(state.yaw);
   const auto& o = params.camera_offset_B;

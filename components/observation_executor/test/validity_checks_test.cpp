@@ -132,6 +132,20 @@ TEST(CheckVisibility, OccupiedVoxelAtTheTargetItselfDoesNotCount) {
   EXPECT_TRUE(check_visibility({0, 0, 1.5}, {3.0, 0.0, 1.5}, map, {}).ok());
 }
 
+TEST(ConstantVelocityTrajectory, HoldsTheVelocityOverTheHorizon) {
+  const auto sut = constant_velocity_trajectory(flying_state(2.0), 2.0, 1.0, 0.25);
+  ASSERT_EQ(sut.size(), 4u);
+  EXPECT_DOUBLE_EQ(sut.front().t, 2.25);
+  EXPECT_DOUBLE_EQ(sut.back().t, 3.0);
+  EXPECT_TRUE(sut.back().p_W.isApprox(Eigen::Vector3d(3.0, 0.0, 1.5)));
+}
+
+TEST(ConstantVelocityTrajectory, GivesTheSameSafetyVerdictAsTheStraightPlan) {
+  const auto map = corridor(3.0);
+  const auto s = flying_state(0.0);
+  EXPECT_FALSE(check_safety(0.0, 2.5, s, constant_velocity_trajectory(s, 0.0, 10.0, 0.1), map, {}).ok);
+}
+
 TEST(CameraPosition, RotatesTheBodyOffsetByYaw) {
   ExecutorParams p;
   p.camera_offset_B = {0.1, 0.0, 0.05};

@@ -71,6 +71,12 @@ VisibilityResult check_visibility(const Eigen::Vector3d& p_W_camera,
                                   const Eigen::Vector3d& p_W_target, const mapping::KnownMap& map,
                                   const ExecutorParams& params);
 
+/// Fallback when no planned trajectory is available: the current velocity
+/// held for `horizon` seconds, samples every `dt` (t_now excluded). Deliberately
+/// pessimistic near obstacles: a straight line ignores the planner's avoidance.
+Trajectory constant_velocity_trajectory(const DroneState& state, double t_now, double horizon,
+                                        double dt);
+
 /// Camera position from the body pose (yaw only; roll/pitch are small in
 /// the offset's effect).
 Eigen::Vector3d camera_position(const DroneState& state, const ExecutorParams& params);
