@@ -9,10 +9,11 @@
 // Pure logic: no DDS, time is passed in. Bad runtime data never aborts: every
 // call returns an outcome enum, and rejections are counted by reason.
 //
-// Storage: P is kept as the UPPER triangle of a column-major 3n×3n matrix;
-// the strict lower triangle is never read. Updating one triangle halves the
+// Storage: P is kept as the UPPER triangle of the top-left 3n×3n block of a
+// column-major buffer with spare capacity (joins do not reallocate); the
+// strict lower triangle is never read. Updating one triangle halves the
 // memory traffic of the O(n²) update and makes P symmetric by construction
-// (docs/algorithms_drift_filter.md, "Why the upper triangle").
+// (docs/algorithms_drift_filter.md, "Storage choice").
 #include <array>
 #include <cstddef>
 #include <cstdint>
