@@ -7,6 +7,7 @@ swarmsight_add_library(NAME swarmsight_drone_detector
     src/depth_rule.cpp
     src/classical_box_detector.cpp
     src/drone_detector.cpp
+    src/drone_detector_config.cpp
     src/yolo_onnx_box_detector.cpp
   LIBS swarmsight_common Eigen3::Eigen opencv_core opencv_imgproc opencv_dnn)
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "swarmsight/perception/classical_box_detector.hpp"
+#include "swarmsight/perception/drone_detector_config.hpp"
 #include "test_scenes.hpp"
 
 namespace swarmsight::perception {
@@ -299,9 +300,44 @@ TEST(DroneDetectorParams, RejectsMaxDepthBelowMinDepth) {
       params::ParamError);
 }
 
-TEST(ClassicalDetectorParams, LoadsFromYaml) {
-  const auto sut = params::load<ClassicalDetectorParams>(YAML::Load("{max_metric_height: 0.5}"), "classical");
-  EXPECT_DOUBLE_EQ(sut.max_metric_height, 0.5);
+TEST(DroneDetectorConfig, LoadsAllPartsFromOneFlatMap) {
+  const auto sut = params::load<DroneDetectorConfig>(
+      YAML::Load("{quantile: 0.3, noise_sigma_ray_k: 0.002, classical_max_metric_height: 0.5, yolo_input_width: 320}"),
+      "drone_detector");
+  EXPECT_DOUBLE_EQ(sut.detector.depth_rule.quantile, 0.3);
+  EXPECT_DOUBLE_EQ(sut.detector.noise.sigma_ray_k, 0.002);
+  EXPECT_DOUBLE_EQ(sut.classical.max_metric_height, 0.5);
+  EXPECT_EQ(sut.yolo.input_width, 320);
+}
+
+TEST(DroneDetectorConfig, RejectsAnUnknownBackend) {
+  try {
+    params::load<DroneDetectorConfig>(YAML::Load("{backend: magic}"), "drone_detector");
+    FAIL() << "expected ParamError";
+  } catch (const params::ParamError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'backend' = magic violates rule: one of {classical, yolo_onnx}"));
+  }
+}
+
+TEST(DroneDetectorConfig, RequiresAModelPathForTheYoloBackend) {
+  try {
+    params::load<DroneDetectorConfig>(YAML::Load("{backend: yolo_onnx}"), "drone_detector");
+    FAIL() << "expected ParamError";
+  } catch (const params::ParamError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("yolo_model_path"));
+  }
+}
+
+TEST(MakeDroneDetector, BuildsTheClassicalBackendByDefault) {
+  const DroneDetector sut = make_drone_detector(DroneDetectorConfig{}, CameraMount{});
+  EXPECT_EQ(sut.backend().name(), "classical");
+}
+
+TEST(MakeDroneDetector, FailsAtStartUpForAMissingYoloModel) {
+  DroneDetectorConfig c;
+  c.backend = "yolo_onnx";
+  c.yolo.model_path = "/nonexistent/m.onnx";
+  EXPECT_THROW(make_drone_detector(c, CameraMount{}), std::runtime_error);
 }
 
 }  // namespace

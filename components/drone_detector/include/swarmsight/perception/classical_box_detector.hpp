@@ -24,6 +24,8 @@
 namespace swarmsight::perception {
 
 struct ClassicalDetectorParams {
+  // Valid depth range: not a key of its own, DroneDetectorConfig copies the
+  // depth rule's min_depth / max_depth (one sensor, one range).
   double min_depth = 0.3;  ///< [m]
   double max_depth = 5.0;  ///< [m]
   bool median_prefilter = true;
@@ -44,34 +46,30 @@ struct ClassicalDetectorParams {
 
   template <class V>
   void visit(V& v) {
-    v("min_depth", min_depth, "m", "smallest valid depth", params::positive());
-    v("max_depth", max_depth, "m", "largest valid depth", params::positive());
-    v("median_prefilter", median_prefilter, "", "3x3 median on depth before segmentation");
-    v("edge_rel", edge_rel, "1", "depth discontinuity threshold, part relative to depth", params::non_negative());
-    v("edge_sigmas", edge_sigmas, "1", "depth discontinuity threshold, in noise stds", params::non_negative());
-    v("noise_k", noise_k, "1/m", "per-pixel depth noise std k z^2 seen by the segmentation", params::non_negative());
-    v("max_detection_depth", max_detection_depth, "m", "components farther away are dropped", params::positive());
-    v("max_continuation", max_continuation, "1",
+    v("classical_median_prefilter", median_prefilter, "", "3x3 median on depth before segmentation");
+    v("classical_edge_rel", edge_rel, "1", "depth discontinuity threshold, part relative to depth", params::non_negative());
+    v("classical_edge_sigmas", edge_sigmas, "1", "depth discontinuity threshold, in noise stds", params::non_negative());
+    v("classical_noise_k", noise_k, "1/m", "per-pixel depth noise std k z^2 seen by the segmentation", params::non_negative());
+    v("classical_max_detection_depth", max_detection_depth, "m", "components farther away are dropped", params::positive());
+    v("classical_max_continuation", max_continuation, "1",
       "drop a component when this share of the rows just above and below it continues at its depth (trunk pieces)",
       params::range(0.0, 1.0));
-    v("min_metric_width", min_metric_width, "m", "narrowest accepted component", params::non_negative());
-    v("max_metric_width", max_metric_width, "m", "widest accepted component", params::positive());
-    v("min_metric_height", min_metric_height, "m", "lowest accepted component", params::non_negative());
-    v("max_metric_height", max_metric_height, "m", "tallest accepted component (rejects trunks)", params::positive());
-    v("min_fill", min_fill, "1", "minimum component area / box area", params::range(0.0, 1.0));
-    v("max_depth_std", max_depth_std, "m", "maximum depth spread inside a component (plus 2 noise stds)",
+    v("classical_min_metric_width", min_metric_width, "m", "narrowest accepted component", params::non_negative());
+    v("classical_max_metric_width", max_metric_width, "m", "widest accepted component", params::positive());
+    v("classical_min_metric_height", min_metric_height, "m", "lowest accepted component", params::non_negative());
+    v("classical_max_metric_height", max_metric_height, "m", "tallest accepted component (rejects trunks)", params::positive());
+    v("classical_min_fill", min_fill, "1", "minimum component area / box area", params::range(0.0, 1.0));
+    v("classical_max_depth_std", max_depth_std, "m", "maximum depth spread inside a component (plus 2 noise stds)",
       params::positive());
-    v("min_area_px", min_area_px, "px", "smallest component", params::range(1, 1000000));
-    v("reject_border", reject_border, "", "drop components touching the image border (cut silhouettes)");
-    v("border_margin_px", border_margin_px, "px", "border width for reject_border", params::range(0, 100));
+    v("classical_min_area_px", min_area_px, "px", "smallest component", params::range(1, 1000000));
+    v("classical_reject_border", reject_border, "", "drop components touching the image border (cut silhouettes)");
+    v("classical_border_margin_px", border_margin_px, "px", "border width for reject_border", params::range(0, 100));
   }
   void check(params::Validator& v) const {
-    if (!(min_depth < max_depth))
-      v.fail_rule("max_depth", std::to_string(max_depth), "> min_depth (" + std::to_string(min_depth) + ")");
     if (!(min_metric_width < max_metric_width))
-      v.fail_rule("max_metric_width", std::to_string(max_metric_width), "> min_metric_width");
+      v.fail_rule("classical_max_metric_width", std::to_string(max_metric_width), "> classical_min_metric_width");
     if (!(min_metric_height < max_metric_height))
-      v.fail_rule("max_metric_height", std::to_string(max_metric_height), "> min_metric_height");
+      v.fail_rule("classical_max_metric_height", std::to_string(max_metric_height), "> classical_min_metric_height");
   }
 };
 

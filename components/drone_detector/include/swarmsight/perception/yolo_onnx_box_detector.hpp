@@ -30,13 +30,13 @@ struct YoloDetectorParams {
 
   template <class V>
   void visit(V& v) {
-    v("model_path", model_path, "", "YOLOv8 ONNX model (2-channel depth + gray input)");
-    v("input_width", input_width, "px", "network input width", params::range(8, 4096));
-    v("input_height", input_height, "px", "network input height", params::range(8, 4096));
-    v("depth_norm", depth_norm, "m", "depth mapped to 1.0 in the input", params::positive());
-    v("score_threshold", score_threshold, "1", "minimum class score", params::range(0.0, 1.0));
-    v("nms_threshold", nms_threshold, "1", "IoU threshold of non-maximum suppression", params::range(0.0, 1.0));
-    v("class_id", class_id, "1", "class index of drones (-1: any class)", params::range(-1, 10000));
+    v("yolo_model_path", model_path, "", "YOLOv8 ONNX model (2-channel depth + gray input)");
+    v("yolo_input_width", input_width, "px", "network input width", params::range(8, 4096));
+    v("yolo_input_height", input_height, "px", "network input height", params::range(8, 4096));
+    v("yolo_depth_norm", depth_norm, "m", "depth mapped to 1.0 in the input", params::positive());
+    v("yolo_score_threshold", score_threshold, "1", "minimum class score", params::range(0.0, 1.0));
+    v("yolo_nms_threshold", nms_threshold, "1", "IoU threshold of non-maximum suppression", params::range(0.0, 1.0));
+    v("yolo_class_id", class_id, "1", "class index of drones (-1: any class)", params::range(-1, 10000));
   }
 };
 
