@@ -257,6 +257,20 @@ TEST(Replay, RejectsStringTime) {
             "line 1: odometry: 't' must be a number, got \"0\"");
 }
 
+TEST(Replay, LateDetectionUsesOdometryAtOrBeforeItsTime) {
+  // Drone 1 is at x = 2 until t = 1, then jumps to x = 7. A detection stamped
+  // 0.5 but listed after the jump must use x = 2: residual 0 ⇒ applied, and
+  // with zero residual the drift stays 0.
+  const std::string trace =
+      R"({"type":"config","initial_variance":0.01})" "\n" + kOdo0 + "\n" + kOdo1 + "\n" +
+      R"({"type":"odometry","t":1.0,"drone":1,"position":[7,0,1],"orientation":[1,0,0,0]})" "\n" +
+      R"({"type":"detection","t":0.5,"observer":0,"target":1,"position_body":[2,0,0],"covariance":[0.01,0,0,0,0.01,0,0,0,0.01]})";
+  const ReplayResult r = run(trace);
+  ASSERT_TRUE(r.output) << r.error->to_string();
+  EXPECT_EQ(r.output->updates_applied, 1u);
+  EXPECT_LT(r.output->drift.norm(), 1e-12);
+}
+
 TEST(Replay, SkipsBlankLines) {
   const ReplayResult r = run("\n" + kOdo0 + "\n\n" + kOdo1 + "\n");
   ASSERT_TRUE(r.output);
