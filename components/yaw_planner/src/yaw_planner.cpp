@@ -283,79 +283,119 @@ std::vector<ObservationTask> YawPlanner::plan_impl(double t_now,
       const auto it = cooldown_until_.find(pair_key(ia, ib));
       if (it != cooldown_until_.end() && t_now < it->second) continue;
     }
-    candidates_.push_back({tr, a, b});
+    candidates_.push_back({tr, pair_key(ia, ib), a, b});
   }
   stats_.candidates = candidates_.size();
 
-  // Worst first (ties: smaller ids). Greedy in that exact order, but without
-  // sorting everything: take the top 2f (f = free observers) by nth_element,
-  // sort and serve them, then drop the candidates nobody can observe any
-  // more. Every round serves at least its first candidate.
-  const auto more_urgent = [&](const Candidate& x, const Candidate& y) {
-    if (x.tr != y.tr) return x.tr > y.tr;
-    return pair_key(drones[x.i].id, drones[x.j].id) < pair_key(drones[y.i].id, drones[y.j].id);
+  // Worst first (ties: smaller ids), greedily. The most urgent candidate
+  // that someone can still observe is the best unserved candidate of some
+  // free drone, so instead of sorting all candidates each drone keeps its
+  // best (a linear scan of its own candidates) in a max-heap over drones.
+  // Entries go stale when their candidate is served through the other
+  // drone; a stale entry only overestimates, is rescanned when popped, and
+  // the result is exactly the order of a full sort.
+  const auto more_urgent = [](const Candidate& x, const Candidate& y) {
+    return x.tr != y.tr ? x.tr > y.tr : x.key < y.key;
   };
+  const std::size_t N = candidates_.size();
+  adj_begin_.assign(n + 1, 0);
+  for (const Candidate& c : candidates_) {
+    ++adj_begin_[c.i + 1];
+    ++adj_begin_[c.j + 1];
+  }
+  for (std::size_t v = 0; v < n; ++v) adj_begin_[v + 1] += adj_begin_[v];
+  adj_.resize(2 * N);
+  adj_fill_.assign(adj_begin_.begin(), adj_begin_.end() - 1);
+  for (std::uint32_t k = 0; k < N; ++k) {
+    adj_[adj_fill_[candidates_[k].i]++] = k;
+    adj_[adj_fill_[candidates_[k].j]++] = k;
+  }
+  served_.assign(N, 0);
+  constexpr std::uint32_t kNone = UINT32_MAX;
+  const auto best_of = [&](std::size_t v) {
+    std::uint32_t best = kNone;
+    for (std::uint32_t a = adj_begin_[v]; a < adj_begin_[v + 1]; ++a) {
+      const std::uint32_t k = adj_[a];
+      if (!served_[k] && (best == kNone || more_urgent(candidates_[k], candidates_[best]))) best = k;
+    }
+    return best;
+  };
+  using Entry = HeapEntry;
+  const auto heap_less = [&](const Entry& x, const Entry& y) {
+    return more_urgent(candidates_[y.cand], candidates_[x.cand]);
+  };
+  heap_.clear();
+  const auto push_best = [&](std::size_t v) {
+    const std::uint32_t b = best_of(v);
+    if (b == kNone) return;
+    heap_.push_back({b, static_cast<std::uint32_t>(v)});
+    std::push_heap(heap_.begin(), heap_.end(), heap_less);
+  };
+  for (std::size_t v = 0; v < n; ++v)
+    if (observer_free_[v] && adj_begin_[v + 1] > adj_begin_[v]) {
+      const std::uint32_t b = best_of(v);
+      if (b != kNone) heap_.push_back({b, static_cast<std::uint32_t>(v)});
+    }
+  std::make_heap(heap_.begin(), heap_.end(), heap_less);
+
   std::vector<ObservationTask> out;
+  out.reserve(std::min(free_observers, N));
   const double fov = params_.horizontal_fov;
-  while (!candidates_.empty() && free_observers > 0) {
-    const std::size_t K = std::min(candidates_.size(), std::max<std::size_t>(2 * free_observers, 16));
-    if (K < candidates_.size())
-      std::nth_element(candidates_.begin(), candidates_.begin() + K, candidates_.end(), more_urgent);
-    std::sort(candidates_.begin(), candidates_.begin() + K, more_urgent);
-    for (std::size_t k = 0; k < K && free_observers > 0; ++k) {
-      const Candidate c = candidates_[k];
-      const bool free_i = observer_free_[c.i], free_j = observer_free_[c.j];
-      if (!free_i && !free_j) continue;
-
-      const Eigen::Matrix3d C = rel_cov(c.i, c.j);
-      if (!C.allFinite()) {
-        ++counters_.bad_covariance;
-        continue;
-      }
-      const Eigen::Matrix2d L = ellipse_factor(C.topLeftCorner<2, 2>(), chi2_scale_);
-      const DroneInput& di = drones[c.i];
-      const DroneInput& dj = drones[c.j];
-      // Both orderings (paper V-A); cov(x̂_i − x̂_j) = cov(x̂_j − x̂_i).
-      YawSolution si, sj;
-      if (free_i)
-        si = solve_yaw_from_factor(di.p_W.head<2>(), di.yaw, dj.p_W.head<2>(), L, fov);
-      if (free_j)
-        sj = solve_yaw_from_factor(dj.p_W.head<2>(), dj.yaw, di.p_W.head<2>(), L, fov);
-      bool i_observes = free_i;
-      if (free_i && free_j) {
-        const double ai = std::abs(si.delta), aj = std::abs(sj.delta);
-        i_observes = ai < aj || (ai == aj && di.id < dj.id);
-      }
-      const DroneInput& obs = i_observes ? di : dj;
-      const DroneInput& tgt = i_observes ? dj : di;
-      const YawSolution& sol = i_observes ? si : sj;
-
-      ObservationTask t;
-      t.task_id = next_task_id_++;
-      t.leader_id = leader_id_;
-      t.leader_term = term_;
-      t.observer_id = obs.id;
-      t.target_id = tgt.id;
-      t.desired_yaw = sol.desired_yaw;
-      t.turn_time = 2.0 * std::abs(sol.delta) / params_.omega;  // paper eq. t_turn
-      t.hold_time = params_.hold_time;
-      t.target_position = obs.p_vio_W + (tgt.p_W - obs.p_W);
-      t.partial = sol.partial;
-      t.expires = t_now + params_.task_lifespan;
-
-      observer_free_[i_observes ? c.i : c.j] = 0;
-      --free_observers;
-      active_.push_back({t, false, t_now, 0.0});
-      out.push_back(t);
+  while (!heap_.empty() && free_observers > 0) {
+    std::pop_heap(heap_.begin(), heap_.end(), heap_less);
+    const Entry e = heap_.back();
+    heap_.pop_back();
+    if (!observer_free_[e.drone]) continue;  // it observes someone now
+    if (served_[e.cand]) {                   // stale: served through the other drone
+      push_best(e.drone);
+      continue;
     }
-    // Drop the served round and every candidate nobody can observe any more,
-    // in one pass.
-    std::size_t kept = 0;
-    for (std::size_t k = K; k < candidates_.size(); ++k) {
-      const Candidate& c = candidates_[k];
-      if (observer_free_[c.i] || observer_free_[c.j]) candidates_[kept++] = c;
+    served_[e.cand] = 1;
+    const Candidate c = candidates_[e.cand];
+    const bool free_i = observer_free_[c.i], free_j = observer_free_[c.j];
+
+    const Eigen::Matrix3d C = rel_cov(c.i, c.j);
+    if (!C.allFinite()) {
+      ++counters_.bad_covariance;
+      push_best(e.drone);
+      continue;
     }
-    candidates_.resize(kept);
+    const Eigen::Matrix2d L = ellipse_factor(C.topLeftCorner<2, 2>(), chi2_scale_);
+    const DroneInput& di = drones[c.i];
+    const DroneInput& dj = drones[c.j];
+    // Both orderings (paper V-A); cov(x̂_i − x̂_j) = cov(x̂_j − x̂_i).
+    YawSolution si, sj;
+    if (free_i) si = solve_yaw_from_factor(di.p_W.head<2>(), di.yaw, dj.p_W.head<2>(), L, fov);
+    if (free_j) sj = solve_yaw_from_factor(dj.p_W.head<2>(), dj.yaw, di.p_W.head<2>(), L, fov);
+    bool i_observes = free_i;
+    if (free_i && free_j) {
+      const double ai = std::abs(si.delta), aj = std::abs(sj.delta);
+      i_observes = ai < aj || (ai == aj && di.id < dj.id);
+    }
+    const DroneInput& obs = i_observes ? di : dj;
+    const DroneInput& tgt = i_observes ? dj : di;
+    const YawSolution& sol = i_observes ? si : sj;
+
+    ObservationTask t;
+    t.task_id = next_task_id_++;
+    t.leader_id = leader_id_;
+    t.leader_term = term_;
+    t.observer_id = obs.id;
+    t.target_id = tgt.id;
+    t.desired_yaw = sol.desired_yaw;
+    t.turn_time = 2.0 * std::abs(sol.delta) / params_.omega;  // paper eq. t_turn
+    t.hold_time = params_.hold_time;
+    t.target_position = obs.p_vio_W + (tgt.p_W - obs.p_W);
+    t.partial = sol.partial;
+    t.expires = t_now + params_.task_lifespan;
+
+    const std::uint32_t obs_index = i_observes ? c.i : c.j;
+    observer_free_[obs_index] = 0;
+    --free_observers;
+    active_.push_back({t, false, t_now, 0.0});
+    out.push_back(t);
+    // The popped drone was the target: it may still observe someone else.
+    if (e.drone != obs_index) push_best(e.drone);
   }
   stats_.tasks = out.size();
   counters_.tasks_created += out.size();

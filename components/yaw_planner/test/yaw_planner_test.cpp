@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "swarmsight/common/angles.hpp"
+#include "swarmsight/common/chi2.hpp"
+#include "swarmsight/planning/yaw_geometry.hpp"
 
 namespace swarmsight::planning {
 namespace {
@@ -403,6 +405,68 @@ TEST(YawPlanner, KeepsItsInvariantsOnALossyLink) {
   EXPECT_GT(sut.counters().timeouts_no_ack + sut.counters().timeouts_no_result, 10u);
   EXPECT_GT(sut.counters().status_stale_term, 0u);
   EXPECT_GT(sut.counters().status_duplicate + sut.counters().status_unknown_task, 0u);
+}
+
+}  // namespace
+}  // namespace swarmsight::planning
+
+namespace swarmsight::planning {
+namespace {
+
+// The per-drone heap selection serves exactly the order of a full sort.
+TEST(YawPlanner, ServesCandidatesInTheOrderOfAFullSortGreedy) {
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> U(0.0, 8.0), Y(-kPi, kPi), V(0.01, 0.3);
+  std::vector<DroneInput> d;
+  std::vector<double> var;
+  for (DroneId i = 0; i < 60; ++i) {
+    d.push_back(drone(100 - i, U(rng), U(rng), Y(rng) * 180 / kPi));  // ids not in list order
+    var.push_back(V(rng));
+  }
+  const PlannerParams p;
+  const double s = chi2_quantile(p.ellipse_probability, 2);
+  struct C {
+    double tr;
+    std::uint64_t key;
+    std::size_t i, j;
+  };
+  std::vector<C> cand;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    for (std::size_t j = i + 1; j < d.size(); ++j) {
+      const double tr = 3.0 * (var[i] + var[j]);
+      const double dist = (d[i].p_W - d[j].p_W).norm();
+      const double margin = std::min(p.range_sigma * std::sqrt(var[i] + var[j]), p.range_margin_max);
+      const auto a = std::min(d[i].id, d[j].id), b = std::max(d[i].id, d[j].id);
+      if (tr >= p.threshold && dist - margin <= p.sensing_range)
+        cand.push_back({tr, (std::uint64_t(a) << 32) | b, i, j});
+    }
+  std::sort(cand.begin(), cand.end(),
+            [](const C& x, const C& y) { return x.tr != y.tr ? x.tr > y.tr : x.key < y.key; });
+  std::vector<char> busy(d.size(), 0);
+  std::vector<std::pair<DroneId, DroneId>> expected;
+  for (const C& c : cand) {
+    if (busy[c.i] && busy[c.j]) continue;
+    const Eigen::Matrix2d Cxy = (var[c.i] + var[c.j]) * Eigen::Matrix2d::Identity();
+    const double ai = busy[c.i] ? 1e9
+                                : std::abs(solve_yaw(d[c.i].p_W.head<2>(), d[c.i].yaw,
+                                                     d[c.j].p_W.head<2>(), Cxy, s, p.horizontal_fov)
+                                               .delta);
+    const double aj = busy[c.j] ? 1e9
+                                : std::abs(solve_yaw(d[c.j].p_W.head<2>(), d[c.j].yaw,
+                                                     d[c.i].p_W.head<2>(), Cxy, s, p.horizontal_fov)
+                                               .delta);
+    const bool i_obs = ai < aj || (ai == aj && d[c.i].id < d[c.j].id);
+    busy[i_obs ? c.i : c.j] = 1;
+    expected.emplace_back(d[i_obs ? c.i : c.j].id, d[i_obs ? c.j : c.i].id);
+  }
+  YawPlanner sut(p, 7, 3);
+  const auto tasks = sut.plan(0.0, d, independent(var));
+  ASSERT_EQ(tasks.size(), expected.size());
+  ASSERT_GT(tasks.size(), 20u);
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    EXPECT_EQ(tasks[k].observer_id, expected[k].first) << k;
+    EXPECT_EQ(tasks[k].target_id, expected[k].second) << k;
+  }
 }
 
 }  // namespace

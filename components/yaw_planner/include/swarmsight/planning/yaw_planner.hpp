@@ -108,6 +108,7 @@ class YawPlanner {
  private:
   struct Candidate {
     double tr;
+    std::uint64_t key;   // pair_key of the ids: tie-break
     std::uint32_t i, j;  // indices into the input
   };
   template <class RelCov, class Trace, class Prefetch>
@@ -141,6 +142,12 @@ class YawPlanner {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> near_;  // pairs within reach
   std::vector<double> diag_trace_;
   std::vector<Candidate> candidates_;
+  std::vector<std::uint32_t> adj_begin_, adj_fill_, adj_;  // candidates per drone (CSR)
+  std::vector<std::uint8_t> served_;
+  struct HeapEntry {
+    std::uint32_t cand, drone;
+  };
+  std::vector<HeapEntry> heap_;
   std::unordered_map<DroneId, std::uint32_t> index_of_;
   // The callback flavour evaluates a pair once for tr and reuses it.
   std::size_t cached_i_ = SIZE_MAX, cached_j_ = SIZE_MAX;
