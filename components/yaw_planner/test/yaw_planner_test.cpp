@@ -471,3 +471,22 @@ TEST(YawPlanner, ServesCandidatesInTheOrderOfAFullSortGreedy) {
 
 }  // namespace
 }  // namespace swarmsight::planning
+
+namespace swarmsight::planning {
+namespace {
+
+TEST(PlannerParams, LoadFromYamlAndRejectAnUnknownKey) {
+  const auto p = params::load<PlannerParams>(YAML::Load("threshold: 0.35\npair_cooldown: 6"), "yaw_planner");
+  EXPECT_DOUBLE_EQ(p.threshold, 0.35);
+  EXPECT_DOUBLE_EQ(p.pair_cooldown, 6.0);
+  try {
+    params::load<PlannerParams>(YAML::Load("treshold: 0.35"), "yaw_planner");
+    FAIL() << "no error";
+  } catch (const params::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("yaw_planner: unknown parameter 'treshold'"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight::planning
