@@ -324,7 +324,10 @@ TEST(YawPlanner, SpreadOutSwarmDoesNotVisitAllPairs) {
   std::vector<DroneInput> d;
   for (DroneId i = 0; i < 1000; ++i) d.push_back(drone(i, 3.0 * (i % 40), 3.0 * (i / 40)));
   YawPlanner sut({}, 7, 3);
-  sut.plan(0.0, d, independent(std::vector<double>(1000, kHigh)));
+  // The callback flavour: no 3000 × 3000 matrix needed for this test.
+  sut.plan(0.0, d, [](std::size_t, std::size_t) -> Eigen::Matrix3d {
+    return 2 * kHigh * Eigen::Matrix3d::Identity();
+  });
   EXPECT_LT(sut.last_cycle().pairs_examined, 20u * 1000u);  // n² / 2 would be 499 500
   EXPECT_GT(sut.last_cycle().tasks, 400u);
 }
