@@ -302,3 +302,27 @@ TEST(ExecutorParams, RejectsANonPositiveDeceleration) {
 
 }  // namespace
 }  // namespace swarmsight::execution
+
+namespace swarmsight::execution {
+namespace {
+
+TEST(ExecutorParams, LoadFromYamlIncludingTheCameraOffset) {
+  const auto p = params::load<ExecutorParams>(
+      YAML::Load("a_max: 2.5\ncamera_offset_B: [0.12, 0.0, 0.03]\nhold_counts_as_blind: false"),
+      "observation_executor");
+  EXPECT_DOUBLE_EQ(p.a_max, 2.5);
+  EXPECT_DOUBLE_EQ(p.camera_offset_B[0], 0.12);
+  EXPECT_FALSE(p.hold_counts_as_blind);
+}
+
+TEST(KnownMapParams, LoadFromYamlRejectsAStrideOfZero) {
+  try {
+    params::load<mapping::KnownMapParams>(YAML::Load("pixel_stride: 0"), "local_mapper");
+    FAIL() << "no error";
+  } catch (const params::ParamError& e) {
+    EXPECT_STREQ(e.what(), "local_mapper: parameter 'pixel_stride' = 0 violates rule: in [1, 64]");
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight::execution
