@@ -42,6 +42,9 @@ function(swarmsight_add_command)
 endfunction()
 
 # swarmsight_add_gtest(NAME <test> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+# Tests labelled integration/stress/fault use real DDS participants and
+# processes; they take the "dds" resource lock so ctest -j never runs two at once
+# (each test also picks its own DDS domain, see tests/support).
 function(swarmsight_add_gtest)
   if(NOT SWARMSIGHT_BUILD_TESTS)
     return()
@@ -59,10 +62,14 @@ function(swarmsight_add_gtest)
   target_compile_definitions(${A_NAME} PRIVATE
     SWARMSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SWARMSIGHT_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  set(lock "")
+  if(A_LABELS MATCHES "integration|stress|fault")
+    set(lock RESOURCE_LOCK dds)
+  endif()
   gtest_discover_tests(${A_NAME}
     DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-    PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+    PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} ${lock})
 endfunction()
 
 # swarmsight_add_bench(SOURCES ... [LIBS ...]): sources for build/bin/swarmsight_bench.
@@ -99,4 +106,6 @@ function(swarmsight_finalize_bench)
   endif()
   add_executable(swarmsight_bench ${srcs})
   target_link_libraries(swarmsight_bench PRIVATE ${libs} benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(swarmsight_bench PRIVATE
+    SWARMSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SWARMSIGHT_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endfunction()

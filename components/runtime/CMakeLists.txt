@@ -25,6 +25,7 @@ set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN")
 
 swarmsight_add_command(NAME container SOURCES cli/container_command.cpp LIBS swarmsight_runtime)
 swarmsight_add_command(NAME swarm SOURCES cli/swarm_command.cpp LIBS swarmsight_runtime)
+swarmsight_add_command(NAME clean_shm SOURCES cli/clean_shm_command.cpp LIBS swarmsight_runtime)
 
 swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp

@@ -88,5 +88,17 @@ TEST_F(ContainerLoad, DeclaredPortsAreListed) {
   EXPECT_EQ(ports[1].qos, QosPreset::kSensor);
 }
 
+TEST_F(ContainerLoad, PerComponentLogLevelAndDedicatedThread) {
+  Container sut(config("[{component: state_publisher, log_level: debug, dedicated_thread: true,"
+                       " params: {source: hover}}, {component: swarm_monitor, log_level: error}]"));
+  sut.load();
+  EXPECT_EQ(spdlog::get("drone_5.state_publisher")->level(), spdlog::level::debug);
+  EXPECT_EQ(spdlog::get("drone_5.swarm_monitor")->level(), spdlog::level::err);
+  EXPECT_NE(&sut.find("state_publisher")->context().executor, &sut.find("swarm_monitor")->context().executor);
+  EXPECT_NE(sut.find("state_publisher")->context().executor, sut.find("swarm_monitor")->context().executor);
+  sut.start();
+  sut.shutdown();
+}
+
 }  // namespace
 }  // namespace swarmsight::runtime

@@ -130,5 +130,32 @@ TEST_F(MultiProcess, ContinueModeRunsTheRemainingComponents) {
   EXPECT_THAT(log_of(6), HasSubstr("continuing without it"));
 }
 
+TEST_F(MultiProcess, SimTimeContainerStampsWithTheClockItHears) {
+  const auto cfg = write_config("sim.yaml",
+                                "container: {use_sim_time: true}\n"
+                                "components:\n  - component: state_publisher\n    params: {source: hover, rate_hz: 50}\n");
+  start_drone(7, cfg);
+  testing::TestParticipant tp;
+  testing::Injector<rosgraph_msgs::msg::Clock> clock(tp, runtime::topics::kClock, runtime::QosPreset::kClock);
+  testing::Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, runtime::QosPreset::kState);
+  ASSERT_TRUE(testing::wait_until([&] { return clock.matched() > 0; }, 15s));
+  // Sim-time timers wait for the first /clock: nothing is published before it.
+  EXPECT_TRUE(states.samples().empty());
+  double t = 1000.0;
+  ASSERT_TRUE(states.wait_for(
+      [&](const auto& v) {
+        rosgraph_msgs::msg::Clock c;
+        c.clock(runtime::to_msg_time(t += 0.01));
+        clock.publish(c);
+        return v.size() >= 3;
+      },
+      15s));
+  for (const auto& s : states.samples()) {
+    const double stamp = runtime::from_msg_time(s.header().stamp());
+    EXPECT_GE(stamp, 1000.0);
+    EXPECT_LE(stamp, t + 1e-6);
+  }
+}
+
 }  // namespace
 }  // namespace swarmsight

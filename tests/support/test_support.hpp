@@ -99,9 +99,10 @@ class Injector {
   ~Injector() { tp_.publisher()->delete_datawriter(writer_); }
   bool publish(const Msg& m) { return writer_->write(const_cast<Msg*>(&m)); }
   size_t matched() const {
-    std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> subs;
-    writer_->get_matched_subscriptions(subs);
-    return subs.size();
+    // get_matched_subscriptions() is unsupported in Fast DDS 2.9; the status is.
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return static_cast<size_t>(st.current_count);
   }
 
  private:

@@ -35,3 +35,7 @@ struct Registrar {
 
 #define SWARMSIGHT_REGISTER_COMMAND(name, summary, fn) \
   static ::swarmsight::cli::Registrar swarmsight_cli_registrar_##name(#name, summary, fn)
+
+/// For command names that are not C identifiers ("clean-shm").
+#define SWARMSIGHT_REGISTER_COMMAND_AS(ident, name, summary, fn) \
+  static ::swarmsight::cli::Registrar swarmsight_cli_registrar_##ident(name, summary, fn)

@@ -126,9 +126,10 @@ class Publisher {
   const std::string& topic() const { return topic_; }
   /// Number of matched readers (for start-up waits in tests and tools).
   size_t matched() const {
-    std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> subs;
-    writer_->get_matched_subscriptions(subs);
-    return subs.size();
+    // get_matched_subscriptions() is unsupported in Fast DDS 2.9; the status is.
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return static_cast<size_t>(st.current_count);
   }
   eprosima::fastdds::dds::DataWriter* writer() const { return writer_; }
 
