@@ -132,6 +132,8 @@ void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Ve
       float* zb = zbuf_.ptr<float>(v);
       float* sh = shade_.ptr<float>(v);
       const Eigen::Vector3f base = b_v_[v] * c1 + c2;
+      // d.z is linear in u: a row whose both ends look up never sees the ground.
+      if (base.z() + a_u_[0] * c0.z() >= -1e-6f && base.z() + a_u_[W - 1] * c0.z() >= -1e-6f) continue;
       for (int u = 0; u < W; ++u) {
         const Eigen::Vector3f d = base + a_u_[u] * c0;
         if (d.z() >= -1e-6f) continue;

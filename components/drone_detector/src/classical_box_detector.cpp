@@ -23,12 +23,8 @@ std::vector<BoxCandidate> ClassicalBoxDetector::detect(const cv::Mat& depth_m, c
   const float rel = static_cast<float>(p_.edge_rel);
   const float kn = static_cast<float>(p_.edge_sigmas * std::sqrt(2.0) * p_.noise_k);
 
-  binary_.create(H, W, CV_8UC1);
-  for (int v = 0; v < H; ++v) {
-    const float* d = filtered_.ptr<float>(v);
-    uint8_t* b = binary_.ptr<uint8_t>(v);
-    for (int u = 0; u < W; ++u) b[u] = (d[u] >= lo && d[u] <= hi) ? 1 : 0;
-  }
+  // Valid pixels (NaN fails both comparisons).
+  cv::inRange(filtered_, cv::Scalar(lo), cv::Scalar(hi), binary_);
   // Cut the farther pixel of every discontinuous neighbour pair.
   auto cut = [&](float za, float zb, uint8_t& ba, uint8_t& bb) {
     const float zn = std::min(za, zb);
@@ -46,31 +42,50 @@ std::vector<BoxCandidate> ClassicalBoxDetector::detect(const cv::Mat& depth_m, c
       if (dn && dn[u] >= lo && dn[u] <= hi) cut(d[u], dn[u], b[u], bn[u]);
     }
   }
-  const int n = cv::connectedComponentsWithStats(binary_, labels_, stats_, centroids_, 4, CV_32S);
+  // Plain labelling plus one pass for box and area: OpenCV's WithStats
+  // variant costs ~6x more on these images.
+  const int n = cv::connectedComponents(binary_, labels_, 4, CV_32S);
   if (n <= 1) return out;
-  sum_.assign(n, 0.0);
-  sum2_.assign(n, 0.0);
+  stats_.assign(static_cast<size_t>(n), ComponentStats{});
   for (int v = 0; v < H; ++v) {
     const int* l = labels_.ptr<int>(v);
-    const float* d = filtered_.ptr<float>(v);
     for (int u = 0; u < W; ++u) {
-      if (l[u] > 0) {
-        sum_[l[u]] += d[u];
-        sum2_[l[u]] += double(d[u]) * d[u];
-      }
+      if (l[u] == 0) continue;
+      ComponentStats& c = stats_[static_cast<size_t>(l[u])];
+      c.u0 = std::min(c.u0, u);
+      c.u1 = std::max(c.u1, u);
+      c.v0 = std::min(c.v0, v);
+      c.v1 = std::max(c.v1, v);
+      ++c.area;
     }
   }
   const int m = p_.border_margin_px;
   for (int i = 1; i < n; ++i) {
-    const int* s = stats_.ptr<int>(i);
-    const int x = s[cv::CC_STAT_LEFT], y = s[cv::CC_STAT_TOP];
-    const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT];
-    const int area = s[cv::CC_STAT_AREA];
+    const ComponentStats& st = stats_[static_cast<size_t>(i)];
+    const int x = st.u0, y = st.v0, w = st.u1 - st.u0 + 1, h = st.v1 - st.v0 + 1;
+    const int area = st.area;
     if (area < p_.min_area_px) continue;
     if (p_.reject_border && (x < m || y < m || x + w > W - m || y + h > H - m)) continue;
-    const double z = sum_[i] / area;
+    // Depths at which this box could have a drone's metric size; none in the
+    // detection range (trunks, ground, specks) -> reject before reading depth.
+    const double z_lo = std::max({p_.min_depth, p_.min_metric_width * K.fx / w, p_.min_metric_height * K.fy / h});
+    const double z_hi =
+        std::min({p_.max_detection_depth, p_.max_metric_width * K.fx / w, p_.max_metric_height * K.fy / h});
+    if (z_lo > z_hi) continue;
+    double sum = 0.0, sum2 = 0.0;
+    for (int v = y; v < y + h; ++v) {
+      const int* l = labels_.ptr<int>(v);
+      const float* d = filtered_.ptr<float>(v);
+      for (int u = x; u < x + w; ++u) {
+        if (l[u] == i) {
+          sum += d[u];
+          sum2 += double(d[u]) * d[u];
+        }
+      }
+    }
+    const double z = sum / area;
     if (z > p_.max_detection_depth) continue;
-    const double z_std = std::sqrt(std::max(0.0, sum2_[i] / area - z * z));
+    const double z_std = std::sqrt(std::max(0.0, sum2 / area - z * z));
     const double metric_w = w * z / K.fx;
     const double metric_h = h * z / K.fy;
     if (metric_w < p_.min_metric_width || metric_w > p_.max_metric_width) continue;

@@ -82,8 +82,11 @@ class ClassicalBoxDetector final : public BoxDetector {
  private:
   ClassicalDetectorParams p_;
   // Buffers reused between frames (one detector per camera, one thread).
-  cv::Mat filtered_, binary_, labels_, stats_, centroids_;
-  std::vector<double> sum_, sum2_;
+  struct ComponentStats {
+    int u0 = 1 << 30, u1 = -1, v0 = 1 << 30, v1 = -1, area = 0;
+  };
+  cv::Mat filtered_, binary_, labels_;
+  std::vector<ComponentStats> stats_;
 };
 
 }  // namespace swarmsight::perception
