@@ -132,6 +132,9 @@ struct Status {
   bool ok() const { return error.empty(); }
 };
 
+/// Not thread-safe: the component must serialise calls (DDS callbacks run on
+/// listener threads). update() reuses an internal scratch buffer, so even
+/// concurrent const-looking use of one instance is not allowed.
 class DriftFilter {
  public:
   /// Precondition: params validated (params::validate).
