@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -142,28 +144,36 @@ ErrorStats stats(const std::vector<Eigen::Vector3d>& e) {
   return s;
 }
 
-class ModesAgree : public ::testing::TestWithParam<double> {};
-
 // Errors per body axis of N seeded targets at one range (random bearing
-// within +-0.18 rad, yaw and frame noise), image pipeline against fast mode.
-TEST_P(ModesAgree, OnDetectionNoiseMeanAndStdPerAxis) {
-  const double range = GetParam();
+// within +-0.18 rad, yaw and frame noise), image pipeline against fast mode
+// (whose noise model is scaled by noise_scale). Returns the disagreements.
+std::vector<std::string> compare_modes(double range, double noise_scale) {
   const int n = 120;
   std::mt19937_64 placement(static_cast<uint64_t>(range * 1000));
   std::mt19937_64 fast_rng(99);
   std::uniform_real_distribution<double> jitter(-0.3, 0.3), yaw(-M_PI, M_PI);
   CameraRenderer renderer = make_renderer(static_cast<int>(range * 10));
   DroneDetector detector = make_detector();
+  GeometricDetectionParams fast;
+  fast.noise.sigma_ray_0 *= noise_scale;
+  fast.noise.sigma_ray_k *= noise_scale;
+  fast.noise.sigma_lateral_0 *= noise_scale;
+  fast.noise.sigma_u_px *= noise_scale;
+  fast.noise.sigma_v_px *= noise_scale;
   std::vector<Eigen::Vector3d> e_image, e_fast;
+  std::vector<std::string> failures;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d p_BT_B(range, jitter(placement) * range * 0.6, jitter(placement) * range * 0.3);
     Scene s = scene_with_targets({p_BT_B});
     s.drones[1].R_WD = Eigen::AngleAxisd(yaw(placement), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const RenderedFrame f = renderer.render(s, 0, kObserverW, kLevel);
     const FrameResult r = detector.process(f.depth_m, f.gray, renderer.intrinsics());
-    const auto g = detect(s, fast_rng);
-    ASSERT_EQ(r.detections.size(), 1u);
-    ASSERT_EQ(g.size(), 1u);
+    const auto g = detect(s, fast_rng, fast);
+    if (r.detections.size() != 1 || g.size() != 1) {
+      failures.push_back("sample " + std::to_string(i) + ": image " + std::to_string(r.detections.size()) +
+                         " detections, fast " + std::to_string(g.size()));
+      continue;
+    }
     e_image.push_back(r.detections[0].p_BT_B - p_BT_B);
     e_fast.push_back(g[0].p_BT_B - p_BT_B);
   }
@@ -172,12 +182,29 @@ TEST_P(ModesAgree, OnDetectionNoiseMeanAndStdPerAxis) {
               range, a.mean.x(), a.mean.y(), a.mean.z(), a.std.x(), a.std.y(), a.std.z(), b.mean.x(), b.mean.y(),
               b.mean.z(), b.std.x(), b.std.y(), b.std.z());
   for (int k = 0; k < 3; ++k) {
-    SCOPED_TRACE("body axis " + std::to_string(k));
     const double se = std::sqrt((a.std[k] * a.std[k] + b.std[k] * b.std[k]) / n);
-    EXPECT_NEAR(a.mean[k], b.mean[k], 3.0 * se + 0.003);
-    // Std: within 30% (about 4 standard errors at n = 120) or 1.5 mm.
-    EXPECT_NEAR(a.std[k], b.std[k], std::max(0.3 * a.std[k], 0.0015));
+    // Means within 3 standard errors + 3 mm; stds within 30% (about 4
+    // standard errors at n = 120) or 1.5 mm.
+    if (std::fabs(a.mean[k] - b.mean[k]) > 3.0 * se + 0.003)
+      failures.push_back("axis " + std::to_string(k) + " mean " + std::to_string(a.mean[k]) + " vs " +
+                         std::to_string(b.mean[k]));
+    if (std::fabs(a.std[k] - b.std[k]) > std::max(0.3 * a.std[k], 0.0015))
+      failures.push_back("axis " + std::to_string(k) + " std " + std::to_string(a.std[k]) + " vs " +
+                         std::to_string(b.std[k]));
   }
+  return failures;
+}
+
+class ModesAgree : public ::testing::TestWithParam<double> {};
+
+TEST_P(ModesAgree, OnDetectionNoiseMeanAndStdPerAxis) {
+  const auto failures = compare_modes(GetParam(), 1.0);
+  EXPECT_TRUE(failures.empty()) << ::testing::PrintToString(failures);
+}
+
+// The comparison has teeth: a fast mode with twice the noise is caught.
+TEST(ModesAgree, ComparisonRejectsAFastModeWithDoubleNoise) {
+  EXPECT_FALSE(compare_modes(2.0, 2.0).empty());
 }
 
 INSTANTIATE_TEST_SUITE_P(Ranges, ModesAgree, ::testing::Values(1.0, 2.0, 3.0));
