@@ -2,7 +2,8 @@
 // with 3 other drones in view, detect on it, and the fast geometric mode.
 // Baselines in the same run: a naive renderer that traces every pixel against
 // every object (no frustum culling, depth only), and render + detect per
-// observer against the fast mode.
+// observer against the fast mode. CPU times are process CPU time, so work
+// OpenCV spreads over its thread pool is counted.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -49,7 +50,7 @@ void BM_RenderDepthGray640x480(benchmark::State& state) {
     benchmark::DoNotOptimize(f.depth_m.data);
   }
 }
-BENCHMARK(BM_RenderDepthGray640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderDepthGray640x480)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 // Baseline: every pixel against every tree, drone and the ground, depth only.
 void BM_BaselineNaiveRenderDepthOnly(benchmark::State& state) {
@@ -91,7 +92,7 @@ void BM_BaselineNaiveRenderDepthOnly(benchmark::State& state) {
     benchmark::DoNotOptimize(depth.data);
   }
 }
-BENCHMARK(BM_BaselineNaiveRenderDepthOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BaselineNaiveRenderDepthOnly)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 void BM_DetectClassical640x480(benchmark::State& state) {
   const Scene s = forest_scene();
@@ -106,7 +107,7 @@ void BM_DetectClassical640x480(benchmark::State& state) {
   }
   state.counters["detections"] = static_cast<double>(found);
 }
-BENCHMARK(BM_DetectClassical640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectClassical640x480)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 // Per observer and frame: render + detect (image mode) ...
 void BM_ImageModeRenderAndDetect(benchmark::State& state) {
@@ -122,7 +123,7 @@ void BM_ImageModeRenderAndDetect(benchmark::State& state) {
   }
   state.counters["detections_per_frame"] = found / frames;
 }
-BENCHMARK(BM_ImageModeRenderAndDetect)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImageModeRenderAndDetect)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 // ... against the fast geometric mode, same scene.
 void BM_FastModeSameScene(benchmark::State& state) {
@@ -137,7 +138,7 @@ void BM_FastModeSameScene(benchmark::State& state) {
   }
   state.counters["detections_per_frame"] = found / frames;
 }
-BENCHMARK(BM_FastModeSameScene)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FastModeSameScene)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
 // Fast mode for one observer in a 100-drone swarm spread over the forest.
 void BM_FastModeOneObserverOf100(benchmark::State& state) {
@@ -157,6 +158,6 @@ void BM_FastModeOneObserverOf100(benchmark::State& state) {
     observer = (observer + 1) % 100;
   }
 }
-BENCHMARK(BM_FastModeOneObserverOf100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FastModeOneObserverOf100)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
 }  // namespace
