@@ -13,6 +13,9 @@
 
 #ifndef SWARMSIGHT_FOREST_SCENES
 #define SWARMSIGHT_FOREST_SCENES 25
+#define SWARMSIGHT_FOREST_SUITE ImagePipelineInAForest
+#else
+#define SWARMSIGHT_FOREST_SUITE ImagePipelineInManyForests  // distinct ctest names per label
 #endif
 
 namespace swarmsight::perception {
@@ -20,7 +23,7 @@ namespace {
 
 using namespace swarmsight::perception::testing;
 
-TEST(ImagePipelineInAForest, FindsVisibleDronesAccuratelyWithoutFalseDetections) {
+TEST(SWARMSIGHT_FOREST_SUITE, FindsVisibleDronesAccuratelyWithoutFalseDetections) {
   const int scenes = SWARMSIGHT_FOREST_SCENES;
   std::mt19937_64 place(2024);
   std::uniform_real_distribution<double> ux(0.8, 4.0), uy(-2.5, 2.5), uz(-0.4, 0.4), yaw(-M_PI, M_PI);
