@@ -56,7 +56,8 @@ ReportInput short_flight_report(SimWorld& world) {
 class ReportWriterTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = testing::out_dir("report");
+    // One directory per test: ctest runs the tests of this binary in parallel.
+    dir_ = testing::out_dir(std::string("report_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
   }
   std::string dir_;
