@@ -47,6 +47,22 @@ TEST(FlightRunner, IsBitIdenticalForTheSameSeed) {
   EXPECT_EQ(ra.summary.rmse_m, rb.summary.rmse_m);
 }
 
+TEST(FlightRunner, SameSeedGivesAByteIdenticalReport) {
+  const Scenario s = load_scenario(YAML::Load("{name: r, drones: 3, seed: 9, flight: {distance: 15}}"), "<test>");
+  auto report = [&]() {
+    SimWorld w(s);
+    ReportInput in;
+    in.scenario = s.name();
+    in.drones = s.drones();
+    in.seed = s.header.seed;
+    in.duration_s = w.time();
+    in.modes.push_back(run_flight(w, "vio"));
+    in.distance_m = w.reference().s;
+    return report_json(in).dump(2) + rpe_csv(in) + summary_markdown(in);
+  };
+  EXPECT_EQ(report(), report());
+}
+
 TEST(FlightRunner, StopsWhenAskedTo) {
   SimWorld world(load_scenario_file(testing::scenario_path("line4")));
   FlightLoop loop;
