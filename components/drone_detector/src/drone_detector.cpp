@@ -30,6 +30,29 @@ const char* to_string(BoxRejection r) {
   return "?";
 }
 
+const char* reason_code(FrameStatus s) {
+  switch (s) {
+    case FrameStatus::kOk: return "ok";
+    case FrameStatus::kEmptyImage: return "empty_image";
+    case FrameStatus::kUnsupportedEncoding: return "unsupported_encoding";
+    case FrameStatus::kSizeMismatch: return "image_size_mismatch";
+    case FrameStatus::kBadIntrinsics: return "bad_intrinsics";
+    case FrameStatus::kBackendError: return "backend_error";
+    case FrameStatus::kCount: break;
+  }
+  return "unknown_frame_status";
+}
+
+const char* reason_code(BoxRejection r) {
+  switch (r) {
+    case BoxRejection::kBoxOutsideImage: return "box_outside_image";
+    case BoxRejection::kNoValidDepth: return "box_no_valid_depth";
+    case BoxRejection::kNonFinite: return "box_non_finite";
+    case BoxRejection::kCount: break;
+  }
+  return "unknown_box_rejection";
+}
+
 DroneDetector::DroneDetector(const DroneDetectorParams& p, const CameraMount& mount,
                              std::unique_ptr<BoxDetector> backend)
     : p_(p), mount_(mount), backend_(std::move(backend)) {

@@ -30,6 +30,9 @@ class BoxDetector {
   virtual std::vector<BoxCandidate> detect(const cv::Mat& depth_m, const cv::Mat& gray,
                                            const CameraIntrinsics& K) = 0;
   virtual std::string name() const = 0;
+  /// False when detect() ignores the gray image: the drone_detector component
+  /// then runs depth-only frames whose gray partner never arrived.
+  virtual bool uses_gray() const { return true; }
 };
 
 }  // namespace swarmsight::perception

@@ -78,6 +78,7 @@ class ClassicalBoxDetector final : public BoxDetector {
   explicit ClassicalBoxDetector(const ClassicalDetectorParams& p = {}) : p_(p) {}
   std::vector<BoxCandidate> detect(const cv::Mat& depth_m, const cv::Mat& gray, const CameraIntrinsics& K) override;
   std::string name() const override { return "classical"; }
+  bool uses_gray() const override { return false; }
 
  private:
   ClassicalDetectorParams p_;

@@ -47,6 +47,10 @@ enum class FrameStatus : uint8_t {
   kCount
 };
 const char* to_string(FrameStatus s);
+/// snake_case code for counters and drop reasons: "empty_image",
+/// "unsupported_encoding", "image_size_mismatch", "bad_intrinsics",
+/// "backend_error" ("ok" for kOk).
+const char* reason_code(FrameStatus s);
 
 enum class BoxRejection : uint8_t {
   kBoxOutsideImage = 0,  ///< the backend returned a box not overlapping the image
@@ -55,6 +59,8 @@ enum class BoxRejection : uint8_t {
   kCount
 };
 const char* to_string(BoxRejection r);
+/// "box_outside_image", "box_no_valid_depth", "box_non_finite".
+const char* reason_code(BoxRejection r);
 
 struct DetectorCounters {
   uint64_t frames = 0;
