@@ -367,7 +367,8 @@ ReportFiles write_report(const std::string& dir_text, const ReportInput& in, con
 std::string write_heatmap_png(const std::string& png_path, const std::string& title, const std::string& x_label,
                               const std::string& y_label, const std::vector<std::string>& x_labels,
                               const std::vector<std::string>& y_labels,
-                              const std::vector<std::vector<double>>& values, const std::string& gnuplot) {
+                              const std::vector<std::vector<double>>& values, const std::string& value_label,
+                              const std::string& gnuplot) {
   if (values.size() != y_labels.size()) return "heatmap: values has " + std::to_string(values.size()) +
                                                 " rows but there are " + std::to_string(y_labels.size()) + " y labels";
   for (const auto& row : values)
@@ -396,7 +397,8 @@ std::string write_heatmap_png(const std::string& png_path, const std::string& ti
      << "set title " << gp_quote(title) << "\nset xlabel " << gp_quote(x_label) << "\nset ylabel "
      << gp_quote(y_label) << "\n"
      << "set xrange [-0.5:" << x_labels.size() - 0.5 << "]\nset yrange [-0.5:" << y_labels.size() - 0.5 << "]\n"
-     << "set palette rgbformulae 22,13,-31\nset cblabel 'value'\nunset key\n";
+     << "set palette rgbformulae 22,13,-31\nset cblabel " << gp_quote(value_label) << "\nunset key\n"
+     << "set style textbox opaque fc rgb 'white' noborder\n";
   gp << "set xtics (";
   for (std::size_t c = 0; c < x_labels.size(); ++c) gp << (c ? ", " : "") << gp_quote(x_labels[c]) << ' ' << c;
   gp << ")\nset ytics (";
@@ -404,7 +406,7 @@ std::string write_heatmap_png(const std::string& png_path, const std::string& ti
   gp << ")\n";
   const std::string d = gp_quote(stem + ".dat");
   gp << "plot " << d << " using 1:2:3 with image, " << d
-     << " using 1:2:(sprintf('%.2f', $3)) with labels font 'Sans,10'\n";
+     << " using 1:2:(sprintf('%.2f', $3)) with labels boxed font 'Sans,10'\n";
   try {
     write_text(dir / (stem + ".gp"), gp.str());
   } catch (const std::exception& e) {

@@ -152,7 +152,7 @@ TEST_F(ReportWriterTest, DrawsAHeatMap) {
   const fs::path png = fs::path(dir_) / "robustness.png";
   const std::string err = write_heatmap_png(png.string(), "final RPE", "sigma_d [m]", "sigma_v [m]",
                                             {"0.1", "0.2", "0.3"}, {"0.01", "0.02"},
-                                            {{0.1, 0.2, 0.3}, {0.4, 0.5, 0.9}});
+                                            {{0.1, 0.2, 0.3}, {0.4, 0.5, 0.9}}, "final RPE [m]");
   EXPECT_EQ(err, "");
   expect_real_png(png);
 }

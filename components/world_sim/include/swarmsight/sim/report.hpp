@@ -83,6 +83,6 @@ std::string write_heatmap_png(const std::string& png_path, const std::string& ti
                               const std::string& y_label, const std::vector<std::string>& x_labels,
                               const std::vector<std::string>& y_labels,
                               const std::vector<std::vector<double>>& values,
-                              const std::string& gnuplot = "gnuplot");
+                              const std::string& value_label = "value", const std::string& gnuplot = "gnuplot");
 
 }  // namespace swarmsight::sim
