@@ -14,3 +14,9 @@ swarmsight_add_gtest(NAME planner_docs_test
   LIBS swarmsight_observation_executor)
 
 swarmsight_add_bench(SOURCES bench/validity_bench.cpp LIBS swarmsight_observation_executor)
+
+if(NOT SWARMSIGHT_WITH_DDS)
+  return()
+endif()
+swarmsight_add_component(NAME observation_executor SOURCES observation_executor_component.cpp
+  LIBS swarmsight_observation_executor)

@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include "swarmsight/execution/executor_component_params.hpp"
 #include "swarmsight/execution/executor_params.hpp"
+#include "swarmsight/mapping/mapper_component_params.hpp"
 #include "swarmsight/mapping/known_map.hpp"
+#include "swarmsight/planning/planner_component_params.hpp"
 #include "swarmsight/planning/planner_params.hpp"
 
 namespace swarmsight {
@@ -34,6 +37,16 @@ TEST(PlannerDocs, ListExecutorParametersAsInTheCode) {
 TEST(PlannerDocs, ListKnownMapParametersAsInTheCode) {
   EXPECT_NE(read_doc().find(params::markdown_table<mapping::KnownMapParams>()), std::string::npos)
       << params::markdown_table<mapping::KnownMapParams>();
+}
+
+TEST(PlannerDocs, ListTheComponentsOwnParametersAsInTheCode) {
+  const std::string doc = read_doc();
+  EXPECT_NE(doc.find(params::markdown_table<planning::PlannerComponentParams>()), std::string::npos)
+      << params::markdown_table<planning::PlannerComponentParams>();
+  EXPECT_NE(doc.find(params::markdown_table<execution::ExecutorComponentParams>()), std::string::npos)
+      << params::markdown_table<execution::ExecutorComponentParams>();
+  EXPECT_NE(doc.find(params::markdown_table<mapping::MapperComponentParams>()), std::string::npos)
+      << params::markdown_table<mapping::MapperComponentParams>();
 }
 
 }  // namespace

@@ -1,0 +1,353 @@
+// The planner loop over real DDS between real containers (issue 4):
+//   leader container (drone 1): fake_drift_filter (a SharedDriftFilter with
+//     drones 1 and 2 and a large drift variance) + yaw_planner
+//   observer container (drone 2): local_mapper + observation_executor
+// The test plays the drone: it publishes drone 2's VIO odometry with the yaw
+// following the yaw commands, the obstacle point cloud its sensor sees and a
+// hovering planned path, and watches the tasks, statuses and yaw commands.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "swarmsight/common/angles.hpp"
+#include "test_support.hpp"
+
+namespace swarmsight {
+namespace {
+
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+using runtime::ProcessGroup;
+using runtime::QosPreset;
+using Status = swarmsight_msgs::msg::TaskStatus;
+namespace StatusC = swarmsight_msgs::msg::TaskStatus_Constants;
+
+const Eigen::Vector3d kObserverPos(2.0, 0.0, 1.0);  // drone 2, VIO = corrected (zero drift)
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::vector<Eigen::Vector3d> sphere(const Eigen::Vector3d& c, double r, int n) {
+  // Fibonacci sphere: evenly spread directions, so the rays clear the space
+  // all around the sensor.
+  std::vector<Eigen::Vector3d> pts;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double rho = std::sqrt(1.0 - z * z);
+    pts.push_back(c + r * Eigen::Vector3d(rho * std::cos(golden * i), rho * std::sin(golden * i), z));
+  }
+  return pts;
+}
+
+sensor_msgs::msg::PointCloud2 make_cloud(const std::vector<Eigen::Vector3d>& pts, double t) {
+  sensor_msgs::msg::PointCloud2 m;
+  m.header().stamp(runtime::to_msg_time(t));
+  m.header().frame_id("drone_2/odom");
+  m.height(1);
+  m.width(static_cast<uint32_t>(pts.size()));
+  const char* names[3] = {"x", "y", "z"};
+  for (uint32_t a = 0; a < 3; ++a) {
+    sensor_msgs::msg::PointField f;
+    f.name(names[a]);
+    f.offset(4 * a);
+    f.datatype(7);  // FLOAT32
+    f.count(1);
+    m.fields().push_back(f);
+  }
+  m.is_bigendian(false);
+  m.point_step(12);
+  m.row_step(12 * m.width());
+  m.data().resize(12 * pts.size());
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      const float v = static_cast<float>(pts[i][a]);
+      std::memcpy(m.data().data() + 12 * i + 4 * a, &v, 4);
+    }
+  m.is_dense(true);
+  return m;
+}
+
+nav_msgs::msg::Odometry make_odom(double t, double yaw) {
+  nav_msgs::msg::Odometry o;
+  o.header().stamp(runtime::to_msg_time(t));
+  o.header().frame_id("drone_2/odom");
+  o.child_frame_id("drone_2/base_link");
+  o.pose().pose().position().x(kObserverPos.x());
+  o.pose().pose().position().y(kObserverPos.y());
+  o.pose().pose().position().z(kObserverPos.z());
+  o.pose().pose().orientation().w(std::cos(yaw / 2));
+  o.pose().pose().orientation().z(std::sin(yaw / 2));
+  return o;
+}
+
+nav_msgs::msg::Path make_hover_path(double t) {
+  nav_msgs::msg::Path p;
+  p.header().stamp(runtime::to_msg_time(t));
+  p.header().frame_id("drone_2/odom");
+  for (int k = 0; k <= 25; ++k) {
+    geometry_msgs::msg::PoseStamped ps;
+    ps.header().stamp(runtime::to_msg_time(t + 0.2 * k));
+    ps.header().frame_id("drone_2/odom");
+    ps.pose().position().x(kObserverPos.x());
+    ps.pose().position().y(kObserverPos.y());
+    ps.pose().position().z(kObserverPos.z());
+    ps.pose().orientation().w(1.0);
+    p.poses().push_back(ps);
+  }
+  return p;
+}
+
+class PlannerComponents : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::unique_domain();
+    dir_ = testing::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override {
+    group_.stop_all(3s);
+    runtime::clean_stale_shm();
+  }
+  std::string write_config(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  size_t start_drone(uint32_t id, const std::string& config) {
+    return group_.spawn("drone_" + std::to_string(id),
+                        {testing::swarmsight_binary(), "container", "--drone-id", std::to_string(id), "--config", config},
+                        {"SWARMSIGHT_COMPONENT_PATH=" PLANNER_FAKE_COMPONENT_DIR},
+                        dir_ + "/drone_" + std::to_string(id) + ".log");
+  }
+  std::string log_of(uint32_t id) { return testing::read_file(dir_ + "/drone_" + std::to_string(id) + ".log"); }
+
+  // Leader: drone 1 at the origin facing away (yaw pi), drone 2 at (2, 0, 1)
+  // with yaw pi/2: drone 2 has the smaller turn toward the other, so it observes.
+  void start_leader() {
+    start_drone(1, write_config("leader.yaml",
+                                "container: {leader: 'on', status_period_s: 0}\n"
+                                "components:\n"
+                                "  - component: fake_drift_filter\n"
+                                "    params: {id_a: 1, id_b: 2, p_a: [0, 0, 1], p_b: [2, 0, 1], yaw_a: 3.14159,\n"
+                                "             yaw_b: 1.5708, variance: 0.1}\n"
+                                "  - component: yaw_planner\n"
+                                "    params: {hold_time: 0.5, pair_cooldown: 1.0, rejected_cooldown: 0.5,\n"
+                                "             task_lifespan: 1.0, status_timeout: 1.0}\n"));
+  }
+  void start_observer(bool with_mapper = true) {
+    std::string cfg = "container: {leader: 'off', status_period_s: 0}\ncomponents:\n";
+    if (with_mapper) cfg += "  - component: local_mapper\n";
+    cfg += "  - component: observation_executor\n    params: {tick_hz: 50}\n";
+    start_drone(2, write_config("observer.yaml", cfg));
+  }
+
+  // Plays drone 2 until `done()` or the deadline: odometry every 20 ms with
+  // the yaw following the last yaw command, the cloud every 0.25 s (same
+  // stamp as an odometry sample: the mapper's sensor origin), the path every
+  // 0.1 s.
+  bool play(const std::function<bool()>& done, std::chrono::milliseconds deadline) {
+    const auto end = std::chrono::steady_clock::now() + deadline;
+    double last_cloud = 0.0, last_path = 0.0;
+    while (std::chrono::steady_clock::now() < end) {
+      const double t = wall_now();
+      const auto cmds = commands_->samples();
+      if (!cmds.empty()) yaw_ = cmds.back().yaw();
+      odom_->publish(make_odom(t, yaw_));
+      if (t - last_cloud >= 0.25 && !cloud_points_.empty()) {
+        cloud_->publish(make_cloud(cloud_points_, t));
+        last_cloud = t;
+      }
+      if (t - last_path >= 0.1) {
+        path_->publish(make_hover_path(t));
+        last_path = t;
+      }
+      if (done()) return true;
+      std::this_thread::sleep_for(20ms);  // the sensor rate, not synchronisation
+    }
+    return done();
+  }
+
+  void make_ports() {
+    tasks_ = std::make_unique<testing::Probe<swarmsight_msgs::msg::ObservationTask>>(
+        tp_, runtime::topics::kObservationTasks, QosPreset::kCommand);
+    statuses_ = std::make_unique<testing::Probe<Status>>(tp_, runtime::topics::kTaskStatus, QosPreset::kEvent);
+    commands_ = std::make_unique<testing::Probe<swarmsight_msgs::msg::YawCommand>>(tp_, "/drone_2/yaw_command",
+                                                                                   QosPreset::kCommand);
+    odom_ = std::make_unique<testing::Injector<nav_msgs::msg::Odometry>>(tp_, "/drone_2/vio/odometry",
+                                                                         QosPreset::kSensor);
+    cloud_ = std::make_unique<testing::Injector<sensor_msgs::msg::PointCloud2>>(tp_, "/drone_2/obstacles",
+                                                                                QosPreset::kSensor);
+    path_ = std::make_unique<testing::Injector<nav_msgs::msg::Path>>(tp_, "/drone_2/planned_path",
+                                                                     QosPreset::kSensor);
+  }
+
+  std::string dir_;
+  ProcessGroup group_;
+  testing::TestParticipant tp_;
+  std::unique_ptr<testing::Probe<swarmsight_msgs::msg::ObservationTask>> tasks_;
+  std::unique_ptr<testing::Probe<Status>> statuses_;
+  std::unique_ptr<testing::Probe<swarmsight_msgs::msg::YawCommand>> commands_;
+  std::unique_ptr<testing::Injector<nav_msgs::msg::Odometry>> odom_;
+  std::unique_ptr<testing::Injector<sensor_msgs::msg::PointCloud2>> cloud_;
+  std::unique_ptr<testing::Injector<nav_msgs::msg::Path>> path_;
+  std::vector<Eigen::Vector3d> cloud_points_;
+  double yaw_ = kPi / 2;
+};
+
+const Status* find_status(const std::vector<Status>& v, uint64_t task, uint8_t state) {
+  for (const auto& s : v)
+    if (s.task_id() == task && s.status() == state) return &s;
+  return nullptr;
+}
+
+TEST_F(PlannerComponents, LeaderPlansObserverTurnsHoldsAndReportsDone) {
+  make_ports();
+  cloud_points_ = sphere(kObserverPos, 5.0, 3000);  // free space all around, obstacles 5 m away
+  start_observer();
+  start_leader();
+
+  // The first task the observer accepts and completes (an earlier one may be
+  // lost to discovery; the planner's status time-out frees the pair again).
+  uint64_t done_task = 0;
+  ASSERT_TRUE(play(
+      [&] {
+        for (const auto& s : statuses_->samples())
+          if (s.status() == StatusC::DONE) {
+            done_task = s.task_id();
+            return true;
+          }
+        return false;
+      },
+      20s))
+      << "no DONE\nleader:\n" << log_of(1) << "\nobserver:\n" << log_of(2);
+
+  const auto tasks = tasks_->samples();
+  const swarmsight_msgs::msg::ObservationTask* task = nullptr;
+  for (const auto& t : tasks)
+    if (t.task_id() == done_task) task = &t;
+  ASSERT_NE(task, nullptr);
+  EXPECT_EQ(task->observer_id(), 2u) << "drone 2 has the smaller turn";
+  EXPECT_EQ(task->target_id(), 1u);
+  EXPECT_EQ(task->leader_id(), 1u);
+  EXPECT_EQ(task->leader_term(), 1u) << "leader: on activates with term 1";
+  EXPECT_NEAR(task->target_position().x(), 0.0, 1e-9) << "target in the observer's VIO frame";
+  // Drone 2 looks toward -x: the desired yaw is near pi (the ellipse's edge, not its centre).
+  EXPECT_GT(std::abs(angle_diff(task->desired_yaw(), kPi / 2)), 1.0);
+  EXPECT_LT(std::abs(angle_diff(task->desired_yaw(), kPi)), 0.5);
+
+  const auto statuses = statuses_->samples();
+  const Status* accepted = find_status(statuses, done_task, StatusC::ACCEPTED);
+  ASSERT_NE(accepted, nullptr) << "DONE without ACCEPTED";
+  EXPECT_LT(runtime::from_msg_time(accepted->header().stamp()),
+            runtime::from_msg_time(find_status(statuses, done_task, StatusC::DONE)->header().stamp()));
+  EXPECT_EQ(accepted->leader_id(), 1u);
+  EXPECT_EQ(accepted->leader_term(), 1u);
+
+  // The commands of this task ramp from pi/2 toward the desired yaw at about
+  // omega (pi/3 rad/s at 50 Hz: <= ~0.021 rad per command), through
+  // intermediate yaws, and reach it.
+  std::vector<double> yaws;
+  for (const auto& c : commands_->samples())
+    if (c.task_id() == done_task) yaws.push_back(c.yaw());
+  ASSERT_GE(yaws.size(), 10u);
+  int intermediate = 0;
+  for (size_t i = 1; i < yaws.size(); ++i) {
+    EXPECT_LE(std::abs(angle_diff(yaws[i], yaws[i - 1])), 0.1) << "the set-point jumps at command " << i;
+    const double from_start = std::abs(angle_diff(yaws[i], kPi / 2));
+    if (from_start > 0.2 && std::abs(angle_diff(yaws[i], task->desired_yaw())) > 0.2) ++intermediate;
+  }
+  EXPECT_GE(intermediate, 10) << "the yaw must turn, not jump";
+  double closest = 10.0;
+  for (double y : yaws) closest = std::min(closest, std::abs(angle_diff(y, task->desired_yaw())));
+  EXPECT_LT(closest, 0.06);
+
+  // After DONE the set-point returns to the flight heading (pi/2, the yaw
+  // before the task: the drone hovers) and the command goes back to task 0.
+  ASSERT_TRUE(play(
+      [&] {
+        const auto c = commands_->samples();
+        bool after = false;
+        for (const auto& x : c) {
+          if (x.task_id() == done_task) after = true;
+          if (after && x.task_id() == 0 && std::abs(angle_diff(x.yaw(), kPi / 2)) < 0.06) return true;
+        }
+        return false;
+      },
+      10s))
+      << "no return to the flight heading";
+}
+
+TEST_F(PlannerComponents, WallHidingTheTargetIsRejectedAndThePlannerFreesBothDrones) {
+  make_ports();
+  cloud_points_ = sphere(kObserverPos, 5.0, 3000);
+  // A wall at x = 1 m between the observer (x = 2) and the target (x = 0).
+  for (double y = -1.5; y <= 1.5; y += 0.05)
+    for (double z = 0.0; z <= 2.0; z += 0.05) cloud_points_.emplace_back(1.0, y, z);
+  start_observer();
+  start_leader();
+
+  uint64_t rejected = 0;
+  ASSERT_TRUE(play(
+      [&] {
+        for (const auto& s : statuses_->samples())
+          if (s.status() == StatusC::REJECTED && s.reason() == StatusC::REASON_VISIBILITY) {
+            rejected = s.task_id();
+            return true;
+          }
+        return false;
+      },
+      20s))
+      << "no VISIBILITY rejection\nleader:\n" << log_of(1) << "\nobserver:\n" << log_of(2);
+  for (const auto& s : statuses_->samples()) {
+    EXPECT_NE(s.status(), StatusC::ACCEPTED) << "task " << s.task_id() << " accepted behind a wall";
+    EXPECT_NE(s.status(), StatusC::DONE);
+  }
+  // Freed: after the rejected cooldown (0.5 s) the planner sends the pair a
+  // new task (it would not while the rejected one still held the drones).
+  const double t_rejected = wall_now();
+  ASSERT_TRUE(play(
+      [&] {
+        for (const auto& t : tasks_->samples())
+          if (t.task_id() > rejected) return true;
+        return false;
+      },
+      10s))
+      << "the planner did not free the drones after REJECTED";
+  EXPECT_GE(wall_now() - t_rejected, 0.3) << "the next task must wait for the cooldown";
+  for (const auto& c : commands_->samples())
+    EXPECT_NEAR(angle_diff(c.yaw(), kPi / 2), 0.0, 1e-6) << "a rejected task must not turn the drone";
+}
+
+TEST_F(PlannerComponents, WithoutAMapperTasksAreRejectedForSafetyAndWithoutAFilterThePlannerSaysSo) {
+  make_ports();
+  start_observer(/*with_mapper=*/false);
+  start_leader();
+  // A leader container without any drift filter: drone 3.
+  start_drone(3, write_config("nofilter.yaml",
+                              "container: {leader: 'on', status_period_s: 0}\n"
+                              "components:\n  - component: yaw_planner\n"));
+  std::string detail;
+  ASSERT_TRUE(play(
+      [&] {
+        for (const auto& s : statuses_->samples())
+          if (s.status() == StatusC::REJECTED && s.reason() == StatusC::REASON_SAFETY) {
+            detail = s.detail();
+            return true;
+          }
+        return false;
+      },
+      20s))
+      << log_of(2);
+  EXPECT_EQ(detail, "no known map");
+  ASSERT_TRUE(testing::wait_until([&] { return log_of(3).find("no drift filter on the blackboard") != std::string::npos; },
+                                  10s))
+      << log_of(3);
+}
+
+}  // namespace
+}  // namespace swarmsight
