@@ -1,0 +1,50 @@
+#pragma once
+// In-process closed loop with the project's real algorithm libraries (no DDS):
+// a SimWorld flown in one of three modes
+//   vio      no correction (the controllers fly on raw VIO)
+//   passive  estimation::DriftFilter fed with VIO and with the detections that
+//            happen at the flight heading
+//   active   the filter + planning::YawPlanner + one execution::ObservationExecutor
+//            per drone turning the camera (yaw set-points into the SimWorld)
+// and the report of issue 6 (sim::write_report). See docs/simulation.md,
+// "In-process closed loop: swarmsight simulate".
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "swarmsight/sim/report.hpp"
+#include "swarmsight/sim/scenario.hpp"
+
+namespace swarmsight::closed_loop {
+
+enum class Mode { kVio, kPassive, kActive };
+const char* to_string(Mode m);
+/// "vio" | "passive" | "active"; throws std::invalid_argument otherwise.
+Mode mode_from_string(const std::string& s);
+
+struct RunOptions {
+  double step_dt = 0.02;        ///< [s] harness step
+  double plan_period = 0.1;     ///< [s] leader planning cycle
+  double executor_period = 0.05;  ///< [s] executor tick
+  double progress_period = 10.0;  ///< [s] sim time between progress lines (<= 0: none)
+  /// Progress sink (one line, no newline); default: stderr.
+  std::function<void(const std::string&)> progress;
+};
+
+/// Flies `scenario` once in `mode`; the returned report has the task counts
+/// and detections_used filled in for passive/active.
+sim::ModeReport run_mode(const sim::Scenario& scenario, Mode mode, const RunOptions& options = {});
+
+struct SimulateResult {
+  sim::ReportInput input;
+  sim::ReportFiles files;
+};
+
+/// Flies every mode of `modes` (same scenario and seed) and writes the report into `out_dir`.
+SimulateResult simulate(const sim::Scenario& scenario, const std::vector<Mode>& modes, const std::string& out_dir,
+                        const RunOptions& options = {});
+
+/// `swarmsight simulate FILE [--mode active|passive|vio|all] [--seed N] [--distance M] [--out DIR]`.
+int simulate_main(int argc, char** argv);
+
+}  // namespace swarmsight::closed_loop
