@@ -47,5 +47,18 @@ if(SWARMSIGHT_BUILD_BENCH)
 endif()
 
 if(SWARMSIGHT_WITH_DDS)
-  # drift_estimator_component.cpp and localization_corrector (lead) go here.
+  # The leader's DDS component (docs/algorithms_drift_filter.md, "Component").
+  swarmsight_add_component(NAME drift_estimator
+    SOURCES drift_estimator_component.cpp
+    LIBS swarmsight_drift_filter)
+  target_include_directories(swarmsight_component_drift_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  swarmsight_add_gtest(NAME drift_estimator_component_test
+    SOURCES test/drift_estimator_component_test.cpp
+    LIBS swarmsight_test_support swarmsight_drift_filter
+    LABELS integration
+    TIMEOUT 180)
+  if(TARGET drift_estimator_component_test)
+    target_include_directories(drift_estimator_component_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    add_dependencies(drift_estimator_component_test swarmsight swarmsight_component_drift_estimator)
+  endif()
 endif()

@@ -1,0 +1,37 @@
+#pragma once
+// Parameters of the drift_estimator component: the filter's and the pose
+// history's own fields (flat keys, forwarded to their visit()) plus the
+// component's rates and the wait for late states.
+#include "swarmsight/common/params.hpp"
+#include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/pose_history.hpp"
+
+namespace swarmsight::components {
+
+struct DriftEstimatorParams {
+  estimation::DriftFilterParams filter;    ///< q_distance, q_time, gate_probability, initial_variance
+  estimation::PoseHistoryParams history;   ///< max_age, capacity, future_tolerance
+  double drift_rate_hz = 10.0;     ///< [Hz] /swarm/drift at least this often (also after every update)
+  double snapshot_rate_hz = 1.0;   ///< [Hz] /swarm/filter_snapshot (failover)
+  /// [s] a detection newer than a drone's newest state waits this long (component clock) for
+  /// the states that bracket its image time, then is tried anyway (and counted too_new).
+  double detection_wait_s = 0.3;
+  int max_pending_frames = 64;     ///< [1] waiting detection frames kept; the oldest is tried when full
+
+  template <class V>
+  void visit(V& v) {
+    filter.visit(v);
+    history.visit(v);
+    v("drift_rate_hz", drift_rate_hz, "Hz", "drift estimates published at least this often",
+      params::range(0.1, 1000));
+    v("snapshot_rate_hz", snapshot_rate_hz, "Hz", "filter snapshots published per second (failover)",
+      params::range(0.01, 100));
+    v("detection_wait_s", detection_wait_s, "s",
+      "how long a detection newer than the states waits for the states around its image time",
+      params::range(0, 10));
+    v("max_pending_frames", max_pending_frames, "1", "detection frames kept waiting at most",
+      params::range(1, 100000));
+  }
+};
+
+}  // namespace swarmsight::components

@@ -1,0 +1,433 @@
+// The drift_estimator component in a real `swarmsight container` process: the
+// test injects DroneStates and DetectionArrays over DDS and probes
+// /swarm/drift and /swarm/filter_snapshot.
+//
+// The flight: three drones on straight lines at constant, different
+// velocities, with a drift that grows linearly with the distance travelled (a
+// VIO scale/heading error). On straight lines the VIO path is straight too, so
+// the propagated variance q·Σ|Δp| and the interpolated image-time poses do not
+// depend on which states a best-effort link happened to drop: a DriftFilter fed
+// the same data in the test is an exact reference, step by step.
+//
+// Synchronisation: before each detection frame the test waits until the
+// component's published covariance shows it propagated through the last state
+// (re-sending that state meanwhile; a duplicate is dropped as out of order),
+// and after it until the published drift equals the reference's update.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <random>
+
+#include "snapshot_msg.hpp"
+#include "swarmsight/estimation/drift_filter.hpp"
+// Angle brackets: this folder has its own test_support.hpp (the filter tests').
+#include <test_support.hpp>
+
+namespace swarmsight {
+namespace {
+
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+using estimation::DriftFilter;
+using estimation::DriftFilterParams;
+using estimation::DroneId;
+using runtime::ProcessGroup;
+using runtime::QosPreset;
+using swarmsight_msgs::msg::DetectionArray;
+using swarmsight_msgs::msg::DriftEstimate;
+using swarmsight_msgs::msg::DroneState;
+using swarmsight_msgs::msg::FilterSnapshot;
+
+constexpr uint32_t kLeaderId = 7;  // the container's drone (not one of the flying ones)
+constexpr double kSigmaZ = 0.05;   // [m] detection noise per axis
+constexpr double kImageLag = 0.33; // [s] image time before the newest state when the frame is sent
+
+/// Three drones on straight lines; drift = rate · distance travelled.
+struct Flight {
+  static constexpr int kN = 3;
+  double t0 = 1000.0;  // [s]
+  double dt = 0.05;    // [s] 20 Hz states
+  Eigen::Vector3d p0(int i) const { return {0.0, 2.5 * i, 1.0 + 0.2 * i}; }
+  Eigen::Vector3d v(int i) const { return {1.0 + 0.3 * (i - 1), 0.05 * (i - 1), 0.02 * i}; }
+  double yaw(int i) const { return 0.4 * (i - 1) + 0.1; }
+  Eigen::Vector3d rate(int i) const {
+    static const Eigen::Vector3d r[kN] = {{0.01, -0.005, 0.002}, {-0.008, 0.012, -0.001}, {0.004, 0.006, 0.003}};
+    return r[i];
+  }
+  Eigen::Vector3d p_true(int i, double t) const { return p0(i) + v(i) * (t - t0); }
+  Eigen::Vector3d drift(int i, double t) const { return rate(i) * v(i).norm() * (t - t0); }
+  Eigen::Vector3d p_vio(int i, double t) const { return p_true(i, t) + drift(i, t); }
+  Eigen::Quaterniond q(int i) const { return Eigen::Quaterniond(Eigen::AngleAxisd(yaw(i), Eigen::Vector3d::UnitZ())); }
+};
+
+DriftFilterParams filter_params() {
+  DriftFilterParams p;
+  p.q_distance = {0.004, 0.004, 0.001};
+  p.q_time = {1e-5, 1e-5, 1e-6};
+  return p;
+}
+
+DroneState make_state(const Flight& f, int i, double t, uint64_t seq) {
+  DroneState s;
+  s.header().stamp(runtime::to_msg_time(t));
+  s.header().frame_id("drone_" + std::to_string(i) + "/odom");
+  s.drone_id(static_cast<uint32_t>(i));
+  s.seq(seq);
+  const Eigen::Vector3d p = f.p_vio(i, t);
+  s.pose().position().x(p.x());
+  s.pose().position().y(p.y());
+  s.pose().position().z(p.z());
+  const Eigen::Quaterniond q = f.q(i);
+  s.pose().orientation().w(q.w());
+  s.pose().orientation().x(q.x());
+  s.pose().orientation().y(q.y());
+  s.pose().orientation().z(q.z());
+  const Eigen::Vector3d v = f.v(i) + f.rate(i) * f.v(i).norm();
+  s.velocity().x(v.x());
+  s.velocity().y(v.y());
+  s.velocity().z(v.z());
+  s.yaw(f.yaw(i));
+  s.flight_yaw(f.yaw(i));
+  s.can_lead(true);
+  return s;
+}
+
+/// The detection of target j by observer i at image time t (noisy, body frame).
+struct Det {
+  Eigen::Vector3d z;
+  Eigen::Matrix3d N;
+};
+Det make_detection(const Flight& f, int i, int j, double t, std::mt19937& rng) {
+  std::normal_distribution<double> g(0.0, kSigmaZ);
+  Det d;
+  d.z = f.q(i).conjugate() * (f.p_true(j, t) - f.p_true(i, t)) + Eigen::Vector3d(g(rng), g(rng), g(rng));
+  d.N = kSigmaZ * kSigmaZ * Eigen::Matrix3d::Identity();
+  return d;
+}
+
+estimation::RelativeMeasurement reference_measurement(const Flight& f, int i, int j, double t, const Det& d) {
+  estimation::RelativeMeasurement m;
+  m.observer = static_cast<DroneId>(i);
+  m.target = static_cast<DroneId>(j);
+  m.p_WO_vio = f.p_vio(i, t);  // the VIO poses AT THE IMAGE TIME (exact on straight lines)
+  m.q_WO_vio = f.q(i);
+  m.p_WT_vio = f.p_vio(j, t);
+  m.p_OT_O = d.z;
+  m.N_O = d.N;
+  return m;
+}
+
+swarmsight_msgs::msg::Detection to_msg(const Det& d, int target_id) {
+  swarmsight_msgs::msg::Detection m;
+  m.target_id(target_id);
+  m.position_body().x(d.z.x());
+  m.position_body().y(d.z.y());
+  m.position_body().z(d.z.z());
+  for (int k = 0; k < 9; ++k) m.covariance()[k] = d.N(k / 3, k % 3);
+  m.confidence(1.0f);
+  return m;
+}
+
+/// Largest differences between a published estimate and the reference.
+struct Diff {
+  double drift = INFINITY, cov = INFINITY;
+};
+Diff compare(const DriftEstimate& m, const DriftFilter& ref) {
+  Diff d;
+  if (m.drifts().size() != ref.size()) return d;
+  d.drift = d.cov = 0.0;
+  for (const auto& dd : m.drifts()) {
+    const auto x = ref.drift(dd.drone_id());
+    const auto P = ref.drift_covariance(dd.drone_id());
+    if (!x) return Diff{};
+    d.drift = std::max(d.drift, (Eigen::Vector3d(dd.drift().x(), dd.drift().y(), dd.drift().z()) - *x).cwiseAbs().maxCoeff());
+    for (int k = 0; k < 9; ++k) d.cov = std::max(d.cov, std::abs(dd.covariance()[k] - (*P)(k / 3, k % 3)));
+  }
+  return d;
+}
+
+class DriftEstimatorComponent : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::unique_domain();
+    dir_ = testing::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override {
+    group_.stop_all(3s);
+    runtime::clean_stale_shm();
+  }
+
+  void start_container(const std::string& leader, const std::string& extra_params = "") {
+    const std::string path = dir_ + "/estimator.yaml";
+    std::ofstream(path) << "container: {leader: \"" << leader << "\", status_period_s: 0.2}\n"
+                        << "components:\n  - component: drift_estimator\n"
+                        << "    params: {q_distance: [0.004, 0.004, 0.001], q_time: [1.0e-5, 1.0e-5, 1.0e-6], "
+                        << "drift_rate_hz: 50, snapshot_rate_hz: 5" << extra_params << "}\n";
+    group_.spawn("estimator",
+                 {testing::swarmsight_binary(), "container", "--drone-id", std::to_string(kLeaderId), "--config", path},
+                 {}, log_path());
+  }
+  std::string log_path() const { return dir_ + "/estimator.log"; }
+  std::string log() const { return testing::read_file(log_path()); }
+
+  /// Waits until some drift estimate received after `from` matches the
+  /// reference; while waiting re-sends `resend` (duplicates are harmless).
+  ::testing::AssertionResult wait_match(testing::Probe<DriftEstimate>& probe, const DriftFilter& ref,
+                                        const std::vector<DroneState>& resend, const char* what) {
+    Diff best;
+    int polls = 0;
+    const bool ok = testing::wait_until(
+        [&] {
+          const auto v = probe.samples();
+          for (size_t k = from_; k < v.size(); ++k) {
+            const Diff d = compare(v[k], ref);
+            if (d.drift <= 1e-6 && d.cov <= 1e-9) {
+              from_ = k;
+              return true;
+            }
+            if (d.drift + d.cov < best.drift + best.cov) best = d;
+          }
+          if (++polls % 5 == 0)
+            for (const auto& s : resend) states_->publish(s);
+          return false;
+        },
+        5s);
+    if (ok) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << what << ": no drift estimate matched the reference (closest: drift "
+                                         << best.drift << " m, covariance " << best.cov << " m^2)\n"
+                                         << log();
+  }
+
+  /// Flies `steps` state steps; every 10th step one drone detects the other
+  /// two (named, or anonymous in one frame). The reference filter gets the
+  /// same data; each frame is checked against it.
+  void fly(testing::Probe<DriftEstimate>& probe, DriftFilter& ref, int steps, bool anonymous) {
+    std::mt19937 rng(7);
+    uint64_t frame_seq = 0;
+    for (int k = 0; k <= steps; ++k) {
+      const double t = flight_.t0 + k * flight_.dt;
+      std::vector<DroneState> step;
+      for (int i = 0; i < Flight::kN; ++i) {
+        step.push_back(make_state(flight_, i, t, static_cast<uint64_t>(k)));
+        states_->publish(step.back());
+        if (!ref.has_drone(static_cast<DroneId>(i))) ref.add_drone(static_cast<DroneId>(i));
+        ref.propagate(static_cast<DroneId>(i), t, flight_.p_vio(i, t));
+      }
+      if (k == 0) {
+        ASSERT_TRUE(wait_match(probe, ref, step, "first states"));
+      }
+      if (k == 0 || k % 10 != 0) continue;
+      ASSERT_TRUE(wait_match(probe, ref, step, "propagation before a frame"));
+      const int o = (k / 10) % Flight::kN;
+      const double t_img = t - kImageLag;
+      DetectionArray frame;
+      frame.header().stamp(runtime::to_msg_time(t_img));
+      frame.header().frame_id("drone_" + std::to_string(o) + "/base_link");
+      frame.observer_id(static_cast<uint32_t>(o));
+      frame.seq(++frame_seq);
+      for (int j = 0; j < Flight::kN; ++j) {
+        if (j == o) continue;
+        const Det d = make_detection(flight_, o, j, t_img, rng);
+        frame.detections().push_back(to_msg(d, anonymous ? -1 : j));
+        ASSERT_EQ(ref.update(reference_measurement(flight_, o, j, t_img, d)).outcome,
+                  estimation::UpdateOutcome::kApplied);
+      }
+      detections_->publish(frame);
+      ASSERT_TRUE(wait_match(probe, ref, step, "update of a frame")) << "frame at step " << k;
+    }
+  }
+
+  /// The test's participant and its state/detection writers (fixture members,
+  /// so the writers are deleted before the participant).
+  testing::TestParticipant& make_ports() {
+    tp_ = std::make_unique<testing::TestParticipant>();
+    states_ = std::make_unique<testing::Injector<DroneState>>(*tp_, runtime::topics::kStates, QosPreset::kState);
+    detections_ =
+        std::make_unique<testing::Injector<DetectionArray>>(*tp_, runtime::topics::kDetections, QosPreset::kEvent);
+    return *tp_;
+  }
+
+  /// The relative drifts of the reference converge to the true ones (3σ of
+  /// the relative covariance), and are informative.
+  void expect_relative_drifts_converged(const DriftFilter& ref, double t_end) {
+    for (int i = 0; i < Flight::kN; ++i)
+      for (int j = i + 1; j < Flight::kN; ++j) {
+        const auto di = static_cast<DroneId>(i), dj = static_cast<DroneId>(j);
+        const Eigen::Vector3d est = *ref.drift(dj) - *ref.drift(di);
+        const Eigen::Vector3d tru = flight_.drift(j, t_end) - flight_.drift(i, t_end);
+        const Eigen::Matrix3d C = *ref.relative_covariance(di, dj);
+        for (int a = 0; a < 3; ++a)
+          EXPECT_LE(std::abs(est[a] - tru[a]), 3.0 * std::sqrt(C(a, a)))
+              << "pair " << i << "-" << j << " axis " << a << ": est " << est[a] << " true " << tru[a];
+        // Informative: far below the relative drift it corrects (0.18-0.45 m here).
+        EXPECT_LT(C.trace(), 0.02) << "pair " << i << "-" << j;
+        EXPECT_GT(tru.norm(), 0.15) << "the flight must drift enough to be a test";
+      }
+  }
+
+  std::string dir_;
+  ProcessGroup group_;
+  Flight flight_;
+  std::unique_ptr<testing::TestParticipant> tp_;  // declared before the writers: outlives them
+  std::unique_ptr<testing::Injector<DroneState>> states_;
+  std::unique_ptr<testing::Injector<DetectionArray>> detections_;
+  size_t from_ = 0;
+};
+
+TEST_F(DriftEstimatorComponent, NamedDetectionsConvergeAndEqualAReferenceFilterFedTheSameData) {
+  start_container("on");
+  auto& tp = make_ports();
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  testing::Probe<FilterSnapshot> snapshots(tp, runtime::topics::kFilterSnapshot, QosPreset::kSnapshot);
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
+      << log();
+
+  DriftFilter ref(filter_params());
+  const int steps = 400;  // 20 s of flight, 40 frames of 2 detections
+  fly(drift, ref, steps, /*anonymous=*/false);
+  if (HasFatalFailure()) return;
+  expect_relative_drifts_converged(ref, flight_.t0 + steps * flight_.dt);
+
+  const auto v = drift.samples();
+  for (size_t k = 1; k < v.size(); ++k) ASSERT_GT(v[k].seq(), v[k - 1].seq()) << "seq must increase";
+  EXPECT_EQ(v.back().leader_id(), kLeaderId);
+  EXPECT_EQ(v.back().leader_term(), 1u) << "leader: on activates with term 1";
+
+  // The full state also goes out as a snapshot, equal to the reference's
+  // (cross-covariances included) and with the counters.
+  const auto want = ref.export_snapshot();
+  ASSERT_TRUE(snapshots.wait_for(
+      [&](const auto& s) {
+        if (s.empty() || s.back().counters().empty()) return false;
+        return s.back().counters()[0] == want.counters.updates_applied;
+      },
+      5s));
+  const FilterSnapshot got = snapshots.samples().back();
+  EXPECT_EQ(got.leader_id(), kLeaderId);
+  EXPECT_EQ(got.drone_ids(), want.drone_ids);
+  ASSERT_EQ(got.covariance_upper().size(), want.covariance_upper.size());
+  for (size_t k = 0; k < want.covariance_upper.size(); ++k)
+    EXPECT_NEAR(got.covariance_upper()[k], want.covariance_upper[k], 1e-9) << k;
+  EXPECT_EQ(want.counters.updates_applied, 80u);
+}
+
+TEST_F(DriftEstimatorComponent, AnonymousDetectionsAreAssociatedToTheRightDrones) {
+  start_container("on");
+  auto& tp = make_ports();
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
+      << log();
+  // The reference is told the true identities: the component, seeing only
+  // anonymous detections, must reach the same numbers.
+  DriftFilter ref(filter_params());
+  const int steps = 300;
+  fly(drift, ref, steps, /*anonymous=*/true);
+  if (HasFatalFailure()) return;
+  expect_relative_drifts_converged(ref, flight_.t0 + steps * flight_.dt);
+  group_.stop_all(3s);
+  EXPECT_THAT(log(), ::testing::Not(HasSubstr("unassociated"))) << "every detection must find its drone";
+  EXPECT_THAT(log(), HasSubstr("60 update(s) applied"));
+}
+
+TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {
+  start_container("off");
+  auto& tp = make_ports();
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  testing::Probe<FilterSnapshot> snapshots(tp, runtime::topics::kFilterSnapshot, QosPreset::kSnapshot);
+  testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus, QosPreset::kStatus);
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
+      << log();
+  std::mt19937 rng(3);
+  for (int k = 0; k <= 40; ++k) {
+    const double t = flight_.t0 + k * flight_.dt;
+    for (int i = 0; i < Flight::kN; ++i) states_->publish(make_state(flight_, i, t, static_cast<uint64_t>(k)));
+    if (k % 10 == 0 && k > 0) {
+      DetectionArray frame;
+      frame.header().stamp(runtime::to_msg_time(t - kImageLag));
+      frame.observer_id(0);
+      frame.detections().push_back(to_msg(make_detection(flight_, 0, 1, t - kImageLag, rng), 1));
+      detections_->publish(frame);
+    }
+  }
+  // The component is loaded and reports itself inactive; by then (>= 5
+  // status periods, 50 drift periods) an active one would have published.
+  int inactive_reports = 0;
+  ASSERT_TRUE(status.wait_for(
+      [&](const auto& v) {
+        inactive_reports = 0;
+        for (const auto& s : v)
+          if (s.component_name() == "drift_estimator" && !s.active()) ++inactive_reports;
+        return inactive_reports >= 5;
+      },
+      10s))
+      << log();
+  EXPECT_TRUE(drift.samples().empty());
+  EXPECT_TRUE(snapshots.samples().empty());
+}
+
+TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromItsLastOdometry) {
+  // A previous leader's filter: 3 drones, 100 steps with frames.
+  DriftFilter ref(filter_params());
+  std::mt19937 rng(11);
+  const int steps = 100;
+  for (int k = 0; k <= steps; ++k) {
+    const double t = flight_.t0 + k * flight_.dt;
+    for (int i = 0; i < Flight::kN; ++i) {
+      if (!ref.has_drone(static_cast<DroneId>(i))) ref.add_drone(static_cast<DroneId>(i));
+      ref.propagate(static_cast<DroneId>(i), t, flight_.p_vio(i, t));
+    }
+    if (k > 0 && k % 10 == 0) {
+      const int o = (k / 10) % Flight::kN;
+      const int j = (o + 1) % Flight::kN;
+      const Det d = make_detection(flight_, o, j, t - kImageLag, rng);
+      ASSERT_EQ(ref.update(reference_measurement(flight_, o, j, t - kImageLag, d)).outcome,
+                estimation::UpdateOutcome::kApplied);
+    }
+  }
+  FilterSnapshot snap;
+  components::to_msg(ref.export_snapshot(), snap);
+  snap.leader_id(3);
+  snap.leader_term(5);
+  snap.seq(42);
+  snap.header().stamp(runtime::to_msg_time(flight_.t0 + steps * flight_.dt));
+
+  start_container("on");
+  auto& tp = make_ports();
+  testing::Injector<FilterSnapshot> snap_in(tp, runtime::topics::kFilterSnapshot, QosPreset::kSnapshot);
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  ASSERT_TRUE(snap_in.publish(snap));  // transient local: delivered when the container matches
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
+      << log();
+
+  // Before any new data: the published drift is the snapshot's.
+  ASSERT_TRUE(wait_match(drift, ref, {}, "resume from the snapshot"));
+
+  // The next states propagate from each drone's last odometry in the
+  // snapshot (t and position of step `steps`), then a new frame updates.
+  const int k = steps + 7;
+  const double t = flight_.t0 + k * flight_.dt;
+  std::vector<DroneState> step;
+  for (int i = 0; i < Flight::kN; ++i) {
+    step.push_back(make_state(flight_, i, t, static_cast<uint64_t>(k)));
+    states_->publish(step.back());
+    ref.propagate(static_cast<DroneId>(i), t, flight_.p_vio(i, t));
+  }
+  ASSERT_TRUE(wait_match(drift, ref, step, "propagation after the resume"));
+  // The image time must lie inside the new history, which starts at t.
+  const Det d = make_detection(flight_, 2, 0, t, rng);
+  DetectionArray frame;
+  frame.header().stamp(runtime::to_msg_time(t));
+  frame.observer_id(2);
+  frame.detections().push_back(to_msg(d, 0));
+  ASSERT_EQ(ref.update(reference_measurement(flight_, 2, 0, t, d)).outcome, estimation::UpdateOutcome::kApplied);
+  detections_->publish(frame);
+  ASSERT_TRUE(wait_match(drift, ref, step, "update after the resume"));
+  EXPECT_THAT(log(), HasSubstr("imported filter snapshot"));
+  EXPECT_THAT(log(), HasSubstr("leader 3 term 5 seq 42: 3 drone(s)"));
+}
+
+}  // namespace
+}  // namespace swarmsight
