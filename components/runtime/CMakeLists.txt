@@ -10,6 +10,7 @@ add_library(swarmsight_runtime SHARED
   src/clock.cpp
   src/component.cpp
   src/container.cpp
+  src/discovery.cpp
   src/executor.cpp
   src/logging.cpp
   src/participant.cpp

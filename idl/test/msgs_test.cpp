@@ -47,7 +47,7 @@ TEST(Msgs, EveryTypeHasTheRos2WireNameAndRoundTrips) {
   }
   SWARMSIGHT_FOR_EACH_MSG(CHECK_TYPE)
 #undef CHECK_TYPE
-  EXPECT_GE(count, 33);
+  EXPECT_GE(count, 36);
 }
 
 TEST(Msgs, HeaderBytesMatchRos2Cdr) {

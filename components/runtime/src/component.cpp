@@ -49,7 +49,7 @@ MessageInfo SubscriptionBase::make_info(const dds::SampleInfo& si) const {
 }
 
 Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)) {
-  if (!ctx_.participant || !ctx_.clock || !ctx_.executor || !ctx_.topics || !ctx_.logger)
+  if (!ctx_.participant || !ctx_.clock || !ctx_.executor || !ctx_.topics || !ctx_.logger || !ctx_.blackboard)
     throw std::logic_error("component '" + ctx_.instance_name + "' constructed without a full context");
 }
 

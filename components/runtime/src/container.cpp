@@ -110,7 +110,7 @@ Container::Container(ContainerConfig cfg)
     : cfg_(std::move(cfg)), clock_(cfg_.settings.use_sim_time ? Clock::Source::kSim : Clock::Source::kSystem) {
   logger_ = make_logger(drone_ns(cfg_.drone_id) + ".container", cfg_.settings.log_level);
   ParticipantIdentity id{cfg_.drone_id, cfg_.settings.can_lead, cfg_.settings.role};
-  participant_ = create_participant(cfg_.dds, drone_ns(cfg_.drone_id), id);
+  participant_ = create_participant(cfg_.dds, drone_ns(cfg_.drone_id), id, &discovery_);
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -156,6 +156,8 @@ void Container::load() {
       ctx.logger = make_logger(drone_ns(cfg_.drone_id) + "." + spec.name,
                                spec.log_level.empty() ? cfg_.settings.log_level : spec.log_level);
       ctx.can_lead = cfg_.settings.can_lead;
+      ctx.blackboard = &blackboard_;
+      ctx.discovery = &discovery_;
       ctx.set_leader = [this](bool l, uint64_t term) { set_leader(l, term); };
       if (spec.dedicated_thread) {
         dedicated_executors_.push_back(std::make_unique<Executor>(drone_ns(cfg_.drone_id) + "." + spec.name, clock_));
@@ -278,6 +280,7 @@ void Container::shutdown() {
   if (participant_) {
     participant_->delete_publisher(publisher_);
     participant_->delete_subscriber(subscriber_);
+    participant_->set_listener(nullptr);
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     participant_ = nullptr;
   }

@@ -42,6 +42,8 @@
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/msgs.hpp"
+#include "swarmsight/runtime/blackboard.hpp"
+#include "swarmsight/runtime/discovery.hpp"
 #include "swarmsight/runtime/clock.hpp"
 #include "swarmsight/runtime/drop_counter.hpp"
 #include "swarmsight/runtime/executor.hpp"
@@ -88,6 +90,10 @@ struct ComponentContext {
   std::function<void(bool leader, uint64_t term)> set_leader;
   /// Participant identity announced in USER_DATA (election reads peers' copies).
   bool can_lead = true;
+  /// Objects shared with the other components of this container (see blackboard.hpp).
+  Blackboard* blackboard = nullptr;
+  /// Participant discovery events of this container's participant.
+  DiscoveryHub* discovery = nullptr;
 };
 
 /// One declared port, for introspection (`swarmsight container --list-ports`) and docs.
@@ -250,6 +256,8 @@ class Component {
   Clock& clock() { return *ctx_.clock; }
   double now() const { return ctx_.clock->now(); }
   Executor& executor() { return *ctx_.executor; }
+  Blackboard& blackboard() { return *ctx_.blackboard; }
+  DiscoveryHub& discovery() { return *ctx_.discovery; }
 
  private:
   eprosima::fastdds::dds::DataWriter* make_writer(const std::string& ros_topic, QosPreset preset,

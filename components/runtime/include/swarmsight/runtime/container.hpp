@@ -100,6 +100,8 @@ class Container {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::unique_ptr<TopicCache> topics_;
+  Blackboard blackboard_;
+  DiscoveryHub discovery_;
   std::unique_ptr<Executor> main_executor_;
   std::vector<std::unique_ptr<Executor>> dedicated_executors_;
   std::vector<std::unique_ptr<Component>> components_;

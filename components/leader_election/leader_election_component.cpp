@@ -1,0 +1,107 @@
+// leader_election: decides, on every drone, which one runs the leader-only
+// components (drift filter, yaw planner). The live set comes from DDS
+// participant discovery (USER_DATA: drone id, can_lead) with a short lease;
+// the rule is in election.hpp.
+//
+//   @component leader_election
+//   in:  /swarm/leader   swarmsight_msgs/LeaderState  [reliable_state]
+//   out: /swarm/leader   swarmsight_msgs/LeaderState  [reliable_state]  (while leader)
+//   in:  participant discovery (the container's participant)
+//   @endcomponent
+//
+// On a change it calls the container's set_leader(leader, term), which
+// activates or deactivates every leader-only component of this container.
+#include "election.hpp"
+#include "swarmsight/runtime/registry.hpp"
+
+namespace swarmsight::components {
+
+using namespace swarmsight::runtime;
+
+struct LeaderElectionParams {
+  double startup_grace_s = 1.0;    ///< [s] discovery time before a drone may take over at start
+  double announce_period_s = 0.5;  ///< [s] LeaderState period while leader
+  double evaluate_period_s = 0.05; ///< [s] how often the rule is applied
+
+  template <class V>
+  void visit(V& v) {
+    v("startup_grace_s", startup_grace_s, "s", "discovery time before taking over at start", params::range(0, 60));
+    v("announce_period_s", announce_period_s, "s", "LeaderState period while leader", params::range(0.01, 60));
+    v("evaluate_period_s", evaluate_period_s, "s", "how often the rule is applied", params::range(0.005, 10));
+  }
+};
+
+class LeaderElection : public Component {
+ public:
+  explicit LeaderElection(ComponentContext ctx)
+      : Component(std::move(ctx)), params_(load_params<LeaderElectionParams>()),
+        election_(drone_id(), context().can_lead, now(), params_.startup_grace_s) {
+    out_ = create_publisher<swarmsight_msgs::msg::LeaderState>(topics::kLeader, QosPreset::kReliableState);
+    in_ = create_subscription<swarmsight_msgs::msg::LeaderState>(
+        topics::kLeader, QosPreset::kReliableState,
+        [this](const swarmsight_msgs::msg::LeaderState& m, const MessageInfo& info) {
+          if (info.from_self) return;
+          election_.on_announcement(m.leader_id(), m.term());
+          evaluate();
+        });
+    // Discovery events arrive on a Fast DDS thread: hand them to our executor.
+    discovery().subscribe([this](const PeerEvent& e) { executor().post([this, e] { on_peer(e); }); });
+    create_timer(params_.evaluate_period_s, [this] { evaluate(); });
+    create_timer(params_.announce_period_s, [this] { announce(); });
+  }
+
+  std::string summary() const override {
+    const auto& d = election_.current();
+    std::string who = d.is_leader ? "this drone is leader" : d.leader_id ? "following drone_" + std::to_string(*d.leader_id) : "no leader";
+    return who + " (term " + std::to_string(d.term) + ", " + std::to_string(election_.changes()) + " changes)";
+  }
+  std::vector<std::pair<std::string, uint64_t>> counters() const override {
+    return {{"term", election_.current().term}, {"is_leader", election_.current().is_leader}, {"changes", election_.changes()}};
+  }
+
+ private:
+  void on_peer(const PeerEvent& e) {
+    if (!e.identity || e.identity->role != "drone") return;  // simulator, tools, ROS 2 nodes
+    if (e.kind == PeerEvent::Kind::kDiscovered) {
+      election_.peer_up(e.guid_prefix, {e.identity->drone_id, e.identity->can_lead});
+    } else {
+      election_.peer_down(e.guid_prefix);
+      log()->info("drone_{} {}", e.identity->drone_id, e.kind == PeerEvent::Kind::kDropped ? "lost (lease expired)" : "left");
+    }
+    evaluate();
+  }
+
+  void evaluate() {
+    const auto before = election_.current();
+    const auto d = election_.evaluate(now());
+    if (d.is_leader == before.is_leader && d.leader_id == before.leader_id && d.term == before.term) return;
+    if (d.is_leader)
+      log()->info("became leader (term {})", d.term);
+    else if (d.leader_id)
+      log()->info("following drone_{} (term {})", *d.leader_id, d.term);
+    else
+      log()->warn("no leader");
+    if (d.is_leader != before.is_leader || (d.is_leader && d.term != before.term)) context().set_leader(d.is_leader, d.term);
+    if (d.is_leader) announce();
+  }
+
+  void announce() {
+    const auto& d = election_.current();
+    if (!d.is_leader) return;
+    swarmsight_msgs::msg::LeaderState m;
+    m.header().stamp(to_msg_time(now()));
+    m.leader_id(drone_id());
+    m.term(d.term);
+    m.members(election_.live_members());
+    out_->publish(m);
+  }
+
+  LeaderElectionParams params_;
+  election::Election election_;
+  std::shared_ptr<Publisher<swarmsight_msgs::msg::LeaderState>> out_;
+  std::shared_ptr<Subscription<swarmsight_msgs::msg::LeaderState>> in_;
+};
+
+}  // namespace swarmsight::components
+
+SWARMSIGHT_REGISTER_COMPONENT(swarmsight::components::LeaderElection, "leader_election")

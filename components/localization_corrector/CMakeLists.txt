@@ -1,0 +1,16 @@
+add_library(swarmsight_corrector STATIC corrector.cpp)
+target_include_directories(swarmsight_corrector PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(swarmsight_corrector PUBLIC Eigen3::Eigen)
+swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp LIBS swarmsight_corrector)
+if(NOT SWARMSIGHT_WITH_DDS)
+  return()
+endif()
+swarmsight_add_component(NAME localization_corrector SOURCES localization_corrector_component.cpp
+  LIBS swarmsight_corrector)
+swarmsight_add_gtest(NAME localization_corrector_component_test
+  SOURCES test/localization_corrector_component_test.cpp
+  LIBS swarmsight_test_support
+  LABELS integration)
+if(TARGET localization_corrector_component_test)
+  add_dependencies(localization_corrector_component_test swarmsight swarmsight_component_localization_corrector)
+endif()

@@ -1,0 +1,39 @@
+#include "corrector.hpp"
+
+#include <cmath>
+
+namespace swarmsight::correction {
+
+const char* to_string(DriftVerdict v) {
+  switch (v) {
+    case DriftVerdict::kAccepted: return "accepted";
+    case DriftVerdict::kOlderTerm: return "older_term";
+    case DriftVerdict::kOlderSeq: return "older_seq";
+    case DriftVerdict::kInvalid: return "invalid";
+  }
+  return "?";
+}
+
+DriftVerdict Corrector::offer(const DriftSample& s) {
+  if (!s.drift.allFinite() || !s.covariance.allFinite() || !std::isfinite(s.stamp))
+    return DriftVerdict::kInvalid;
+  if ((s.covariance - s.covariance.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + s.covariance.cwiseAbs().maxCoeff()) ||
+      (s.covariance.diagonal().array() < 0.0).any())
+    return DriftVerdict::kInvalid;
+  if (current_) {
+    if (s.leader_term < current_->leader_term) return DriftVerdict::kOlderTerm;
+    if (s.leader_term == current_->leader_term && s.seq <= current_->seq) return DriftVerdict::kOlderSeq;
+  }
+  current_ = s;
+  return DriftVerdict::kAccepted;
+}
+
+Eigen::Vector3d Corrector::correct(const Eigen::Vector3d& p_WB_vio) const {
+  return current_ ? Eigen::Vector3d(p_WB_vio - current_->drift) : p_WB_vio;
+}
+
+Eigen::Matrix3d Corrector::corrected_covariance(const Eigen::Matrix3d& vio_cov) const {
+  return current_ ? Eigen::Matrix3d(vio_cov + current_->covariance) : vio_cov;
+}
+
+}  // namespace swarmsight::correction

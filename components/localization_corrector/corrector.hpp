@@ -1,0 +1,46 @@
+#pragma once
+// Pure logic of the localization corrector (no DDS): keeps the latest drift
+// estimate for this drone and applies it to VIO poses.
+//
+// Paper section IV, "corrected localization": x̂_p = VIO_p − d̂_p with
+// d = p_vio − p_true. The drift estimate comes from the leader's filter with a
+// leader term; an estimate from an older term than the one in use is ignored
+// (a deposed leader's late message must not undo the new leader's estimate).
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace swarmsight::correction {
+
+struct DriftSample {
+  uint64_t leader_term = 0;
+  uint64_t seq = 0;
+  double stamp = 0.0;  ///< [s] leader time of the estimate
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();       ///< [m] d̂ in W
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< [m²]
+};
+
+enum class DriftVerdict { kAccepted, kOlderTerm, kOlderSeq, kInvalid };
+const char* to_string(DriftVerdict v);
+
+class Corrector {
+ public:
+  /// Accepts a new estimate unless it is from an older term, older than the one
+  /// in use within the same term, or has NaN/Inf/non-symmetric covariance.
+  DriftVerdict offer(const DriftSample& s);
+  bool has_drift() const { return current_.has_value(); }
+  const std::optional<DriftSample>& current() const { return current_; }
+
+  /// Corrected position p_vio − d̂ (d̂ = 0 before the first estimate).
+  Eigen::Vector3d correct(const Eigen::Vector3d& p_WB_vio) const;
+  /// Covariance of the corrected position: the VIO's own (3×3 block) plus the
+  /// drift's (independent errors add).
+  Eigen::Matrix3d corrected_covariance(const Eigen::Matrix3d& vio_cov) const;
+
+ private:
+  std::optional<DriftSample> current_;
+};
+
+}  // namespace swarmsight::correction

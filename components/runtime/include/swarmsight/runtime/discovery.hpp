@@ -1,0 +1,46 @@
+#pragma once
+// Participant discovery as events for components (leader election, the swarm
+// monitor of dead peers). The container installs one DomainParticipantListener
+// and fans its participant events out through this hub; the identity of a
+// swarmsight peer comes from its USER_DATA (participant.hpp).
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include "swarmsight/runtime/participant.hpp"
+
+namespace swarmsight::runtime {
+
+struct PeerEvent {
+  enum class Kind { kDiscovered, kRemoved, kDropped };  ///< removed = left cleanly; dropped = lease expired
+  Kind kind;
+  std::string guid_prefix;                  ///< text form, unique per participant
+  std::string name;                         ///< participant name ("drone_3")
+  std::optional<ParticipantIdentity> identity;  ///< nullopt: not a swarmsight participant (e.g. a ROS 2 node)
+};
+
+class DiscoveryHub : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  using Callback = std::function<void(const PeerEvent&)>;
+  /// Registers a callback; it is called on a Fast DDS thread (post to your
+  /// executor). Existing live peers are replayed to it first.
+  void subscribe(Callback cb);
+  /// Live swarmsight peers (not including this participant), by guid prefix.
+  std::map<std::string, ParticipantIdentity> live_peers() const;
+
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+
+ private:
+  mutable std::mutex mu_;
+  std::vector<Callback> callbacks_;
+  std::map<std::string, PeerEvent> live_;
+};
+
+}  // namespace swarmsight::runtime
