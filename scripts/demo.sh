@@ -1,9 +1,16 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, and runs the default
-# simulated scenario. Extra arguments go to the run.
+# The main job: installs what is missing, builds, and flies the default
+# simulated scenario (line4: 4 drones in a line 2 m apart, 1 m/s, ~100 m of
+# forest) three times with the same seed — vio (no correction), passive
+# (filter, only detections that happen) and active (the full method) — then
+# writes report.json, rpe.csv, summary.md and PNG plots to out/line4/.
+# Extra arguments go to `swarmsight simulate` (e.g. --seed 7).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 bash scripts/setup.sh
-echo "[demo] 4-drone swarm on loopback: one container process per drone exchanging states"
-exec ./build/bin/swarmsight swarm --config config/containers/heartbeat.yaml --drones 4 --duration 5 "$@"
+./build/bin/swarmsight simulate config/scenarios/line4.yaml --mode all --seed 1 --out out/line4 "$@"
+echo
+cat out/line4/summary.md 2>/dev/null || true
+echo
+echo "[demo] report: out/line4/report.json, plots: out/line4/rpe.png out/line4/trajectories.png"
