@@ -429,5 +429,86 @@ TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromIt
   EXPECT_THAT(log(), HasSubstr("leader 3 term 5 seq 42: 3 drone(s)"));
 }
 
+TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReason) {
+  start_container("on");
+  auto& tp = make_ports();
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus, QosPreset::kStatus);
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
+      << log();
+  // Good states of drones 0 and 1 over 0.5 s (re-sent until both are in the filter).
+  std::vector<DroneState> last;
+  for (int k = 0; k <= 10; ++k) {
+    last.clear();
+    for (int i = 0; i < 2; ++i) {
+      last.push_back(make_state(flight_, i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
+      states_->publish(last.back());
+    }
+  }
+  ASSERT_TRUE(drift.wait_for(
+      [&](const auto& v) {
+        for (const auto& s : last) states_->publish(s);
+        return !v.empty() && v.back().drifts().size() == 2;
+      },
+      5s));
+
+  const double t_end = flight_.t0 + 10 * flight_.dt;
+  DroneState nan_state = make_state(flight_, 0, t_end + 0.05, 11);
+  nan_state.pose().position().x(std::nan(""));
+  DroneState zero_q = make_state(flight_, 0, t_end + 0.06, 12);
+  zero_q.pose().orientation().w(0.0);
+  zero_q.pose().orientation().z(0.0);
+  DroneState stale = make_state(flight_, 0, flight_.t0 - 5.0, 13);
+  for (const auto& s : {nan_state, zero_q, stale, last[0]}) states_->publish(s);  // last[0]: a duplicate
+
+  std::mt19937 rng(5);
+  // The last good states were re-sent until they arrived; earlier ones may
+  // have been lost before the best-effort reader matched.
+  const double t_img = t_end;
+  auto frame = [&](double t, int observer, std::vector<swarmsight_msgs::msg::Detection> dets) {
+    DetectionArray f;
+    f.header().stamp(runtime::to_msg_time(t));
+    f.observer_id(static_cast<uint32_t>(observer));
+    f.detections(std::move(dets));
+    detections_->publish(f);
+  };
+  const Det good = make_detection(flight_, 0, 1, t_img, rng);
+  Det nan_det = good;
+  nan_det.z.x() = std::nan("");
+  Det outlier = good;
+  outlier.z += Eigen::Vector3d(3.0, -3.0, 1.0);
+  frame(t_img, 0, {to_msg(nan_det, 1), to_msg(good, 0), to_msg(good, 9), to_msg(good, -5), to_msg(outlier, 1)});
+  frame(flight_.t0 - 5.0, 0, {to_msg(good, 1)});   // before the kept history
+  frame(t_end + 10.0, 0, {to_msg(good, 1)});       // after the newest state, even after waiting
+  frame(t_img, 0, {to_msg(outlier, -1)});          // anonymous, near no drone
+  frame(t_img, 5, {to_msg(good, 1)});              // observer never sent a state
+
+  const std::vector<std::string> reasons = {"invalid_state", "stale_state", "state_out_of_order", "invalid",
+                                            "same_drone",    "unknown_drone", "gate",             "too_old",
+                                            "too_new",       "unassociated"};
+  std::map<std::string, uint64_t> got;
+  const bool all = status.wait_for(
+      [&](const auto& v) {
+        got.clear();
+        for (const auto& s : v)
+          if (s.component_name() == "drift_estimator")
+            for (size_t k = 0; k < s.counter_names().size(); ++k) got[s.counter_names()[k]] = s.counter_values()[k];
+        for (const auto& r : reasons)
+          if (!got.count("drop." + r)) return false;
+        return true;
+      },
+      10s);
+  std::string seen;
+  for (const auto& [k, v] : got) seen += k + "=" + std::to_string(v) + " ";
+  ASSERT_TRUE(all) << "counters seen: " << seen << "\n" << log();
+  EXPECT_EQ(got["drop.invalid_state"], 2u);
+  EXPECT_EQ(got["drop.invalid"], 2u) << "NaN position and target id -5";
+  EXPECT_EQ(got["drop.unknown_drone"], 2u) << "target 9 and observer 5";
+  EXPECT_EQ(got["updates_applied"], 0u) << "no bad input may reach the filter";
+  group_.stop_all(3s);
+  EXPECT_EQ(group_.children()[0].exit_code, 0) << log();
+  EXPECT_EQ(group_.children()[0].term_signal, 0) << "must not crash";
+}
+
 }  // namespace
 }  // namespace swarmsight
