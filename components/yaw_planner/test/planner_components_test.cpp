@@ -13,6 +13,8 @@
 #include <cstring>
 #include <fstream>
 
+#include <Eigen/Core>
+
 #include "swarmsight/common/angles.hpp"
 #include "test_support.hpp"
 
@@ -128,7 +130,8 @@ class PlannerComponents : public ::testing::Test {
 
   // Leader: drone 1 at the origin facing away (yaw pi), drone 2 at (2, 0, 1)
   // with yaw pi/2: drone 2 has the smaller turn toward the other, so it observes.
-  void start_leader() {
+  // pair_cooldown: after DONE the pair waits this long for its next task.
+  void start_leader(double pair_cooldown = 1.0) {
     start_drone(1, write_config("leader.yaml",
                                 "container: {leader: 'on', status_period_s: 0}\n"
                                 "components:\n"
@@ -136,7 +139,8 @@ class PlannerComponents : public ::testing::Test {
                                 "    params: {id_a: 1, id_b: 2, p_a: [0, 0, 1], p_b: [2, 0, 1], yaw_a: 3.14159,\n"
                                 "             yaw_b: 1.5708, variance: 0.1}\n"
                                 "  - component: yaw_planner\n"
-                                "    params: {hold_time: 0.5, pair_cooldown: 1.0, rejected_cooldown: 0.5,\n"
+                                "    params: {hold_time: 0.5, pair_cooldown: " + std::to_string(pair_cooldown) +
+                                    ", rejected_cooldown: 0.5,\n"
                                 "             task_lifespan: 1.0, status_timeout: 1.0}\n"));
   }
   void start_observer(bool with_mapper = true) {
@@ -209,7 +213,9 @@ TEST_F(PlannerComponents, LeaderPlansObserverTurnsHoldsAndReportsDone) {
   make_ports();
   cloud_points_ = sphere(kObserverPos, 5.0, 3000);  // free space all around, obstacles 5 m away
   start_observer();
-  start_leader();
+  // The default 4 s cooldown: the return (~1.4 s) ends before the next task
+  // (one could be accepted while returning).
+  start_leader(/*pair_cooldown=*/4.0);
 
   // The first task the observer accepts and completes (an earlier one may be
   // lost to discovery; the planner's status time-out frees the pair again).
