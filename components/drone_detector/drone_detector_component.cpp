@@ -28,8 +28,8 @@
 // "drop.<reason>"); see docs/perception.md, "Component", for the list. A YOLO
 // backend whose model cannot be used makes the constructor throw, so the
 // container reports a load error naming the path and the reason.
+#include <algorithm>
 #include <atomic>
-#include <cstring>
 
 #include "swarmsight/perception/drone_detector.hpp"
 #include "swarmsight/perception/drone_detector_component_params.hpp"

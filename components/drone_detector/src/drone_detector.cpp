@@ -85,15 +85,15 @@ FrameResult DroneDetector::process(const cv::Mat& depth, const cv::Mat& gray, co
     return fail(FrameStatus::kSizeMismatch, "depth " + size_text(depth) + ", gray " + size_text(gray) +
                                                 ", camera_info " + std::to_string(K.width) + "x" +
                                                 std::to_string(K.height));
-  if (depth.type() == CV_16UC1) {
-    depth.convertTo(depth_m_, CV_32FC1, 1e-3);
-  } else {
-    depth_m_ = depth;
-  }
+  // depth_m_ is only ever the conversion buffer: were it assigned the
+  // caller's 32FC1 Mat, a later 16UC1 frame's convertTo would reuse (write
+  // into) that caller's memory, e.g. a DDS message long since freed.
+  if (depth.type() == CV_16UC1) depth.convertTo(depth_m_, CV_32FC1, 1e-3);
+  const cv::Mat& depth_m = depth.type() == CV_16UC1 ? depth_m_ : depth;
 
   std::vector<BoxCandidate> boxes;
   try {
-    boxes = backend_->detect(depth_m_, gray, K);
+    boxes = backend_->detect(depth_m, gray, K);
   } catch (const std::exception& e) {
     return fail(FrameStatus::kBackendError, backend_->name() + ": " + e.what());
   }
@@ -101,7 +101,7 @@ FrameResult DroneDetector::process(const cv::Mat& depth, const cv::Mat& gray, co
   FrameResult r;
   counters_.boxes += boxes.size();
   for (const BoxCandidate& c : boxes) {
-    const DepthRuleResult d = position_from_box(depth_m_, c.box, c.mask, K, p_.depth_rule);
+    const DepthRuleResult d = position_from_box(depth_m, c.box, c.mask, K, p_.depth_rule);
     auto reject = [&](BoxRejection why) {
       ++counters_.box_rejections[static_cast<size_t>(why)];
       r.rejected.push_back({c.box, why});

@@ -15,6 +15,7 @@
 
 #include "swarmsight/perception/camera_renderer.hpp"
 #include "test_support.hpp"
+#include "tiny_onnx.hpp"
 
 namespace swarmsight {
 namespace {
@@ -66,6 +67,18 @@ int64_t counter(const std::vector<ComponentStatus>& v, const std::string& name) 
     return -1;
   }
   return -1;
+}
+
+/// The newest status of drone 3's drone_detector as "name=value ..." (for failure messages).
+std::string describe(const std::vector<ComponentStatus>& v) {
+  for (auto it = v.rbegin(); it != v.rend(); ++it) {
+    if (it->drone_id() != kObserver || it->component_name() != "drone_detector") continue;
+    std::string out;
+    for (size_t i = 0; i < it->counter_names().size(); ++i)
+      out += it->counter_names()[i] + "=" + std::to_string(it->counter_values()[i]) + " ";
+    return out + "| " + it->summary();
+  }
+  return "no status";
 }
 
 class DroneDetectorComponent : public ::testing::Test {
@@ -218,8 +231,21 @@ TEST_F(DroneDetectorComponent, RenderedImagesInDetectionsAtTheImageStampOut) {
   // Sequence numbers count the published arrays.
   const auto all = w.detections.samples();
   for (size_t i = 1; i < all.size(); ++i) EXPECT_GT(all[i].seq(), all[i - 1].seq());
-  ASSERT_TRUE(w.status.wait_for([&](const auto& v) { return counter(v, "frames_paired") >= 6; }, 5s));
-  EXPECT_EQ(counter(w.status.samples(), "frames_depth_only"), 0);
+  // Over UDP, best effort, a 300 KB gray image is lost now and then while its
+  // depth image arrives: that frame runs depth-only (classical backend), so
+  // only the sum is fixed. Every published array is a processed frame.
+  ASSERT_TRUE(w.status.wait_for(
+      [&](const auto& v) {
+        return counter(v, "arrays_published") == static_cast<int64_t>(w.detections.samples().size());
+      },
+      5s))
+      << describe(w.status.samples());
+  const auto st = w.status.samples();
+  const auto received = w.detections.samples();
+  EXPECT_GE(counter(st, "frames_paired"), 1) << describe(st);
+  EXPECT_EQ(counter(st, "frames_paired") + counter(st, "frames_depth_only"), counter(st, "frames_processed"))
+      << describe(st);
+  EXPECT_EQ(counter(st, "detections"), 2 * static_cast<int64_t>(received.size())) << describe(st);
 }
 
 TEST_F(DroneDetectorComponent, WrongSizeCameraInfoGivesNoDetectionsAndIsReportedOnStatus) {
@@ -233,8 +259,10 @@ TEST_F(DroneDetectorComponent, WrongSizeCameraInfoGivesNoDetectionsAndIsReported
   wrong.info.height /= 2;
   ASSERT_TRUE(send_until(w, wrong, [&] { return counter(w.status.samples(), "drop.camera_info_mismatch") >= 3; }))
       << log();
-  FrameOptions truncated;
-  truncated.info = renderer_.intrinsics();
+  // Still the wrong camera_info: a depth frame of the previous phase that is
+  // drained after a new camera_info would otherwise be processed with it (the
+  // latest camera_info applies). The image check comes first.
+  FrameOptions truncated = wrong;
   truncated.truncate_depth = true;
   ASSERT_TRUE(send_until(w, truncated, [&] { return counter(w.status.samples(), "drop.bad_image_size") >= 1; }))
       << log();
@@ -266,6 +294,43 @@ TEST_F(DroneDetectorComponent, DepthWithoutGrayRunsDepthOnlyAfterThePairingTimeo
   ASSERT_TRUE(w.status.wait_for([&](const auto& v) { return counter(v, "frames_depth_only") >= 2; }, 5s));
   EXPECT_EQ(counter(w.status.samples(), "frames_paired"), 0);
   EXPECT_EQ(counter(w.status.samples(), "drop.unpaired_image"), -1) << "depth-only frames are not drops";
+}
+
+TEST_F(DroneDetectorComponent, GrayUsingYoloBackendDropsUnpairedDepthAndDetectsOnPairs) {
+  // A hand-built YOLOv8-shaped model (tiny_onnx.hpp) whose every anchor
+  // outputs one fixed box: 32x32 input, the 640x480 frame letterboxed at
+  // scale 0.05 with 4 rows of padding on top. The box, edges at u 291.5 /
+  // 351.5 and v 235.5 / 258.5 in the image (half-pixel edges, so float
+  // rounding cannot change the 61 x 24 px integer box), covers drone 1 (2 m
+  // ahead, centre at pixel (321, 247)) and background only.
+  const std::string model = dir_ + "/fixed_box.onnx";
+  perception::testing::write_file(
+      model, perception::testing::tiny_yolo_model(32, 32, 8, {16.075f, 16.35f, 3.0f, 1.15f, 0.9f}, {1, 5, 16}));
+  start("{backend: yolo_onnx, yolo_model_path: " + model +
+        ", yolo_input_width: 32, yolo_input_height: 32, pair_timeout_s: 0.1}");
+  Wires w;
+  ASSERT_TRUE(testing::wait_until([&] { return w.matched(); }, 15s)) << log();
+
+  FrameOptions depth_only;
+  depth_only.info = renderer_.intrinsics();
+  depth_only.send_gray = false;
+  ASSERT_TRUE(send_until(w, depth_only, [&] { return counter(w.status.samples(), "drop.unpaired_image") >= 2; }))
+      << log();
+  EXPECT_TRUE(w.detections.samples().empty()) << "this backend reads gray: no depth-only frames";
+  EXPECT_EQ(counter(w.status.samples(), "frames_processed"), 0);
+
+  FrameOptions pairs;
+  pairs.info = renderer_.intrinsics();
+  ASSERT_TRUE(send_until(w, pairs, [&] { return w.detections.samples().size() >= 2; })) << log();
+  for (const auto& a : w.detections.samples()) {
+    ASSERT_EQ(a.detections().size(), 1u);
+    const auto& d = a.detections()[0];
+    const Eigen::Vector3d p(d.position_body().x(), d.position_body().y(), d.position_body().z());
+    EXPECT_LT((p - truth_B_[0]).norm(), tolerance(truth_B_[0].norm())) << p.transpose();
+    EXPECT_NEAR(d.confidence(), 0.9f, 1e-6);
+    EXPECT_EQ(d.box_width(), 61u);
+    EXPECT_EQ(d.box_height(), 24u);
+  }
 }
 
 TEST_F(DroneDetectorComponent, MissingYoloModelMakesTheContainerExitWithTwoNamingComponentAndPath) {

@@ -153,6 +153,21 @@ TEST(DroneDetector, AcceptsMillimetreDepthLikeMetreDepth) {
   EXPECT_LT((r_m.detections[0].p_BT_B - r_mm.detections[0].p_BT_B).norm(), 0.002);
 }
 
+TEST(DroneDetector, NeverWritesIntoTheCallersDepthBufferWhenTheEncodingChanges) {
+  // The component wraps DDS message bytes without copying; a 32FC1 frame
+  // followed by a 16UC1 frame of the same size must not reuse the first
+  // frame's (by then freed) memory as the conversion buffer.
+  CameraRenderer renderer = make_renderer();
+  DroneDetector sut = make_detector();
+  const RenderedFrame f = renderer.render(scene_with_targets({{2.0, 0.0, 0.0}}), 0, kObserverW, kLevel);
+  std::vector<float> external(f.depth_m.begin<float>(), f.depth_m.end<float>());
+  const std::vector<float> before = external;
+  const cv::Mat wrapped(f.depth_m.rows, f.depth_m.cols, CV_32FC1, external.data());
+  ASSERT_EQ(sut.process(wrapped, f.gray, renderer.intrinsics()).detections.size(), 1u);
+  ASSERT_EQ(sut.process(depth_to_mm(f.depth_m), f.gray, renderer.intrinsics()).detections.size(), 1u);
+  EXPECT_TRUE(external == before) << "the 16UC1 conversion wrote into the earlier frame's buffer";
+}
+
 TEST(DroneDetector, ReportsCovarianceOfTheNoiseModelRotatedIntoTheBody) {
   CameraRenderer renderer = make_renderer();
   const RenderedFrame f = renderer.render(scene_with_targets({{3.0, 0.0, 0.0}}), 0, kObserverW, kLevel);
