@@ -124,8 +124,9 @@ std::string describe_end(const ProcessGroup::Child& c) {
 }
 
 int clean_stale_shm() {
-  // Fast DDS names its segments fastrtps_<hex> plus "_el"/"_mutex" companions
-  // and port files fastrtps_port<N>; a file is stale when no process has it
+  // Fast DDS names its segments fastrtps_<hex> plus "_el"/"_mutex" companions,
+  // port files fastrtps_port<N>, and data-sharing pools fast_datasharing_<guid>
+  // (left behind by a process killed with SIGKILL); a file is stale when no process has it
   // open. Checking /proc/*/fd for every file is costly but this runs once at
   // the end of a launch.
   namespace fs = std::filesystem;
@@ -133,8 +134,8 @@ int clean_stale_shm() {
   if (!fs::exists("/dev/shm", ec)) return 0;
   std::vector<fs::path> candidates;
   for (const auto& e : fs::directory_iterator("/dev/shm", ec))
-    if (e.path().filename().string().rfind("fastrtps_", 0) == 0 || e.path().filename().string().rfind("sem.fastrtps_", 0) == 0)
-      candidates.push_back(e.path());
+    for (const char* prefix : {"fastrtps_", "sem.fastrtps_", "fast_datasharing_", "sem.fast_datasharing_"})
+      if (e.path().filename().string().rfind(prefix, 0) == 0) candidates.push_back(e.path());
   if (candidates.empty()) return 0;
   std::vector<std::string> open_files;
   for (const auto& p : fs::directory_iterator("/proc", ec)) {

@@ -51,7 +51,7 @@ class ProcessGroup {
 /// Human-readable end of a child: "exit 0", "exit 3", "killed by SIGKILL".
 std::string describe_end(const ProcessGroup::Child& c);
 
-/// Removes Fast DDS shared-memory files (/dev/shm/fastrtps_*) whose owning
+/// Removes Fast DDS shared-memory files (/dev/shm/fastrtps_*, fast_datasharing_*) whose owning
 /// processes are gone. Returns the number removed. Used by launchers and tests
 /// after their children ended.
 int clean_stale_shm();
