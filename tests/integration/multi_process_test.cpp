@@ -8,7 +8,7 @@
 #include <fstream>
 #include <set>
 
-#include "test_support.hpp"
+#include "container_test.hpp"
 
 namespace swarmsight {
 namespace {
@@ -17,31 +17,9 @@ using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 using runtime::ProcessGroup;
 
-class MultiProcess : public ::testing::Test {
+class MultiProcess : public testing::ContainerTest {
  protected:
-  void SetUp() override {
-    testing::unique_domain();
-    dir_ = testing::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override {
-    group_.stop_all(3s);
-    runtime::clean_stale_shm();
-  }
-  std::string write_config(const std::string& name, const std::string& text) {
-    const std::string path = dir_ + "/" + name;
-    std::ofstream(path) << text;
-    return path;
-  }
-  size_t start_drone(uint32_t id, const std::string& config) {
-    return group_.spawn("drone_" + std::to_string(id),
-                        {testing::swarmsight_binary(), "container", "--drone-id", std::to_string(id), "--config", config},
-                        {"SWARMSIGHT_COMPONENT_PATH=" SWARMSIGHT_FAKE_COMPONENT_DIR},
-                        dir_ + "/drone_" + std::to_string(id) + ".log");
-  }
-  std::string log_of(uint32_t id) { return testing::read_file(dir_ + "/drone_" + std::to_string(id) + ".log"); }
-
-  std::string dir_;
-  ProcessGroup group_;
+  MultiProcess() : ContainerTest(SWARMSIGHT_FAKE_COMPONENT_DIR) {}
 };
 
 TEST_F(MultiProcess, TwoContainersDiscoverEachOtherAndStopCleanlyOnSigterm) {

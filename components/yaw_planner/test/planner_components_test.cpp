@@ -16,7 +16,7 @@
 #include <Eigen/Core>
 
 #include "swarmsight/common/angles.hpp"
-#include "test_support.hpp"
+#include "container_test.hpp"
 
 namespace swarmsight {
 namespace {
@@ -105,28 +105,9 @@ nav_msgs::msg::Path make_hover_path(double t) {
   return p;
 }
 
-class PlannerComponents : public ::testing::Test {
+class PlannerComponents : public testing::ContainerTest {
  protected:
-  void SetUp() override {
-    testing::unique_domain();
-    dir_ = testing::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override {
-    group_.stop_all(3s);
-    runtime::clean_stale_shm();
-  }
-  std::string write_config(const std::string& name, const std::string& text) {
-    const std::string path = dir_ + "/" + name;
-    std::ofstream(path) << text;
-    return path;
-  }
-  size_t start_drone(uint32_t id, const std::string& config) {
-    return group_.spawn("drone_" + std::to_string(id),
-                        {testing::swarmsight_binary(), "container", "--drone-id", std::to_string(id), "--config", config},
-                        {"SWARMSIGHT_COMPONENT_PATH=" PLANNER_FAKE_COMPONENT_DIR},
-                        dir_ + "/drone_" + std::to_string(id) + ".log");
-  }
-  std::string log_of(uint32_t id) { return testing::read_file(dir_ + "/drone_" + std::to_string(id) + ".log"); }
+  PlannerComponents() : ContainerTest(PLANNER_FAKE_COMPONENT_DIR) {}
 
   // Leader: drone 1 at the origin facing away (yaw pi), drone 2 at (2, 0, 1)
   // with yaw pi/2: drone 2 has the smaller turn toward the other, so it observes.
@@ -190,8 +171,6 @@ class PlannerComponents : public ::testing::Test {
                                                                      QosPreset::kSensor);
   }
 
-  std::string dir_;
-  ProcessGroup group_;
   testing::TestParticipant tp_;
   std::unique_ptr<testing::Probe<swarmsight_msgs::msg::ObservationTask>> tasks_;
   std::unique_ptr<testing::Probe<Status>> statuses_;
