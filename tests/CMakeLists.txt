@@ -31,3 +31,12 @@ swarmsight_add_gtest(NAME multi_process_test
   TIMEOUT 120)
 add_dependencies(multi_process_test swarmsight fake_throwing)
 target_compile_definitions(multi_process_test PRIVATE SWARMSIGHT_FAKE_COMPONENT_DIR="${fake_dir}")
+
+# Every tests/<area>/CMakeLists.txt (networking, interop, security, launch, ...)
+# is picked up automatically, so a new test area never edits this file.
+file(GLOB test_areas RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+list(SORT test_areas)
+foreach(area ${test_areas})
+  get_filename_component(dir ${area} DIRECTORY)
+  add_subdirectory(${dir})
+endforeach()
