@@ -31,6 +31,9 @@ inline constexpr const char* kLeader = "/swarm/leader";
 inline constexpr const char* kMarkers = "/swarm/markers";
 inline constexpr const char* kStatus = "/swarm/status";
 inline constexpr const char* kClock = "/clock";
+// Simulation only: true poses of every drone (DroneState, pose in frame "world"),
+// published by the world simulator for the camera simulator and for viz.
+inline constexpr const char* kGroundTruth = "/sim/ground_truth";
 // Per-drone (relative to "~" = /drone_<id>).
 inline constexpr const char* kVioOdometry = "~/vio/odometry";
 inline constexpr const char* kOdometry = "~/odometry";
@@ -38,6 +41,8 @@ inline constexpr const char* kYawCommand = "~/yaw_command";
 inline constexpr const char* kDepthImage = "~/camera/depth/image_raw";
 inline constexpr const char* kGrayImage = "~/camera/gray/image_raw";
 inline constexpr const char* kCameraInfo = "~/camera/depth/camera_info";
+inline constexpr const char* kPlannedPath = "~/planned_path";  ///< nav_msgs/Path, the flight controller's plan (VIO frame)
+inline constexpr const char* kObstacles = "~/obstacles";       ///< sensor_msgs/PointCloud2, obstacle points (simulator / depth)
 }  // namespace topics
 
 }  // namespace swarmsight::runtime
