@@ -2,7 +2,11 @@
 
 #include <arpa/inet.h>
 
+#include <cerrno>
+#include <climits>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -41,6 +45,44 @@ rtps::Locator_t udp_locator(const std::string& ip, uint32_t port) {
   return l;
 }
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> security_properties(const SecurityConfig& sec, uint32_t drone_id) {
+  if (!sec.enabled) return {};
+  params::Validator v("dds.security");
+  sec.check(v);  // a hand-built config gets the same rules as a loaded one
+  // One config for every drone: "{id}" -> the drone id.
+  auto expand = [drone_id](std::string p) {
+    for (size_t at; (at = p.find("{id}")) != std::string::npos;) p.replace(at, 4, std::to_string(drone_id));
+    return p;
+  };
+  // Fast DDS reports a missing file only as a failed participant creation;
+  // checked here, the error names the key and the path.
+  auto uri = [&](const char* key, const std::string& raw) {
+    const std::string path = expand(raw);
+    std::ifstream f(path);
+    if (!f || f.peek() == std::ifstream::traits_type::eof()) {
+      const std::string why = !f ? std::strerror(errno) : std::string("empty file");
+      throw params::ParamError("dds.security: parameter '" + std::string(key) + "' = " + path +
+                               " violates rule: a readable file (" + why + ")");
+    }
+    char buf[PATH_MAX];
+    const std::string abs = ::realpath(path.c_str(), buf) ? std::string(buf) : path;
+    return "file://" + abs;  // Fast DDS: "file://" + path; an absolute path gives file:///...
+  };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {auth + "identity_ca", uri("identity_ca", sec.identity_ca)},
+      {auth + "identity_certificate", uri("identity_certificate", sec.identity_certificate)},
+      {auth + "private_key", uri("private_key", sec.private_key)},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", uri("permissions_ca", sec.permissions_ca)},
+      {access + "governance", uri("governance", sec.governance)},
+      {access + "permissions", uri("permissions", sec.permissions)},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+}
 
 QosTuning DdsConfig::qos_tuning() const {
   QosTuning t;
@@ -185,6 +227,8 @@ dds::DomainParticipantQos participant_qos(const DdsConfig& cfg, const std::strin
       b.discovery_config.m_DiscoveryServers.push_back(server);
     }
   }
+
+  for (auto& [k, v] : security_properties(cfg.security, id.drone_id)) q.properties().properties().emplace_back(k, v);
 
   auto fc = std::make_shared<eprosima::fastdds::rtps::FlowControllerDescriptor>();
   fc->name = kSnapshotFlowController;

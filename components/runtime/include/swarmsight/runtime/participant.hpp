@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -16,6 +17,80 @@
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/runtime/qos.hpp"
+
+namespace swarmsight::runtime {
+
+/// DDS Security (OMG DDS Security 1.1 builtin plugins, built into Debian's
+/// Fast DDS): PKI-DH authentication, Access-Permissions access control,
+/// AES-GCM-GMAC encryption. `scripts/make_security.sh` makes every file;
+/// docs/security.md explains them. A path may contain `{id}`, replaced by the
+/// participant's drone id (the container's --drone-id), so one config serves
+/// every drone: `identity_certificate: sec/drone_{id}/cert.pem`. Relative
+/// paths are relative to the working directory. When enabled, every file must
+/// be readable at start-up, else the participant is not created and the error
+/// names the key and the path.
+struct SecurityConfig {
+  bool enabled = false;
+  std::string identity_ca;           ///< PEM: the CA that signed every identity certificate
+  std::string identity_certificate;  ///< PEM: this participant's certificate (CN=drone_<id>)
+  std::string private_key;           ///< PEM: its private key
+  std::string permissions_ca;        ///< PEM: the CA that signed governance and permissions
+  std::string governance;            ///< S/MIME-signed governance XML (domain and topic rules)
+  std::string permissions;           ///< S/MIME-signed permissions XML (this participant's grant)
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "", "use DDS Security (authentication, access control, encryption)");
+    v("identity_ca", identity_ca, "", "identity CA certificate (PEM); {id} = drone id");
+    v("identity_certificate", identity_certificate, "", "this participant's certificate (PEM); {id} = drone id");
+    v("private_key", private_key, "", "this participant's private key (PEM); {id} = drone id");
+    v("permissions_ca", permissions_ca, "", "permissions CA certificate (PEM); {id} = drone id");
+    v("governance", governance, "", "signed governance document (S/MIME); {id} = drone id");
+    v("permissions", permissions, "", "signed permissions document (S/MIME); {id} = drone id");
+  }
+  void check(params::Validator& v) const {
+    if (!enabled) return;
+    const std::pair<const char*, const std::string*> files[] = {
+        {"identity_ca", &identity_ca}, {"identity_certificate", &identity_certificate},
+        {"private_key", &private_key}, {"permissions_ca", &permissions_ca},
+        {"governance", &governance},   {"permissions", &permissions}};
+    for (const auto& [key, path] : files)
+      if (path->empty()) v.fail_rule(key, "\"\"", "a file path (required when enabled: true)");
+  }
+};
+
+/// The Fast DDS participant properties of `sec` for drone `drone_id`
+/// (dds.sec.* = file: URIs of absolute paths); empty when disabled. Throws
+/// params::ParamError naming the key and the path of a missing or unreadable file.
+std::vector<std::pair<std::string, std::string>> security_properties(const SecurityConfig& sec, uint32_t drone_id);
+
+}  // namespace swarmsight::runtime
+
+// `security:` is a nested map inside `dds:`; params.hpp reads flat fields only,
+// so these two specialisations load it (unknown keys and wrong types are errors
+// as everywhere) and list it in generated docs as security.<key>.
+namespace swarmsight::params {
+template <>
+inline void YamlReader::operator()(const char* key, runtime::SecurityConfig& value, const char* /*unit*/,
+                                   const char* /*doc*/, const Rule& /*rule*/) {
+  known_.insert(key);
+  if (!node_ || !node_.IsMap()) return;
+  const YAML::Node n = node_[key];
+  if (!n) return;
+  if (!n.IsMap() && !n.IsNull()) throw ParamError(owner_ + ": parameter '" + key + "' must be a YAML map");
+  value = load<runtime::SecurityConfig>(n, owner_ + "." + key);
+}
+template <>
+inline void DocCollector::operator()(const char* key, runtime::SecurityConfig& value, const char* /*unit*/,
+                                     const char* /*doc*/, const Rule& /*rule*/) {
+  DocCollector inner;
+  value.visit(inner);
+  for (auto r : inner.rows) {
+    r.key = std::string(key) + "." + r.key;
+    rows.push_back(std::move(r));
+  }
+}
+}  // namespace swarmsight::params
 
 namespace swarmsight::runtime {
 
@@ -45,6 +120,7 @@ struct DdsConfig {
   /// all outgoing datagrams at random (seeded).
   double loss_percent = 0.0;
   int loss_seed = 1;
+  SecurityConfig security;  ///< `security:` map (DDS Security; off by default)
 
   template <class V>
   void visit(V& v) {
@@ -66,6 +142,7 @@ struct DdsConfig {
     v("discovery_servers", discovery_servers, "", "discovery servers ip:port, primary first");
     v("loss_percent", loss_percent, "%", "TESTING: random datagram loss", params::range(0, 100));
     v("loss_seed", loss_seed, "", "TESTING: loss RNG seed", params::range(0, 1 << 30));
+    v("security", security, "", "DDS Security (see SecurityConfig)");
   }
   void check(params::Validator& v) const {
     if (announcement_period_s * 2.0 > lease_duration_s)
