@@ -79,6 +79,7 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   pp.sensing_range = det.range;
   pp.horizontal_fov = det.fov_horizontal;
   pp.omega = s.flight.max_yaw_rate;
+  if (opt.planner_threshold > 0.0) pp.threshold = opt.planner_threshold;
   planning::YawPlanner planner(pp, /*leader*/ 0, /*term*/ 1);
   execution::ExecutorParams ep;
   ep.omega = s.flight.max_yaw_rate;

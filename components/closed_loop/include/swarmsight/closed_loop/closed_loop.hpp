@@ -27,6 +27,9 @@ struct RunOptions {
   double plan_period = 0.1;     ///< [s] leader planning cycle
   double executor_period = 0.05;  ///< [s] executor tick
   double progress_period = 10.0;  ///< [s] sim time between progress lines (<= 0: none)
+  /// [m²] the planner's tr_ij threshold; <= 0 keeps PlannerParams' default
+  /// (`swarmsight experiment threshold` sweeps it).
+  double planner_threshold = 0.0;
   /// Progress sink (one line, no newline); default: stderr.
   std::function<void(const std::string&)> progress;
 };

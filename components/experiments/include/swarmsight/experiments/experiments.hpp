@@ -1,0 +1,135 @@
+#pragma once
+// The paper's experiments (section VI) and our parameter studies as
+// reproducible runs of the in-process closed loop (swarmsight simulate's
+// engine: the real DriftFilter, YawPlanner and ObservationExecutor):
+//
+//   robustness   final paper-RPE of the active method over a sigma_v x sigma_d
+//                grid (paper Fig. "robustness": VIO noise x detection noise)
+//   scalability  filter update and planning-cycle time against n (paper Fig.
+//                "compute_time"), with the dense textbook update as baseline
+//   seeds        active vs passive vs vio over many seeds (issue 6 targets)
+//   threshold    the planner's tr_ij threshold against final RPE (issue 4:
+//                how the default was chosen)
+//
+// Every run is deterministic for its inputs (seeded scenarios, no threads).
+// Results are plain structs; write_* put CSV/JSON/markdown and gnuplot PNGs in
+// a folder. docs/experiments.md says how each figure is reproduced.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmsight/sim/scenario.hpp"
+
+namespace swarmsight::experiments {
+
+/// One line of progress (no newline).
+using ProgressFn = std::function<void(const std::string&)>;
+
+// --------------------------------------------------------------- robustness
+struct RobustnessOptions {
+  std::vector<double> sigma_v{0.0, 0.02, 0.05, 0.1, 0.2};   ///< [m] VIO white position noise std per axis
+  std::vector<double> sigma_d{0.05, 0.1, 0.2, 0.3, 0.5};    ///< [m] detection noise std per axis
+  std::vector<std::int64_t> seeds{1, 2, 3};                 ///< every cell is the mean over these
+  double distance = 0.0;                                    ///< [m] flight distance override (<= 0: scenario's)
+  bool with_vio_baseline = true;                            ///< also fly vio per (sigma_v, seed)
+};
+
+struct RobustnessCell {
+  double sigma_v = 0.0, sigma_d = 0.0;
+  std::vector<double> rpe_active;   ///< final paper-RPE per seed [m]
+  std::vector<double> rpe_vio;      ///< same seeds, no correction (empty without baseline)
+  double mean_active() const;
+  double mean_vio() const;          ///< NaN without baseline
+  int collisions = 0;               ///< over all seeds, active
+};
+
+struct RobustnessResult {
+  std::string scenario;
+  int drones = 0;
+  double distance_m = 0.0;
+  RobustnessOptions options;
+  std::vector<RobustnessCell> cells;  ///< row-major: sigma_v outer, sigma_d inner
+  const RobustnessCell& cell(std::size_t iv, std::size_t id) const {
+    return cells[iv * options.sigma_d.size() + id];
+  }
+};
+
+/// Throws std::invalid_argument for an empty/negative grid or no seeds.
+RobustnessResult run_robustness(const sim::Scenario& base, const RobustnessOptions& options,
+                                const ProgressFn& progress = {});
+nlohmann::json to_json(const RobustnessResult& r);
+std::string robustness_markdown(const RobustnessResult& r);
+/// robustness.{json,csv,md} and robustness.png (heat map); returns warnings (e.g. no gnuplot).
+std::vector<std::string> write_robustness(const std::string& dir, const RobustnessResult& r);
+
+// --------------------------------------------------------------- seeds / threshold
+struct SeedRun {
+  std::int64_t seed = 0;
+  double rpe_vio = 0.0, rpe_passive = 0.0, rpe_active = 0.0;  ///< final paper-RPE [m]
+  std::vector<double> rmse_vio, rmse_active;                   ///< per drone [m]
+  int collisions_active = 0;
+  std::int64_t tasks_sent = 0, tasks_completed = 0;
+  /// 1 - active / vio (0.8 = 80% lower than vio).
+  double reduction() const { return rpe_vio > 0.0 ? 1.0 - rpe_active / rpe_vio : 0.0; }
+  /// Drones whose active RMSE is below their vio RMSE.
+  int drones_improved() const;
+};
+
+struct SeedStudy {
+  std::string scenario;
+  double planner_threshold = 0.0;  ///< [m²] as flown (0 = planner default)
+  std::vector<SeedRun> runs;
+  double mean_reduction() const;   ///< 1 - mean(active) / mean(vio)
+  double min_reduction() const;    ///< worst seed
+  double mean_rpe_active() const;
+};
+
+/// Flies vio, passive and active (passive skipped when with_passive = false) per seed.
+SeedStudy run_seeds(const sim::Scenario& base, const std::vector<std::int64_t>& seeds, double planner_threshold,
+                    bool with_passive, double distance, const ProgressFn& progress = {});
+nlohmann::json to_json(const SeedStudy& s);
+std::string seeds_markdown(const SeedStudy& s);
+std::vector<std::string> write_seeds(const std::string& dir, const SeedStudy& s);
+
+struct ThresholdStudy {
+  std::string scenario;
+  std::vector<double> thresholds;  ///< [m²]
+  std::vector<SeedStudy> studies;  ///< one per threshold, same seeds (vio/passive shared)
+};
+ThresholdStudy run_threshold(const sim::Scenario& base, const std::vector<double>& thresholds,
+                             const std::vector<std::int64_t>& seeds, double distance,
+                             const ProgressFn& progress = {});
+std::string threshold_markdown(const ThresholdStudy& t);
+std::vector<std::string> write_threshold(const std::string& dir, const ThresholdStudy& t);
+
+// --------------------------------------------------------------- scalability
+struct ScalabilityOptions {
+  std::vector<int> sizes{4, 10, 30, 100, 300, 1000};
+  int dense_max_n = 300;        ///< the dense O(n³) baseline is timed up to here
+  double min_time_s = 0.05;     ///< per measurement: repeat until this much time was spent
+};
+
+struct ScalabilityRow {
+  int n = 0;
+  double filter_update_us = 0.0;     ///< one applied relative update (median of batches)
+  double dense_update_us = -1.0;     ///< textbook dense update; < 0 = not measured
+  double planner_all_us = 0.0;       ///< one planning cycle, every pair within range
+  double planner_spread_us = 0.0;    ///< one planning cycle, drones 3 m apart on a grid
+};
+
+struct ScalabilityResult {
+  ScalabilityOptions options;
+  std::vector<ScalabilityRow> rows;
+};
+
+ScalabilityResult run_scalability(const ScalabilityOptions& options, const ProgressFn& progress = {});
+std::string scalability_markdown(const ScalabilityResult& r);
+std::vector<std::string> write_scalability(const std::string& dir, const ScalabilityResult& r);
+
+/// `swarmsight experiment robustness|scalability|seeds|threshold ...`
+int experiment_main(int argc, char** argv);
+
+}  // namespace swarmsight::experiments

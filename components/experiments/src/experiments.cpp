@@ -1,0 +1,633 @@
+// The paper's experiments and our parameter studies (experiments.hpp).
+#include "swarmsight/experiments/experiments.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "swarmsight/closed_loop/closed_loop.hpp"
+#include "swarmsight/estimation/dense_reference_filter.hpp"
+#include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/planning/yaw_planner.hpp"
+#include "swarmsight/sim/report.hpp"
+
+namespace swarmsight::experiments {
+namespace fs = std::filesystem;
+
+namespace {
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+std::string fmt(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + p.string());
+}
+
+fs::path make_dir(const std::string& dir) {
+  fs::path d = fs::absolute(dir);
+  std::error_code ec;
+  fs::create_directories(d, ec);
+  if (ec) throw std::runtime_error("cannot create " + d.string() + ": " + ec.message());
+  return d;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Runs gnuplot on `script` (already written) in `dir`; "" or the reason.
+std::string run_gnuplot(const fs::path& dir, const std::string& script) {
+  if (!sim::gnuplot_available()) return "gnuplot not found: plot skipped (install gnuplot-nox)";
+  const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot " + shell_quote(script) + " > " +
+                          shell_quote(script + ".log") + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) return "gnuplot failed on " + (dir / script).string() + " (see .log)";
+  return "";
+}
+
+sim::Scenario with_seed(sim::Scenario s, std::int64_t seed, double distance) {
+  s.header.seed = seed;
+  if (distance > 0.0) s.flight.distance = distance;
+  return s;
+}
+
+closed_loop::RunOptions quiet(double threshold = 0.0) {
+  closed_loop::RunOptions o;
+  o.progress_period = 0.0;
+  o.progress = [](const std::string&) {};
+  o.planner_threshold = threshold;
+  return o;
+}
+
+void say(const ProgressFn& p, const std::string& line) {
+  if (p) p(line); else std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+template <class F>
+double time_per_call_us(F&& f, double min_time_s) {
+  using clock = std::chrono::steady_clock;
+  // Median of 5 batches, each long enough to dwarf the clock's resolution.
+  std::vector<double> batches;
+  std::size_t reps = 1;
+  for (;;) {  // find a batch size of about min_time_s / 5
+    const auto t0 = clock::now();
+    for (std::size_t k = 0; k < reps; ++k) f();
+    const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+    if (dt >= min_time_s / 5.0 || reps > (1u << 24)) {
+      batches.push_back(dt / static_cast<double>(reps));
+      break;
+    }
+    reps *= 2;
+  }
+  for (int b = 0; b < 4; ++b) {
+    const auto t0 = clock::now();
+    for (std::size_t k = 0; k < reps; ++k) f();
+    batches.push_back(std::chrono::duration<double>(clock::now() - t0).count() / static_cast<double>(reps));
+  }
+  std::sort(batches.begin(), batches.end());
+  return 1e6 * batches[batches.size() / 2];
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ robustness
+
+double RobustnessCell::mean_active() const { return mean(rpe_active); }
+double RobustnessCell::mean_vio() const { return mean(rpe_vio); }
+
+RobustnessResult run_robustness(const sim::Scenario& base, const RobustnessOptions& opt, const ProgressFn& progress) {
+  if (opt.sigma_v.empty() || opt.sigma_d.empty()) throw std::invalid_argument("robustness: empty sigma grid");
+  if (opt.seeds.empty()) throw std::invalid_argument("robustness: no seeds");
+  for (double v : opt.sigma_v)
+    if (!(v >= 0.0) || !std::isfinite(v)) throw std::invalid_argument("robustness: sigma_v must be >= 0");
+  for (double v : opt.sigma_d)
+    if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument("robustness: sigma_d must be > 0");
+  RobustnessResult r;
+  r.scenario = base.name();
+  r.drones = base.drones();
+  r.options = opt;
+  const std::size_t total = opt.sigma_v.size() * opt.sigma_d.size() * opt.seeds.size();
+  std::size_t done = 0;
+  for (double sv : opt.sigma_v) {
+    // vio does not depend on sigma_d: one baseline per (sigma_v, seed).
+    std::vector<double> vio;
+    if (opt.with_vio_baseline)
+      for (std::int64_t seed : opt.seeds) {
+        sim::Scenario s = with_seed(base, seed, opt.distance);
+        s.vio.position_noise = {sv, sv, sv};
+        vio.push_back(closed_loop::run_mode(s, closed_loop::Mode::kVio, quiet()).summary.rpe_paper_final);
+      }
+    for (double sd : opt.sigma_d) {
+      RobustnessCell c;
+      c.sigma_v = sv;
+      c.sigma_d = sd;
+      c.rpe_vio = vio;
+      for (std::int64_t seed : opt.seeds) {
+        sim::Scenario s = with_seed(base, seed, opt.distance);
+        s.vio.position_noise = {sv, sv, sv};
+        s.detection.sigma = sd;
+        const sim::ModeReport m = closed_loop::run_mode(s, closed_loop::Mode::kActive, quiet());
+        c.rpe_active.push_back(m.summary.rpe_paper_final);
+        c.collisions += m.summary.collisions();
+        if (r.distance_m == 0.0) r.distance_m = s.flight.distance;
+        ++done;
+        char line[200];
+        std::snprintf(line, sizeof line, "[robustness] %zu/%zu  sigma_v %.3f m  sigma_d %.3f m  seed %lld: RPE %.3f m",
+                      done, total, sv, sd, static_cast<long long>(seed), m.summary.rpe_paper_final);
+        say(progress, line);
+      }
+      r.cells.push_back(std::move(c));
+    }
+  }
+  return r;
+}
+
+nlohmann::json to_json(const RobustnessResult& r) {
+  nlohmann::json j;
+  j["experiment"] = "robustness";
+  j["scenario"] = r.scenario;
+  j["drones"] = r.drones;
+  j["distance_m"] = r.distance_m;
+  j["seeds"] = r.options.seeds;
+  j["sigma_v_m"] = r.options.sigma_v;
+  j["sigma_d_m"] = r.options.sigma_d;
+  j["cells"] = nlohmann::json::array();
+  for (const auto& c : r.cells) {
+    nlohmann::json cj{{"sigma_v_m", c.sigma_v}, {"sigma_d_m", c.sigma_d}, {"rpe_paper_final_active", c.rpe_active},
+                      {"mean_active", c.mean_active()}, {"collisions_active", c.collisions}};
+    if (!c.rpe_vio.empty()) {
+      cj["rpe_paper_final_vio"] = c.rpe_vio;
+      cj["mean_vio"] = c.mean_vio();
+    }
+    j["cells"].push_back(cj);
+  }
+  return j;
+}
+
+std::string robustness_markdown(const RobustnessResult& r) {
+  std::ostringstream o;
+  o << "# Robustness: final paper-RPE [m] of the active method\n\n"
+    << "Scenario `" << r.scenario << "` (" << r.drones << " drones, " << fmt(r.distance_m, 0)
+    << " m), mean over seeds";
+  for (std::size_t k = 0; k < r.options.seeds.size(); ++k) o << (k ? ", " : " ") << r.options.seeds[k];
+  o << ". Rows: sigma_v (VIO white position noise per axis); columns: sigma_d (detection noise per axis).";
+  if (r.options.with_vio_baseline) o << " Last column: the same flights without correction (vio).";
+  o << "\n\n| sigma_v \\ sigma_d |";
+  for (double d : r.options.sigma_d) o << ' ' << fmt(d, 2) << " m |";
+  if (r.options.with_vio_baseline) o << " vio |";
+  o << "\n|---|";
+  for (std::size_t k = 0; k < r.options.sigma_d.size() + (r.options.with_vio_baseline ? 1 : 0); ++k) o << "---|";
+  o << '\n';
+  for (std::size_t iv = 0; iv < r.options.sigma_v.size(); ++iv) {
+    o << "| " << fmt(r.options.sigma_v[iv], 2) << " m |";
+    for (std::size_t id = 0; id < r.options.sigma_d.size(); ++id) o << ' ' << fmt(r.cell(iv, id).mean_active()) << " |";
+    if (r.options.with_vio_baseline) o << ' ' << fmt(r.cell(iv, 0).mean_vio()) << " |";
+    o << '\n';
+  }
+  return o.str();
+}
+
+std::vector<std::string> write_robustness(const std::string& dir, const RobustnessResult& r) {
+  std::vector<std::string> warnings;
+  const fs::path d = make_dir(dir);
+  write_text(d / "robustness.json", to_json(r).dump(2) + "\n");
+  write_text(d / "robustness.md", robustness_markdown(r));
+  std::ostringstream csv;
+  csv << std::setprecision(9) << "sigma_v_m,sigma_d_m,seed,rpe_paper_final_active,rpe_paper_final_vio\n";
+  for (const auto& c : r.cells)
+    for (std::size_t k = 0; k < c.rpe_active.size(); ++k) {
+      csv << c.sigma_v << ',' << c.sigma_d << ',' << r.options.seeds[k] << ',' << c.rpe_active[k] << ',';
+      if (k < c.rpe_vio.size()) csv << c.rpe_vio[k];
+      csv << '\n';
+    }
+  write_text(d / "robustness.csv", csv.str());
+  std::vector<std::string> xl, yl;
+  for (double v : r.options.sigma_d) xl.push_back(fmt(v, 2));
+  for (double v : r.options.sigma_v) yl.push_back(fmt(v, 2));
+  std::vector<std::vector<double>> values(r.options.sigma_v.size());
+  for (std::size_t iv = 0; iv < values.size(); ++iv)
+    for (std::size_t id = 0; id < r.options.sigma_d.size(); ++id) values[iv].push_back(r.cell(iv, id).mean_active());
+  const std::string err = sim::write_heatmap_png((d / "robustness.png").string(),
+                                                 "Final RPE (paper) of the active method, " + r.scenario,
+                                                 "sigma_d: detection noise [m]", "sigma_v: VIO noise [m]", xl, yl,
+                                                 values, "RPE [m]");
+  if (!err.empty()) warnings.push_back(err);
+  return warnings;
+}
+
+// ------------------------------------------------------------------ seeds
+
+int SeedRun::drones_improved() const {
+  int k = 0;
+  for (std::size_t i = 0; i < rmse_active.size() && i < rmse_vio.size(); ++i) k += rmse_active[i] < rmse_vio[i];
+  return k;
+}
+
+double SeedStudy::mean_reduction() const {
+  double a = 0.0, v = 0.0;
+  for (const auto& r : runs) {
+    a += r.rpe_active;
+    v += r.rpe_vio;
+  }
+  return v > 0.0 ? 1.0 - a / v : 0.0;
+}
+
+double SeedStudy::min_reduction() const {
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& r : runs) m = std::min(m, r.reduction());
+  return runs.empty() ? 0.0 : m;
+}
+
+double SeedStudy::mean_rpe_active() const {
+  std::vector<double> v;
+  for (const auto& r : runs) v.push_back(r.rpe_active);
+  return mean(v);
+}
+
+namespace {
+
+SeedRun fly_seed(const sim::Scenario& base, std::int64_t seed, double threshold, bool with_passive, double distance,
+                 const SeedRun* shared_baselines) {
+  const sim::Scenario s = with_seed(base, seed, distance);
+  SeedRun run;
+  run.seed = seed;
+  if (shared_baselines) {
+    run.rpe_vio = shared_baselines->rpe_vio;
+    run.rmse_vio = shared_baselines->rmse_vio;
+    run.rpe_passive = shared_baselines->rpe_passive;
+  } else {
+    const sim::ModeReport vio = closed_loop::run_mode(s, closed_loop::Mode::kVio, quiet());
+    run.rpe_vio = vio.summary.rpe_paper_final;
+    run.rmse_vio = vio.summary.rmse_m;
+    run.rpe_passive = with_passive
+                          ? closed_loop::run_mode(s, closed_loop::Mode::kPassive, quiet()).summary.rpe_paper_final
+                          : std::numeric_limits<double>::quiet_NaN();
+  }
+  const sim::ModeReport act = closed_loop::run_mode(s, closed_loop::Mode::kActive, quiet(threshold));
+  run.rpe_active = act.summary.rpe_paper_final;
+  run.rmse_active = act.summary.rmse_m;
+  run.collisions_active = act.summary.collisions();
+  if (act.tasks) {
+    run.tasks_sent = act.tasks->sent;
+    run.tasks_completed = act.tasks->completed;
+  }
+  return run;
+}
+
+std::string seed_line(const SeedRun& r) {
+  char line[240];
+  std::snprintf(line, sizeof line,
+                "seed %3lld: vio %.3f  passive %s  active %.3f m  (%.0f%% lower than vio, %d drones better, %lld/%lld "
+                "tasks done, %d collisions)",
+                static_cast<long long>(r.seed), r.rpe_vio, fmt(r.rpe_passive).c_str(), r.rpe_active,
+                100.0 * r.reduction(), r.drones_improved(), static_cast<long long>(r.tasks_completed),
+                static_cast<long long>(r.tasks_sent), r.collisions_active);
+  return line;
+}
+
+}  // namespace
+
+SeedStudy run_seeds(const sim::Scenario& base, const std::vector<std::int64_t>& seeds, double threshold,
+                    bool with_passive, double distance, const ProgressFn& progress) {
+  if (seeds.empty()) throw std::invalid_argument("seeds: no seeds");
+  SeedStudy st;
+  st.scenario = base.name();
+  st.planner_threshold = threshold;
+  for (std::size_t k = 0; k < seeds.size(); ++k) {
+    st.runs.push_back(fly_seed(base, seeds[k], threshold, with_passive, distance, nullptr));
+    say(progress, "[seeds] " + std::to_string(k + 1) + "/" + std::to_string(seeds.size()) + "  " +
+                      seed_line(st.runs.back()));
+  }
+  return st;
+}
+
+nlohmann::json to_json(const SeedStudy& s) {
+  nlohmann::json j;
+  j["scenario"] = s.scenario;
+  j["planner_threshold_m2"] = s.planner_threshold;
+  j["mean_reduction"] = s.mean_reduction();
+  j["min_reduction"] = s.min_reduction();
+  j["runs"] = nlohmann::json::array();
+  for (const auto& r : s.runs) {
+    nlohmann::json rj{{"seed", r.seed},
+                      {"rpe_paper_final_vio", r.rpe_vio},
+                      {"rpe_paper_final_active", r.rpe_active},
+                      {"reduction", r.reduction()},
+                      {"rmse_m_vio", r.rmse_vio},
+                      {"rmse_m_active", r.rmse_active},
+                      {"drones_improved", r.drones_improved()},
+                      {"collisions_active", r.collisions_active},
+                      {"tasks_sent", r.tasks_sent},
+                      {"tasks_completed", r.tasks_completed}};
+    if (std::isfinite(r.rpe_passive)) rj["rpe_paper_final_passive"] = r.rpe_passive;
+    j["runs"].push_back(rj);
+  }
+  return j;
+}
+
+std::string seeds_markdown(const SeedStudy& s) {
+  std::ostringstream o;
+  o << "# Seeds: final paper-RPE [m], scenario `" << s.scenario << "`\n\n"
+    << "| seed | vio | passive | active | active vs vio | drones with lower RMSE | tasks done/sent | collisions |\n"
+    << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : s.runs)
+    o << "| " << r.seed << " | " << fmt(r.rpe_vio) << " | " << fmt(r.rpe_passive) << " | " << fmt(r.rpe_active)
+      << " | −" << fmt(100.0 * r.reduction(), 0) << "% | " << r.drones_improved() << "/" << r.rmse_active.size()
+      << " | " << r.tasks_completed << "/" << r.tasks_sent << " | " << r.collisions_active << " |\n";
+  o << "\nMean over " << s.runs.size() << " seeds: active " << fmt(100.0 * s.mean_reduction(), 1)
+    << "% lower than vio (1 − mean active / mean vio); worst seed " << fmt(100.0 * s.min_reduction(), 1) << "%.\n";
+  return o.str();
+}
+
+std::vector<std::string> write_seeds(const std::string& dir, const SeedStudy& s) {
+  const fs::path d = make_dir(dir);
+  write_text(d / "seeds.json", to_json(s).dump(2) + "\n");
+  write_text(d / "seeds.md", seeds_markdown(s));
+  std::ostringstream dat;
+  dat << std::setprecision(9) << "# seed vio passive active\n";
+  for (const auto& r : s.runs)
+    dat << r.seed << ' ' << r.rpe_vio << ' ' << (std::isfinite(r.rpe_passive) ? r.rpe_passive : -1.0) << ' '
+        << r.rpe_active << '\n';
+  write_text(d / "seeds.dat", dat.str());
+  write_text(d / "seeds.gp",
+             "set terminal pngcairo size 900,500 enhanced font 'Sans,11'\nset output 'seeds.png'\n"
+             "set title 'Final RPE (paper) per seed, " + s.scenario + "'\nset xlabel 'seed'\nset ylabel 'RPE [m]'\n"
+             "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+             "set key top left\nset yrange [0:*]\nset datafile missing '-1'\n"
+             "plot 'seeds.dat' using 2:xtic(1) title 'vio', '' using 3 title 'passive', '' using 4 title 'active'\n");
+  std::vector<std::string> warnings;
+  const std::string err = run_gnuplot(d, "seeds.gp");
+  if (!err.empty()) warnings.push_back(err);
+  return warnings;
+}
+
+// ------------------------------------------------------------------ threshold
+
+ThresholdStudy run_threshold(const sim::Scenario& base, const std::vector<double>& thresholds,
+                             const std::vector<std::int64_t>& seeds, double distance, const ProgressFn& progress) {
+  if (thresholds.empty() || seeds.empty()) throw std::invalid_argument("threshold: need thresholds and seeds");
+  for (double t : thresholds)
+    if (!(t > 0.0) || !std::isfinite(t)) throw std::invalid_argument("threshold: values must be > 0");
+  ThresholdStudy ts;
+  ts.scenario = base.name();
+  ts.thresholds = thresholds;
+  // vio per seed once, shared by every threshold.
+  std::vector<SeedRun> baselines;
+  for (std::int64_t seed : seeds) {
+    const sim::ModeReport vio = closed_loop::run_mode(with_seed(base, seed, distance), closed_loop::Mode::kVio, quiet());
+    SeedRun b;
+    b.rpe_vio = vio.summary.rpe_paper_final;
+    b.rmse_vio = vio.summary.rmse_m;
+    b.rpe_passive = std::numeric_limits<double>::quiet_NaN();
+    baselines.push_back(b);
+  }
+  std::size_t done = 0;
+  for (double th : thresholds) {
+    SeedStudy st;
+    st.scenario = base.name();
+    st.planner_threshold = th;
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+      st.runs.push_back(fly_seed(base, seeds[k], th, false, distance, &baselines[k]));
+      ++done;
+      say(progress, "[threshold " + fmt(th, 2) + " m²] " + std::to_string(done) + "/" +
+                        std::to_string(thresholds.size() * seeds.size()) + "  " + seed_line(st.runs.back()));
+    }
+    ts.studies.push_back(std::move(st));
+  }
+  return ts;
+}
+
+std::string threshold_markdown(const ThresholdStudy& t) {
+  std::ostringstream o;
+  o << "# Planner threshold: final paper-RPE of the active method, scenario `" << t.scenario << "`\n\n"
+    << "| threshold [m²] | mean active RPE [m] | mean reduction vs vio | worst seed | tasks sent (mean) | "
+       "collisions |\n|---|---|---|---|---|---|\n";
+  for (const auto& s : t.studies) {
+    double sent = 0.0;
+    int coll = 0;
+    for (const auto& r : s.runs) {
+      sent += static_cast<double>(r.tasks_sent);
+      coll += r.collisions_active;
+    }
+    o << "| " << fmt(s.planner_threshold, 2) << " | " << fmt(s.mean_rpe_active()) << " | −"
+      << fmt(100.0 * s.mean_reduction(), 1) << "% | −" << fmt(100.0 * s.min_reduction(), 1) << "% | "
+      << fmt(sent / static_cast<double>(std::max<std::size_t>(1, s.runs.size())), 0) << " | " << coll << " |\n";
+  }
+  return o.str();
+}
+
+std::vector<std::string> write_threshold(const std::string& dir, const ThresholdStudy& t) {
+  const fs::path d = make_dir(dir);
+  nlohmann::json j;
+  j["experiment"] = "threshold";
+  j["scenario"] = t.scenario;
+  j["studies"] = nlohmann::json::array();
+  for (const auto& s : t.studies) j["studies"].push_back(to_json(s));
+  write_text(d / "threshold.json", j.dump(2) + "\n");
+  write_text(d / "threshold.md", threshold_markdown(t));
+  std::ostringstream dat;
+  dat << std::setprecision(9) << "# threshold mean_active_rpe mean_reduction_percent\n";
+  for (const auto& s : t.studies)
+    dat << s.planner_threshold << ' ' << s.mean_rpe_active() << ' ' << 100.0 * s.mean_reduction() << '\n';
+  write_text(d / "threshold.dat", dat.str());
+  write_text(d / "threshold.gp",
+             "set terminal pngcairo size 900,500 enhanced font 'Sans,11'\nset output 'threshold.png'\n"
+             "set title 'Planner threshold vs final RPE (paper), " + t.scenario + "'\n"
+             "set xlabel 'tr_{ij} threshold [m^2]'\nset ylabel 'mean final RPE, active [m]'\nset logscale x\n"
+             "set grid\nset key off\nplot 'threshold.dat' using 1:2 with linespoints lw 2 pt 7\n");
+  std::vector<std::string> warnings;
+  const std::string err = run_gnuplot(d, "threshold.gp");
+  if (!err.empty()) warnings.push_back(err);
+  return warnings;
+}
+
+// ------------------------------------------------------------------ scalability
+
+namespace {
+
+// A filter with n drones, every drone moved and correlated through a chain of
+// updates (as in the benchmark: a dense, well-conditioned P).
+estimation::DriftFilter make_filter(int n) {
+  estimation::DriftFilter f{estimation::DriftFilterParams{}};
+  f.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    f.add_drone(static_cast<std::uint32_t>(k), 0.01);
+    f.propagate(static_cast<std::uint32_t>(k), 0.0, Eigen::Vector3d::Zero());
+    f.propagate(static_cast<std::uint32_t>(k), 1.0, Eigen::Vector3d(10.0, 0.0, 0.0));
+  }
+  estimation::RelativeMeasurement m;
+  m.N_O = 0.01 * Eigen::Matrix3d::Identity();
+  for (int k = 0; k + 1 < n; ++k) {
+    m.observer = static_cast<std::uint32_t>(k);
+    m.target = static_cast<std::uint32_t>(k + 1);
+    f.update(m);
+  }
+  return f;
+}
+
+struct PlanInput {
+  std::vector<planning::DroneInput> drones;
+  Eigen::MatrixXd P;
+};
+
+PlanInput plan_input(std::size_t n, bool spread, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.7), J(-0.3, 0.3), Y(-3.14159, 3.14159), V(0.06, 0.3);
+  PlanInput in;
+  for (std::size_t i = 0; i < n; ++i) {
+    planning::DroneInput d;
+    d.id = static_cast<planning::DroneId>(i + 1);
+    d.p_W = spread ? Eigen::Vector3d(3.0 * double(i % 40) + J(rng), 3.0 * double(i / 40) + J(rng), 1.5 + J(rng))
+                   : Eigen::Vector3d(U(rng), U(rng), 1.0 + U(rng));
+    d.p_vio_W = d.p_W;
+    d.yaw = Y(rng);
+    in.drones.push_back(d);
+  }
+  in.P = Eigen::MatrixXd::Zero(3 * long(n), 3 * long(n));
+  for (std::size_t i = 0; i < n; ++i)
+    in.P.block<3, 3>(3 * long(i), 3 * long(i)) = Eigen::Vector3d(V(rng), V(rng), 0.3 * V(rng)).asDiagonal();
+  return in;
+}
+
+}  // namespace
+
+ScalabilityResult run_scalability(const ScalabilityOptions& opt, const ProgressFn& progress) {
+  if (opt.sizes.empty()) throw std::invalid_argument("scalability: no sizes");
+  for (int n : opt.sizes)
+    if (n < 2 || n > 5000) throw std::invalid_argument("scalability: sizes must be in [2, 5000]");
+  ScalabilityResult r;
+  r.options = opt;
+  for (int n : opt.sizes) {
+    ScalabilityRow row;
+    row.n = n;
+    {
+      estimation::DriftFilter f = make_filter(n);
+      std::mt19937 rng(7);
+      std::uniform_int_distribution<int> pick(0, n - 1);
+      row.filter_update_us = time_per_call_us(
+          [&] {
+            const auto i = static_cast<std::uint32_t>(pick(rng));
+            auto j = static_cast<std::uint32_t>(pick(rng));
+            if (j == i) j = (i + 1) % static_cast<std::uint32_t>(n);
+            estimation::RelativeMeasurement m;
+            m.observer = i;
+            m.target = j;
+            m.p_WO_vio = Eigen::Vector3d(0.0, 0.0, 1.0);
+            m.p_WT_vio = Eigen::Vector3d(2.0, 1.0, 1.0);
+            m.p_OT_O = (m.p_WT_vio - m.p_WO_vio) - (*f.drift(j) - *f.drift(i));
+            m.N_O = 0.01 * Eigen::Matrix3d::Identity();
+            f.update(m);
+          },
+          opt.min_time_s);
+      if (n <= opt.dense_max_n) {
+        estimation::DenseReferenceFilter dense(Eigen::Vector3d(0.004, 0.004, 0.001),
+                                               Eigen::Vector3d(1e-5, 1e-5, 1e-6), 1e300);
+        for (int k = 0; k < n; ++k) dense.add_drone(static_cast<std::uint32_t>(k), 0.0);
+        dense.mutable_covariance() = f.covariance();
+        const Eigen::Matrix3d N = 0.01 * Eigen::Matrix3d::Identity();
+        row.dense_update_us = time_per_call_us(
+            [&] {
+              const auto i = static_cast<std::uint32_t>(pick(rng));
+              auto j = static_cast<std::uint32_t>(pick(rng));
+              if (j == i) j = (i + 1) % static_cast<std::uint32_t>(n);
+              dense.update(i, j, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0),
+                           Eigen::Vector3d(1, 0, 0), N);
+            },
+            opt.min_time_s);
+      }
+    }
+    for (bool spread : {false, true}) {
+      const PlanInput in = plan_input(static_cast<std::size_t>(n), spread, spread ? 2u : 1u);
+      planning::YawPlanner planner({}, 1, 1);
+      double t = 0.0;
+      const double us = time_per_call_us(
+          [&] {
+            planner.reset();  // every cycle from scratch: all drones free (worst case)
+            t += 0.1;
+            planner.plan(t, in.drones, in.P);
+          },
+          opt.min_time_s);
+      (spread ? row.planner_spread_us : row.planner_all_us) = us;
+    }
+    r.rows.push_back(row);
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "[scalability] n = %4d: filter update %.2f us (dense %s us), planner cycle %.1f us all in range, "
+                  "%.1f us spread",
+                  n, row.filter_update_us, row.dense_update_us < 0 ? "-" : fmt(row.dense_update_us, 1).c_str(),
+                  row.planner_all_us, row.planner_spread_us);
+    say(progress, line);
+  }
+  return r;
+}
+
+std::string scalability_markdown(const ScalabilityResult& r) {
+  std::ostringstream o;
+  o << "# Scalability: time per operation [us] against the number of drones\n\n"
+    << "| n | filter update | dense textbook update | planning cycle, all pairs in range | planning cycle, "
+       "spread out |\n|---|---|---|---|---|\n";
+  for (const auto& row : r.rows)
+    o << "| " << row.n << " | " << fmt(row.filter_update_us, 2) << " | "
+      << (row.dense_update_us < 0 ? std::string("-") : fmt(row.dense_update_us, 1)) << " | "
+      << fmt(row.planner_all_us, 1) << " | " << fmt(row.planner_spread_us, 1) << " |\n";
+  o << "\nMedian of 5 timed batches per cell (steady_clock, one thread). The formal numbers are the Google "
+       "Benchmark ones in docs/benchmarks.md.\n";
+  return o.str();
+}
+
+std::vector<std::string> write_scalability(const std::string& dir, const ScalabilityResult& r) {
+  const fs::path d = make_dir(dir);
+  nlohmann::json j;
+  j["experiment"] = "scalability";
+  j["rows"] = nlohmann::json::array();
+  for (const auto& row : r.rows)
+    j["rows"].push_back({{"n", row.n},
+                         {"filter_update_us", row.filter_update_us},
+                         {"dense_update_us", row.dense_update_us < 0 ? nlohmann::json() : nlohmann::json(row.dense_update_us)},
+                         {"planner_all_in_range_us", row.planner_all_us},
+                         {"planner_spread_us", row.planner_spread_us}});
+  write_text(d / "scalability.json", j.dump(2) + "\n");
+  write_text(d / "scalability.md", scalability_markdown(r));
+  std::ostringstream dat;
+  dat << std::setprecision(9) << "# n filter_us dense_us planner_all_us planner_spread_us\n";
+  for (const auto& row : r.rows)
+    dat << row.n << ' ' << row.filter_update_us << ' ' << (row.dense_update_us < 0 ? -1.0 : row.dense_update_us)
+        << ' ' << row.planner_all_us << ' ' << row.planner_spread_us << '\n';
+  write_text(d / "scalability.dat", dat.str());
+  write_text(d / "scalability.gp",
+             "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\nset output 'scalability.png'\n"
+             "set title 'Computation time against swarm size'\nset xlabel 'drones n'\nset ylabel 'time [us]'\n"
+             "set logscale xy\nset grid\nset key top left\nset datafile missing '-1'\n"
+             "plot 'scalability.dat' using 1:2 with linespoints lw 2 pt 7 title 'filter update (ours)', \\\n"
+             "     '' using 1:($3 > 0 ? $3 : 1/0) with linespoints lw 2 pt 5 title 'filter update (dense textbook)', \\\n"
+             "     '' using 1:4 with linespoints lw 2 pt 9 title 'planning cycle, all pairs in range', \\\n"
+             "     '' using 1:5 with linespoints lw 2 pt 11 title 'planning cycle, spread out'\n");
+  std::vector<std::string> warnings;
+  const std::string err = run_gnuplot(d, "scalability.gp");
+  if (!err.empty()) warnings.push_back(err);
+  return warnings;
+}
+
+}  // namespace swarmsight::experiments

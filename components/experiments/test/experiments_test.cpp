@@ -1,0 +1,137 @@
+// The experiment runners on short flights: grid shape, determinism, files,
+// bad input. (Whether the method meets its targets is closed_loop's and the
+// 20-seed study's business, see docs/experiments.md.)
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "swarmsight/experiments/experiments.hpp"
+#include "swarmsight/sim/report.hpp"
+
+namespace fs = std::filesystem;
+using namespace swarmsight;
+using namespace swarmsight::experiments;
+
+namespace {
+
+sim::Scenario short_line4() {
+  sim::Scenario s = sim::load_scenario_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml");
+  s.flight.distance = 15.0;
+  return s;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("swarmsight_experiments_test_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+void no_progress(const std::string&) {}
+
+TEST(Robustness, GridIsRowMajorDeterministicAndWritten) {
+  RobustnessOptions o;
+  o.sigma_v = {0.0, 0.1};
+  o.sigma_d = {0.05, 0.4};
+  o.seeds = {3};
+  const RobustnessResult a = run_robustness(short_line4(), o, no_progress);
+  ASSERT_EQ(a.cells.size(), 4u);
+  EXPECT_DOUBLE_EQ(a.cell(1, 0).sigma_v, 0.1);
+  EXPECT_DOUBLE_EQ(a.cell(1, 0).sigma_d, 0.05);
+  for (const auto& c : a.cells) {
+    ASSERT_EQ(c.rpe_active.size(), 1u);
+    ASSERT_EQ(c.rpe_vio.size(), 1u);
+    EXPECT_TRUE(std::isfinite(c.mean_active()));
+    EXPECT_GT(c.mean_vio(), 0.0);
+  }
+  // The vio baseline depends on sigma_v only.
+  EXPECT_DOUBLE_EQ(a.cell(0, 0).mean_vio(), a.cell(0, 1).mean_vio());
+  // Same inputs, same numbers, bit for bit (no threads, seeded).
+  const RobustnessResult b = run_robustness(short_line4(), o, no_progress);
+  for (std::size_t k = 0; k < a.cells.size(); ++k)
+    EXPECT_EQ(a.cells[k].rpe_active[0], b.cells[k].rpe_active[0]) << "cell " << k;
+
+  const fs::path d = fresh_dir("robustness");
+  const auto warnings = write_robustness(d.string(), a);
+  std::ifstream in(d / "robustness.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["cells"].size(), 4u);
+  EXPECT_EQ(j["sigma_d_m"].size(), 2u);
+  EXPECT_TRUE(fs::exists(d / "robustness.csv"));
+  EXPECT_NE(robustness_markdown(a).find("| 0.10 m |"), std::string::npos);
+  if (sim::gnuplot_available()) {
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    EXPECT_GT(fs::file_size(d / "robustness.png"), 1000u);
+  }
+  fs::remove_all(d);
+}
+
+TEST(Robustness, RejectsBadGrids) {
+  RobustnessOptions o;
+  o.sigma_d = {};
+  EXPECT_THROW(run_robustness(short_line4(), o, no_progress), std::invalid_argument);
+  o = RobustnessOptions{};
+  o.sigma_v = {-0.1};
+  EXPECT_THROW(run_robustness(short_line4(), o, no_progress), std::invalid_argument);
+  o = RobustnessOptions{};
+  o.sigma_d = {0.0};
+  EXPECT_THROW(run_robustness(short_line4(), o, no_progress), std::invalid_argument);
+  o = RobustnessOptions{};
+  o.seeds = {};
+  EXPECT_THROW(run_robustness(short_line4(), o, no_progress), std::invalid_argument);
+}
+
+TEST(Seeds, ReductionAndFiles) {
+  const SeedStudy s = run_seeds(short_line4(), {1, 2}, 0.0, true, 0.0, no_progress);
+  ASSERT_EQ(s.runs.size(), 2u);
+  for (const auto& r : s.runs) {
+    EXPECT_GT(r.rpe_vio, 0.0);
+    EXPECT_TRUE(std::isfinite(r.rpe_passive));
+    EXPECT_EQ(r.rmse_active.size(), 4u);
+    EXPECT_NEAR(r.reduction(), 1.0 - r.rpe_active / r.rpe_vio, 1e-12);
+  }
+  EXPECT_LE(s.min_reduction(), s.runs[0].reduction());
+  const fs::path d = fresh_dir("seeds");
+  write_seeds(d.string(), s);
+  std::ifstream in(d / "seeds.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["runs"].size(), 2u);
+  EXPECT_NEAR(j["mean_reduction"].get<double>(), s.mean_reduction(), 1e-12);
+  fs::remove_all(d);
+}
+
+TEST(Threshold, SharesBaselinesAndChangesTheActiveRun) {
+  const ThresholdStudy t = run_threshold(short_line4(), {0.05, 5.0}, {1}, 0.0, no_progress);
+  ASSERT_EQ(t.studies.size(), 2u);
+  EXPECT_EQ(t.studies[0].runs[0].rpe_vio, t.studies[1].runs[0].rpe_vio);
+  // 5 m² is never reached on a 15 m flight: no task at all, unlike 0.05 m².
+  EXPECT_EQ(t.studies[1].runs[0].tasks_sent, 0);
+  EXPECT_GT(t.studies[0].runs[0].tasks_sent, 0);
+  EXPECT_THROW(run_threshold(short_line4(), {0.0}, {1}, 0.0, no_progress), std::invalid_argument);
+  EXPECT_NE(threshold_markdown(t).find("| 5.00 |"), std::string::npos);
+}
+
+TEST(Scalability, RowsPerSizeWithDenseOnlyUpToItsLimit) {
+  ScalabilityOptions o;
+  o.sizes = {4, 30};
+  o.dense_max_n = 10;
+  o.min_time_s = 0.002;
+  const ScalabilityResult r = run_scalability(o, no_progress);
+  ASSERT_EQ(r.rows.size(), 2u);
+  EXPECT_GT(r.rows[0].filter_update_us, 0.0);
+  EXPECT_GT(r.rows[0].dense_update_us, 0.0);
+  EXPECT_LT(r.rows[1].dense_update_us, 0.0);  // n = 30 > dense_max_n: not measured
+  EXPECT_GT(r.rows[1].planner_all_us, 0.0);
+  EXPECT_GT(r.rows[1].planner_spread_us, 0.0);
+  o.sizes = {1};
+  EXPECT_THROW(run_scalability(o, no_progress), std::invalid_argument);
+  const fs::path d = fresh_dir("scalability");
+  write_scalability(d.string(), r);
+  EXPECT_TRUE(fs::exists(d / "scalability.json"));
+  if (sim::gnuplot_available()) EXPECT_GT(fs::file_size(d / "scalability.png"), 1000u);
+  fs::remove_all(d);
+}
+
+}  // namespace
