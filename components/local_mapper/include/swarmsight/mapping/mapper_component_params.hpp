@@ -1,6 +1,11 @@
 #pragma once
 // Parameters of the local_mapper component's DDS glue, besides KnownMapParams
-// (both are read from the component's one flat `params:` map).
+// (both are read from the component's one flat `params:` map). The depth
+// path's range, decimation and drone-box margin are KnownMapParams
+// (max_range, pixel_stride, drone_mask_margin).
+#include <array>
+#include <string>
+
 #include "swarmsight/common/params.hpp"
 
 namespace swarmsight::mapping {
@@ -8,13 +13,34 @@ namespace swarmsight::mapping {
 struct MapperComponentParams {
   double pose_max_age = 0.1;    ///< [s] the odometry sample used as sensor origin must be this close to the cloud
   double pose_history_s = 2.0;  ///< [s] odometry kept for looking up sensor origins
+  std::string input = "both";   ///< what is inserted: point clouds, depth images, or both
+  bool mask_drones = true;      ///< skip the pixels inside this drone's own detection boxes
+  /// [s] how long a depth image waits for this drone's detections of the same
+  /// stamp before it is inserted without masks. The detector publishes only
+  /// frames with a detection, so absence is only known by waiting; its own
+  /// depth/gray pairing may take up to its pair_timeout_s (0.2 s).
+  double detection_wait_s = 0.3;
+  int depth_buffer_frames = 8;  ///< [1] depth images held while waiting (a full buffer inserts the oldest)
+  std::array<double, 3> p_BC{0.08, 0.0, 0.02};  ///< [m] camera optical centre in the body frame (FLU), as camera_sim
+  std::string save_map_path;    ///< "" = off; else the map is written there as an OctoMap .bt at shutdown
 
   template <class V>
   void visit(V& v) {
     v("pose_max_age", pose_max_age, "s",
-      "a cloud is inserted only if an odometry sample is within this of its stamp", params::positive());
-    v("pose_history_s", pose_history_s, "s", "odometry history kept for sensor origins", params::positive());
+      "a cloud or depth image is inserted only if odometry is within this of its stamp", params::positive());
+    v("pose_history_s", pose_history_s, "s", "odometry history kept for sensor poses", params::positive());
+    v("input", input, "", "sensor data inserted into the map", params::one_of({"cloud", "depth", "both"}));
+    v("mask_drones", mask_drones, "", "skip depth pixels inside this drone's detection boxes (drones are not obstacles)");
+    v("detection_wait_s", detection_wait_s, "s",
+      "a depth image waits this long for its detections before it is inserted unmasked", params::range(0.0, 5.0));
+    v("depth_buffer_frames", depth_buffer_frames, "1", "depth images held while waiting for detections",
+      params::range(1, 100));
+    v("p_BC", p_BC, "m", "camera optical centre in the body frame (FLU); R_BC is the forward camera",
+      params::range(-1.0, 1.0));
+    v("save_map_path", save_map_path, "", "write the map as an OctoMap .bt file here at shutdown (\"\" = never)");
   }
+  bool use_cloud() const { return input != "depth"; }
+  bool use_depth() const { return input != "cloud"; }
 };
 
 }  // namespace swarmsight::mapping
