@@ -10,3 +10,8 @@ swarmsight_add_gtest(NAME experiments_test
   SOURCES test/experiments_test.cpp
   LIBS swarmsight_experiments
   TIMEOUT 120)
+
+swarmsight_add_gtest(NAME experiments_targets_test
+  SOURCES test/targets_test.cpp
+  LIBS swarmsight_experiments
+  TIMEOUT 300)
