@@ -17,6 +17,7 @@ add_library(swarmsight_runtime SHARED
   src/process_group.cpp
   src/qos.cpp
   src/registry.cpp
+  src/ros_discovery.cpp
   src/topics.cpp)
 target_include_directories(swarmsight_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(swarmsight_runtime PUBLIC swarmsight_msgs swarmsight_common fastrtps fastcdr

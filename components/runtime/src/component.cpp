@@ -67,6 +67,24 @@ void Component::close_ports() {
   for (auto& [r, l] : readers_) l->close();
 }
 
+std::string Component::resolve_topic(const std::string& ros_topic) const {
+  const std::string expanded = expand_topic(ros_topic, ctx_.drone_id);
+  const auto it = ctx_.remap.find(expanded);
+  return it == ctx_.remap.end() ? expanded : it->second;
+}
+
+std::vector<eprosima::fastrtps::rtps::GUID_t> Component::reader_guids() const {
+  std::vector<eprosima::fastrtps::rtps::GUID_t> out;
+  for (const auto& [r, l] : readers_) out.push_back(r->guid());
+  return out;
+}
+
+std::vector<eprosima::fastrtps::rtps::GUID_t> Component::writer_guids() const {
+  std::vector<eprosima::fastrtps::rtps::GUID_t> out;
+  for (auto* w : writers_) out.push_back(w->guid());
+  return out;
+}
+
 void Component::set_active(bool active, uint64_t term) {
   ctx_.executor->post([this, active, term] {
     leader_term_ = term;

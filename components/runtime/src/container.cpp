@@ -7,6 +7,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "swarmsight/runtime/registry.hpp"
+#include "swarmsight/runtime/ros_discovery.hpp"
 
 namespace swarmsight::runtime {
 
@@ -36,9 +37,33 @@ ContainerConfig ContainerConfig::from_yaml(const YAML::Node& root, const std::st
   c.source = source;
   c.drone_id = drone_id;
   if (!root || root.IsNull()) throw params::ParamError(source + ": empty container config");
-  check_keys(root, {"container", "dds", "components"}, source);
+  check_keys(root, {"container", "dds", "components", "remap"}, source);
   c.settings = params::load<ContainerSettings>(root["container"], source + ": container");
   c.dds = params::load<DdsConfig>(root["dds"], source + ": dds");
+  // remap: {"~/vio/odometry": "/mavros/odometry/out", ...}: a real drone's VIO in and
+  // yaw commands out, without a line of component code changing.
+  if (const YAML::Node rm = root["remap"]; rm && !rm.IsNull()) {
+    if (!rm.IsMap()) throw params::ParamError(source + ": 'remap' must be a map from a component's topic to the real one");
+    for (const auto& kv : rm) {
+      const std::string from = kv.first.as<std::string>();
+      if (!kv.second.IsScalar())
+        throw params::ParamError(source + ": remap: key '" + from + "' must map to a topic name (a string)");
+      const std::string to = kv.second.as<std::string>();
+      const std::string from_x = expand_topic(from, drone_id), to_x = expand_topic(to, drone_id);
+      try {
+        dds_topic_name(from_x);
+      } catch (const std::invalid_argument& e) {
+        throw params::ParamError(source + ": remap: key '" + from + "' is not a topic name: " + e.what());
+      }
+      try {
+        dds_topic_name(to_x);
+      } catch (const std::invalid_argument& e) {
+        throw params::ParamError(source + ": remap: key '" + from + "' -> '" + to + "': " + e.what());
+      }
+      if (!c.remap.emplace(from_x, to_x).second)
+        throw params::ParamError(source + ": remap: key '" + from + "' is remapped twice");
+    }
+  }
   const YAML::Node comps = root["components"];
   if (comps && !comps.IsNull()) {
     if (!comps.IsSequence()) throw params::ParamError(source + ": 'components' must be a list");
@@ -131,6 +156,7 @@ Container::Container(ContainerConfig cfg)
     auto* topic = topics_->get(dds_topic_name(topics::kStatus), type);
     status_writer_ = publisher_->create_datawriter(topic, writer_qos(QosPreset::kStatus, cfg_.dds.qos_tuning()));
   }
+  if (cfg_.settings.ros_discovery_info) ros_discovery_ = std::make_unique<RosDiscoveryPublisher>(publisher_, *topics_);
 }
 
 Container::~Container() { shutdown(); }
@@ -158,6 +184,7 @@ void Container::load() {
       ctx.can_lead = cfg_.settings.can_lead;
       ctx.blackboard = &blackboard_;
       ctx.discovery = &discovery_;
+      ctx.remap = cfg_.remap;
       ctx.set_leader = [this](bool l, uint64_t term) { set_leader(l, term); };
       if (spec.dedicated_thread) {
         dedicated_executors_.push_back(std::make_unique<Executor>(drone_ns(cfg_.drone_id) + "." + spec.name, clock_));
@@ -192,6 +219,11 @@ void Container::start() {
   main_executor_->start();
   for (auto& e : dedicated_executors_) e->start();
   if (status_writer_) status_timer_ = main_executor_->add_timer(cfg_.settings.status_period_s, [this] { publish_status(); });
+  if (ros_discovery_) {
+    publish_ros_discovery();
+    // Ports are made in constructors, so this rarely changes; the check is cheap.
+    ros_discovery_timer_ = main_executor_->add_timer(1.0, [this] { publish_ros_discovery(); });
+  }
   if (cfg_.settings.leader == "on") set_leader(true, 1);
 }
 
@@ -226,6 +258,21 @@ void Container::publish_status() {
     }
     s.summary(c->summary());
     status_writer_->write(&s);
+  }
+}
+
+void Container::publish_ros_discovery() {
+  const std::string ns = "/" + drone_ns(cfg_.drone_id);
+  std::vector<RosNodeEndpoints> nodes;
+  RosNodeEndpoints self{ns, "container", {}, {}};
+  if (clock_reader_) self.readers.push_back(clock_reader_->guid());
+  if (status_writer_) self.writers.push_back(status_writer_->guid());
+  nodes.push_back(std::move(self));
+  for (const auto& c : components_) nodes.push_back({ns, c->name(), c->reader_guids(), c->writer_guids()});
+  try {
+    ros_discovery_->update(make_participant_entities_info(participant_->guid(), nodes));
+  } catch (const std::exception& e) {
+    logger_->warn("ros_discovery_info not published: {}", e.what());
   }
 }
 
@@ -276,6 +323,7 @@ void Container::shutdown() {
     subscriber_->delete_datareader(clock_reader_);
   }
   if (status_writer_) publisher_->delete_datawriter(status_writer_);
+  ros_discovery_.reset();
   topics_.reset();
   if (participant_) {
     participant_->delete_publisher(publisher_);

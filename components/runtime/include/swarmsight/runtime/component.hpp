@@ -24,6 +24,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -94,6 +95,9 @@ struct ComponentContext {
   Blackboard* blackboard = nullptr;
   /// Participant discovery events of this container's participant.
   DiscoveryHub* discovery = nullptr;
+  /// ROS-style topic remapping from the container's `remap:` section, "~"
+  /// already expanded on both sides: "/drone_3/vio/odometry" -> "/mavros/odometry/out".
+  std::map<std::string, std::string> remap;
 };
 
 /// One declared port, for introspection (`swarmsight container --list-ports`) and docs.
@@ -229,6 +233,12 @@ class Component {
 
   /// Detaches every subscription (called by the container before teardown).
   void close_ports();
+  /// The ROS name a port really uses: "~" expanded, then the container's remap applied.
+  std::string resolve_topic(const std::string& ros_topic) const;
+  /// GUIDs of this component's readers / writers (ros_discovery_info lists them per node).
+  /// Ports are created in the constructor, so this is stable once the component is loaded.
+  std::vector<eprosima::fastrtps::rtps::GUID_t> reader_guids() const;
+  std::vector<eprosima::fastrtps::rtps::GUID_t> writer_guids() const;
   const ComponentContext& context() const { return ctx_; }
 
  protected:
@@ -284,7 +294,7 @@ template <class Msg>
 std::shared_ptr<Publisher<Msg>> Component::create_publisher(const std::string& ros_topic, QosPreset preset) {
   using Traits = msgs::Traits<Msg>;
   eprosima::fastdds::dds::TypeSupport type(new typename Traits::PubSubType());
-  const std::string topic = expand_topic(ros_topic, ctx_.drone_id);
+  const std::string topic = resolve_topic(ros_topic);
   auto* w = make_writer(topic, preset, type, Traits::ros_name());
   return std::make_shared<Publisher<Msg>>(w, topic);
 }
@@ -294,7 +304,7 @@ std::shared_ptr<Subscription<Msg>> Component::create_subscription(const std::str
                                                                   typename Subscription<Msg>::Callback cb) {
   using Traits = msgs::Traits<Msg>;
   eprosima::fastdds::dds::TypeSupport type(new typename Traits::PubSubType());
-  const std::string topic = expand_topic(ros_topic, ctx_.drone_id);
+  const std::string topic = resolve_topic(ros_topic);
   auto sub = std::make_shared<Subscription<Msg>>(ctx_.executor, self_prefix(), std::move(cb));
   auto* r = make_reader(topic, preset, type, Traits::ros_name(), sub);
   sub->set_reader(r);

@@ -4,6 +4,7 @@
 // orderly shutdown. See docs/architecture.md ("Container config") for the file
 // format; every key is validated and an unknown key is an error naming it.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@
 
 namespace swarmsight::runtime {
 
+class RosDiscoveryPublisher;
+
 struct ContainerSettings {
   std::string on_load_error = "exit";  ///< exit: a failed component stops the container; continue: run without it
   std::string log_level = "info";      ///< default for components without their own
@@ -27,6 +30,9 @@ struct ContainerSettings {
   bool can_lead = true;                ///< announced in USER_DATA
   double status_period_s = 1.0;        ///< ComponentStatus on /swarm/status [s]; 0 = off
   std::string role = "drone";          ///< drone | sim | tool (announced in USER_DATA)
+  /// Publish rmw_dds_common ParticipantEntitiesInfo on "ros_discovery_info" so the
+  /// components show up in `ros2 node list` (see ros_discovery.hpp).
+  bool ros_discovery_info = true;
 
   template <class V>
   void visit(V& v) {
@@ -38,6 +44,7 @@ struct ContainerSettings {
     v("can_lead", can_lead, "", "this drone may become leader");
     v("status_period_s", status_period_s, "s", "component status period (0 = off)", params::range(0, 3600));
     v("role", role, "", "participant role", params::one_of({"drone", "sim", "tool"}));
+    v("ros_discovery_info", ros_discovery_info, "", "announce components as ROS 2 nodes");
   }
 };
 
@@ -55,6 +62,9 @@ struct ContainerConfig {
   ContainerSettings settings;
   DdsConfig dds;
   std::vector<ComponentSpec> components;
+  /// `remap:` ROS-style topic remapping for every component of the container, "~"
+  /// expanded on both sides (from -> to); both names validated as ROS topic names.
+  std::map<std::string, std::string> remap;
 
   /// Parses and validates; throws params::ParamError naming file, key, value and rule.
   static ContainerConfig from_yaml(const YAML::Node& root, const std::string& source, uint32_t drone_id);
@@ -92,6 +102,8 @@ class Container {
  private:
   class ClockListener;
   void publish_status();
+  /// ros_discovery_info: one node per component; republished only when it changed.
+  void publish_ros_discovery();
 
   ContainerConfig cfg_;
   Clock clock_;
@@ -110,6 +122,8 @@ class Container {
   eprosima::fastdds::dds::DataReader* clock_reader_ = nullptr;
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
   uint64_t status_timer_ = 0;
+  std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
+  uint64_t ros_discovery_timer_ = 0;
   bool leader_ = false;
   bool started_ = false;
   bool shut_down_ = false;

@@ -1,0 +1,78 @@
+// Topic remapping between real processes: a container whose VIO input and
+// state output are remapped to a flight stack's names.
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "container_test.hpp"
+
+namespace swarmsight::testing {
+namespace {
+
+using runtime::QosPreset;
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+class RemapDds : public ContainerTest {};
+
+TEST_F(RemapDds, VioInAndStateOutFollowTheRemap) {
+  const auto cfg = write_config("drone.yaml", R"(
+container: {leader: "off", status_period_s: 0}
+remap:
+  "~/vio/odometry": /mavros/odometry/out
+  /swarm/states: "~/state_out"
+components:
+  - component: state_publisher
+    params: {source: vio, rate_hz: 20}
+)");
+  TestParticipant tp;
+  // A real stack's VIO writer is often reliable: our best-effort reader matches it.
+  Injector<nav_msgs::msg::Odometry> real_vio(tp, "/mavros/odometry/out", QosPreset::kEvent);
+  Injector<nav_msgs::msg::Odometry> default_vio(tp, "/drone_6/vio/odometry", QosPreset::kSensor);
+  Probe<swarmsight_msgs::msg::DroneState> remapped(tp, "/drone_6/state_out", QosPreset::kState);
+  Probe<swarmsight_msgs::msg::DroneState> default_states(tp, "/swarm/states", QosPreset::kState);
+  start_drone(6, cfg);
+
+  ASSERT_TRUE(wait_until([&] { return real_vio.matched() == 1; }, std::chrono::seconds(10))) << log_of(6);
+  nav_msgs::msg::Odometry odom;
+  odom.header().frame_id("odom");
+  odom.pose().pose().position().x(1.5);
+  odom.pose().pose().position().y(-2.25);
+  odom.pose().pose().orientation().w(1.0);
+  const bool got = remapped.wait_for(
+      [&](const std::vector<swarmsight_msgs::msg::DroneState>& s) {
+        odom.header().stamp(runtime::to_msg_time(wall_now()));
+        real_vio.publish(odom);
+        return !s.empty();
+      },
+      std::chrono::seconds(10));
+  ASSERT_TRUE(got) << log_of(6);
+  const auto s = remapped.samples().back();
+  EXPECT_EQ(s.drone_id(), 6u);
+  EXPECT_DOUBLE_EQ(s.pose().position().x(), 1.5);
+  EXPECT_DOUBLE_EQ(s.pose().position().y(), -2.25);
+  // The original names are not used any more.
+  EXPECT_EQ(default_vio.matched(), 0u);
+  EXPECT_TRUE(default_states.samples().empty());
+}
+
+TEST_F(RemapDds, BadRemapTargetStopsTheContainerNamingTheKey) {
+  const auto cfg = write_config("drone.yaml", R"(
+remap: {"~/yaw_command": "fc/yaw"}
+components: []
+)");
+  const size_t idx = start_drone(1, cfg);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        group_.poll();
+        return !group_.children()[idx].running;
+      },
+      std::chrono::seconds(10)));
+  EXPECT_NE(group_.children()[idx].exit_code, 0);
+  EXPECT_NE(log_of(1).find("remap: key '~/yaw_command' -> 'fc/yaw'"), std::string::npos) << log_of(1);
+}
+
+}  // namespace
+}  // namespace swarmsight::testing

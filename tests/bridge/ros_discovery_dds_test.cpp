@@ -1,0 +1,150 @@
+// ros_discovery_info from a real container process, read by a plain Fast DDS
+// reader: node names, and reader/writer GIDs equal to the GUIDs of the
+// endpoints that DDS discovery reports for the same container.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <mutex>
+#include <set>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include "container_test.hpp"
+#include "swarmsight/runtime/ros_discovery.hpp"
+
+namespace swarmsight::testing {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using rmw_dds_common::msg::ParticipantEntitiesInfo;
+
+/// A participant that records every remote endpoint DDS discovery announces (GUID -> topic).
+class EndpointRecorder : public dds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(dds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    std::lock_guard<std::mutex> l(mu_);
+    writers_[info.info.guid()] = info.info.topicName().to_string();
+  }
+  void on_subscriber_discovery(dds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status != rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
+    std::lock_guard<std::mutex> l(mu_);
+    readers_[info.info.guid()] = info.info.topicName().to_string();
+  }
+  std::string writer_topic(const rtps::GUID_t& g) {
+    std::lock_guard<std::mutex> l(mu_);
+    auto it = writers_.find(g);
+    return it == writers_.end() ? "" : it->second;
+  }
+  std::string reader_topic(const rtps::GUID_t& g) {
+    std::lock_guard<std::mutex> l(mu_);
+    auto it = readers_.find(g);
+    return it == readers_.end() ? "" : it->second;
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<rtps::GUID_t, std::string> writers_, readers_;
+};
+
+class InfoReader : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* r) override {
+    ParticipantEntitiesInfo m;
+    dds::SampleInfo si;
+    while (r->take_next_sample(&m, &si) == ReturnCode_t::RETCODE_OK)
+      if (si.valid_data) {
+        std::lock_guard<std::mutex> l(mu_);
+        samples_.push_back(m);
+      }
+  }
+  std::vector<ParticipantEntitiesInfo> samples() {
+    std::lock_guard<std::mutex> l(mu_);
+    return samples_;
+  }
+
+ private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  std::mutex mu_;
+  std::vector<ParticipantEntitiesInfo> samples_;
+};
+
+class RosDiscoveryDds : public ContainerTest {};
+
+TEST_F(RosDiscoveryDds, ComponentsAreNodesWithTheirRealEndpointGids) {
+  const auto cfg = write_config("drone.yaml", R"(
+container: {leader: "off", status_period_s: 1}
+components:
+  - component: state_publisher
+    params: {source: hover, rate_hz: 20}
+  - component: swarm_monitor
+    name: monitor
+)");
+  EndpointRecorder recorder;
+  runtime::DdsConfig dc;
+  dc.domain_id = unique_domain();
+  auto* p = runtime::create_participant(dc, "ros_graph_probe", {9998, false, "tool"}, &recorder);
+  auto* sub = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  auto topics = std::make_unique<runtime::TopicCache>(p);
+  // The info reader joins after the container is up: transient local is what delivers it.
+  start_drone(4, cfg);
+  TestParticipant tp("states_probe");
+  Probe<swarmsight_msgs::msg::DroneState> states(tp, "/swarm/states", runtime::QosPreset::kState);
+  ASSERT_TRUE(states.wait_for([](const auto& s) { return !s.empty(); }, std::chrono::seconds(10))) << log_of(4);
+
+  dds::TypeSupport type(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType());
+  auto* topic = topics->get(runtime::kRosDiscoveryTopic, type);
+  InfoReader listener;
+  auto* reader = sub->create_datareader(topic, runtime::ros_discovery_reader_qos(), &listener);
+  ASSERT_NE(reader, nullptr);
+  ASSERT_TRUE(wait_until([&] { return !listener.samples().empty(); }, std::chrono::seconds(10))) << log_of(4);
+  const auto info = listener.samples().back();
+  EXPECT_EQ(type.get_type_name(), "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
+
+  std::map<std::string, rmw_dds_common::msg::NodeEntitiesInfo> nodes;
+  for (const auto& n : info.node_entities_info_seq()) {
+    EXPECT_EQ(n.node_namespace(), "/drone_4");
+    nodes[n.node_name()] = n;
+  }
+  ASSERT_EQ(nodes.size(), 3u);
+  ASSERT_TRUE(nodes.count("container") && nodes.count("state_publisher") && nodes.count("monitor"));
+
+  const rtps::GUID_t participant = runtime::from_gid(info.gid());
+  EXPECT_EQ(participant.entityId, rtps::c_EntityId_RTPSParticipant);
+  // Every listed GID is a real endpoint of that participant, on the topic the component uses.
+  auto writer_topic = [&](const rmw_dds_common::msg::Gid& g) {
+    std::string t;
+    wait_until([&] { return !(t = recorder.writer_topic(runtime::from_gid(g))).empty(); }, std::chrono::seconds(5));
+    return t;
+  };
+  auto reader_topic = [&](const rmw_dds_common::msg::Gid& g) {
+    std::string t;
+    wait_until([&] { return !(t = recorder.reader_topic(runtime::from_gid(g))).empty(); }, std::chrono::seconds(5));
+    return t;
+  };
+  const auto& sp = nodes["state_publisher"];
+  ASSERT_EQ(sp.writer_gid_seq().size(), 1u);
+  EXPECT_TRUE(sp.reader_gid_seq().empty());  // source hover: no VIO reader
+  EXPECT_EQ(writer_topic(sp.writer_gid_seq()[0]), "rt/swarm/states");
+  EXPECT_EQ(runtime::from_gid(sp.writer_gid_seq()[0]).guidPrefix, participant.guidPrefix);
+  const auto& mon = nodes["monitor"];
+  ASSERT_GE(mon.reader_gid_seq().size(), 1u);
+  std::set<std::string> mon_topics;
+  for (const auto& g : mon.reader_gid_seq()) mon_topics.insert(reader_topic(g));
+  EXPECT_TRUE(mon_topics.count("rt/swarm/states"));
+  const auto& ct = nodes["container"];
+  ASSERT_EQ(ct.writer_gid_seq().size(), 1u);
+  EXPECT_EQ(writer_topic(ct.writer_gid_seq()[0]), "rt/swarm/status");
+  // Published once: nothing changed after start-up.
+  EXPECT_EQ(listener.samples().size(), 1u);
+
+  sub->delete_datareader(reader);
+  topics.reset();
+  p->delete_subscriber(sub);
+  dds::DomainParticipantFactory::get_instance()->delete_participant(p);
+}
+
+}  // namespace
+}  // namespace swarmsight::testing
