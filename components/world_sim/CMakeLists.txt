@@ -44,3 +44,14 @@ target_compile_definitions(swarmsight_world_sim_bench_defs INTERFACE SWARMSIGHT_
 # Eigen's dense 3n x 3n products in the reference loop trip a GCC 12 false
 # positive inside the AVX-512 intrinsics headers with -march=native.
 set_source_files_properties(test/closed_loop_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+
+# ModeReport <-> JSON (lossless): the world_sim component writes one per mode,
+# `swarmsight launch` reads them back.
+swarmsight_add_library(NAME swarmsight_world_sim_io
+  SOURCES src/mode_report_io.cpp
+  LIBS swarmsight_world_sim nlohmann_json::nlohmann_json)
+
+if(SWARMSIGHT_WITH_DDS)
+  # The world simulator as a DDS component of the sim container (docs/simulation.md, "Multi-process launch").
+  swarmsight_add_component(NAME world_sim SOURCES world_sim_component.cpp LIBS swarmsight_world_sim_io)
+endif()

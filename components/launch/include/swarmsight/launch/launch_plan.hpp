@@ -1,0 +1,66 @@
+#pragma once
+// The pure part of `swarmsight launch` (no processes, no DDS): which container
+// configs a run of one mode needs. One sim container (role sim, system clock,
+// the world_sim component and, with --perception rendered, one camera_sim per
+// drone) and one container per drone (sim time, leader election) whose
+// components depend on the mode:
+//
+//   mode      drone components
+//   vio       state_publisher                                     (no correction)
+//   passive   + leader_election, drift_estimator, localization_corrector
+//   active    + yaw_planner, local_mapper, observation_executor
+//   (rendered perception adds drone_detector in passive/active)
+//
+// Component parameters derive from the scenario exactly as
+// components/closed_loop does for `swarmsight simulate` (planner range, FoV
+// and yaw rate; executor yaw rate, a_max, range + 1 m), and a scenario's
+// `components: {<component>: {key: value}}` section overrides or adds keys.
+// config/containers/sim.yaml and drone_sim.yaml are this generator's output
+// for line4 in active mode (a test keeps them equal).
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "swarmsight/sim/scenario.hpp"
+
+namespace swarmsight::launch {
+
+struct LaunchOptions {
+  std::string scenario_path;          ///< as given (the world_sim component loads it itself)
+  std::int64_t seed = -1;             ///< -1 = the scenario's
+  double speed = 4.0;                 ///< sim seconds per wall second
+  double duration_s = 0.0;            ///< 0 = the scenario's duration_s
+  double distance = 0.0;              ///< 0 = the scenario's flight.distance
+  int domain = 0;                     ///< DDS domain of the run
+  std::string perception = "geometric";  ///< geometric | rendered
+  double progress_period_s = 10.0;    ///< [s] sim time between progress lines
+  double obstacle_range = 8.0;        ///< [m] obstacle rays of the simulator = local_mapper max_range
+};
+
+/// "vio" | "passive" | "active" (throws std::invalid_argument otherwise).
+void check_mode(const std::string& mode);
+
+/// The scenario as the run uses it (seed/duration/distance overrides applied).
+/// Throws params::ParamError naming the file and key.
+sim::Scenario load_effective_scenario(const LaunchOptions& options);
+
+/// The sim container of one mode; `result_path` = where world_sim writes the mode report.
+YAML::Node sim_container_config(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options,
+                                const std::string& result_path);
+/// The container of every drone in one mode (the drone id comes from --drone-id).
+YAML::Node drone_container_config(const sim::Scenario& scenario, const std::string& mode,
+                                  const LaunchOptions& options);
+
+/// Registered component names of a container config, in order.
+std::vector<std::string> component_names(const YAML::Node& container_config);
+
+/// YAML text of a config with a header comment.
+std::string to_yaml_text(const YAML::Node& node, const std::string& comment);
+
+/// Domain for a run: $SWARMSIGHT_DOMAIN_ID if set and valid, else one derived
+/// from `pid` in [1, 232] (parallel runs in one machine rarely collide;
+/// --domain chooses one explicitly).
+int default_domain(long pid);
+
+}  // namespace swarmsight::launch

@@ -1,0 +1,322 @@
+// `swarmsight launch`: a scenario flown by real processes over Fast DDS on
+// loopback. Per mode (vio, passive, active; fresh processes each): one sim
+// container (world_sim) and one `swarmsight container` per drone, configs
+// generated into DIR/<mode>/ (launch_plan.hpp), progress relayed from the
+// simulator's log, everything stopped when the simulator has written the
+// mode's result (or on Ctrl-C, or when a process dies), stale Fast DDS shared
+// memory removed, and the report written to DIR with sim::write_report.
+//
+// Exit codes: 0 ok; 1 a process died or failed (listed in report.json
+// "failures") or a run timed out; 2 bad command line or scenario (nothing
+// started); 130 interrupted (SIGINT/SIGTERM).
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "swarmsight/common/cli.hpp"
+#include "swarmsight/common/params.hpp"
+#include "swarmsight/launch/launch_plan.hpp"
+#include "swarmsight/runtime/process_group.hpp"
+#include "swarmsight/sim/mode_report_io.hpp"
+#include "swarmsight/sim/report.hpp"
+#include "swarmsight/sim/sim_world.hpp"
+
+namespace swarmsight::launch {
+namespace {
+
+namespace fs = std::filesystem;
+using runtime::ProcessGroup;
+
+std::string self_exe() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  return n > 0 ? std::string(buf, static_cast<size_t>(n)) : "swarmsight";
+}
+
+/// Reads the lines appended to a log since the last call.
+class LogTail {
+ public:
+  explicit LogTail(std::string path) : path_(std::move(path)) {}
+  std::vector<std::string> new_lines() {
+    std::vector<std::string> out;
+    std::ifstream f(path_);
+    if (!f) return out;
+    f.seekg(static_cast<std::streamoff>(offset_));
+    std::string chunk((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::size_t start = 0;
+    for (std::size_t nl; (nl = chunk.find('\n', start)) != std::string::npos; start = nl + 1)
+      out.push_back(chunk.substr(start, nl - start));
+    offset_ += start;  // a partial last line is read again next time
+    return out;
+  }
+
+ private:
+  std::string path_;
+  std::size_t offset_ = 0;
+};
+
+struct ModeRun {
+  bool ok = false;
+  bool interrupted = false;
+  double wall_s = 0.0;
+  std::optional<sim::ModeReport> report;
+};
+
+class Launcher {
+ public:
+  Launcher(LaunchOptions o, sim::Scenario s, std::string out, sigset_t signals)
+      : o_(std::move(o)), s_(std::move(s)), out_(std::move(out)), signals_(signals) {}
+
+  ModeRun run_mode(const std::string& mode) {
+    ModeRun run;
+    const fs::path dir = fs::path(out_) / mode;
+    fs::create_directories(dir);
+    const std::string result = (dir / "result.json").string();
+    std::error_code ec;
+    fs::remove(result, ec);
+    const std::string sim_cfg = (dir / "sim.yaml").string(), drone_cfg = (dir / "drone.yaml").string();
+    std::ofstream(sim_cfg) << to_yaml_text(sim_container_config(s_, mode, o_, result),
+                                           "sim container of a `swarmsight launch` run (generated)");
+    std::ofstream(drone_cfg) << to_yaml_text(drone_container_config(s_, mode, o_),
+                                             "drone container of a `swarmsight launch` run (generated)");
+
+    ProcessGroup group;
+    const std::string exe = self_exe();
+    const std::vector<std::string> env{"SWARMSIGHT_DOMAIN_ID=" + std::to_string(o_.domain)};
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg}, env, (dir / "sim.log").string());
+      for (int i = 0; i < s_.drones(); ++i)
+        group.spawn("drone_" + std::to_string(i),
+                    {exe, "container", "--drone-id", std::to_string(i), "--config", drone_cfg}, env,
+                    (dir / ("drone_" + std::to_string(i) + ".log")).string());
+    } catch (const std::exception& e) {
+      failures_.push_back({{"mode", mode}, {"process", "launcher"}, {"end", e.what()}});
+      group.stop_all(std::chrono::seconds(3));
+      return run;
+    }
+    {
+      std::ofstream pids(fs::path(out_) / "pids.txt", std::ios::app);
+      for (const auto& c : group.children()) pids << mode << " " << c.name << " " << c.pid << "\n";
+    }
+    std::fprintf(stderr, "[launch] %s: sim + %d drone containers started (domain %d, logs in %s)\n", mode.c_str(),
+                 s_.drones(), o_.domain, dir.c_str());
+
+    // Wall budget: the flight at the requested speed three times over, plus start-up.
+    const double flight_s = s_.header.duration_s > 0.0
+                                ? s_.header.duration_s
+                                : (s_.flight.distance / s_.flight.speed) + 10.0;
+    const double budget = 3.0 * flight_s / o_.speed + 60.0;
+    LogTail tail((dir / "sim.log").string());
+    bool done = false, failed = false;
+    while (true) {
+      timespec ts{0, 100 * 1000 * 1000};
+      if (sigtimedwait(&signals_, nullptr, &ts) > 0) {
+        run.interrupted = true;
+        break;
+      }
+      for (const std::string& line : tail.new_lines()) {
+        const auto p = line.find("progress: ");
+        if (p != std::string::npos) std::fprintf(stderr, "[launch] %s\n", line.substr(p + 10).c_str());
+        else if (line.find("[error]") != std::string::npos) std::fprintf(stderr, "[launch] sim: %s\n", line.c_str());
+      }
+      if (fs::exists(result)) {
+        done = true;
+        break;
+      }
+      bool died = false;
+      for (size_t i : group.poll()) {
+        const auto& c = group.children()[i];
+        std::fprintf(stderr, "[launch] %s: %s ended early: %s (log %s)\n", mode.c_str(), c.name.c_str(),
+                     runtime::describe_end(c).c_str(), c.log_path.c_str());
+        failures_.push_back({{"mode", mode}, {"process", c.name}, {"end", runtime::describe_end(c)}, {"log", c.log_path}});
+        died = true;
+      }
+      if (died) {
+        failed = true;
+        break;
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (wall > budget) {
+        std::fprintf(stderr, "[launch] %s: no result after %.0f s of wall time: giving up\n", mode.c_str(), wall);
+        failures_.push_back({{"mode", mode}, {"process", "sim"}, {"end", "timeout: no result after " +
+                                                                              std::to_string(static_cast<int>(wall)) + " s"}});
+        failed = true;
+        break;
+      }
+    }
+    run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    group.stop_all(std::chrono::seconds(3));
+    // A process that had to be killed, or that failed on the way out, is a failure too.
+    for (const auto& c : group.children()) {
+      const bool recorded = std::any_of(failures_.begin(), failures_.end(), [&](const nlohmann::json& f) {
+        return f["mode"] == mode && f["process"] == c.name;
+      });
+      if (recorded || run.interrupted) continue;
+      if (c.term_signal != 0 || c.exit_code != 0) {
+        failures_.push_back({{"mode", mode}, {"process", c.name}, {"end", runtime::describe_end(c) + " (at stop)"},
+                             {"log", c.log_path}});
+        failed = true;
+      }
+    }
+    const int cleaned = runtime::clean_stale_shm();
+    if (cleaned) std::fprintf(stderr, "[launch] removed %d stale shared-memory files\n", cleaned);
+    if (done) {
+      try {
+        std::ifstream f(result);
+        run.report = sim::mode_report_from_json(nlohmann::json::parse(f), result);
+        run.ok = !failed;
+      } catch (const std::exception& e) {
+        failures_.push_back({{"mode", mode}, {"process", "sim"}, {"end", std::string("bad result: ") + e.what()}});
+      }
+    }
+    return run;
+  }
+
+  const std::vector<nlohmann::json>& failures() const { return failures_; }
+
+ private:
+  LaunchOptions o_;
+  sim::Scenario s_;
+  std::string out_;
+  sigset_t signals_;
+  std::vector<nlohmann::json> failures_;
+};
+
+int launch_main(int argc, char** argv) {
+  CLI::App app{"Fly a scenario with real processes: the simulator container and one container per drone over\n"
+               "Fast DDS on loopback; writes the report (report.json, rpe.csv, plots, summary.md) into --out.\n"
+               "Exit codes: 0 ok, 1 a process died or timed out, 2 bad arguments or scenario, 130 interrupted.",
+               argv[0]};
+  LaunchOptions o;
+  std::string mode = "all", out_dir = "out/launch";
+  int domain = -1;
+  app.add_option("file", o.scenario_path, "scenario YAML file")->required();
+  app.add_option("--mode", mode, "active|passive|vio|all")->check(CLI::IsMember({"active", "passive", "vio", "all"}));
+  app.add_option("--seed", o.seed, "override the scenario seed")->check(CLI::Range(0LL, 9000000000000000LL));
+  app.add_option("--speed", o.speed, "sim time per wall time (default 4; as far as the CPUs allow)")
+      ->check(CLI::Range(0.01, 1000.0));
+  app.add_option("--duration", o.duration_s, "override duration_s [s of sim time]")->check(CLI::PositiveNumber);
+  app.add_option("--distance", o.distance, "override flight.distance [m]")->check(CLI::PositiveNumber);
+  app.add_option("--out", out_dir, "report directory");
+  app.add_option("--domain", domain, "DDS domain (default: $SWARMSIGHT_DOMAIN_ID, else from the pid)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--perception", o.perception, "geometric (default) | rendered (camera_sim + drone_detector)")
+      ->check(CLI::IsMember({"geometric", "rendered"}));
+  app.add_option("--progress", o.progress_period_s, "sim seconds between progress lines")->check(CLI::NonNegativeNumber);
+  std::string write_configs;
+  app.add_option("--write-configs", write_configs,
+                 "only write the container configs of each mode into DIR/<mode>/ and exit (nothing is started)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  o.domain = domain >= 0 ? domain : default_domain(static_cast<long>(getpid()));
+
+  // Everything that can be wrong with the input is found before any process starts.
+  sim::Scenario s;
+  try {
+    s = load_effective_scenario(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+  std::vector<std::string> modes;
+  if (mode == "all") modes = {"vio", "passive", "active"};
+  else modes = {mode};
+  if (!write_configs.empty()) {
+    for (const std::string& m : modes) {
+      const fs::path d = fs::path(write_configs) / m;
+      fs::create_directories(d);
+      std::ofstream(d / "sim.yaml") << to_yaml_text(
+          sim_container_config(s, m, o, (fs::path(out_dir) / m / "result.json").string()),
+          "sim container of `swarmsight launch` (" + s.name() + ", mode " + m + ")");
+      std::ofstream(d / "drone.yaml") << to_yaml_text(drone_container_config(s, m, o),
+                                                      "drone container of `swarmsight launch` (" + s.name() +
+                                                          ", mode " + m + ")");
+      std::printf("%s/{sim,drone}.yaml\n", d.c_str());
+    }
+    return 0;
+  }
+  try {
+    fs::create_directories(out_dir);
+    std::ofstream(fs::path(out_dir) / "pids.txt", std::ios::trunc) << "# mode process pid\n";
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: cannot write to %s: %s\n", out_dir.c_str(), e.what());
+    return 2;
+  }
+
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  Launcher launcher(o, s, out_dir, signals);
+  sim::ReportInput in;
+  in.scenario = s.name();
+  in.drones = s.drones();
+  in.seed = s.header.seed;
+  nlohmann::json walls = nlohmann::json::object();
+  bool interrupted = false, failed = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const std::string& m : modes) {
+    ModeRun r = launcher.run_mode(m);
+    walls[m] = r.wall_s;
+    if (r.report) {
+      const auto& ws = r.report->extra.value("world_sim", nlohmann::json::object());
+      in.duration_s = std::max(in.duration_s, ws.value("sim_time_s", 0.0));
+      in.distance_m = std::max(in.distance_m, ws.value("distance_m", 0.0));
+      in.modes.push_back(std::move(*r.report));
+    }
+    if (r.interrupted) {
+      interrupted = true;
+      break;
+    }
+    if (!r.ok) {
+      failed = true;
+      break;
+    }
+  }
+  const double total_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  in.extra["failures"] = launcher.failures();
+  in.extra["launch"] = {{"speed", o.speed},        {"domain", o.domain},       {"perception", o.perception},
+                        {"wall_time_s", walls},    {"total_wall_time_s", total_wall},
+                        {"interrupted", interrupted}, {"processes", "one sim container + one container per drone"}};
+  const sim::SimWorld world(s);  // the forest for the trajectory plot
+  in.forest = &world.forest();
+  try {
+    const sim::ReportFiles files = sim::write_report(out_dir, in);
+    for (const auto& w : files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  std::printf("\n%-8s %14s %14s %12s %10s %8s\n", "mode", "final RPE [m]", "mean RPE [m]", "detections", "tasks", "wall [s]");
+  for (const auto& m : in.modes)
+    std::printf("%-8s %14.3f %14.3f %12lld %10lld %8.1f\n", m.mode.c_str(), m.summary.rpe_paper_final,
+                m.summary.rpe_paper_mean, static_cast<long long>(m.detections_used.value_or(0)),
+                static_cast<long long>(m.tasks ? m.tasks->sent : 0), walls.value(m.mode, 0.0));
+  for (const auto& f : launcher.failures()) std::printf("FAILED: %s\n", f.dump().c_str());
+  std::printf("report in %s (%.1f s wall)\n", out_dir.c_str(), total_wall);
+  std::fflush(stdout);
+  if (interrupted) return 130;
+  if (failed || !launcher.failures().empty()) return 1;
+  return 0;
+}
+
+}  // namespace
+}  // namespace swarmsight::launch
+
+SWARMSIGHT_REGISTER_COMMAND(launch, "Fly a scenario with real processes over DDS (sim + one container per drone)",
+                            swarmsight::launch::launch_main);

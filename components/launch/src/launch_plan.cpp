@@ -1,0 +1,150 @@
+#include "swarmsight/launch/launch_plan.hpp"
+
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+namespace swarmsight::launch {
+namespace {
+
+YAML::Node dds_section(int domain) {
+  YAML::Node d;
+  d["domain_id"] = domain;
+  d["transport"] = "udp";
+  d["interfaces"].push_back("127.0.0.1");
+  d["initial_peers"].push_back("127.0.0.1");
+  return d;
+}
+
+YAML::Node component(const std::string& name, const YAML::Node& params, const sim::Scenario& s,
+                     bool dedicated_thread = false) {
+  YAML::Node c;
+  c["component"] = name;
+  if (dedicated_thread) c["dedicated_thread"] = true;
+  YAML::Node p = params.IsMap() ? YAML::Clone(params) : YAML::Node(YAML::NodeType::Map);
+  // The scenario's `components: {name: {...}}` overrides or adds keys.
+  if (s.components && s.components.IsMap() && s.components[name] && s.components[name].IsMap())
+    for (const auto& kv : s.components[name]) p[kv.first.as<std::string>()] = YAML::Clone(kv.second);
+  c["params"] = p;
+  return c;
+}
+
+}  // namespace
+
+void check_mode(const std::string& mode) {
+  if (mode != "vio" && mode != "passive" && mode != "active")
+    throw std::invalid_argument("unknown mode '" + mode + "' (vio|passive|active|all)");
+}
+
+sim::Scenario load_effective_scenario(const LaunchOptions& o) {
+  sim::Scenario s = sim::load_scenario_file(o.scenario_path);
+  if (o.seed >= 0) s.header.seed = o.seed;
+  if (o.duration_s > 0.0) s.header.duration_s = o.duration_s;
+  if (o.distance > 0.0) s.flight.distance = o.distance;
+  return s;
+}
+
+YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o,
+                                const std::string& result_path) {
+  check_mode(mode);
+  YAML::Node root;
+  root["container"]["log_level"] = "info";
+  root["container"]["use_sim_time"] = false;  // the simulator is the clock
+  root["container"]["leader"] = "off";
+  root["container"]["can_lead"] = false;
+  root["container"]["status_period_s"] = 0.0;
+  root["container"]["role"] = "sim";
+  root["dds"] = dds_section(o.domain);
+  YAML::Node p;
+  p["scenario"] = o.scenario_path;
+  p["seed"] = o.seed;
+  p["duration_s"] = o.duration_s;
+  p["distance"] = o.distance;
+  p["mode"] = mode;
+  p["detections"] = o.perception;
+  p["speed"] = o.speed;
+  p["result"] = result_path;
+  p["progress_period_s"] = o.progress_period_s;
+  p["obstacle_range"] = o.obstacle_range;
+  root["components"].push_back(component("world_sim", p, s, true));
+  if (o.perception == "rendered" && mode != "vio") {
+    for (int i = 0; i < s.drones(); ++i) {
+      YAML::Node c;
+      c["drone"] = i;
+      c["scenario"] = o.scenario_path;
+      if (o.seed > 0) c["seed"] = o.seed;
+      YAML::Node spec = component("camera_sim", c, s);
+      spec["name"] = "camera_sim_" + std::to_string(i);
+      root["components"].push_back(spec);
+    }
+  }
+  return root;
+}
+
+YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
+  check_mode(mode);
+  const auto& det = s.detection;
+  YAML::Node root;
+  root["container"]["log_level"] = "info";
+  root["container"]["use_sim_time"] = true;
+  root["container"]["leader"] = mode == "vio" ? "off" : "election";
+  root["container"]["status_period_s"] = 1.0;  // sim seconds: world_sim reads drift_estimator's counters
+  root["container"]["role"] = "drone";
+  root["dds"] = dds_section(o.domain);
+  YAML::Node comps = root["components"];
+  YAML::Node sp;
+  sp["rate_hz"] = 20.0;
+  comps.push_back(component("state_publisher", sp, s));
+  if (mode == "vio") return root;
+  YAML::Node le;
+  // world_sim starts the clock only when every drone is up, so the election
+  // needs little sim time to see them all.
+  le["startup_grace_s"] = 0.2;
+  comps.push_back(component("leader_election", le, s));
+  comps.push_back(component("drift_estimator", YAML::Node(YAML::NodeType::Map), s));
+  YAML::Node lc;
+  lc["max_rate_hz"] = 50.0;
+  comps.push_back(component("localization_corrector", lc, s));
+  if (o.perception == "rendered") comps.push_back(component("drone_detector", YAML::Node(YAML::NodeType::Map), s));
+  if (mode != "active") return root;
+  YAML::Node yp;
+  yp["sensing_range"] = det.range;
+  yp["horizontal_fov"] = det.fov_horizontal;
+  yp["omega"] = s.flight.max_yaw_rate;
+  comps.push_back(component("yaw_planner", yp, s));
+  YAML::Node lm;
+  lm["resolution"] = 0.3;  // as closed_loop's known map
+  lm["max_range"] = o.obstacle_range;
+  comps.push_back(component("local_mapper", lm, s));
+  YAML::Node ex;
+  ex["omega"] = s.flight.max_yaw_rate;
+  ex["a_max"] = s.flight.max_accel;
+  ex["max_range"] = det.range + 1.0;
+  comps.push_back(component("observation_executor", ex, s));
+  return root;
+}
+
+std::vector<std::string> component_names(const YAML::Node& cfg) {
+  std::vector<std::string> out;
+  for (const auto& c : cfg["components"]) out.push_back(c["component"].as<std::string>());
+  return out;
+}
+
+std::string to_yaml_text(const YAML::Node& node, const std::string& comment) {
+  std::ostringstream s;
+  std::istringstream c(comment);
+  for (std::string line; std::getline(c, line);) s << "# " << line << "\n";
+  s << YAML::Dump(node) << "\n";
+  return s.str();
+}
+
+int default_domain(long pid) {
+  if (const char* e = std::getenv("SWARMSIGHT_DOMAIN_ID")) {
+    char* end = nullptr;
+    const long d = std::strtol(e, &end, 10);
+    if (end != e && *end == '\0' && d >= 0 && d <= 232) return static_cast<int>(d);
+  }
+  return 1 + static_cast<int>(pid % 232);
+}
+
+}  // namespace swarmsight::launch

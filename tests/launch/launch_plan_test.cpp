@@ -1,0 +1,174 @@
+// Unit tests of the launcher's pure parts: generated container configs (they
+// must pass the container's own validation, carry the right components per
+// mode and the scenario's parameters) and the lossless mode-report JSON.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "swarmsight/launch/launch_plan.hpp"
+#include "swarmsight/runtime/container.hpp"
+#include "swarmsight/sim/mode_report_io.hpp"
+#include "test_support.hpp"
+
+namespace swarmsight::launch {
+namespace {
+
+using Names = std::vector<std::string>;
+
+LaunchOptions line4_options() {
+  LaunchOptions o;
+  o.scenario_path = testing::source_dir() + "/config/scenarios/line4.yaml";
+  o.domain = 7;
+  return o;
+}
+
+TEST(LaunchPlan, DroneComponentsDependOnTheMode) {
+  const LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  EXPECT_EQ(component_names(drone_container_config(s, "vio", o)), (Names{"state_publisher"}));
+  EXPECT_EQ(component_names(drone_container_config(s, "passive", o)),
+            (Names{"state_publisher", "leader_election", "drift_estimator", "localization_corrector"}));
+  EXPECT_EQ(component_names(drone_container_config(s, "active", o)),
+            (Names{"state_publisher", "leader_election", "drift_estimator", "localization_corrector", "yaw_planner",
+                   "local_mapper", "observation_executor"}));
+  LaunchOptions r = o;
+  r.perception = "rendered";
+  const auto names = component_names(drone_container_config(s, "passive", r));
+  EXPECT_NE(std::find(names.begin(), names.end(), "drone_detector"), names.end());
+  EXPECT_EQ(component_names(sim_container_config(s, "active", r, "x.json")),
+            (Names{"world_sim", "camera_sim", "camera_sim", "camera_sim", "camera_sim"}));
+  EXPECT_EQ(component_names(sim_container_config(s, "active", o, "x.json")), (Names{"world_sim"}));
+  EXPECT_THROW(drone_container_config(s, "fast", o), std::invalid_argument);
+}
+
+TEST(LaunchPlan, ConfigsPassTheContainersValidation) {
+  const LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  for (const char* mode : {"vio", "passive", "active"}) {
+    // Through the YAML text, as the container reads it.
+    const auto drone = runtime::ContainerConfig::from_yaml(
+        YAML::Load(to_yaml_text(drone_container_config(s, mode, o), "x")), "drone.yaml", 2);
+    EXPECT_TRUE(drone.settings.use_sim_time);
+    EXPECT_EQ(drone.settings.role, "drone");
+    EXPECT_EQ(drone.dds.domain_id, 7u);
+    EXPECT_EQ(drone.settings.leader, std::string(mode) == "vio" ? "off" : "election");
+    const auto simc = runtime::ContainerConfig::from_yaml(
+        YAML::Load(to_yaml_text(sim_container_config(s, mode, o, "r.json"), "x")), "sim.yaml", 0);
+    EXPECT_FALSE(simc.settings.use_sim_time);
+    EXPECT_EQ(simc.settings.role, "sim");
+    ASSERT_EQ(simc.components.size(), 1u);
+    EXPECT_EQ(simc.components[0].params["mode"].as<std::string>(), mode);
+    EXPECT_EQ(simc.components[0].params["result"].as<std::string>(), "r.json");
+  }
+}
+
+TEST(LaunchPlan, ParametersComeFromTheScenarioAndItsComponentsSection) {
+  const std::string dir = testing::temp_dir("launch_plan");
+  const std::string path = dir + "/s.yaml";
+  {
+    std::ifstream in(testing::source_dir() + "/config/scenarios/line4.yaml");
+    std::ofstream out(path);
+    out << in.rdbuf() << "\ncomponents:\n  yaw_planner: {threshold: 0.15}\n  drift_estimator: {drift_rate_hz: 5}\n";
+  }
+  LaunchOptions o = line4_options();
+  o.scenario_path = path;
+  o.seed = 42;
+  o.duration_s = 12.0;
+  const sim::Scenario s = load_effective_scenario(o);
+  EXPECT_EQ(s.header.seed, 42);
+  EXPECT_DOUBLE_EQ(s.header.duration_s, 12.0);
+  const YAML::Node cfg = drone_container_config(s, "active", o);
+  YAML::Node planner, executor, estimator;
+  for (const auto& c : cfg["components"]) {
+    if (c["component"].as<std::string>() == "yaw_planner") planner = c["params"];
+    if (c["component"].as<std::string>() == "observation_executor") executor = c["params"];
+    if (c["component"].as<std::string>() == "drift_estimator") estimator = c["params"];
+  }
+  EXPECT_DOUBLE_EQ(planner["sensing_range"].as<double>(), s.detection.range);
+  EXPECT_DOUBLE_EQ(planner["threshold"].as<double>(), 0.15);
+  EXPECT_DOUBLE_EQ(executor["max_range"].as<double>(), s.detection.range + 1.0);
+  EXPECT_DOUBLE_EQ(executor["a_max"].as<double>(), s.flight.max_accel);
+  EXPECT_DOUBLE_EQ(estimator["drift_rate_hz"].as<double>(), 5.0);
+  const YAML::Node simc = sim_container_config(s, "active", o, "r.json");
+  EXPECT_EQ(simc["components"][0]["params"]["seed"].as<int>(), 42);
+  EXPECT_DOUBLE_EQ(simc["components"][0]["params"]["duration_s"].as<double>(), 12.0);
+}
+
+TEST(LaunchPlan, BadScenarioKeyIsNamed) {
+  const std::string dir = testing::temp_dir("launch_plan_bad");
+  std::ofstream(dir + "/bad.yaml") << "name: bad\ndrones: 2\nflight: {speeed: 1.0}\n";
+  LaunchOptions o;
+  o.scenario_path = dir + "/bad.yaml";
+  try {
+    load_effective_scenario(o);
+    FAIL() << "no error";
+  } catch (const params::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("speeed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LaunchPlan, CheckedInTemplatesAreTheGeneratorsOutput) {
+  // config/containers/{sim,drone_sim}.yaml document what a run of line4 in
+  // active mode loads; they must not drift from the generator.
+  LaunchOptions o = line4_options();
+  o.scenario_path = "config/scenarios/line4.yaml";
+  o.domain = 0;
+  sim::Scenario s = sim::load_scenario_file(testing::source_dir() + "/" + o.scenario_path);
+  const auto canon = [](const YAML::Node& n) { return YAML::Dump(YAML::Load(YAML::Dump(n))); };
+  EXPECT_EQ(canon(YAML::LoadFile(testing::source_dir() + "/config/containers/drone_sim.yaml")),
+            canon(drone_container_config(s, "active", o)));
+  EXPECT_EQ(canon(YAML::LoadFile(testing::source_dir() + "/config/containers/sim.yaml")),
+            canon(sim_container_config(s, "active", o, "out/launch/active/result.json")));
+}
+
+TEST(LaunchPlan, DefaultDomainFollowsTheEnvironment) {
+  const char* old = std::getenv("SWARMSIGHT_DOMAIN_ID");
+  const std::string saved = old ? old : "";
+  setenv("SWARMSIGHT_DOMAIN_ID", "57", 1);
+  EXPECT_EQ(default_domain(1234), 57);
+  setenv("SWARMSIGHT_DOMAIN_ID", "junk", 1);
+  EXPECT_EQ(default_domain(1234), 1 + 1234 % 232);
+  unsetenv("SWARMSIGHT_DOMAIN_ID");
+  for (long pid : {1L, 231L, 232L, 99999L}) {
+    EXPECT_GE(default_domain(pid), 1);
+    EXPECT_LE(default_domain(pid), 232);
+  }
+  if (old) setenv("SWARMSIGHT_DOMAIN_ID", saved.c_str(), 1);
+}
+
+TEST(ModeReportIo, RoundTripsExactly) {
+  sim::ModeReport r;
+  r.mode = "active";
+  r.summary.samples = 3;
+  r.summary.rpe_paper_final = 0.1 + 0.2;
+  r.summary.rpe_paper_mean = 1.0 / 3.0;
+  r.summary.min_separation_m = std::numeric_limits<double>::infinity();
+  r.summary.rmse_m = {0.25, 1e-17};
+  r.summary.path_length_m = {30.0, 29.5};
+  r.summary.collisions_drone_tree = 2;
+  r.rpe = {{0.0, 0.0, 0.0, 0.0}, {0.1, 0.123456789012345678, 0.5, 0.01}};
+  r.tracks = {{{0.0, {1, 2, 3}, {1.1, 2.2, 3.3}}}, {}};
+  r.tasks = sim::TaskCounts{10, 8, 1, 1, 7, 1};
+  r.detections_used = 1234;
+  r.extra["x"] = 5;
+  const sim::ModeReport b = sim::mode_report_from_json(nlohmann::json::parse(sim::mode_report_to_json(r).dump()));
+  EXPECT_EQ(b.mode, "active");
+  EXPECT_EQ(b.summary.rpe_paper_final, r.summary.rpe_paper_final);
+  EXPECT_EQ(b.summary.rpe_paper_mean, r.summary.rpe_paper_mean);
+  EXPECT_TRUE(std::isinf(b.summary.min_separation_m));
+  EXPECT_EQ(b.summary.rmse_m, r.summary.rmse_m);
+  EXPECT_EQ(b.summary.collisions(), 2);
+  ASSERT_EQ(b.rpe.size(), 2u);
+  EXPECT_EQ(b.rpe[1].rpe_paper, r.rpe[1].rpe_paper);
+  ASSERT_EQ(b.tracks.size(), 2u);
+  EXPECT_EQ(b.tracks[0][0].p_est, r.tracks[0][0].p_est);
+  ASSERT_TRUE(b.tasks);
+  EXPECT_EQ(b.tasks->completed, 7);
+  EXPECT_EQ(b.detections_used.value_or(0), 1234);
+  EXPECT_EQ(b.extra["x"], 5);
+  EXPECT_THROW(sim::mode_report_from_json(nlohmann::json{{"mode", "vio"}}, "r.json"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace swarmsight::launch

@@ -1,0 +1,208 @@
+// `swarmsight launch` end to end: real launcher processes that start the sim
+// container and one container per drone over Fast DDS on loopback (the test's
+// own domain). No sleeps: every wait is a condition with a deadline.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace swarmsight::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+struct PidEntry {
+  std::string mode, name;
+  pid_t pid = -1;
+};
+
+std::vector<PidEntry> read_pids(const std::string& dir) {
+  std::vector<PidEntry> out;
+  std::ifstream f(dir + "/pids.txt");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    PidEntry e;
+    if (s >> e.mode >> e.name >> e.pid) out.push_back(e);
+  }
+  return out;
+}
+
+bool alive(pid_t pid) { return ::kill(pid, 0) == 0; }
+
+std::set<std::string> shm_files() {
+  std::set<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+    const std::string n = e.path().filename().string();
+    for (const char* p : {"fastrtps_", "sem.fastrtps_", "fast_datasharing_", "sem.fast_datasharing_"})
+      if (n.rfind(p, 0) == 0) out.insert(e.path().string());
+  }
+  return out;
+}
+
+/// Files of `now` not in `before` that no live process has open or mapped
+/// (other tests' live participants may create files meanwhile: those are not leaks).
+std::vector<std::string> new_stale_shm(const std::set<std::string>& before) {
+  std::vector<std::string> fresh;
+  for (const auto& f : shm_files())
+    if (!before.count(f)) fresh.push_back(f);
+  if (fresh.empty()) return fresh;
+  std::set<std::string> in_use;
+  std::error_code ec;
+  for (const auto& p : fs::directory_iterator("/proc", ec)) {
+    const std::string name = p.path().filename().string();
+    if (name.empty() || !std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+    std::error_code ec2;
+    for (const auto& fd : fs::directory_iterator(p.path() / "fd", ec2)) {
+      std::error_code ec3;
+      const auto t = fs::read_symlink(fd.path(), ec3);
+      if (!ec3) in_use.insert(t.string());
+    }
+    std::ifstream maps(p.path() / "maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto pos = line.find("/dev/shm/");
+      if (pos != std::string::npos) in_use.insert(line.substr(pos));
+    }
+  }
+  std::vector<std::string> stale;
+  for (const auto& f : fresh)
+    if (!in_use.count(f)) stale.push_back(f);
+  return stale;
+}
+
+class LaunchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain_ = unique_domain();
+    dir_ = temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    out_ = dir_ + "/out";
+    shm_before_ = shm_files();
+  }
+  void TearDown() override {
+    group_.stop_all(std::chrono::seconds(5));
+    runtime::clean_stale_shm();
+  }
+  size_t start_launch(std::vector<std::string> args) {
+    std::vector<std::string> argv{swarmsight_binary(), "launch"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--out", out_, "--domain", std::to_string(domain_)});
+    return group_.spawn("launch", argv, {}, dir_ + "/launch.log");
+  }
+  /// Waits for the launcher to end; returns its exit code (-signal if killed).
+  int wait_launch(size_t idx, std::chrono::seconds deadline) {
+    if (!wait_until([&] {
+          group_.poll();
+          return !group_.children()[idx].running;
+        }, deadline, 50ms))
+      return 999;
+    const auto& c = group_.children()[idx];
+    return c.term_signal ? -c.term_signal : c.exit_code;
+  }
+  std::string launch_log() { return read_file(dir_ + "/launch.log"); }
+  /// The launcher has started `n` processes of `mode` and the simulator is flying.
+  bool flying(const std::string& mode, size_t n) {
+    size_t count = 0;
+    for (const auto& e : read_pids(out_)) count += e.mode == mode;
+    return count == n && read_file(out_ + "/" + mode + "/sim.log").find("flying") != std::string::npos;
+  }
+  nlohmann::json report() { return nlohmann::json::parse(read_file(out_ + "/report.json")); }
+  std::string scenario(const std::string& name) { return source_dir() + "/config/scenarios/" + name; }
+
+  int domain_ = 0;
+  std::string dir_, out_;
+  std::set<std::string> shm_before_;
+  runtime::ProcessGroup group_;
+};
+
+// The three modes on a 30 s line4 flight with the same seed. In a line
+// abreast a drone rarely has a neighbour in its forward FoV, so passive often
+// EQUALS vio exactly (no detection happens); asserted: vio >= passive > active
+// on the final paper RPE, and active used detections and completed tasks.
+TEST_F(LaunchTest, ModeOrderingOnShortLine4) {
+  const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "all", "--seed", "1", "--speed", "8"});
+  const int rc = wait_launch(l, 200s);
+  ASSERT_EQ(rc, 0) << launch_log();
+  const auto r = report();
+  EXPECT_EQ(r["scenario"], "test_line4_short");
+  EXPECT_EQ(r["drones"], 4);
+  EXPECT_EQ(r["seed"], 1);
+  EXPECT_NEAR(r["duration_s"].get<double>(), 30.0, 0.1);
+  EXPECT_TRUE(r["failures"].empty()) << r["failures"].dump();
+  const double vio = r["modes"]["vio"]["rpe_paper_final"], passive = r["modes"]["passive"]["rpe_paper_final"],
+               active = r["modes"]["active"]["rpe_paper_final"];
+  EXPECT_GE(vio, passive - 1e-9) << launch_log();
+  EXPECT_GT(passive, active) << launch_log();
+  EXPECT_GT(r["modes"]["active"]["detections_used"].get<int>(), 0);
+  EXPECT_GT(r["modes"]["active"]["tasks"]["sent"].get<int>(), 0);
+  EXPECT_GT(r["modes"]["active"]["tasks"]["completed"].get<int>(), 0);
+  EXPECT_EQ(r["modes"]["active"]["collisions"], 0);
+  for (const char* f : {"rpe.csv", "summary.md"}) EXPECT_TRUE(fs::exists(out_ + "/" + f)) << f;
+  for (const auto& e : read_pids(out_)) EXPECT_FALSE(alive(e.pid)) << e.name;
+  EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});
+}
+
+TEST_F(LaunchTest, CtrlCStopsEverythingAndCleansUp) {
+  const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "active", "--duration", "120",
+                                 "--speed", "1"});
+  ASSERT_TRUE(wait_until([&] { return flying("active", 5); }, 60s, 50ms)) << launch_log();
+  const auto pids = read_pids(out_);
+  for (const auto& e : pids) EXPECT_TRUE(alive(e.pid)) << e.name;
+  group_.signal(l, SIGINT);
+  EXPECT_EQ(wait_launch(l, 30s), 130) << launch_log();
+  for (const auto& e : pids) EXPECT_FALSE(alive(e.pid)) << e.name << " " << e.pid;
+  EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});
+  EXPECT_TRUE(report()["launch"]["interrupted"].get<bool>());
+}
+
+TEST_F(LaunchTest, BadScenarioKeyIsNamedAndNothingStarts) {
+  std::ifstream in(scenario("line4.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  s.replace(s.find("max_accel:"), 10, "max_acel:");
+  std::ofstream(dir_ + "/typo.yaml") << s;
+  const size_t l = start_launch({dir_ + "/typo.yaml"});
+  EXPECT_EQ(wait_launch(l, 30s), 2);
+  const std::string log = launch_log();
+  EXPECT_NE(log.find("max_acel"), std::string::npos) << log;
+  EXPECT_NE(log.find("typo.yaml"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out_ + "/pids.txt"));  // checked before anything was started
+}
+
+TEST_F(LaunchTest, KilledContainerIsReportedAndFailsTheRun) {
+  const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "passive", "--duration", "120",
+                                 "--speed", "1"});
+  ASSERT_TRUE(wait_until([&] { return flying("passive", 5); }, 60s, 50ms)) << launch_log();
+  pid_t victim = -1;
+  for (const auto& e : read_pids(out_))
+    if (e.name == "drone_2") victim = e.pid;
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);  // a process our launcher started for this test
+  EXPECT_EQ(wait_launch(l, 30s), 1) << launch_log();
+  const auto r = report();
+  ASSERT_FALSE(r["failures"].empty());
+  bool found = false;
+  for (const auto& f : r["failures"])
+    if (f["process"] == "drone_2") {
+      found = true;
+      EXPECT_NE(f["end"].get<std::string>().find("signal 9"), std::string::npos) << f.dump();
+    }
+  EXPECT_TRUE(found) << r["failures"].dump();
+  for (const auto& e : read_pids(out_)) EXPECT_FALSE(alive(e.pid)) << e.name;
+  EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});
+}
+
+}  // namespace
+}  // namespace swarmsight::testing
