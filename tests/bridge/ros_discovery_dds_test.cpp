@@ -105,8 +105,8 @@ components:
 
   std::map<std::string, rmw_dds_common::msg::NodeEntitiesInfo> nodes;
   for (const auto& n : info.node_entities_info_seq()) {
-    EXPECT_EQ(n.node_namespace(), "/drone_4");
-    nodes[n.node_name()] = n;
+    EXPECT_EQ(n.node_namespace().to_string(), "/drone_4");
+    nodes[n.node_name().to_string()] = n;
   }
   ASSERT_EQ(nodes.size(), 3u);
   ASSERT_TRUE(nodes.count("container") && nodes.count("state_publisher") && nodes.count("monitor"));

@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>swarmsight_msgs</name>
+  <version>0.1.0</version>
+  <description>
+    swarmsight's message types for ROS 2, so ROS 2 tools (ros2 topic echo, rosbag2, rviz2 plugins)
+    can decode the swarm topics. Field for field equal to swarmsight's idl/swarmsight_msgs.
+  </description>
+  <maintainer email="swarmsight@example.invalid">swarmsight</maintainer>
+  <license>Apache-2.0</license>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>builtin_interfaces</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>

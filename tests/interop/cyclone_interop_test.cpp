@@ -1,0 +1,122 @@
+// Interoperation with Cyclone DDS 0.10 (an independent DDS implementation) on
+// loopback, both directions:
+//  (a) a Cyclone C program publishes swarmsight_msgs/DroneState on rt/swarm/states;
+//      a Fast DDS reader of ours receives it field for field;
+//  (b) a swarmsight container (localization_corrector) publishes the corrected
+//      nav_msgs/Odometry on rt/drone_5/odometry; a Cyclone C program reads it.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "container_test.hpp"
+
+namespace swarmsight::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using runtime::QosPreset;
+
+class CycloneInterop : public ContainerTest {
+ protected:
+  size_t start_cyclone(const std::string& prog, const std::vector<std::string>& args, const std::string& log) {
+    std::vector<std::string> argv{std::string(CYCLONE_BIN_DIR) + "/" + prog};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return group_.spawn(prog, argv, {std::string("CYCLONEDDS_URI=file://") + CYCLONE_CONFIG}, dir_ + "/" + log);
+  }
+  bool ended(size_t idx) {
+    group_.poll();
+    return !group_.children()[idx].running;
+  }
+};
+
+TEST_F(CycloneInterop, CycloneStatesReachAFastDdsReaderFieldForField) {
+  TestParticipant tp;
+  Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, QosPreset::kState);
+  const size_t pub = start_cyclone("cyclone_states_pub", {std::to_string(unique_domain()), "7", "3"}, "pub.log");
+  ASSERT_TRUE(states.wait_for([](const auto& s) { return s.size() >= 3; }, std::chrono::seconds(15)))
+      << read_file(dir_ + "/pub.log");
+  const auto s = states.samples().back();
+  EXPECT_EQ(s.drone_id(), 7u);
+  EXPECT_GE(s.seq(), 3u);
+  EXPECT_EQ(s.header().frame_id(), "drone_7/odom");
+  EXPECT_GT(s.header().stamp().sec(), 1700000000);
+  EXPECT_DOUBLE_EQ(s.pose().position().x(), 1.25);
+  EXPECT_DOUBLE_EQ(s.pose().position().y(), -3.5);
+  EXPECT_DOUBLE_EQ(s.pose().position().z(), 1.5);
+  EXPECT_DOUBLE_EQ(s.pose().orientation().w(), 0.70710678118654757);
+  EXPECT_DOUBLE_EQ(s.pose().orientation().z(), 0.70710678118654757);
+  EXPECT_DOUBLE_EQ(s.velocity().x(), 0.5);
+  EXPECT_DOUBLE_EQ(s.velocity().y(), -0.25);
+  EXPECT_DOUBLE_EQ(s.velocity().z(), 0.125);
+  EXPECT_DOUBLE_EQ(s.yaw(), 1.5707963267948966);
+  EXPECT_DOUBLE_EQ(s.flight_yaw(), -0.75);
+  EXPECT_TRUE(s.can_lead());
+  // Consecutive samples carry consecutive seq numbers (no garbled or shifted fields).
+  const auto all = states.samples();
+  EXPECT_EQ(all[1].seq(), all[0].seq() + 1);
+  ASSERT_TRUE(wait_until([&] { return ended(pub); }, std::chrono::seconds(10)));
+  EXPECT_EQ(group_.children()[pub].exit_code, 0) << read_file(dir_ + "/pub.log");
+}
+
+TEST_F(CycloneInterop, CycloneReadsTheContainersCorrectedOdometry) {
+  const auto cfg = write_config("drone.yaml", R"(
+container: {leader: "off", status_period_s: 0}
+components:
+  - component: localization_corrector
+    params: {max_rate_hz: 0}
+)");
+  TestParticipant tp;
+  Injector<nav_msgs::msg::Odometry> vio(tp, "/drone_5/vio/odometry", QosPreset::kSensor);
+  Injector<swarmsight_msgs::msg::DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  Probe<nav_msgs::msg::Odometry> ours(tp, "/drone_5/odometry", QosPreset::kViz);
+  start_drone(5, cfg);
+  ASSERT_TRUE(wait_until([&] { return vio.matched() == 1 && drift.matched() == 1; }, std::chrono::seconds(10)))
+      << log_of(5);
+  swarmsight_msgs::msg::DriftEstimate d;
+  d.leader_term(1);
+  d.seq(1);
+  swarmsight_msgs::msg::DroneDrift dd;
+  dd.drone_id(5);
+  dd.drift().x(0.75);
+  dd.covariance()[0] = 0.04;
+  dd.covariance()[4] = 0.09;
+  dd.covariance()[8] = 0.01;
+  d.drifts().push_back(dd);
+  drift.publish(d);
+
+  nav_msgs::msg::Odometry o;
+  o.pose().pose().position().x(10.0);
+  o.pose().pose().position().y(2.0);
+  o.pose().pose().position().z(1.5);
+  o.pose().pose().orientation().w(1.0);
+  o.pose().covariance()[0] = 0.001;
+  o.twist().twist().linear().x(1.0);
+  double t = 1.0;
+  // The corrector applies the drift first (our own reader sees x = 9.25), then Cyclone joins.
+  ASSERT_TRUE(ours.wait_for(
+      [&](const auto& v) {
+        o.header().stamp(runtime::to_msg_time(t += 0.01));
+        vio.publish(o);
+        return !v.empty() && v.back().pose().pose().position().x() == 9.25;
+      },
+      std::chrono::seconds(10)))
+      << log_of(5);
+  const size_t sub = start_cyclone("cyclone_odometry_sub", {std::to_string(unique_domain()), "5", "15"}, "sub.log");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        o.header().stamp(runtime::to_msg_time(t += 0.01));
+        vio.publish(o);
+        return ended(sub);
+      },
+      std::chrono::seconds(20)));
+  const std::string out = read_file(dir_ + "/sub.log");
+  ASSERT_EQ(group_.children()[sub].exit_code, 0) << out;
+  EXPECT_THAT(out, HasSubstr("frame_id=drone_5/odom child_frame_id=drone_5/base_link"));
+  EXPECT_THAT(out, HasSubstr("position=9.250000 2.000000 1.500000"));
+  EXPECT_THAT(out, HasSubstr("orientation=0.000000 0.000000 0.000000 1.000000"));
+  EXPECT_THAT(out, HasSubstr("pose_cov_diag=0.041000 0.090000 0.010000"));  // VIO 0.001 + drift 0.04 on x
+  EXPECT_THAT(out, HasSubstr("twist_linear=1.000000 0.000000 0.000000"));
+  EXPECT_THAT(out, HasSubstr("stamp=1."));
+}
+
+}  // namespace
+}  // namespace swarmsight::testing
