@@ -10,8 +10,9 @@
 #                                         liveliness and RTPS protection ENCRYPT; every topic
 #                                         (rt/swarm/*, rt/drone_*/..., the rest) ENCRYPT
 #   OUT_DIR/<name>/key.pem, cert.pem      identity of drone_<id> (CN=drone_<id>) or tool <name>
-#   OUT_DIR/<name>/permissions.xml, .p7s  its grant: a drone publishes rt/swarm/* and its own
-#                                         rt/drone_<id>/*, subscribes to everything; a tool
+#   OUT_DIR/<name>/permissions.xml, .p7s  its grant: a drone publishes rt/swarm/*, its own
+#                                         rt/drone_<id>/* and ros_discovery_info, subscribes to
+#                                         everything; a tool
 #                                         (recorder, simulator) publishes and subscribes to everything
 #
 # The .p7s files are S/MIME documents signed by the permissions CA with
@@ -54,6 +55,9 @@ done
 for t in $tools; do
   [[ "$t" =~ ^[A-Za-z][A-Za-z0-9_]*$ ]] || { echo "make_security.sh: tool name must be [A-Za-z][A-Za-z0-9_]*, got '$t'" >&2; exit 2; }
 done
+
+# Topic expressions are globs for Fast DDS ("*"), never for this shell.
+set -f
 
 mkdir -p "$out"
 umask 077  # private keys readable by the owner only
@@ -173,9 +177,10 @@ EOF
 }
 
 for id in $drones; do
-  # A drone writes the swarm topics and its own namespace only; it reads everything
-  # (the simulator's /clock and ground truth, other drones' odometry for viz).
-  identity "drone_${id}" "rt/swarm/* rt/drone_${id}/*" "*"
+  # A drone writes the swarm topics, its own namespace and the ROS 2 graph
+  # information (ros_discovery_info) only; it reads everything (the
+  # simulator's /clock and ground truth, other drones' odometry for viz).
+  identity "drone_${id}" "rt/swarm/* rt/drone_${id}/* ros_discovery_info" "*"
 done
 for t in $tools; do
   identity "$t" "*" "*"

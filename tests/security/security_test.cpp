@@ -70,18 +70,23 @@ DetectionArray detection(double t, uint64_t seq) {
 
 class Security : public testing::ContainerTest {
  protected:
+  // Credentials once for the suite (openssl takes a few seconds on a busy machine).
+  static void SetUpTestSuite() {
+    creds_ = testing::temp_dir("security_credentials");
+    const std::string script = testing::source_dir() + "/scripts/make_security.sh";
+    const auto t0 = std::chrono::steady_clock::now();
+    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' > " + creds_ + "/make_sec.log 2>&1").c_str()) == 0 &&
+                 // Another CA, the same subject names: a valid-looking drone_9 the swarm must not trust.
+                 std::system((script + " " + creds_ + "/rogue --drones 9 --ca-name 'rogue CA' > " + creds_ +
+                              "/make_rogue.log 2>&1").c_str()) == 0;
+    std::printf("[security_test] credentials for 4 identities and 2 CAs in %.1f s\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
   void SetUp() override {
     ContainerTest::SetUp();
-    sec_ = dir_ + "/sec";
-    rogue_ = dir_ + "/rogue";
-    const std::string script = testing::source_dir() + "/scripts/make_security.sh";
-    ASSERT_EQ(std::system((script + " " + sec_ + " --drones '1 2 9' > " + dir_ + "/make_sec.log 2>&1").c_str()), 0)
-        << testing::read_file(dir_ + "/make_sec.log");
-    // Another CA, the same subject names: a valid-looking drone_9 the swarm must not trust.
-    ASSERT_EQ(std::system((script + " " + rogue_ + " --drones 9 --ca-name 'rogue CA' > " + dir_ +
-                           "/make_rogue.log 2>&1").c_str()),
-              0)
-        << testing::read_file(dir_ + "/make_rogue.log");
+    ASSERT_TRUE(script_ok_) << testing::read_file(creds_ + "/make_sec.log") << testing::read_file(creds_ + "/make_rogue.log");
+    sec_ = creds_ + "/sec";
+    rogue_ = creds_ + "/rogue";
   }
 
   std::string secure_dds() const {
@@ -109,6 +114,8 @@ class Security : public testing::ContainerTest {
 
   std::string logs() { return "drone 1:\n" + log_of(1) + "\ndrone 2:\n" + log_of(2); }
 
+  static inline std::string creds_;
+  static inline bool script_ok_ = false;
   std::string sec_, rogue_;
 };
 
@@ -121,6 +128,7 @@ TEST_F(Security, SecureContainersExchangeStatesAndFuseASecureDetection) {
   testing::Injector<DetectionArray> inject(tp, runtime::topics::kDetections, QosPreset::kEvent);
 
   // Both drones' states reach the (secure) test.
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(states.wait_for(
       [](const auto& v) {
         size_t a = 0, b = 0;
@@ -129,6 +137,8 @@ TEST_F(Security, SecureContainersExchangeStatesAndFuseASecureDetection) {
       },
       30s))
       << logs();
+  std::printf("[security_test] first secure states from both drones %.2f s after the containers started\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   // Container to container: drone 2's filter holds drone 1, from drone 1's states.
   ASSERT_TRUE(drift.wait_for(
       [](const auto& v) {
@@ -156,6 +166,9 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetecti
   testing::Injector<DetectionArray> secure_inject(secure, runtime::topics::kDetections, QosPreset::kEvent);
 
   testing::TestParticipant plain("plain_intruder");  // no security at all
+  // Control for the plain probe: a plain peer it does hear (same domain, same topic).
+  testing::TestParticipant plain_peer("plain_peer");
+  testing::Injector<DroneState> plain_peer_states(plain_peer, runtime::topics::kStates, QosPreset::kState);
   testing::Probe<DroneState> plain_states(plain, runtime::topics::kStates, QosPreset::kState);
   testing::Probe<ComponentStatus> plain_status(plain, runtime::topics::kStatus, QosPreset::kStatus);
   testing::Injector<DetectionArray> plain_inject(plain, runtime::topics::kDetections, QosPreset::kEvent);
@@ -180,10 +193,15 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetecti
     return t;
   };
   uint64_t seq = 100;
+  DroneState peer_state;
+  peer_state.drone_id(77);
+  peer_state.pose().orientation().w(1.0);
   auto intrude = [&] {
     const double t = latest_t1();
     plain_inject.publish(detection(t - 0.1, ++seq));
     rogue_inject.publish(detection(t - 0.1, ++seq));
+    peer_state.header().stamp(runtime::to_msg_time(t));
+    plain_peer_states.publish(peer_state);
   };
   for (int k = 0; k < 5; ++k) {
     intrude();
@@ -209,7 +227,10 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetecti
   EXPECT_EQ(updates_applied(secure_status.samples()), 1u) << "an intruder's detection was fused\n" << logs();
   EXPECT_GT(secure_states.samples().size(), secure_before + 20) << "the swarm kept talking to the secure probe";
 
-  EXPECT_EQ(plain_states.samples().size(), 0u) << "a plain participant received swarm states";
+  size_t from_swarm = 0, from_peer = 0;
+  for (const auto& st : plain_states.samples()) (st.drone_id() == 77 ? from_peer : from_swarm)++;
+  EXPECT_GT(from_peer, 10u) << "control: the plain probe hears a plain peer on the same topic";
+  EXPECT_EQ(from_swarm, 0u) << "a plain participant received swarm states";
   EXPECT_EQ(plain_status.samples().size(), 0u) << "a plain participant received component status";
   EXPECT_EQ(rogue_states.samples().size(), 0u) << "another CA's participant received swarm states";
   EXPECT_EQ(plain_inject.matched(), 0u) << "the plain writer matched a secure reader";
