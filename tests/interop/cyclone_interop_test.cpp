@@ -3,7 +3,8 @@
 //  (a) a Cyclone C program publishes swarmsight_msgs/DroneState on rt/swarm/states;
 //      a Fast DDS reader of ours receives it field for field;
 //  (b) a swarmsight container (localization_corrector) publishes the corrected
-//      nav_msgs/Odometry on rt/drone_5/odometry; a Cyclone C program reads it.
+//      nav_msgs/Odometry on rt/drone_5/odometry; a Cyclone C program reads it;
+// and what breaks it: idlc's own type name, an XCDR2-only writer.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -55,6 +56,43 @@ TEST_F(CycloneInterop, CycloneStatesReachAFastDdsReaderFieldForField) {
   EXPECT_EQ(all[1].seq(), all[0].seq() + 1);
   ASSERT_TRUE(wait_until([&] { return ended(pub); }, std::chrono::seconds(10)));
   EXPECT_EQ(group_.children()[pub].exit_code, 0) << read_file(dir_ + "/pub.log");
+}
+
+// Why cyclone_common.h renames the type: with idlc's own name the endpoints never match.
+TEST_F(CycloneInterop, IdlcTypeNameWithoutDdsModuleDoesNotMatch) {
+  TestParticipant tp;
+  Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, QosPreset::kState);
+  const size_t pub =
+      start_cyclone("cyclone_states_pub", {std::to_string(unique_domain()), "7", "1", "3", "idlc-name"}, "pub.log");
+  ASSERT_TRUE(wait_until([&] { return ended(pub); }, std::chrono::seconds(10)));
+  EXPECT_EQ(group_.children()[pub].exit_code, 3) << read_file(dir_ + "/pub.log");
+  EXPECT_THAT(read_file(dir_ + "/pub.log"), HasSubstr("no reader matched"));
+  EXPECT_TRUE(states.samples().empty());
+}
+
+// Data representation: Fast DDS 2.9 readers accept XCDR1 only, so a Cyclone writer
+// offering only XCDR2 never matches (incompatible DataRepresentation QoS).
+TEST_F(CycloneInterop, Xcdr2OnlyWriterDoesNotMatchFastDds29) {
+  TestParticipant tp;
+  Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, QosPreset::kState);
+  const size_t pub =
+      start_cyclone("cyclone_states_pub", {std::to_string(unique_domain()), "7", "1", "3", "xcdr2"}, "pub.log");
+  ASSERT_TRUE(wait_until([&] { return ended(pub); }, std::chrono::seconds(10)));
+  EXPECT_EQ(group_.children()[pub].exit_code, 3) << read_file(dir_ + "/pub.log");
+  EXPECT_TRUE(states.samples().empty());
+}
+
+// Cyclone 0.10 offers XCDR1 by default for a final type: it matches without the explicit QoS.
+TEST_F(CycloneInterop, DefaultRepresentationOfAFinalTypeMatches) {
+  TestParticipant tp;
+  Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, QosPreset::kState);
+  const size_t pub =
+      start_cyclone("cyclone_states_pub", {std::to_string(unique_domain()), "7", "1", "10", "default-rep"}, "pub.log");
+  ASSERT_TRUE(states.wait_for([](const auto& s) { return !s.empty(); }, std::chrono::seconds(15)))
+      << read_file(dir_ + "/pub.log");
+  EXPECT_DOUBLE_EQ(states.samples()[0].yaw(), 1.5707963267948966);
+  ASSERT_TRUE(wait_until([&] { return ended(pub); }, std::chrono::seconds(15)));
+  EXPECT_EQ(group_.children()[pub].exit_code, 0);
 }
 
 TEST_F(CycloneInterop, CycloneReadsTheContainersCorrectedOdometry) {

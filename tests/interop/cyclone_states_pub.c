@@ -1,29 +1,39 @@
 /* Cyclone DDS writer of swarmsight_msgs/DroneState on rt/swarm/states.
- * usage: cyclone_states_pub DOMAIN DRONE_ID SECONDS
+ * usage: cyclone_states_pub DOMAIN DRONE_ID SECONDS [MATCH_TIMEOUT_S [idlc-name|xcdr2|default-rep]]
  * Publishes at 20 Hz with known field values (seq counts up) for SECONDS after
- * the first reader matched, then exits 0; exits 3 if no reader matched in 10 s. */
+ * the first reader matched, then exits 0; exits 3 if no reader matched within
+ * MATCH_TIMEOUT_S (default 10). The last argument breaks one interop rule on
+ * purpose, for the negative tests: "idlc-name" keeps idlc's type name
+ * (swarmsight_msgs::msg::DroneState), "xcdr2" offers only XCDR2, "default-rep" leaves
+ * the data representation to Cyclone's default. */
 #include "cyclone_common.h"
 #include "swarmsight_msgs/msg/DroneState.h"
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: %s DOMAIN DRONE_ID SECONDS\n", argv[0]);
+  if (argc < 4 || argc > 6) {
+    fprintf(stderr, "usage: %s DOMAIN DRONE_ID SECONDS [MATCH_TIMEOUT_S [idlc-name|xcdr2|default-rep]]\n", argv[0]);
     return 1;
   }
+  const double match_timeout = argc >= 5 ? atof(argv[4]) : 10.0;
+  const char* variant = argc >= 6 ? argv[5] : "";
+  const int idlc_name = strcmp(variant, "idlc-name") == 0;
+  const int xcdr2 = strcmp(variant, "xcdr2") == 0;
+  const int default_rep = strcmp(variant, "default-rep") == 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const uint32_t drone_id = (uint32_t)atoi(argv[2]);
   const double seconds = atof(argv[3]);
 
   dds_entity_t p = check_entity(dds_create_participant(domain, NULL, NULL), "create_participant");
-  dds_topic_descriptor_t desc =
-      ros2_descriptor(&swarmsight_msgs_msg_DroneState_desc, "swarmsight_msgs::msg::dds_::DroneState_");
+  dds_topic_descriptor_t desc = ros2_descriptor(
+      &swarmsight_msgs_msg_DroneState_desc,
+      idlc_name ? swarmsight_msgs_msg_DroneState_desc.m_typename : "swarmsight_msgs::msg::dds_::DroneState_");
   dds_entity_t topic = check_entity(dds_create_topic(p, &desc, "rt/swarm/states", NULL, NULL), "create_topic");
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 5);
   /* XCDR1: the representation Fast DDS 2.9 reads and writes. */
-  dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
-  dds_qset_data_representation(qos, 1, &rep);
+  dds_data_representation_id_t rep = xcdr2 ? DDS_DATA_REPRESENTATION_XCDR2 : DDS_DATA_REPRESENTATION_XCDR1;
+  if (!default_rep) dds_qset_data_representation(qos, 1, &rep);
   dds_entity_t w = check_entity(dds_create_writer(p, topic, qos, NULL), "create_writer");
   dds_delete_qos(qos);
 
@@ -32,8 +42,8 @@ int main(int argc, char** argv) {
   for (;;) {
     dds_get_publication_matched_status(w, &st);
     if (st.current_count > 0) break;
-    if (wall_now() - t0 > 10.0) {
-      fprintf(stderr, "cyclone: no reader matched on rt/swarm/states in 10 s\n");
+    if (wall_now() - t0 > match_timeout) {
+      fprintf(stderr, "cyclone: no reader matched on rt/swarm/states in %.1f s\n", match_timeout);
       dds_delete(p);
       return 3;
     }
