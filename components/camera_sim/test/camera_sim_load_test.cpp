@@ -32,10 +32,11 @@ int64_t counter(const std::vector<ComponentStatus>& v, uint32_t drone, const std
   return -1;
 }
 
-class CameraSimLoad : public testing::ContainerTest {};
+class CameraSimLoad : public testing::ContainerTest, public ::testing::WithParamInterface<const char*> {};
 
-TEST_F(CameraSimLoad, FourCamerasAt15HzWithFourDetectorsKeepTheirRate) {
-  std::string sim = "container: {use_sim_time: true, status_period_s: 0.5}\ncomponents:\n";
+TEST_P(CameraSimLoad, FourCamerasAt15HzWithFourDetectorsKeepTheirRate) {
+  const std::string dds = std::string("dds: {transport: ") + GetParam() + "}\n";
+  std::string sim = "container: {use_sim_time: true, status_period_s: 0.5}\n" + dds + "components:\n";
   for (int i = 0; i < kDrones; ++i)
     sim += "  - component: camera_sim\n    name: camera_sim_" + std::to_string(i) +
            "\n    dedicated_thread: true\n    params: {drone: " + std::to_string(i) + ", scenario: " + kLine4 +
@@ -44,7 +45,7 @@ TEST_F(CameraSimLoad, FourCamerasAt15HzWithFourDetectorsKeepTheirRate) {
   for (int i = 0; i < kDrones; ++i)
     start_drone(static_cast<uint32_t>(i),
                 write_config("drone_" + std::to_string(i) + ".yaml",
-                             "container: {use_sim_time: true, status_period_s: 0.5}\n"
+                             "container: {use_sim_time: true, status_period_s: 0.5}\n" + dds +
                              "components:\n  - component: drone_detector\n    dedicated_thread: true\n"));
   testing::TestParticipant tp;
   testing::Injector<rosgraph_msgs::msg::Clock> clock(tp, runtime::topics::kClock, runtime::QosPreset::kClock);
@@ -52,19 +53,20 @@ TEST_F(CameraSimLoad, FourCamerasAt15HzWithFourDetectorsKeepTheirRate) {
   testing::Probe<ComponentStatus> status(tp, runtime::topics::kStatus, runtime::QosPreset::kStatus);
   ASSERT_TRUE(testing::wait_until([&] { return clock.matched() >= kDrones + 1 && truth.matched() >= 1; }, 20s));
 
-  // line4's start: abreast 2 m apart in the lane at x = 10, turned so that
-  // neighbours are in view; moving at 1 m/s.
+  // In line4's lane, 2 m apart across it and 1.5 m apart along it, yawed
+  // 0.6 rad so that each drone but the last has the next one 2.5 m away in
+  // view; moving at 1 m/s.
   auto publish = [&](double t) {
     rosgraph_msgs::msg::Clock c;
     c.clock(runtime::to_msg_time(t));
     clock.publish(c);
     for (int i = 0; i < kDrones; ++i) {
-      const double yaw = (i % 2 == 0) ? 0.6 : -0.6;
+      const double yaw = 0.6;
       DroneState s;
       s.header().stamp(runtime::to_msg_time(t));
       s.header().frame_id("world");
       s.drone_id(static_cast<uint32_t>(i));
-      s.pose().position().x(10.0 + (t - 100.0));
+      s.pose().position().x(10.0 + 1.5 * i + (t - 100.0));
       s.pose().position().y(-3.0 + 2.0 * i);
       s.pose().position().z(1.5);
       s.pose().orientation().w(std::cos(0.5 * yaw));
@@ -87,30 +89,46 @@ TEST_F(CameraSimLoad, FourCamerasAt15HzWithFourDetectorsKeepTheirRate) {
       testing::wait_until([&] { return std::chrono::steady_clock::now() >= due; }, 50ms, 1ms);
     }
   };
+  // Frames are counted by their camera_info (one per frame, same stamp,
+  // small): the images themselves would load this process.
+  std::vector<std::unique_ptr<testing::Probe<sensor_msgs::msg::CameraInfo>>> infos;
+  for (int i = 0; i < kDrones; ++i)
+    infos.push_back(std::make_unique<testing::Probe<sensor_msgs::msg::CameraInfo>>(
+        tp, "/drone_" + std::to_string(i) + "/camera/depth/camera_info", runtime::QosPreset::kSensor));
   run(1.0);
-  ASSERT_TRUE(status.wait_for([](const auto& v) { return counter(v, kSimId, "camera_sim", "frames_published") >= 0; }, 5s));
-  std::vector<int64_t> before(kDrones);
-  for (int i = 0; i < kDrones; ++i) {
-    const std::string name = "camera_sim_" + std::to_string(i);
-    before[i] = counter(status.samples(), kSimId, name, "frames_published");
-  }
+  const double t0 = t;
   run(10.0);
-  ASSERT_TRUE(status.wait_for(
-      [&](const auto& v) { return counter(v, kSimId, "camera_sim_3", "frames_published") > before[3]; }, 5s));
+  const double t1 = t;
+  run(1.0);  // the status of the window arrives (the status timer runs on sim time too)
   const auto st = status.samples();
   for (int i = 0; i < kDrones; ++i) {
     const std::string name = "camera_sim_" + std::to_string(i);
-    const int64_t frames = counter(st, kSimId, name, "frames_published") - before[i];
-    std::printf("camera %d: %lld frames in 10 s (15 Hz = 150), render mean %.2f ms max %.2f ms, frame mean %.2f ms "
-                "max %.2f ms; detector: %lld frames processed\n",
+    int64_t frames = 0;
+    for (const auto& c : infos[i]->samples()) {
+      const double s = runtime::from_msg_time(c.header().stamp());
+      if (s > t0 && s <= t1) ++frames;
+    }
+    std::printf("camera %d: %lld frames in 10 s of sim time (15 Hz = 150), render mean %.2f ms max %.2f ms, "
+                "frame mean %.2f ms max %.2f ms; detector %d: %lld frames processed\n",
                 i, static_cast<long long>(frames), 1e-3 * counter(st, kSimId, name, "render_us_mean"),
                 1e-3 * counter(st, kSimId, name, "render_us_max"), 1e-3 * counter(st, kSimId, name, "frame_us_mean"),
-                1e-3 * counter(st, kSimId, name, "frame_us_max"),
+                1e-3 * counter(st, kSimId, name, "frame_us_max"), i,
                 static_cast<long long>(counter(st, static_cast<uint32_t>(i), "drone_detector", "frames_processed")));
-    // The last status may be up to 0.5 s old: allow for it.
-    EXPECT_GE(frames, 135 - 8) << name;
+    for (auto it = st.rbegin(); it != st.rend(); ++it)
+      if (it->drone_id() == static_cast<uint32_t>(i) && it->component_name() == "drone_detector") {
+        std::string c;
+        for (size_t k = 0; k < it->counter_names().size(); ++k)
+          c += it->counter_names()[k] + "=" + std::to_string(it->counter_values()[k]) + " ";
+        std::printf("  detector %d (transport %s): %s\n", i, GetParam(), c.c_str());
+        break;
+      }
+    EXPECT_GE(frames, 135) << name << " fell behind 15 Hz (or camera_info was lost)";
+    EXPECT_LE(frames, 151) << name;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Transports, CameraSimLoad, ::testing::Values("udp", "udp+shm"),
+                         [](const auto& info) { return std::string(info.index == 0 ? "Udp" : "UdpShm"); });
 
 }  // namespace
 }  // namespace swarmsight
