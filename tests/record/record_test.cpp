@@ -104,6 +104,22 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
       sent_frames[frame.seq()] = bag::encode_cdr(frame);
       dets.publish(frame);
     }
+    if (k == 0) {
+      // A writer matches its readers before they have matched it, and a
+      // best-effort reader drops what comes before: re-send the first states
+      // (duplicates are dropped as out of order, live and in the replay alike)
+      // until the leader has published 10 estimates, so the recorder has them too.
+      int polls = 0;
+      ASSERT_TRUE(testing::wait_until(
+          [&] {
+            if (++polls % 5 == 0)
+              for (int i = 0; i < Flight::kN; ++i) states.publish(f.state(i, t, 0));
+            return drift.samples().size() >= 10;
+          },
+          10s))
+          << log_of(kLeaderId) << rec_log();
+      continue;
+    }
     const size_t n = drift.samples().size();
     ASSERT_TRUE(drift.wait_for([&](const auto& v) { return v.size() > n; }, 5s)) << log_of(kLeaderId);
   }
@@ -151,7 +167,7 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   EXPECT_GT(std::stoul(topic["/swarm/drift"][3]), static_cast<unsigned long>(steps));
 
   // Payloads: byte for byte what the test published (encapsulation header included).
-  size_t compared = 0;
+  size_t compared = 0, padded = 0;
   for (const auto& r : query(db, "SELECT hex(data) FROM messages JOIN topics ON messages.topic_id = topics.id WHERE "
                                  "topics.name = '/swarm/states' ORDER BY timestamp, messages.id;")) {
     std::vector<uint8_t> bytes;
@@ -160,10 +176,18 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
     ASSERT_TRUE(bag::decode_cdr(bytes, s));
     const auto it = sent_states.find({s.drone_id(), s.seq()});
     ASSERT_NE(it, sent_states.end()) << "a state nobody sent";
-    EXPECT_EQ(bytes, it->second) << "drone " << s.drone_id() << " seq " << s.seq();
+    // On the wire (and so in what an rmw_fastrtps subscriber hands rosbag2)
+    // the serialized message is padded with zeros to a multiple of 4 bytes.
+    std::vector<uint8_t> want = it->second;
+    want.resize((want.size() + 3) / 4 * 4, 0);
+    EXPECT_EQ(bytes, want) << "drone " << s.drone_id() << " seq " << s.seq() << ": " << bytes.size()
+                           << " bytes recorded, " << it->second.size() << " serialized";
+    padded += bytes.size() != it->second.size();
     ++compared;
   }
   EXPECT_GT(compared, 300u);
+  std::printf("[record_test] %zu recorded states equal the published bytes (%zu with alignment padding)\n", compared,
+              padded);
   sqlite3_close(db);
 
   // ---- metadata.yaml agrees with the db --------------------------------------

@@ -22,8 +22,8 @@ std::string stamp(int64_t ns) {
   char buf[64];
   std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
   char out[96];
-  std::snprintf(out, sizeof out, "%s.%09lld UTC (%.9f)", buf, static_cast<long long>(ns % 1000000000LL),
-                static_cast<double>(ns) * 1e-9);
+  std::snprintf(out, sizeof out, "%s.%09lld UTC (%lld.%09lld)", buf, static_cast<long long>(ns % 1000000000LL),
+                static_cast<long long>(ns / 1000000000LL), static_cast<long long>(ns % 1000000000LL));
   return out;
 }
 
