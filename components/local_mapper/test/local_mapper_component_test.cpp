@@ -145,7 +145,11 @@ class LocalMapperDepth : public testing::ContainerTest {
 };
 
 TEST_F(LocalMapperDepth, DetectedDroneIsMaskedOutOfTheMapAndTheTrunkIsMapped) {
-  start("", /*with_detector=*/true);
+  // One frame inserted before its detections arrive maps the drone. A depth
+  // image whose gray image was lost reaches the detector's output only after
+  // its pairing timeout, and this test runs on a shared, loaded machine: a
+  // generous wait keeps it deterministic (late ones would be counted below).
+  start(", detection_wait_s: 1.5", /*with_detector=*/true);
   Wires w;
   ASSERT_TRUE(testing::wait_until(
       [&] { return w.depth.matched() >= 2 && w.odom.matched() >= 1 && w.info.matched() >= 2; }, 15s))
@@ -155,9 +159,13 @@ TEST_F(LocalMapperDepth, DetectedDroneIsMaskedOutOfTheMapAndTheTrunkIsMapped) {
       << describe(w.status.samples(), "drone_detector") << "\n"
       << log_of(1);
   EXPECT_GT(counter(w.status.samples(), "local_mapper", "depth_pixels_masked"), 0);
+  EXPECT_EQ(counter(w.status.samples(), "local_mapper", "drop.late_detections"), -1);
+  const std::string counters = describe(w.status.samples(), "local_mapper") + "\n" +
+                               describe(w.status.samples(), "drone_detector");
   auto map = saved_map();
   ASSERT_TRUE(map) << "no map at " << map_path_ << "\n" << log_of(1);
-  EXPECT_FALSE(occupied_near(*map, p_WD_, 0.2)) << "the detected drone is in the map as an obstacle";
+  EXPECT_FALSE(occupied_near(*map, p_WD_, 0.2)) << "the detected drone is in the map as an obstacle\n"
+                                                << counters << "\n" << log_of(1);
   EXPECT_TRUE(occupied_near(*map, {2.8, -0.6, 1.5}, 0.2)) << "the trunk is missing";
   EXPECT_TRUE(known_free(*map, {1.5, -0.3, 1.5})) << "free space in front of the trunk is not known";
   EXPECT_THAT(log_of(1), ::testing::HasSubstr("map written to " + map_path_));

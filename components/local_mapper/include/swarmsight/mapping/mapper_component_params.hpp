@@ -17,10 +17,13 @@ struct MapperComponentParams {
   bool mask_drones = true;      ///< skip the pixels inside this drone's own detection boxes
   /// [s] how long a depth image waits for this drone's detections of the same
   /// stamp before it is inserted without masks. The detector publishes only
-  /// frames with a detection, so absence is only known by waiting; its own
-  /// depth/gray pairing may take up to its pair_timeout_s (0.2 s).
-  double detection_wait_s = 0.3;
-  int depth_buffer_frames = 8;  ///< [1] depth images held while waiting (a full buffer inserts the oldest)
+  /// frames with a detection, so absence is only known by waiting. A frame
+  /// whose gray image was lost waits the detector's pair_timeout_s (0.2 s)
+  /// plus its expiry-timer period (0.05 s) before it is processed depth-only;
+  /// on a loaded 2-core host 0.3 s was measured to be too short (late
+  /// detections), hence 0.5 s: the map lags the camera by that much.
+  double detection_wait_s = 0.5;
+  int depth_buffer_frames = 12;  ///< [1] depth images held while waiting (a full buffer inserts the oldest)
   std::array<double, 3> p_BC{0.08, 0.0, 0.02};  ///< [m] camera optical centre in the body frame (FLU), as camera_sim
   std::string save_map_path;    ///< "" = off; else the map is written there as an OctoMap .bt at shutdown
 
