@@ -74,5 +74,30 @@ components: []
   EXPECT_NE(log_of(1).find("remap: key '~/yaw_command' -> 'fc/yaw'"), std::string::npos) << log_of(1);
 }
 
+// The container a user runs on a real drone loads every component, and every
+// flight-stack port follows its remap (what --list-ports prints is the real name).
+TEST_F(RemapDds, RealDroneContainerLoadsWithTheStacksTopicNames) {
+  const size_t idx = group_.spawn("drone_2",
+                                  {swarmsight_binary(), "container", "--drone-id", "2", "--config",
+                                   source_dir() + "/config/containers/drone_real.yaml", "--list-ports", "--duration", "1"},
+                                  {}, dir_ + "/drone_2.log");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        group_.poll();
+        return !group_.children()[idx].running;
+      },
+      std::chrono::seconds(20)));
+  const std::string log = log_of(2);
+  EXPECT_EQ(group_.children()[idx].exit_code, 0) << log;
+  EXPECT_NE(log.find("running 8 component(s)"), std::string::npos) << log;
+  for (const char* port : {"state_publisher <- /mavros/odometry/out nav_msgs/msg/Odometry [sensor]",
+                           "localization_corrector -> /drone_2/odometry nav_msgs/msg/Odometry [viz]",
+                           "observation_executor -> /drone_2/swarmsight/yaw_setpoint swarmsight_msgs/msg/YawCommand",
+                           "observation_executor <- /drone_2/planner/path nav_msgs/msg/Path",
+                           "drone_detector <- /drone_2/stereo/depth/image_raw sensor_msgs/msg/Image"})
+    EXPECT_NE(log.find(port), std::string::npos) << port << "\n" << log;
+  EXPECT_EQ(log.find("<- /drone_2/vio/odometry"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace swarmsight::testing

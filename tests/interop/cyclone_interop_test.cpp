@@ -55,7 +55,15 @@ TEST_F(CycloneInterop, CycloneStatesReachAFastDdsReaderFieldForField) {
   const auto all = states.samples();
   EXPECT_EQ(all[1].seq(), all[0].seq() + 1);
   ASSERT_TRUE(wait_until([&] { return ended(pub); }, std::chrono::seconds(10)));
-  EXPECT_EQ(group_.children()[pub].exit_code, 0) << read_file(dir_ + "/pub.log");
+  const std::string log = read_file(dir_ + "/pub.log");
+  EXPECT_EQ(group_.children()[pub].exit_code, 0) << log;
+  // Best effort on loopback: (nearly) every sample written arrives.
+  const auto at = log.find("published ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const size_t published = std::stoul(log.substr(at + 10));
+  ASSERT_TRUE(states.wait_for([&](const auto& v) { return v.size() >= published; }, std::chrono::seconds(2)) ||
+              states.samples().size() * 10 >= published * 9);
+  std::printf("cyclone -> fast dds: %zu of %zu states received\n", states.samples().size(), published);
 }
 
 // Why cyclone_common.h renames the type: with idlc's own name the endpoints never match.
