@@ -1,0 +1,45 @@
+# Swarm networking: stress and fault tests over loopback (issue 7). Short
+# versions run by default (label integration, each well under 30 s); the long
+# ones are labelled stress (ctest -L stress). All of them start real
+# `swarmsight container` processes.
+add_library(swarmsight_net_harness STATIC swarm_harness.cpp)
+target_include_directories(swarmsight_net_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(swarmsight_net_harness PUBLIC swarmsight_test_support Eigen3::Eigen)
+
+set(net_components swarmsight swarmsight_component_leader_election swarmsight_component_drift_estimator
+  swarmsight_component_localization_corrector swarmsight_component_swarm_monitor)
+
+# name, source, extra definitions; one short (integration) and one stress build.
+function(net_test name src)
+  swarmsight_add_gtest(NAME ${name} SOURCES ${src} LIBS swarmsight_net_harness LABELS integration TIMEOUT 300)
+  swarmsight_add_gtest(NAME ${name}_stress SOURCES ${src} LIBS swarmsight_net_harness LABELS stress TIMEOUT 1800)
+  if(TARGET ${name})
+    target_compile_definitions(${name}_stress PRIVATE NET_STRESS=1)
+    add_dependencies(${name} ${net_components})
+    add_dependencies(${name}_stress ${net_components})
+  endif()
+endfunction()
+
+net_test(net_loss_test loss_test.cpp)
+swarmsight_add_gtest(NAME net_failover_test SOURCES failover_test.cpp LIBS swarmsight_net_harness
+  LABELS integration TIMEOUT 120)
+if(TARGET net_failover_test)
+  add_dependencies(net_failover_test ${net_components})
+endif()
+swarmsight_add_gtest(NAME net_discovery_server_test SOURCES discovery_server_test.cpp LIBS swarmsight_net_harness
+  LABELS integration TIMEOUT 120)
+if(TARGET net_discovery_server_test)
+  add_dependencies(net_discovery_server_test ${net_components} swarmsight_component_state_publisher)
+endif()
+net_test(net_load_test load_test.cpp)
+# Needs root (network namespaces, nftables); skipped otherwise.
+swarmsight_add_gtest(NAME net_partition_test SOURCES partition_test.cpp LIBS swarmsight_net_harness
+  LABELS integration TIMEOUT 120)
+if(TARGET net_partition_test)
+  add_dependencies(net_partition_test ${net_components})
+endif()
+
+# Benchmarks: part of build/bin/swarmsight_bench (docs/benchmarks.md, "Swarm networking").
+if(SWARMSIGHT_BUILD_BENCH)
+  swarmsight_add_bench(SOURCES networking_bench.cpp LIBS swarmsight_net_harness)
+endif()
