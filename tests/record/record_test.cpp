@@ -230,6 +230,15 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   ASSERT_TRUE(testing::wait_until([&] { return exited(cli); }, 20s));
   EXPECT_EQ(group_.children()[cli].exit_code, 0) << testing::read_file(dir_ + "/replay.log");
   EXPECT_THAT(testing::read_file(dir_ + "/replay.log"), HasSubstr("\"updates_applied\":" + std::to_string(2 * frames)));
+  // `swarmsight replay --bag` is the same replay.
+  const size_t alias = group_.spawn(
+      "replay_bag", {testing::swarmsight_binary(), "replay", "--bag", bag_dir, "--config", estimator_cfg}, {},
+      dir_ + "/replay_bag.log");
+  ASSERT_TRUE(testing::wait_until([&] { return exited(alias); }, 20s));
+  EXPECT_EQ(group_.children()[alias].exit_code, 0) << testing::read_file(dir_ + "/replay_bag.log");
+  const auto j = nlohmann::json::parse(testing::read_file(dir_ + "/replay_bag.log"));
+  EXPECT_EQ(j["updates_applied"], 2 * frames);
+  EXPECT_LT(j["recorded_drift"]["final_max_abs_diff_m"].get<double>(), 1e-6);
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
 // `swarmsight replay TRACE.jsonl [--config FILE]`: a thin wrapper around
-// estimation::replay (replay.hpp). Exit codes: 0 ok, 2 usage or input error.
+// estimation::replay (replay.hpp). `swarmsight replay --bag DIR` hands over to
+// `swarmsight bag replay` (bridge/record). Exit codes: 0 ok, 2 usage or input error.
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
@@ -16,8 +18,12 @@ int run_replay(int argc, char** argv) {
   CLI::App app{"Re-run the drift filter on a JSONL trace; prints one JSON object on stdout", "swarmsight replay"};
   std::string trace_path;
   std::string config_path;
-  app.add_option("trace", trace_path, "trace file (JSON lines: config, odometry, detection)")->required();
+  std::string bag_path;
+  app.add_option("trace", trace_path, "trace file (JSON lines: config, odometry, detection)");
   app.add_option("--config", config_path, "YAML file with drift filter parameters (DriftFilterParams keys)");
+  app.add_option("--bag", bag_path,
+                 "re-run the filter on a rosbag2 bag instead: the same as `swarmsight bag replay BAG --json` "
+                 "(--config as there: a container config or drift_estimator params; docs/recording.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -25,6 +31,24 @@ int run_replay(int argc, char** argv) {
     return 0;
   } catch (const CLI::ParseError& e) {
     std::cerr << "swarmsight replay: " << e.what() << "\n" << app.help();
+    return 2;
+  }
+
+  if (!bag_path.empty()) {
+    // The bag reader lives in bridge/record (it needs DDS types); it registers `bag`.
+    const auto it = swarmsight::cli::registry().find("bag");
+    if (it == swarmsight::cli::registry().end()) {
+      std::cerr << "swarmsight replay: --bag: this build has no bag support (SWARMSIGHT_WITH_DDS=OFF)\n";
+      return 2;
+    }
+    std::vector<std::string> args = {"swarmsight bag", "replay", bag_path, "--json"};
+    if (!config_path.empty()) args.insert(args.end(), {"--config", config_path});
+    std::vector<char*> av;
+    for (auto& a : args) av.push_back(a.data());
+    return it->second.run(static_cast<int>(av.size()), av.data());
+  }
+  if (trace_path.empty()) {
+    std::cerr << "swarmsight replay: a trace file or --bag is required\n" << app.help();
     return 2;
   }
 
