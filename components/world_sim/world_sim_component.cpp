@@ -295,6 +295,20 @@ class WorldSim : public Component {
     return true;
   }
 
+  /// Which readers are still missing (for the start-timeout message).
+  std::string readiness() const {
+    std::string out;
+    for (std::size_t i = 0; i < drones_.size(); ++i) {
+      const Drone& d = drones_[i];
+      if (d.vio_out->matched() < 1) out += "no VIO reader of drone " + std::to_string(i) + "; ";
+      if (d.path_out && d.path_out->matched() < 1) out += "no path reader of drone " + std::to_string(i) + "; ";
+      if (d.cloud_out && d.cloud_out->matched() < 1) out += "no obstacle reader of drone " + std::to_string(i) + "; ";
+    }
+    if (det_out_)
+      out += std::to_string(det_out_->matched()) + " of " + std::to_string(drones_.size()) + " detection readers";
+    return out;
+  }
+
   void tick() {
     const double w = wall();
     switch (phase_) {
@@ -308,8 +322,18 @@ class WorldSim : public Component {
           sample_metrics();
           publish_outputs();
         } else if (w - wait_start_ > params_.start_timeout_s) {
-          log()->error("the drones did not come up within {} s: not flying", params_.start_timeout_s);
+          const std::string why = "the drones did not come up within " + std::to_string(params_.start_timeout_s) +
+                                  " s (" + readiness() + ")";
+          log()->error("{}: not flying", why);
           phase_ = Phase::kDone;
+          // The launcher waits for the result file: tell it at once instead of letting it time out.
+          if (!params_.result.empty()) {
+            try {
+              sim::write_json_atomically(params_.result, nlohmann::json{{"error", why}});
+            } catch (const std::exception& e) {
+              log()->error("{}", e.what());
+            }
+          }
         }
         return;
       }

@@ -14,3 +14,12 @@ swarmsight_add_gtest(NAME launch_test
 if(TARGET launch_test)
   add_dependencies(launch_test swarmsight)
 endif()
+
+swarmsight_add_gtest(NAME world_sim_component_test
+  SOURCES world_sim_component_test.cpp
+  LIBS swarmsight_test_support nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 120)
+if(TARGET world_sim_component_test)
+  add_dependencies(world_sim_component_test swarmsight)
+endif()

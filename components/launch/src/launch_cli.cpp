@@ -173,8 +173,17 @@ class Launcher {
     if (done) {
       try {
         std::ifstream f(result);
-        run.report = sim::mode_report_from_json(nlohmann::json::parse(f), result);
-        run.ok = !failed;
+        const nlohmann::json j = nlohmann::json::parse(f);
+        if (j.contains("error")) {
+          // The simulator gave up (e.g. the drones never came up).
+          failures_.push_back({{"mode", mode}, {"process", "sim"}, {"end", "error: " + j["error"].get<std::string>()},
+                               {"log", (dir / "sim.log").string()}});
+          std::fprintf(stderr, "[launch] %s: the simulator gave up: %s\n", mode.c_str(),
+                       j["error"].get<std::string>().c_str());
+        } else {
+          run.report = sim::mode_report_from_json(j, result);
+          run.ok = !failed;
+        }
       } catch (const std::exception& e) {
         failures_.push_back({{"mode", mode}, {"process", "sim"}, {"end", std::string("bad result: ") + e.what()}});
       }

@@ -1,0 +1,125 @@
+// The world_sim DDS component in a real sim container, with the test's own
+// participant standing in for the drones: what it publishes (clock, VIO,
+// ground truth, detections), that a correction on ~/odometry moves what the
+// drone flies on, and that it gives up with an error when no drone comes up.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "container_test.hpp"
+
+namespace swarmsight {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using runtime::QosPreset;
+
+class WorldSimComponent : public testing::ContainerTest {
+ protected:
+  std::string sim_config(const std::string& mode, double start_timeout_s) {
+    result_ = dir_ + "/result.json";
+    return write_config("sim.yaml",
+                        "container: {use_sim_time: false, leader: \"off\", can_lead: false, status_period_s: 0, "
+                        "role: sim}\n"
+                        "dds: {transport: udp, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+                        "components:\n"
+                        "  - component: world_sim\n"
+                        "    params: {scenario: " + testing::source_dir() + "/config/scenarios/test_pair_short.yaml, "
+                        "mode: " + mode + ", speed: 4, progress_period_s: 1, drain_s: 0.2, start_timeout_s: " +
+                        std::to_string(start_timeout_s) + ", result: " + result_ + "}\n");
+  }
+  nlohmann::json result() { return nlohmann::json::parse(testing::read_file(result_)); }
+  std::string result_;
+};
+
+TEST_F(WorldSimComponent, GivesUpWithAnErrorWhenNoDroneComesUp) {
+  start_drone(0, sim_config("passive", 1.0));
+  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(result_); }, 20s)) << log_of(0);
+  const auto r = result();
+  ASSERT_TRUE(r.contains("error")) << r.dump();
+  EXPECT_NE(r["error"].get<std::string>().find("no VIO reader of drone 0"), std::string::npos) << r.dump();
+}
+
+TEST_F(WorldSimComponent, PublishesTheWorldAndFliesOnTheCorrection) {
+  testing::TestParticipant tp;
+  using Odom = nav_msgs::msg::Odometry;
+  testing::Probe<Odom> vio0(tp, "/drone_0/vio/odometry", QosPreset::kSensor);
+  testing::Probe<Odom> vio1(tp, "/drone_1/vio/odometry", QosPreset::kSensor);
+  testing::Probe<rosgraph_msgs::msg::Clock> clock(tp, runtime::topics::kClock, QosPreset::kClock);
+  testing::Probe<swarmsight_msgs::msg::DroneState> truth(tp, runtime::topics::kGroundTruth, QosPreset::kState);
+  // The simulator starts when the detections have one reader per drone: two probes stand in for two drones.
+  testing::Probe<swarmsight_msgs::msg::DetectionArray> det_a(tp, runtime::topics::kDetections, QosPreset::kEvent);
+  testing::Probe<swarmsight_msgs::msg::DetectionArray> det_b(tp, runtime::topics::kDetections, QosPreset::kEvent);
+  testing::Injector<Odom> corrected0(tp, "/drone_0/odometry", QosPreset::kSensor);
+  start_drone(0, sim_config("passive", 30.0));
+
+  // Drone 0's "corrector": its VIO back with p̂ = p_vio − d, d = 0.5 m along y.
+  const double d_y = 0.5;
+  size_t relayed = 0;
+  ASSERT_TRUE(testing::wait_until(
+      [&] {
+        const auto v = vio0.samples();
+        while (relayed < v.size()) {
+          Odom m = v[relayed++];
+          m.pose().pose().position().y(m.pose().pose().position().y() - d_y);
+          corrected0.publish(m);
+        }
+        return fs::exists(result_);
+      },
+      40s, 5ms))
+      << log_of(0);
+
+  const auto r = result();
+  ASSERT_FALSE(r.contains("error")) << r.dump();
+  EXPECT_EQ(r["mode"], "passive");
+  EXPECT_EQ(r["summary"]["samples"], 31);  // 3 s at 10 Hz, both ends
+  EXPECT_GT(r["extra"]["world_sim"]["corrections"].get<int>(), 100);
+  // The controller flew drone 0 on VIO − d: its estimate is d off its truth (VIO drift over 3 m is cm).
+  const auto& track0 = r["tracks"][0];
+  const double err_y = track0["p_true"].back()[1].get<double>() - track0["p_est"].back()[1].get<double>();
+  EXPECT_NEAR(err_y, d_y, 0.15);
+  const auto& track1 = r["tracks"][1];
+  EXPECT_NEAR(track1["p_true"].back()[1].get<double>() - track1["p_est"].back()[1].get<double>(), 0.0, 0.15);
+
+  // Sim time: /clock increasing to the end of the flight and beyond (drain).
+  const auto c = clock.samples();
+  ASSERT_FALSE(c.empty());
+  for (size_t i = 1; i < c.size(); ++i)
+    ASSERT_GE(runtime::from_msg_time(c[i].clock()), runtime::from_msg_time(c[i - 1].clock()));
+  EXPECT_GE(runtime::from_msg_time(c.back().clock()), 3.0);
+  // VIO at 200 Hz of sim time, frame drone_<i>/odom (best effort on loopback: most of 600 samples arrive).
+  for (auto* p : {&vio0, &vio1}) {
+    const auto v = p->samples();
+    EXPECT_GT(v.size(), 400u);
+    for (size_t i = 1; i < v.size(); ++i)
+      EXPECT_GT(runtime::from_msg_time(v[i].header().stamp()), runtime::from_msg_time(v[i - 1].header().stamp()));
+  }
+  EXPECT_EQ(vio1.samples().front().header().frame_id(), "drone_1/odom");
+  // Ground truth in "world" for both drones at >= 30 Hz.
+  std::set<uint32_t> ids;
+  size_t n0 = 0;
+  for (const auto& s : truth.samples()) {
+    EXPECT_EQ(s.header().frame_id(), "world");
+    ids.insert(s.drone_id());
+    n0 += s.drone_id() == 0;
+  }
+  EXPECT_EQ(ids, (std::set<uint32_t>{0, 1}));
+  EXPECT_GE(n0, 60u);
+  // Detections: one array per observer per frame (15 Hz), stamped at a VIO tick of the flight.
+  const auto dets = det_a.samples();
+  EXPECT_GT(dets.size(), 60u);
+  for (const auto& a : dets) {
+    EXPECT_LT(a.observer_id(), 2u);
+    const double t = runtime::from_msg_time(a.header().stamp());
+    EXPECT_NEAR(t * 200.0, std::round(t * 200.0), 1e-3);
+    for (const auto& d : a.detections()) EXPECT_EQ(d.target_id(), 1 - static_cast<int>(a.observer_id()));
+  }
+}
+
+}  // namespace
+}  // namespace swarmsight
