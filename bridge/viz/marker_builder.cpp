@@ -1,9 +1,8 @@
 #include "marker_builder.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <vector>
-
-#include <Eigen/Eigenvalues>
 
 namespace swarmsight::viz {
 
@@ -43,10 +42,14 @@ std_msgs::msg::ColorRGBA color(float r, float g, float b, float a) {
 
 const char* to_string(Input i) {
   switch (i) {
-    case Input::kAccepted: return "accepted";
-    case Input::kNonFinite: return "non_finite";
-    case Input::kBadCovariance: return "bad_covariance";
-    case Input::kStale: return "stale";
+    case Input::kAccepted:
+      return "accepted";
+    case Input::kNonFinite:
+      return "non_finite";
+    case Input::kBadCovariance:
+      return "bad_covariance";
+    case Input::kStale:
+      return "stale";
   }
   return "?";
 }

@@ -15,13 +15,12 @@
 //
 // Every ADD has `lifetime`, so markers of a drone that went silent (or of a
 // bridge that stopped) vanish from rviz2 by themselves.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
 #include <set>
 #include <string>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/msgs.hpp"

@@ -46,7 +46,8 @@ TEST(Remap, BadTargetNamesTheKeyAndTheRule) {
 }
 
 TEST(Remap, BadKeyIsAnError) {
-  EXPECT_THAT(error_of(R"({remap: {"vio odometry": "/a"}})"), HasSubstr("remap: key 'vio odometry' is not a topic name"));
+  EXPECT_THAT(error_of(R"({remap: {"vio odometry": "/a"}})"),
+              HasSubstr("remap: key 'vio odometry' is not a topic name"));
 }
 
 TEST(Remap, TargetMustBeAString) {
@@ -61,7 +62,8 @@ TEST(Remap, SameTopicTwiceIsAnError) {
 }
 
 TEST(Remap, RealDroneConfigParses) {
-  const auto c = ContainerConfig::from_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/containers/drone_real.yaml", 2);
+  const auto c =
+      ContainerConfig::from_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/containers/drone_real.yaml", 2);
   EXPECT_EQ(c.remap.count("/drone_2/vio/odometry"), 1u);
   EXPECT_EQ(c.remap.count("/drone_2/yaw_command"), 1u);
   EXPECT_FALSE(c.components.empty());

@@ -11,9 +11,7 @@ namespace {
 
 using runtime::QosPreset;
 
-double wall_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double wall_now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 class RemapDds : public ContainerTest {};
 
@@ -77,10 +75,11 @@ components: []
 // The container a user runs on a real drone loads every component, and every
 // flight-stack port follows its remap (what --list-ports prints is the real name).
 TEST_F(RemapDds, RealDroneContainerLoadsWithTheStacksTopicNames) {
-  const size_t idx = group_.spawn("drone_2",
-                                  {swarmsight_binary(), "container", "--drone-id", "2", "--config",
-                                   source_dir() + "/config/containers/drone_real.yaml", "--list-ports", "--duration", "1"},
-                                  {}, dir_ + "/drone_2.log");
+  const size_t idx =
+      group_.spawn("drone_2",
+                   {swarmsight_binary(), "container", "--drone-id", "2", "--config",
+                    source_dir() + "/config/containers/drone_real.yaml", "--list-ports", "--duration", "1"},
+                   {}, dir_ + "/drone_2.log");
   ASSERT_TRUE(wait_until(
       [&] {
         group_.poll();

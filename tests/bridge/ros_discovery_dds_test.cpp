@@ -3,12 +3,11 @@
 // endpoints that DDS discovery reports for the same container.
 #include <gtest/gtest.h>
 
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <map>
 #include <mutex>
 #include <set>
-
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "container_test.hpp"
 #include "swarmsight/runtime/ros_discovery.hpp"

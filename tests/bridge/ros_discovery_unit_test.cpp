@@ -1,8 +1,7 @@
 // ros_discovery_info content: GID layout and node lists.
-#include <gtest/gtest.h>
-
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
+#include <gtest/gtest.h>
 
 #include "swarmsight/runtime/ros_discovery.hpp"
 

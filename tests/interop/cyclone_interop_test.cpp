@@ -13,8 +13,8 @@
 namespace swarmsight::testing {
 namespace {
 
-using ::testing::HasSubstr;
 using runtime::QosPreset;
+using ::testing::HasSubstr;
 
 class CycloneInterop : public ContainerTest {
  protected:

@@ -24,9 +24,9 @@ int main(int argc, char** argv) {
   const double seconds = atof(argv[3]);
 
   dds_entity_t p = check_entity(dds_create_participant(domain, NULL, NULL), "create_participant");
-  dds_topic_descriptor_t desc = ros2_descriptor(
-      &swarmsight_msgs_msg_DroneState_desc,
-      idlc_name ? swarmsight_msgs_msg_DroneState_desc.m_typename : "swarmsight_msgs::msg::dds_::DroneState_");
+  dds_topic_descriptor_t desc =
+      ros2_descriptor(&swarmsight_msgs_msg_DroneState_desc, idlc_name ? swarmsight_msgs_msg_DroneState_desc.m_typename
+                                                                      : "swarmsight_msgs::msg::dds_::DroneState_");
   dds_entity_t topic = check_entity(dds_create_topic(p, &desc, "rt/swarm/states", NULL, NULL), "create_topic");
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);

@@ -2,9 +2,9 @@
 // and their DELETE, formation lines, stale drones, bad input.
 #include "marker_builder.hpp"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace swarmsight::viz {
 namespace {

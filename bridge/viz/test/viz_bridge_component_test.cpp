@@ -36,8 +36,8 @@ components:
   Injector<swarmsight_msgs::msg::DriftEstimate> drift(tp, "/swarm/drift", QosPreset::kReliableState);
   Injector<swarmsight_msgs::msg::ObservationTask> tasks(tp, "/swarm/observation_tasks", QosPreset::kCommand);
   Injector<swarmsight_msgs::msg::TaskStatus> status(tp, "/swarm/task_status", QosPreset::kEvent);
-  Probe<vm::MarkerArray> rviz(tp, "/swarm/markers", QosPreset::kViz);        // reliable
-  Probe<vm::MarkerArray> echo(tp, "/swarm/markers", QosPreset::kStatus);     // best effort
+  Probe<vm::MarkerArray> rviz(tp, "/swarm/markers", QosPreset::kViz);     // reliable
+  Probe<vm::MarkerArray> echo(tp, "/swarm/markers", QosPreset::kStatus);  // best effort
   start_drone(0, cfg);
   ASSERT_TRUE(wait_until([&] { return tasks.matched() == 1 && status.matched() == 1 && drift.matched() == 1; },
                          std::chrono::seconds(10)))

@@ -14,14 +14,14 @@
 // ROS 2 Iron, Jazzy, Kilted and Rolling define it. Humble's Gid is 24 bytes
 // (GUID + 8 zero bytes) under the same type name, so Humble's tools cannot
 // decode it (docs/ros2.md, "ros_discovery_info").
-#include <string>
-#include <vector>
+#include <fastdds/rtps/common/Guid.h>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastdds/rtps/common/Guid.h>
+#include <string>
+#include <vector>
 
 #include "swarmsight/msgs.hpp"
 
