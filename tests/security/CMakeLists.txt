@@ -9,7 +9,7 @@ swarmsight_add_gtest(NAME security_config_test
   LIBS swarmsight_test_support)
 swarmsight_add_gtest(NAME security_test
   SOURCES security_test.cpp
-  LIBS swarmsight_test_support
+  LIBS swarmsight_test_support swarmsight_bag
   LABELS integration
   TIMEOUT 180)
 if(TARGET security_test)

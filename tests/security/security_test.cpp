@@ -14,8 +14,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
+#include <map>
 
 #include "container_test.hpp"
+#include "swarmsight/bag/bag.hpp"
 
 namespace swarmsight {
 namespace {
@@ -75,11 +78,11 @@ class Security : public testing::ContainerTest {
     creds_ = testing::temp_dir("security_credentials");
     const std::string script = testing::source_dir() + "/scripts/make_security.sh";
     const auto t0 = std::chrono::steady_clock::now();
-    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' > " + creds_ + "/make_sec.log 2>&1").c_str()) == 0 &&
+    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' --tools recorder > " + creds_ + "/make_sec.log 2>&1").c_str()) == 0 &&
                  // Another CA, the same subject names: a valid-looking drone_9 the swarm must not trust.
                  std::system((script + " " + creds_ + "/rogue --drones 9 --ca-name 'rogue CA' > " + creds_ +
                               "/make_rogue.log 2>&1").c_str()) == 0;
-    std::printf("[security_test] credentials for 4 identities and 2 CAs in %.1f s\n",
+    std::printf("[security_test] credentials for 5 identities and 2 CAs in %.1f s\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   void SetUp() override {
@@ -235,6 +238,53 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetecti
   EXPECT_EQ(rogue_states.samples().size(), 0u) << "another CA's participant received swarm states";
   EXPECT_EQ(plain_inject.matched(), 0u) << "the plain writer matched a secure reader";
   EXPECT_EQ(rogue_inject.matched(), 0u) << "the rogue writer matched a secure reader";
+}
+
+TEST_F(Security, ASecureRecorderRecordsTheSwarmAndAPlainRecorderGetsNothing) {
+  start_swarm();
+  // The recorder's identity "recorder" (a tool: may subscribe to everything).
+  std::string dds = secure_dds();
+  for (const char* f : {"cert.pem", "key.pem", "permissions.p7s"}) {
+    const std::string from = std::string("drone_{id}/") + f, to = std::string("recorder/") + f;
+    dds.replace(dds.find(from), from.size(), to);
+  }
+  const std::string rec_cfg = write_config("recorder.yaml", dds);
+  auto record = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> argv = {testing::swarmsight_binary(), "record", "--out", dir_ + "/" + name,
+                                     "--duration", "4", "-q"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return group_.spawn(name, argv, {}, dir_ + "/" + name + ".log");
+  };
+  // Both record the same 4 s: the secure one is the positive control of the plain one.
+  const size_t secure = record("secure_bag", {"--config", rec_cfg});
+  const size_t plain = record("plain_bag", {});
+  ASSERT_TRUE(testing::wait_until(
+      [&] {
+        group_.poll();
+        return !group_.children()[secure].running && !group_.children()[plain].running;
+      },
+      30s));
+  ASSERT_EQ(group_.children()[secure].exit_code, 0) << testing::read_file(dir_ + "/secure_bag.log");
+  ASSERT_EQ(group_.children()[plain].exit_code, 0) << testing::read_file(dir_ + "/plain_bag.log");
+  auto states_in = [](const std::string& bag_dir) {
+    std::map<uint32_t, size_t> per_drone;
+    bag::BagReader(bag_dir).for_each({runtime::topics::kStates}, [&](const bag::BagMessage& m) {
+      DroneState s;
+      swarmsight_msgs::msg::DroneStatePubSubType t;
+      eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<uint32_t>(m.data.size()));
+      std::memcpy(p.data, m.data.data(), m.data.size());
+      p.length = static_cast<uint32_t>(m.data.size());
+      if (t.deserialize(&p, &s)) ++per_drone[s.drone_id()];
+      return true;
+    });
+    return per_drone;
+  };
+  const auto got = states_in(dir_ + "/secure_bag");
+  EXPECT_GT(got.count(1) ? got.at(1) : 0, 20u) << "the secure recorder decrypts and stores drone 1's states";
+  EXPECT_GT(got.count(2) ? got.at(2) : 0, 20u);
+  EXPECT_TRUE(states_in(dir_ + "/plain_bag").empty()) << "a plain recorder stored swarm states";
+  std::printf("[security_test] secure recorder: %zu + %zu states of drones 1 and 2 in 4 s; plain recorder: 0\n",
+              got.count(1) ? got.at(1) : 0, got.count(2) ? got.at(2) : 0);
 }
 
 TEST_F(Security, AContainerWithAMissingCredentialFileStopsWithTheKeyAndPath) {

@@ -130,6 +130,9 @@ int run_record(int argc, char** argv) {
   } catch (const params::ParamError& e) {
     std::fprintf(stderr, "swarmsight record: %s\n", e.what());
     return 2;
+  } catch (const BagError& e) {  // the --out folder is not usable
+    std::fprintf(stderr, "swarmsight record: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarmsight record: %s\n", e.what());
     return 1;
