@@ -13,7 +13,10 @@ set(cyclone_idls
   builtin_interfaces/msg/Time std_msgs/msg/Header
   geometry_msgs/msg/Point geometry_msgs/msg/Quaternion geometry_msgs/msg/Pose geometry_msgs/msg/Vector3
   geometry_msgs/msg/PoseWithCovariance geometry_msgs/msg/Twist geometry_msgs/msg/TwistWithCovariance
-  nav_msgs/msg/Odometry swarmsight_msgs/msg/DroneState)
+  nav_msgs/msg/Odometry swarmsight_msgs/msg/DroneState
+  std_msgs/msg/ColorRGBA builtin_interfaces/msg/Duration sensor_msgs/msg/CompressedImage
+  visualization_msgs/msg/UVCoordinate visualization_msgs/msg/MeshFile visualization_msgs/msg/Marker
+  visualization_msgs/msg/MarkerArray)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
 set(cyclone_sources)
 foreach(t ${cyclone_idls})
@@ -36,7 +39,7 @@ target_link_libraries(swarmsight_cyclone_types PUBLIC CycloneDDS::ddsc)
 target_compile_options(swarmsight_cyclone_types PRIVATE -w)
 
 set(cyclone_bin ${CMAKE_BINARY_DIR}/tests/interop_bin)
-foreach(prog cyclone_states_pub cyclone_odometry_sub)
+foreach(prog cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub)
   add_executable(${prog} ${prog}.c)
   target_link_libraries(${prog} PRIVATE swarmsight_cyclone_types)
   set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${cyclone_bin})
@@ -50,6 +53,6 @@ swarmsight_add_gtest(NAME cyclone_interop_test
 if(TARGET cyclone_interop_test)
   target_compile_definitions(cyclone_interop_test PRIVATE
     CYCLONE_BIN_DIR="${cyclone_bin}" CYCLONE_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclone_loopback.xml")
-  add_dependencies(cyclone_interop_test cyclone_states_pub cyclone_odometry_sub swarmsight
-    swarmsight_component_localization_corrector)
+  add_dependencies(cyclone_interop_test cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub swarmsight
+    swarmsight_component_localization_corrector swarmsight_component_viz_bridge)
 endif()

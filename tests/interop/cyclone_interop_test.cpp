@@ -164,5 +164,48 @@ components:
   EXPECT_THAT(out, HasSubstr("stamp=1."));
 }
 
+// rviz2 with rmw_cyclonedds, in effect: a reliable Cyclone reader decodes the viz
+// bridge's MarkerArray (nested sequences, strings, the Marker's every field).
+TEST_F(CycloneInterop, CycloneDecodesTheVizBridgesMarkerArray) {
+  const auto cfg = write_config("viz.yaml", R"(
+container: {leader: "off", status_period_s: 0, role: tool}
+components:
+  - component: viz_bridge
+    params: {rate_hz: 10}
+)");
+  TestParticipant tp;
+  Injector<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, QosPreset::kState);
+  Injector<swarmsight_msgs::msg::DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  start_drone(0, cfg);
+  ASSERT_TRUE(wait_until([&] { return drift.matched() == 1; }, std::chrono::seconds(10))) << log_of(0);
+  swarmsight_msgs::msg::DriftEstimate e;
+  swarmsight_msgs::msg::DroneDrift dd;
+  dd.drone_id(3);
+  dd.drift().y(0.5);
+  dd.covariance() = {0.01, 0, 0, 0, 0.04, 0, 0, 0, 0.09};
+  e.drifts().push_back(dd);
+  drift.publish(e);
+  const size_t sub = start_cyclone("cyclone_markers_sub", {std::to_string(unique_domain()), "15"}, "markers.log");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        swarmsight_msgs::msg::DroneState s;
+        s.drone_id(3);
+        s.pose().position().x(1.0);
+        s.pose().position().y(2.0);
+        s.pose().position().z(1.5);
+        s.pose().orientation().w(1.0);
+        states.publish(s);
+        return ended(sub);
+      },
+      std::chrono::seconds(20)));
+  const std::string out = read_file(dir_ + "/markers.log");
+  ASSERT_EQ(group_.children()[sub].exit_code, 0) << out << log_of(0);
+  // Ellipsoid at the corrected position (y 2.0 - 0.5), diameters 2 sqrt(7.815 λ), ascending.
+  EXPECT_THAT(out, HasSubstr("ns=swarmsight/ellipsoid id=3 type=2 action=0 frame=swarm/odom pos=1.0000 1.5000 1.5000 "
+                             "scale=0.5591 1.1182 1.6773 lifetime=1.000000000"));
+  EXPECT_THAT(out, HasSubstr("ns=swarmsight/label id=3 type=9"));
+  EXPECT_THAT(out, HasSubstr("text=drone_3"));
+}
+
 }  // namespace
 }  // namespace swarmsight::testing
