@@ -4,6 +4,7 @@
 //   in:  ~/camera/depth/image_raw    sensor_msgs/Image               [sensor]  32FC1 [m] or 16UC1 [mm], 0 = invalid
 //   in:  ~/camera/gray/image_raw     sensor_msgs/Image               [sensor]  mono8, same stamp as its depth image
 //   in:  ~/camera/depth/camera_info  sensor_msgs/CameraInfo          [sensor]  latest one is used
+//   in:  /swarm/states               swarmsight_msgs/DroneState      [state]   only with association_prior: states
 //   out: /swarm/detections           swarmsight_msgs/DetectionArray  [event]   only frames with >= 1 detection
 //   @endcomponent
 //
@@ -22,7 +23,10 @@
 // frame; they are published with header.stamp = the IMAGE stamp (the drift
 // filter looks up the odometry at that time), frame_id "drone_<id>/base_link",
 // observer_id = this drone, target_id -1 (anonymous: the image cannot tell
-// drones apart; association with the shared odometry is downstream).
+// drones apart; association with the shared odometry is downstream), or,
+// with `association_prior: states`, the id of the drone whose shared VIO
+// state predicts it (predict_targets + associate_detections: each drone's
+// latest /swarm/states sample moved to the image stamp; unmatched stay -1).
 //
 // Every rejected frame is a drop(reason) (counted on /swarm/status as
 // "drop.<reason>"); see docs/perception.md, "Component", for the list. A YOLO
@@ -30,7 +34,9 @@
 // container reports a load error naming the path and the reason.
 #include <algorithm>
 #include <atomic>
+#include <map>
 
+#include "swarmsight/perception/association.hpp"
 #include "swarmsight/perception/drone_detector.hpp"
 #include "swarmsight/perception/drone_detector_component_params.hpp"
 #include "swarmsight/perception/image_view.hpp"
@@ -63,6 +69,10 @@ class DroneDetectorComponent : public Component {
                                            [this](const Image& m, const MessageInfo&) { on_gray(m); });
     // Expiry is checked on arrivals too; the timer covers a stream that stopped.
     create_timer(std::max(0.01, params_.pair_timeout_s / 4.0), [this] { expire_unpaired(); });
+    if (params_.association_prior == "states")
+      states_sub_ = create_subscription<swarmsight_msgs::msg::DroneState>(
+          topics::kStates, QosPreset::kState,
+          [this](const swarmsight_msgs::msg::DroneState& m, const MessageInfo&) { on_state(m); });
     log()->info("backend {} ({} gray), pairing timeout {} s, buffer {} frames", detector_.backend().name(),
                 detector_.backend().uses_gray() ? "uses" : "ignores", params_.pair_timeout_s,
                 params_.pair_buffer_frames);
@@ -77,6 +87,7 @@ class DroneDetectorComponent : public Component {
             {"frames_with_detections", stats_.with_detections},
             {"boxes", stats_.boxes},
             {"detections", stats_.detections},
+            {"detections_with_id", stats_.with_id},
             {"arrays_published", out_->published()}};
   }
   std::string summary() const override {
@@ -89,6 +100,24 @@ class DroneDetectorComponent : public Component {
  private:
   static int64_t stamp_ns(const Image& m) {
     return static_cast<int64_t>(m.header().stamp().sec()) * 1000000000LL + m.header().stamp().nanosec();
+  }
+
+  void on_state(const swarmsight_msgs::msg::DroneState& m) {
+    perception::SharedState s;
+    s.id = static_cast<int>(m.drone_id());
+    s.t = from_msg_time(m.header().stamp());
+    const auto& p = m.pose().position();
+    const auto& q = m.pose().orientation();
+    s.p_WB = Eigen::Vector3d(p.x(), p.y(), p.z());
+    const Eigen::Quaterniond q_WB(q.w(), q.x(), q.y(), q.z());
+    s.v_WB = Eigen::Vector3d(m.velocity().x(), m.velocity().y(), m.velocity().z());
+    if (!s.p_WB.allFinite() || !s.v_WB.allFinite() || !q_WB.coeffs().allFinite() || q_WB.norm() < 0.5 ||
+        m.drone_id() > 100000)
+      return drop("bad_state", "shared state of drone " + std::to_string(m.drone_id()) + " with NaN/Inf or a bad id");
+    s.R_WB = q_WB.normalized().toRotationMatrix();
+    auto it = states_.find(s.id);
+    if (it != states_.end() && s.t < it->second.t) return;  // an older sample of a keep-last topic: not news
+    states_[s.id] = s;
   }
 
   void on_info(const CameraInfo& m) {
@@ -187,6 +216,18 @@ class DroneDetectorComponent : public Component {
     if (r.detections.empty()) return;
     ++stats_.with_detections;
     stats_.detections += r.detections.size();
+    if (params_.association_prior == "states") {
+      std::vector<perception::SharedState> states;
+      states.reserve(states_.size());
+      for (const auto& [id, st] : states_) states.push_back(st);
+      std::vector<perception::Detection> dets = r.detections;
+      const auto preds = perception::predict_targets(states, static_cast<int>(drone_id()),
+                                                     from_msg_time(depth_msg.header().stamp()),
+                                                     params_.association_sigma, params_.association_max_age);
+      const auto a = perception::associate_detections(dets, preds, params_.detector.association);
+      stats_.with_id += static_cast<uint64_t>(a.assigned);
+      return publish(depth_msg, dets);
+    }
     publish(depth_msg, r.detections);
   }
 
@@ -216,7 +257,8 @@ class DroneDetectorComponent : public Component {
   }
 
   struct Stats {
-    std::atomic<uint64_t> paired{0}, depth_only{0}, processed{0}, with_detections{0}, boxes{0}, detections{0};
+    std::atomic<uint64_t> paired{0}, depth_only{0}, processed{0}, with_detections{0}, boxes{0}, detections{0},
+        with_id{0};
   };
 
   perception::DroneDetectorComponentParams params_;
@@ -233,6 +275,8 @@ class DroneDetectorComponent : public Component {
   std::shared_ptr<Subscription<CameraInfo>> info_sub_;
   std::shared_ptr<Subscription<Image>> depth_sub_;
   std::shared_ptr<Subscription<Image>> gray_sub_;
+  std::shared_ptr<Subscription<swarmsight_msgs::msg::DroneState>> states_sub_;
+  std::map<int, perception::SharedState> states_;  ///< latest shared state per drone
 };
 
 }  // namespace swarmsight::components

@@ -1,6 +1,7 @@
 #include "swarmsight/perception/association.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 
 #include <Eigen/Cholesky>
@@ -43,6 +44,26 @@ AssociationStats associate_detections(std::vector<Detection>& detections,
   }
   s.unassigned = static_cast<int>(detections.size()) - s.assigned;
   return s;
+}
+
+std::vector<TargetPrediction> predict_targets(const std::vector<SharedState>& states, int observer, double t,
+                                              double sigma, double max_age) {
+  std::vector<TargetPrediction> out;
+  const SharedState* own = nullptr;
+  for (const auto& s : states)
+    if (s.id == observer) own = &s;
+  if (!own || !(std::abs(t - own->t) <= max_age)) return out;
+  const Eigen::Vector3d p_WB = own->p_WB + own->v_WB * (t - own->t);
+  const Eigen::Matrix3d R_BW = own->R_WB.transpose();
+  for (const auto& s : states) {
+    if (s.id == observer || !(std::abs(t - s.t) <= max_age)) continue;
+    TargetPrediction p;
+    p.id = s.id;
+    p.p_BT_B = R_BW * (s.p_WB + s.v_WB * (t - s.t) - p_WB);
+    p.cov_B = Eigen::Matrix3d::Identity() * sigma * sigma;
+    out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace swarmsight::perception

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 namespace swarmsight::perception {
 namespace {
 
@@ -47,6 +49,37 @@ TEST(AssociateDetections, SkipsAndCountsNonFinitePredictions) {
       sut, {predicted(1, {std::nan(""), 0.0, 0.0}), predicted(2, {2.0, 0.1, 0.0})}, AssociationParams{});
   EXPECT_EQ(stats.invalid_predictions, 1);
   EXPECT_EQ(sut[0].target_id, 2);
+}
+
+SharedState shared(int id, double t, Eigen::Vector3d p, double yaw = 0.0, Eigen::Vector3d v = Eigen::Vector3d::Zero()) {
+  SharedState s;
+  s.id = id;
+  s.t = t;
+  s.p_WB = p;
+  s.R_WB = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.v_WB = v;
+  return s;
+}
+
+TEST(PredictTargets, RelativePositionsInTheObserversBodyFrameAtTheImageTime) {
+  // Observer 1 yawed 90 deg at (1, 1, 1.5); drone 2 at (1, 3, 1.5) sampled
+  // 0.1 s before the image while flying +x at 1 m/s: at the image it is 2 m
+  // ahead and 0.1 m to the right of the observer.
+  const auto sut = predict_targets({shared(1, 10.0, {1, 1, 1.5}, M_PI / 2), shared(2, 9.9, {1, 3, 1.5}, 0.0, {1, 0, 0})},
+                                   1, 10.0, 0.5, 0.5);
+  ASSERT_EQ(sut.size(), 1u);
+  EXPECT_EQ(sut[0].id, 2);
+  EXPECT_TRUE(sut[0].p_BT_B.isApprox(Eigen::Vector3d(2.0, -0.1, 0.0), 1e-9)) << sut[0].p_BT_B.transpose();
+  EXPECT_TRUE(sut[0].cov_B.isApprox(0.25 * Eigen::Matrix3d::Identity()));
+}
+
+TEST(PredictTargets, NothingWithoutAFreshOwnStateAndStaleOthersAreSkipped) {
+  EXPECT_TRUE(predict_targets({shared(2, 10.0, {1, 0, 0})}, 1, 10.0, 0.5, 0.5).empty());
+  EXPECT_TRUE(predict_targets({shared(1, 9.0, {0, 0, 0}), shared(2, 10.0, {1, 0, 0})}, 1, 10.0, 0.5, 0.5).empty());
+  const auto sut = predict_targets({shared(1, 10.0, {0, 0, 0}), shared(2, 9.0, {1, 0, 0}), shared(3, 10.2, {2, 0, 0})},
+                                   1, 10.0, 0.5, 0.5);
+  ASSERT_EQ(sut.size(), 1u);
+  EXPECT_EQ(sut[0].id, 3);
 }
 
 }  // namespace

@@ -248,6 +248,55 @@ TEST_F(DroneDetectorComponent, RenderedImagesInDetectionsAtTheImageStampOut) {
   EXPECT_EQ(counter(st, "detections"), 2 * static_cast<int64_t>(received.size())) << describe(st);
 }
 
+TEST_F(DroneDetectorComponent, WithTheStatesPriorEachDetectionCarriesTheIdOfTheDroneItIs) {
+  start("{association_prior: states}");
+  Wires w;
+  testing::Injector<swarmsight_msgs::msg::DroneState> states(w.tp, runtime::topics::kStates,
+                                                             runtime::QosPreset::kState);
+  ASSERT_TRUE(testing::wait_until([&] { return w.matched() && states.matched() > 0; }, 15s)) << log();
+  // VIO = truth here (no drift): the shared states of drones 3 (observer), 1, 2 at each image stamp.
+  auto publish_states = [&](double t) {
+    for (const auto& d : scene_.drones) {
+      swarmsight_msgs::msg::DroneState s;
+      s.header().stamp(runtime::to_msg_time(t));
+      s.drone_id(static_cast<uint32_t>(d.id));
+      s.pose().position().x(d.p_WD.x());
+      s.pose().position().y(d.p_WD.y());
+      s.pose().position().z(d.p_WD.z());
+      const Eigen::Quaterniond q(d.id == static_cast<int>(kObserver) ? R_WB_ : d.R_WD);
+      s.pose().orientation().w(q.w());
+      s.pose().orientation().x(q.x());
+      s.pose().orientation().y(q.y());
+      s.pose().orientation().z(q.z());
+      states.publish(s);
+    }
+  };
+  FrameOptions o;
+  o.info = renderer_.intrinsics();
+  auto with_ids = [&] {
+    size_t n = 0;
+    for (const auto& a : w.detections.samples())
+      n += std::all_of(a.detections().begin(), a.detections().end(), [](const auto& d) { return d.target_id() >= 0; });
+    return n;
+  };
+  bool ok = false;
+  for (int i = 0; i < 80 && !ok; ++i) {
+    publish_states(t_ + 1.0 / 15.0);
+    send_frame(w, o);
+    ok = testing::wait_until([&] { return with_ids() >= 2; }, 300ms);
+  }
+  ASSERT_TRUE(ok) << log();
+  for (const auto& a : w.detections.samples()) {
+    for (const auto& d : a.detections()) {
+      if (d.target_id() < 0) continue;  // an image before the first states arrived
+      const Eigen::Vector3d p(d.position_body().x(), d.position_body().y(), d.position_body().z());
+      ASSERT_TRUE(d.target_id() == 1 || d.target_id() == 2) << d.target_id();
+      EXPECT_LT((p - truth_B_[d.target_id() - 1]).norm(), tolerance(truth_B_[d.target_id() - 1].norm()))
+          << "drone " << d.target_id() << " detected at " << p.transpose();
+    }
+  }
+}
+
 TEST_F(DroneDetectorComponent, WrongSizeCameraInfoGivesNoDetectionsAndIsReportedOnStatus) {
   start("{}");
   Wires w;

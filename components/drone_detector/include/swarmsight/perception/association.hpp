@@ -44,4 +44,22 @@ struct AssociationStats {
 AssociationStats associate_detections(std::vector<Detection>& detections,
                                       const std::vector<TargetPrediction>& predictions, const AssociationParams& p);
 
+/// One drone's shared VIO state (as on /swarm/states): pose of B in its W.
+struct SharedState {
+  int id = 0;
+  double t = 0.0;  ///< [s]
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();  ///< [m/s]
+};
+
+/// Where every other drone is expected in observer B's body frame at time t,
+/// from the shared VIO states moved to t with their velocities:
+/// p_BT_B = R_WB^T (p_WT(t) - p_WB(t)). The VIO frames all start aligned, so
+/// the error is the two drones' relative drift: cov = sigma^2 I. No
+/// predictions without an observer state within max_age of t; other states
+/// farther than max_age from t are skipped.
+std::vector<TargetPrediction> predict_targets(const std::vector<SharedState>& states, int observer, double t,
+                                              double sigma, double max_age);
+
 }  // namespace swarmsight::perception

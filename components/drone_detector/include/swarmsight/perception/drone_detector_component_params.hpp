@@ -5,6 +5,7 @@
 // camera mount and the depth/gray pairing). One flat YAML map, one visit(),
 // so an unknown key is an error like everywhere else.
 #include <array>
+#include <string>
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/perception/camera_model.hpp"
@@ -19,6 +20,11 @@ struct DroneDetectorComponentParams {
   std::array<double, 3> p_BC{0.08, 0.0, 0.02};  ///< [m]
   double pair_timeout_s = 0.2;  ///< [s] 3 frames at 15 Hz
   int pair_buffer_frames = 5;   ///< [1]
+  /// none: anonymous detections; states: ids from the shared states on
+  /// /swarm/states (association prior, associate_detections).
+  std::string association_prior = "none";
+  double association_sigma = 0.5;    ///< [m] per-axis std of a predicted relative position (relative VIO drift)
+  double association_max_age = 0.5;  ///< [s] states farther than this from the image stamp are not used
 
   template <class V>
   void visit(V& v) {
@@ -29,6 +35,12 @@ struct DroneDetectorComponentParams {
       "how long a depth (gray) image waits for the gray (depth) image with the same stamp", params::range(0.001, 10.0));
     v("pair_buffer_frames", pair_buffer_frames, "1", "images per stream kept while waiting for their partner",
       params::range(1, 100));
+    v("association_prior", association_prior, "", "where target ids come from (none = anonymous)",
+      params::one_of({"none", "states"}));
+    v("association_sigma", association_sigma, "m", "per-axis std of a predicted relative position",
+      params::positive());
+    v("association_max_age", association_max_age, "s", "shared states this far from the image stamp are not used",
+      params::positive());
   }
   void check(params::Validator& v) const { detector.check(v); }
 
