@@ -145,5 +145,38 @@ components:
   dds::DomainParticipantFactory::get_instance()->delete_participant(p);
 }
 
+// The publisher writes again only when the content changed; a reader keeps the latest.
+TEST(RosDiscoveryPublisher, RepublishesOnlyOnChange) {
+  unique_domain();
+  TestParticipant writer_side("discovery_writer");
+  TestParticipant reader_side("discovery_reader");
+  runtime::RosDiscoveryPublisher pub(writer_side.publisher(), writer_side.topics());
+  const auto p = writer_side.participant()->guid();
+  rtps::GUID_t w = p;
+  w.entityId = 0x00000103;
+  const auto one = runtime::make_participant_entities_info(p, {{"/drone_1", "a", {}, {w}}});
+  const auto two = runtime::make_participant_entities_info(p, {{"/drone_1", "a", {}, {w}}, {"/drone_1", "b", {}, {}}});
+  EXPECT_TRUE(pub.update(one));
+  EXPECT_FALSE(pub.update(one));
+  EXPECT_TRUE(pub.update(two));
+  EXPECT_EQ(pub.published(), 2u);
+  // Transient local, keep last 1: a reader joining now gets the latest content only.
+  dds::TypeSupport type(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType());
+  auto* topic = reader_side.topics().get(runtime::kRosDiscoveryTopic, type);
+  InfoReader listener;
+  auto* reader = reader_side.subscriber()->create_datareader(topic, runtime::ros_discovery_reader_qos(), &listener);
+  ASSERT_NE(reader, nullptr);
+  ASSERT_TRUE(wait_until([&] { return !listener.samples().empty(); }, std::chrono::seconds(10)));
+  // A new change reaches the matched reader live.
+  const auto three = runtime::make_participant_entities_info(p, {{"/drone_1", "c", {}, {}}});
+  EXPECT_TRUE(pub.update(three));
+  ASSERT_TRUE(wait_until([&] { return listener.samples().size() >= 2; }, std::chrono::seconds(10)));
+  const auto got = listener.samples();
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].node_entities_info_seq().size(), 2u);  // "two", not "one"
+  EXPECT_EQ(got[1].node_entities_info_seq()[0].node_name().to_string(), "c");
+  reader_side.subscriber()->delete_datareader(reader);
+}
+
 }  // namespace
 }  // namespace swarmsight::testing

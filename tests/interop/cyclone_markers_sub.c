@@ -37,11 +37,12 @@ int main(int argc, char** argv) {
       if (has_ellipsoid) {
         for (uint32_t i = 0; i < a->markers._length; ++i) {
           const visualization_msgs_msg_Marker* m = &a->markers._buffer[i];
-          printf("marker ns=%s id=%d type=%d action=%d frame=%s pos=%.4f %.4f %.4f scale=%.4f %.4f %.4f "
-                 "lifetime=%d.%09u points=%u text=%s\n",
-                 m->ns, m->id, m->type, m->action, m->header.frame_id, m->pose.position.x, m->pose.position.y,
-                 m->pose.position.z, m->scale.x, m->scale.y, m->scale.z, m->lifetime.sec, m->lifetime.nanosec,
-                 (unsigned)m->points._length, m->text);
+          printf(
+              "marker ns=%s id=%d type=%d action=%d frame=%s pos=%.4f %.4f %.4f scale=%.4f %.4f %.4f "
+              "lifetime=%d.%09u points=%u text=%s\n",
+              m->ns, m->id, m->type, m->action, m->header.frame_id, m->pose.position.x, m->pose.position.y,
+              m->pose.position.z, m->scale.x, m->scale.y, m->scale.z, m->lifetime.sec, m->lifetime.nanosec,
+              (unsigned)m->points._length, m->text);
         }
         fflush(stdout);
         dds_return_loan(r, samples, n);
