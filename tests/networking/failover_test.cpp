@@ -146,7 +146,14 @@ TEST_F(Failover, KilledAndRestartedFollowerRejoinsWithoutResettingTheOthers) {
   const uint64_t term = first->term();
   const uint32_t F = L == 4 ? 3 : 4;
   start_world();
-  ASSERT_TRUE(wait_until([&] { return status_->get(F, "localization_corrector", "drifts_accepted") > 10; }, 20s));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto d = last_drift();
+        return d && d->drifts().size() == 4 && max_abs_drift(*d) > 0.1 &&
+               status_->get(F, "localization_corrector", "drifts_accepted") > 10;
+      },
+      20s))
+      << "the filter did not get going";
 
   const DriftEstimate before = *last_drift();
   kill9(F);
