@@ -31,6 +31,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "swarmsight/perception/camera_renderer.hpp"
 #include "swarmsight/perception/camera_sim_component_params.hpp"
