@@ -156,6 +156,7 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   }
   world.stop();
   state.counters["p50_ms"] = percentile(lat_all, 0.5);
+  state.counters["p90_ms"] = percentile(lat_all, 0.90);
   state.counters["p99_ms"] = percentile(lat_all, 0.99);
   state.counters["max_ms"] = percentile(lat_all, 1.0);
   state.counters["first_reader_p50_ms"] = percentile(lat_first, 0.5);
