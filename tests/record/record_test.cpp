@@ -8,11 +8,10 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <yaml-cpp/yaml.h>
 
 #include <map>
-
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "container_test.hpp"
 #include "flight.hpp"
@@ -24,12 +23,12 @@ namespace swarmsight {
 namespace {
 
 using namespace std::chrono_literals;
-using ::testing::HasSubstr;
 using bag::testing::Flight;
 using runtime::QosPreset;
 using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
+using ::testing::HasSubstr;
 
 constexpr uint32_t kLeaderId = 7;
 
@@ -65,8 +64,8 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
       "    params: {q_distance: [0.004, 0.004, 0.001], q_time: [1.0e-5, 1.0e-5, 1.0e-6], drift_rate_hz: 50}\n");
   start_drone(kLeaderId, estimator_cfg);
   const std::string bag_dir = dir_ + "/flight_bag";
-  const size_t rec = group_.spawn("record", {testing::swarmsight_binary(), "record", "--out", bag_dir}, {},
-                                  dir_ + "/record.log");
+  const size_t rec =
+      group_.spawn("record", {testing::swarmsight_binary(), "record", "--out", bag_dir}, {}, dir_ + "/record.log");
   auto rec_log = [&] { return testing::read_file(dir_ + "/record.log"); };
 
   testing::TestParticipant tp;
@@ -100,7 +99,8 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
     o.pose().pose().position().x(f.p_vio(1, t).x());
     odom.publish(o);
     if (k > 0 && k % 10 == 0) {
-      const DetectionArray frame = f.frame((k / 10) % Flight::kN, t - 0.33, static_cast<uint64_t>(k), false, rng, nullptr);
+      const DetectionArray frame =
+          f.frame((k / 10) % Flight::kN, t - 0.33, static_cast<uint64_t>(k), false, rng, nullptr);
       sent_frames[frame.seq()] = bag::encode_cdr(frame);
       dets.publish(frame);
     }
@@ -141,8 +141,9 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   EXPECT_EQ(query(db, "SELECT schema_version, ros_distro FROM schema;"),
             (std::vector<std::vector<std::string>>{{"3", "humble"}}));
   std::map<std::string, std::vector<std::string>> topic;  // name -> type, format, qos, count
-  for (const auto& r : query(db, "SELECT name, type, serialization_format, offered_qos_profiles, (SELECT COUNT(*) "
-                                 "FROM messages WHERE messages.topic_id = topics.id) FROM topics;"))
+  for (const auto& r : query(db,
+                             "SELECT name, type, serialization_format, offered_qos_profiles, (SELECT COUNT(*) "
+                             "FROM messages WHERE messages.topic_id = topics.id) FROM topics;"))
     topic[r[0]] = {r[1], r[2], r[3], r[4]};
   for (const char* t : {"/swarm/states", "/swarm/detections", "/swarm/observation_tasks", "/swarm/task_status",
                         "/swarm/drift", "/swarm/leader", "/drone_1/odometry"})
@@ -151,7 +152,8 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   EXPECT_EQ(topic["/drone_1/odometry"][0], "nav_msgs/msg/Odometry") << "discovered through the glob";
   EXPECT_EQ(topic["/swarm/states"][1], "cdr");
   EXPECT_GT(std::stoul(topic["/drone_1/odometry"][3]), 0u);
-  // Offered QoS as the writers announced it: states best effort with a 0.5 s lifespan, drift reliable + transient local.
+  // Offered QoS as the writers announced it: states best effort with a 0.5 s lifespan, drift reliable + transient
+  // local.
   const YAML::Node sq = YAML::Load(topic["/swarm/states"][2]);
   ASSERT_TRUE(sq.IsSequence() && sq.size() >= 1) << topic["/swarm/states"][2];
   EXPECT_EQ(sq[0]["reliability"].as<int>(), 2);
@@ -168,10 +170,12 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
 
   // Payloads: byte for byte what the test published (encapsulation header included).
   size_t compared = 0, padded = 0;
-  for (const auto& r : query(db, "SELECT hex(data) FROM messages JOIN topics ON messages.topic_id = topics.id WHERE "
-                                 "topics.name = '/swarm/states' ORDER BY timestamp, messages.id;")) {
+  for (const auto& r : query(db,
+                             "SELECT hex(data) FROM messages JOIN topics ON messages.topic_id = topics.id WHERE "
+                             "topics.name = '/swarm/states' ORDER BY timestamp, messages.id;")) {
     std::vector<uint8_t> bytes;
-    for (size_t k = 0; k + 1 < r[0].size(); k += 2) bytes.push_back(static_cast<uint8_t>(std::stoi(r[0].substr(k, 2), nullptr, 16)));
+    for (size_t k = 0; k + 1 < r[0].size(); k += 2)
+      bytes.push_back(static_cast<uint8_t>(std::stoi(r[0].substr(k, 2), nullptr, 16)));
     DroneState s;
     ASSERT_TRUE(bag::decode_cdr(bytes, s));
     const auto it = sent_states.find({s.drone_id(), s.seq()});
@@ -212,15 +216,17 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   double diff = 0.0;
   ASSERT_EQ(live.drifts().size(), 3u);
   for (const auto& d : live.drifts())
-    diff = std::max(diff, (r.drift.at(d.drone_id()) -
-                           Eigen::Vector3d(d.drift().x(), d.drift().y(), d.drift().z())).cwiseAbs().maxCoeff());
+    diff = std::max(diff, (r.drift.at(d.drone_id()) - Eigen::Vector3d(d.drift().x(), d.drift().y(), d.drift().z()))
+                              .cwiseAbs()
+                              .maxCoeff());
   EXPECT_LT(diff, 1e-6) << "replayed drift vs the live leader's last estimate";
   ASSERT_TRUE(r.comparison);
   EXPECT_LT(r.comparison->final_max_abs_diff, 1e-6);
-  std::printf("[record_test] %zu states, %zu frames, %llu drift estimates recorded; replay vs live: %.3g m "
-              "(largest over the bag %.3g m)\n",
-              compared, frames, static_cast<unsigned long long>(r.comparison->recorded_estimates), diff,
-              r.comparison->max_abs_diff);
+  std::printf(
+      "[record_test] %zu states, %zu frames, %llu drift estimates recorded; replay vs live: %.3g m "
+      "(largest over the bag %.3g m)\n",
+      compared, frames, static_cast<unsigned long long>(r.comparison->recorded_estimates), diff,
+      r.comparison->max_abs_diff);
 
   // The CLI agrees (exit 0 within the tolerance, JSON on stdout).
   const size_t cli = group_.spawn("replay",
@@ -231,9 +237,9 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   EXPECT_EQ(group_.children()[cli].exit_code, 0) << testing::read_file(dir_ + "/replay.log");
   EXPECT_THAT(testing::read_file(dir_ + "/replay.log"), HasSubstr("\"updates_applied\":" + std::to_string(2 * frames)));
   // `swarmsight replay --bag` is the same replay.
-  const size_t alias = group_.spawn(
-      "replay_bag", {testing::swarmsight_binary(), "replay", "--bag", bag_dir, "--config", estimator_cfg}, {},
-      dir_ + "/replay_bag.log");
+  const size_t alias =
+      group_.spawn("replay_bag", {testing::swarmsight_binary(), "replay", "--bag", bag_dir, "--config", estimator_cfg},
+                   {}, dir_ + "/replay_bag.log");
   ASSERT_TRUE(testing::wait_until([&] { return exited(alias); }, 20s));
   EXPECT_EQ(group_.children()[alias].exit_code, 0) << testing::read_file(dir_ + "/replay_bag.log");
   const auto j = nlohmann::json::parse(testing::read_file(dir_ + "/replay_bag.log"));

@@ -12,11 +12,11 @@
 namespace swarmsight {
 namespace {
 
+using runtime::DdsConfig;
+using runtime::SecurityConfig;
 using ::testing::Contains;
 using ::testing::HasSubstr;
 using ::testing::Pair;
-using runtime::DdsConfig;
-using runtime::SecurityConfig;
 
 /// Six non-empty files for drone `id` under dir (contents do not matter here).
 SecurityConfig files_in(const std::string& dir, uint32_t id) {
@@ -46,7 +46,8 @@ TEST(SecurityConfig, LoadsFromTheDdsSecurityMap) {
       permissions_ca: sec/ca.cert.pem
       governance: sec/governance.p7s
       permissions: sec/drone_{id}/permissions.p7s
-  )"), "c.yaml: dds");
+  )"),
+                                           "c.yaml: dds");
   EXPECT_TRUE(cfg.security.enabled);
   EXPECT_EQ(cfg.security.identity_certificate, "sec/drone_{id}/cert.pem");
   EXPECT_EQ(cfg.security.governance, "sec/governance.p7s");
@@ -82,8 +83,11 @@ TEST(SecurityConfig, AMissingFileIsAnErrorNamingTheKeyAndTheExpandedPath) {
   DdsConfig cfg;
   cfg.security = files_in(dir, 6);
   cfg.security.private_key = "/nonexistent/key.pem";
-  EXPECT_THAT([&] { runtime::create_participant(cfg, "t", {6, false, "tool"}); },
-              ::testing::ThrowsMessage<params::ParamError>(HasSubstr("'private_key' = /nonexistent/key.pem")));
+  EXPECT_THAT(
+      [&] {
+        runtime::create_participant(cfg, "t", {6, false, "tool"});
+      },
+      ::testing::ThrowsMessage<params::ParamError>(HasSubstr("'private_key' = /nonexistent/key.pem")));
 }
 
 TEST(SecurityConfig, BecomesTheBuiltinPluginPropertiesWithFileUrisAndTheDroneId) {
@@ -92,11 +96,12 @@ TEST(SecurityConfig, BecomesTheBuiltinPluginPropertiesWithFileUrisAndTheDroneId)
   EXPECT_THAT(props, Contains(Pair("dds.sec.auth.plugin", "builtin.PKI-DH")));
   EXPECT_THAT(props, Contains(Pair("dds.sec.access.plugin", "builtin.Access-Permissions")));
   EXPECT_THAT(props, Contains(Pair("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC")));
-  EXPECT_THAT(props, Contains(Pair("dds.sec.auth.builtin.PKI-DH.identity_certificate",
-                                   "file://" + dir + "/drone_3/cert.pem")));
+  EXPECT_THAT(
+      props, Contains(Pair("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + dir + "/drone_3/cert.pem")));
   EXPECT_THAT(props, Contains(Pair("dds.sec.access.builtin.Access-Permissions.permissions",
                                    "file://" + dir + "/drone_3/perm.p7s")));
-  EXPECT_THAT(props, Contains(Pair("dds.sec.access.builtin.Access-Permissions.governance", "file://" + dir + "/gov.p7s")));
+  EXPECT_THAT(props,
+              Contains(Pair("dds.sec.access.builtin.Access-Permissions.governance", "file://" + dir + "/gov.p7s")));
   EXPECT_EQ(props.size(), 9u);
 
   // In the participant QoS only when enabled.

@@ -24,12 +24,12 @@ namespace swarmsight {
 namespace {
 
 using namespace std::chrono_literals;
-using ::testing::HasSubstr;
 using runtime::QosPreset;
 using swarmsight_msgs::msg::ComponentStatus;
 using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
+using ::testing::HasSubstr;
 
 constexpr uint32_t kProbeId = 9;  // the test's own secure identity
 
@@ -78,16 +78,20 @@ class Security : public testing::ContainerTest {
     creds_ = testing::temp_dir("security_credentials");
     const std::string script = testing::source_dir() + "/scripts/make_security.sh";
     const auto t0 = std::chrono::steady_clock::now();
-    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' --tools recorder > " + creds_ + "/make_sec.log 2>&1").c_str()) == 0 &&
+    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' --tools recorder > " + creds_ +
+                              "/make_sec.log 2>&1")
+                                 .c_str()) == 0 &&
                  // Another CA, the same subject names: a valid-looking drone_9 the swarm must not trust.
                  std::system((script + " " + creds_ + "/rogue --drones 9 --ca-name 'rogue CA' > " + creds_ +
-                              "/make_rogue.log 2>&1").c_str()) == 0;
+                              "/make_rogue.log 2>&1")
+                                 .c_str()) == 0;
     std::printf("[security_test] credentials for 5 identities and 2 CAs in %.1f s\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   void SetUp() override {
     ContainerTest::SetUp();
-    ASSERT_TRUE(script_ok_) << testing::read_file(creds_ + "/make_sec.log") << testing::read_file(creds_ + "/make_rogue.log");
+    ASSERT_TRUE(script_ok_) << testing::read_file(creds_ + "/make_sec.log")
+                            << testing::read_file(creds_ + "/make_rogue.log");
     sec_ = creds_ + "/sec";
     rogue_ = creds_ + "/rogue";
   }
@@ -104,9 +108,9 @@ class Security : public testing::ContainerTest {
     const std::string states = "  - component: state_publisher\n    params: {source: hover, rate_hz: 20}\n";
     start_drone(1, write_config("drone1.yaml", "container: {leader: off, status_period_s: 0.2}\n" + secure_dds() +
                                                    "components:\n" + states));
-    start_drone(2, write_config("drone2.yaml", "container: {leader: on, status_period_s: 0.2}\n" + secure_dds() +
-                                                   "components:\n" + states +
-                                                   "  - component: drift_estimator\n    params: {detection_wait_s: 0}\n"));
+    start_drone(2, write_config("drone2.yaml",
+                                "container: {leader: on, status_period_s: 0.2}\n" + secure_dds() + "components:\n" +
+                                    states + "  - component: drift_estimator\n    params: {detection_wait_s: 0}\n"));
   }
 
   runtime::DdsConfig secure_probe_cfg() const {
@@ -158,7 +162,8 @@ TEST_F(Security, SecureContainersExchangeStatesAndFuseASecureDetection) {
     if (s.drone_id() == 1) t1 = runtime::from_msg_time(s.header().stamp());
   ASSERT_TRUE(inject.publish(detection(t1 - 0.1, 1)));
   EXPECT_TRUE(status.wait_for([](const auto& v) { return updates_applied(v) == 1; }, 10s))
-      << "the secure detection must be fused\n" << logs();
+      << "the secure detection must be fused\n"
+      << logs();
 }
 
 TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetectionAccepted) {
@@ -209,7 +214,8 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetecti
   for (int k = 0; k < 5; ++k) {
     intrude();
     ASSERT_FALSE(secure_status.wait_for([](const auto& v) { return updates_applied(v) > 0; }, 200ms))
-        << "an intruder's detection was fused\n" << logs();
+        << "an intruder's detection was fused\n"
+        << logs();
   }
   // ...and one secure detection is fused.
   ASSERT_TRUE(secure_inject.publish(detection(latest_t1() - 0.1, 1)));
@@ -250,8 +256,8 @@ TEST_F(Security, ASecureRecorderRecordsTheSwarmAndAPlainRecorderGetsNothing) {
   }
   const std::string rec_cfg = write_config("recorder.yaml", dds);
   auto record = [&](const std::string& name, std::vector<std::string> extra) {
-    std::vector<std::string> argv = {testing::swarmsight_binary(), "record", "--out", dir_ + "/" + name,
-                                     "--duration", "4", "-q"};
+    std::vector<std::string> argv = {
+        testing::swarmsight_binary(), "record", "--out", dir_ + "/" + name, "--duration", "4", "-q"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return group_.spawn(name, argv, {}, dir_ + "/" + name + ".log");
   };
@@ -288,9 +294,9 @@ TEST_F(Security, ASecureRecorderRecordsTheSwarmAndAPlainRecorderGetsNothing) {
 }
 
 TEST_F(Security, AContainerWithAMissingCredentialFileStopsWithTheKeyAndPath) {
-  const std::string cfg = write_config(
-      "bad.yaml", "container: {leader: off}\n" + secure_dds() +
-                      "components:\n  - component: state_publisher\n    params: {source: hover}\n");
+  const std::string cfg =
+      write_config("bad.yaml", "container: {leader: off}\n" + secure_dds() +
+                                   "components:\n  - component: state_publisher\n    params: {source: hover}\n");
   // Drone 5 has no credentials: {id} expands to a folder the script never made.
   const size_t h = start_drone(5, cfg);
   ASSERT_TRUE(testing::wait_until(

@@ -1,11 +1,10 @@
 // `swarmsight bag info BAG` and `swarmsight bag replay BAG [--config FILE]`
 // (docs/recording.md). Exit codes: 0 ok, 1 replay differs more than
 // --tolerance from the recorded drift, 2 usage or input error.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
 
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/bag/bag_replay.hpp"
@@ -30,7 +29,8 @@ std::string stamp(int64_t ns) {
 void print_info(const BagReader& r) {
   const BagMetadata m = r.metadata_from_db();
   std::printf("Files:             ");
-  for (size_t i = 0; i < r.files().size(); ++i) std::printf("%s%s\n", i ? "                   " : "", r.files()[i].c_str());
+  for (size_t i = 0; i < r.files().size(); ++i)
+    std::printf("%s%s\n", i ? "                   " : "", r.files()[i].c_str());
   std::printf("Storage id:        sqlite3 (schema %d%s)\n", r.schema_version(),
               r.metadata() ? (", metadata.yaml version " + std::to_string(r.metadata()->version)).c_str()
                            : ", no metadata.yaml");
@@ -84,7 +84,8 @@ int run_bag(int argc, char** argv) {
       std::printf("replayed %llu state(s), %llu detection frame(s): %llu update(s) applied\n",
                   static_cast<unsigned long long>(r.states), static_cast<unsigned long long>(r.detection_frames),
                   static_cast<unsigned long long>(r.updates_applied));
-      for (const auto& [why, n] : r.drops) std::printf("  dropped %-18s %llu\n", why.c_str(), static_cast<unsigned long long>(n));
+      for (const auto& [why, n] : r.drops)
+        std::printf("  dropped %-18s %llu\n", why.c_str(), static_cast<unsigned long long>(n));
       std::printf("drone  drift x [m]  drift y [m]  drift z [m]  sigma x/y/z [m]%s\n",
                   r.comparison ? "              recorded x/y/z [m]" : "");
       for (uint32_t id : r.drones) {
@@ -102,13 +103,15 @@ int run_bag(int argc, char** argv) {
         std::printf("\n");
       }
       if (r.comparison)
-        std::printf("recorded /swarm/drift: %llu estimate(s); final max |replay - recorded| = %.3g m, "
-                    "largest over the bag = %.3g m\n",
-                    static_cast<unsigned long long>(r.comparison->recorded_estimates),
-                    r.comparison->final_max_abs_diff, r.comparison->max_abs_diff);
+        std::printf(
+            "recorded /swarm/drift: %llu estimate(s); final max |replay - recorded| = %.3g m, "
+            "largest over the bag = %.3g m\n",
+            static_cast<unsigned long long>(r.comparison->recorded_estimates), r.comparison->final_max_abs_diff,
+            r.comparison->max_abs_diff);
       else
         std::printf("the bag has no /swarm/drift to compare with\n");
-      if (r.undecodable) std::printf("%llu message(s) did not deserialize (skipped)\n", static_cast<unsigned long long>(r.undecodable));
+      if (r.undecodable)
+        std::printf("%llu message(s) did not deserialize (skipped)\n", static_cast<unsigned long long>(r.undecodable));
     }
     if (tolerance >= 0.0) {
       if (!r.comparison) {

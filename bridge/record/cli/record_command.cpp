@@ -4,14 +4,13 @@
 #include <signal.h>
 #include <time.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
-
-#include <CLI/CLI.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "swarmsight/bag/recorder.hpp"
 #include "swarmsight/common/cli.hpp"
@@ -37,11 +36,12 @@ std::string progress(double t, const Recorder& r) {
 }
 
 int run_record(int argc, char** argv) {
-  CLI::App app{"Record swarm topics into a rosbag2 bag (sqlite3 .db3 + metadata.yaml, CDR payloads as on the wire),\n"
-               "readable by `ros2 bag info/play`, Foxglove and `swarmsight bag`. Stops on SIGINT/SIGTERM or after\n"
-               "--duration and then writes metadata.yaml. Default topics: /swarm/states, /swarm/detections,\n"
-               "/swarm/observation_tasks, /swarm/task_status, /swarm/drift, /swarm/leader, /drone_*/odometry.",
-               argv[0]};
+  CLI::App app{
+      "Record swarm topics into a rosbag2 bag (sqlite3 .db3 + metadata.yaml, CDR payloads as on the wire),\n"
+      "readable by `ros2 bag info/play`, Foxglove and `swarmsight bag`. Stops on SIGINT/SIGTERM or after\n"
+      "--duration and then writes metadata.yaml. Default topics: /swarm/states, /swarm/detections,\n"
+      "/swarm/observation_tasks, /swarm/task_status, /swarm/drift, /swarm/leader, /drone_*/odometry.",
+      argv[0]};
   std::string out, config;
   std::vector<std::string> topics_raw;
   std::vector<uint32_t> drones;

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 #include <sys/stat.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -10,8 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <yaml-cpp/yaml.h>
 
 namespace swarmsight::bag {
 
@@ -216,10 +215,12 @@ BagWriter::BagWriter(const std::string& dir) : dir_(dir) {
   exec("PRAGMA synchronous=OFF;");
   exec("CREATE TABLE schema(schema_version INTEGER PRIMARY KEY,ros_distro TEXT NOT NULL);");
   exec("CREATE TABLE metadata(id INTEGER PRIMARY KEY,metadata_version INTEGER NOT NULL,metadata TEXT NOT NULL);");
-  exec("CREATE TABLE topics(id INTEGER PRIMARY KEY,name TEXT NOT NULL,type TEXT NOT NULL,"
-       "serialization_format TEXT NOT NULL,offered_qos_profiles TEXT NOT NULL);");
-  exec("CREATE TABLE messages(id INTEGER PRIMARY KEY,topic_id INTEGER NOT NULL,timestamp INTEGER NOT NULL, "
-       "data BLOB NOT NULL);");
+  exec(
+      "CREATE TABLE topics(id INTEGER PRIMARY KEY,name TEXT NOT NULL,type TEXT NOT NULL,"
+      "serialization_format TEXT NOT NULL,offered_qos_profiles TEXT NOT NULL);");
+  exec(
+      "CREATE TABLE messages(id INTEGER PRIMARY KEY,topic_id INTEGER NOT NULL,timestamp INTEGER NOT NULL, "
+      "data BLOB NOT NULL);");
   exec("CREATE INDEX timestamp_idx ON messages (timestamp ASC);");
   exec(("INSERT INTO schema (schema_version, ros_distro) VALUES (" + std::to_string(kSchemaVersion) + ", '" +
         kRosDistro + "');")
@@ -262,8 +263,7 @@ int BagWriter::add_topic(const TopicInfo& t) {
       return id;
     }
   if (closed_) throw BagError(db_path_ + ": bag is closed");
-  Stmt st(db_,
-          "INSERT INTO topics (name, type, serialization_format, offered_qos_profiles) VALUES (?, ?, ?, ?);",
+  Stmt st(db_, "INSERT INTO topics (name, type, serialization_format, offered_qos_profiles) VALUES (?, ?, ?, ?);",
           db_path_);
   sqlite3_bind_text(st.s, 1, t.name.c_str(), -1, SQLITE_TRANSIENT);
   sqlite3_bind_text(st.s, 2, t.type.c_str(), -1, SQLITE_TRANSIENT);

@@ -1,10 +1,10 @@
 #include "swarmsight/bag/bag_replay.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <cstring>
 #include <deque>
-
-#include <yaml-cpp/yaml.h>
 
 #include "drift_estimator_params.hpp"  // components/drift_estimator: the live component's parameter list
 #include "swarmsight/bag/cdr.hpp"
@@ -28,21 +28,29 @@ namespace {
 // counts read like the live /swarm/status counters.
 const char* reason(PoseLookupOutcome o) {
   switch (o) {
-    case PoseLookupOutcome::kEmpty: return "unknown_drone";
-    case PoseLookupOutcome::kTooOld: return "too_old";
-    case PoseLookupOutcome::kTooNew: return "too_new";
+    case PoseLookupOutcome::kEmpty:
+      return "unknown_drone";
+    case PoseLookupOutcome::kTooOld:
+      return "too_old";
+    case PoseLookupOutcome::kTooNew:
+      return "too_new";
     case PoseLookupOutcome::kInvalid:
-    case PoseLookupOutcome::kOk: break;
+    case PoseLookupOutcome::kOk:
+      break;
   }
   return "invalid";
 }
 const char* reason(UpdateOutcome o) {
   switch (o) {
-    case UpdateOutcome::kGated: return "gate";
-    case UpdateOutcome::kUnknownDrone: return "unknown_drone";
-    case UpdateOutcome::kSameDrone: return "same_drone";
+    case UpdateOutcome::kGated:
+      return "gate";
+    case UpdateOutcome::kUnknownDrone:
+      return "unknown_drone";
+    case UpdateOutcome::kSameDrone:
+      return "same_drone";
     case UpdateOutcome::kInvalid:
-    case UpdateOutcome::kApplied: break;
+    case UpdateOutcome::kApplied:
+      break;
   }
   return "invalid";
 }
@@ -68,15 +76,20 @@ class Replayer {
         !std::isfinite(m.yaw()) || !std::isfinite(m.flight_yaw()))
       return drop("invalid_state");
     switch (poses_.insert(id, s)) {
-      case estimation::PoseInsertOutcome::kInvalid: return drop("invalid_state");
-      case estimation::PoseInsertOutcome::kTooOld: return drop("stale_state");
+      case estimation::PoseInsertOutcome::kInvalid:
+        return drop("invalid_state");
+      case estimation::PoseInsertOutcome::kTooOld:
+        return drop("stale_state");
       case estimation::PoseInsertOutcome::kInserted:
-      case estimation::PoseInsertOutcome::kReplaced: break;
+      case estimation::PoseInsertOutcome::kReplaced:
+        break;
     }
     if (!filter_.has_drone(id)) filter_.add_drone(id);
     const auto prop = filter_.propagate(id, t, s.p_WB);
-    if (prop == estimation::PropagateOutcome::kNonIncreasingTime) drop("state_out_of_order");
-    else if (prop == estimation::PropagateOutcome::kInvalid) drop("invalid_state");
+    if (prop == estimation::PropagateOutcome::kNonIncreasingTime)
+      drop("state_out_of_order");
+    else if (prop == estimation::PropagateOutcome::kInvalid)
+      drop("invalid_state");
     process_pending();
   }
 
@@ -301,15 +314,21 @@ BagReplayResult replay_bag(const BagReader& bag, const BagReplayParams& params) 
                [&](const BagMessage& m) {
                  const double now = static_cast<double>(m.timestamp_ns) * 1e-9;
                  if (m.topic == runtime::topics::kStates) {
-                   if (decode_cdr(m.data, state)) rp.state(state, now);
-                   else ++undecodable;
+                   if (decode_cdr(m.data, state))
+                     rp.state(state, now);
+                   else
+                     ++undecodable;
                  } else if (m.topic == runtime::topics::kDetections) {
-                   if (decode_cdr(m.data, frame)) rp.detections(frame, now);
-                   else ++undecodable;
+                   if (decode_cdr(m.data, frame))
+                     rp.detections(frame, now);
+                   else
+                     ++undecodable;
                  } else {
                    rp.tick(now);
-                   if (decode_cdr(m.data, drift)) rp.compare(drift);
-                   else ++undecodable;
+                   if (decode_cdr(m.data, drift))
+                     rp.compare(drift);
+                   else
+                     ++undecodable;
                  }
                  return true;
                });

@@ -1,14 +1,10 @@
 #include "swarmsight/bag/recorder.hpp"
 
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fnmatch.h>
 
 #include <chrono>
 #include <cstring>
-#include <optional>
-#include <regex>
-#include <set>
-#include <sstream>
-
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -17,7 +13,10 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
 
 #include "swarmsight/msgs.hpp"
 #include "swarmsight/runtime/topics.hpp"
@@ -68,9 +67,9 @@ struct KnownType {
 const std::map<std::string, KnownType>& known_types() {
   static const std::map<std::string, KnownType> m = [] {
     std::map<std::string, KnownType> out;
-#define SWARMSIGHT_KNOWN_TYPE(T)                                              \
-  {                                                                           \
-    msgs::Traits<T>::PubSubType t;                                            \
+#define SWARMSIGHT_KNOWN_TYPE(T)                                             \
+  {                                                                          \
+    msgs::Traits<T>::PubSubType t;                                           \
     out[msgs::Traits<T>::ros_name()] = KnownType{t.getName(), t.m_typeSize}; \
   }
     SWARMSIGHT_FOR_EACH_MSG(SWARMSIGHT_KNOWN_TYPE)
@@ -169,8 +168,7 @@ int64_t now_ns() {
 
 std::vector<std::string> default_record_topics() {
   namespace t = runtime::topics;
-  return {t::kStates, t::kDetections, t::kObservationTasks, t::kTaskStatus, t::kDrift, t::kLeader,
-          "/drone_*/odometry"};
+  return {t::kStates, t::kDetections, t::kObservationTasks, t::kTaskStatus, t::kDrift, t::kLeader, "/drone_*/odometry"};
 }
 
 class Recorder::Impl : public dds::DomainParticipantListener {
@@ -234,7 +232,8 @@ class Recorder::Impl : public dds::DomainParticipantListener {
         if (auto it = known_types().find(ros_type); it != known_types().end()) size = it->second.max_size;
         // rosbag2's rule: reliable only if every writer is, transient local only if every writer is.
         bool reliable = true, transient = true;
-        for (const auto& [g, o] : d.offers) reliable = reliable && o.reliability == 1, transient = transient && o.durability == 1;
+        for (const auto& [g, o] : d.offers)
+          reliable = reliable && o.reliability == 1, transient = transient && o.durability == 1;
         dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
         q.reliability().kind = reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
         q.durability().kind = transient ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;

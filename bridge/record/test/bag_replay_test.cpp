@@ -1,6 +1,8 @@
 // `swarmsight bag replay` on hand-made bags: the replayed filter equals a
 // reference DriftFilter fed the same data, late states are waited for,
 // recorded /swarm/drift is compared, bad input is counted or named.
+#include "swarmsight/bag/bag_replay.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +12,6 @@
 
 #include "flight.hpp"
 #include "swarmsight/bag/bag.hpp"
-#include "swarmsight/bag/bag_replay.hpp"
 #include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/common/params.hpp"
 
@@ -18,8 +19,8 @@ namespace swarmsight::bag {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using testing::Flight;
+using ::testing::HasSubstr;
 
 std::string fresh_dir(const std::string& tag) {
   const fs::path p = fs::temp_directory_path() / ("swarmsight_bag_replay_test_" + std::to_string(getpid()) + "_" + tag);
@@ -104,8 +105,10 @@ BagOfFlight make_bag(const std::string& tag, int steps, bool anonymous, double i
     const double t_img = t - image_lag;
     const auto frame = f.frame(o, t_img, static_cast<uint64_t>(k), anonymous, rng, nullptr);
     put(dets, encode_cdr(frame));
-    if (image_lag < 0.0) waiting = Waiting{o, t_img, frame};
-    else apply(o, t_img, frame);
+    if (image_lag < 0.0)
+      waiting = Waiting{o, t_img, frame};
+    else
+      apply(o, t_img, frame);
   }
   w.close();
   return out;

@@ -1,17 +1,17 @@
 // The bag format against what rosbag2 (Humble's sqlite3 storage, metadata
 // version 5) reads: table layout, its own read queries, the metadata YAML keys
 // its decoder requires, and CDR payloads that deserialize back.
+#include "swarmsight/bag/bag.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include <yaml-cpp/yaml.h>
-
-#include "swarmsight/bag/bag.hpp"
 #include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/runtime/clock.hpp"
 
@@ -109,8 +109,7 @@ TEST(BagWriter, WritesRosbag2HumbleTablesAndRosbag2ReadQueriesWork) {
   EXPECT_THAT(columns(db, "metadata"), ElementsAre("id INTEGER", "metadata_version INTEGER", "metadata TEXT"));
   EXPECT_THAT(columns(db, "topics"), ElementsAre("id INTEGER", "name TEXT", "type TEXT", "serialization_format TEXT",
                                                  "offered_qos_profiles TEXT"));
-  EXPECT_THAT(columns(db, "messages"),
-              ElementsAre("id INTEGER", "topic_id INTEGER", "timestamp INTEGER", "data BLOB"));
+  EXPECT_THAT(columns(db, "messages"), ElementsAre("id INTEGER", "topic_id INTEGER", "timestamp INTEGER", "data BLOB"));
   EXPECT_EQ(query(db, "SELECT name FROM sqlite_master WHERE type='index' AND name='timestamp_idx';").size(), 1u);
   EXPECT_EQ(query(db, "SELECT schema_version, ros_distro FROM schema;"),
             (std::vector<std::vector<std::string>>{{"3", "humble"}}));
@@ -250,8 +249,11 @@ TEST(BagErrors, NameTheFileAndTheProblem) {
               ::testing::ThrowsMessage<BagError>(HasSubstr("missing key 'storage_identifier'")));
   BagWriter w(dir + "/dup");
   w.add_topic({"/a", "std_msgs/msg/String", "cdr", ""});
-  EXPECT_THAT([&] { w.add_topic({"/a", "std_msgs/msg/Header", "cdr", ""}); },
-              ::testing::ThrowsMessage<BagError>(HasSubstr("registered as std_msgs/msg/String")));
+  EXPECT_THAT(
+      [&] {
+        w.add_topic({"/a", "std_msgs/msg/Header", "cdr", ""});
+      },
+      ::testing::ThrowsMessage<BagError>(HasSubstr("registered as std_msgs/msg/String")));
 }
 
 }  // namespace

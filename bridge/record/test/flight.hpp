@@ -4,11 +4,10 @@
 // travelled. On straight lines the interpolated image-time poses are exact,
 // so a DriftFilter fed the same states and detections is an exact reference
 // (the drift_estimator component test uses the same idea).
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <Eigen/Geometry>
 
 #include "swarmsight/estimation/drift_filter.hpp"
 #include "swarmsight/msgs.hpp"
@@ -18,8 +17,8 @@ namespace swarmsight::bag::testing {
 
 struct Flight {
   static constexpr int kN = 3;
-  double t0 = 1000.0;  // [s]
-  double dt = 0.05;    // [s] 20 Hz states
+  double t0 = 1000.0;     // [s]
+  double dt = 0.05;       // [s] 20 Hz states
   double sigma_z = 0.05;  // [m] detection noise per axis
   Eigen::Vector3d p0(int i) const { return {0.0, 2.5 * i, 1.0 + 0.2 * i}; }
   Eigen::Vector3d v(int i) const { return {1.0 + 0.3 * (i - 1), 0.05 * (i - 1), 0.02 * i}; }
@@ -77,7 +76,8 @@ struct Flight {
     f.seq(seq);
     for (int j = 0; j < kN; ++j) {
       if (j == o) continue;
-      const Eigen::Vector3d z = q(o).conjugate() * (p_true(j, t) - p_true(o, t)) + Eigen::Vector3d(g(rng), g(rng), g(rng));
+      const Eigen::Vector3d z =
+          q(o).conjugate() * (p_true(j, t) - p_true(o, t)) + Eigen::Vector3d(g(rng), g(rng), g(rng));
       const Eigen::Matrix3d N = sigma_z * sigma_z * Eigen::Matrix3d::Identity();
       swarmsight_msgs::msg::Detection d;
       d.target_id(anonymous ? -1 : j);

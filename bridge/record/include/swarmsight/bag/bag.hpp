@@ -37,19 +37,19 @@ class BagError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr int kSchemaVersion = 3;    ///< db3 schema written (rosbag2 in ROS 2 Humble)
-inline constexpr int kMetadataVersion = 5;  ///< metadata.yaml version written (Humble)
+inline constexpr int kSchemaVersion = 3;             ///< db3 schema written (rosbag2 in ROS 2 Humble)
+inline constexpr int kMetadataVersion = 5;           ///< metadata.yaml version written (Humble)
 inline constexpr const char* kRosDistro = "humble";  ///< the release whose layout is written
 
 /// One QoS offer as rosbag2 stores it (rmw enum values; durations [ns], -1 = infinite).
 struct QosProfile {
-  int history = 1;       ///< rmw: 1 keep last, 2 keep all, 3 unknown
+  int history = 1;  ///< rmw: 1 keep last, 2 keep all, 3 unknown
   int depth = 1;
-  int reliability = 1;   ///< rmw: 1 reliable, 2 best effort
-  int durability = 2;    ///< rmw: 1 transient local, 2 volatile
+  int reliability = 1;  ///< rmw: 1 reliable, 2 best effort
+  int durability = 2;   ///< rmw: 1 transient local, 2 volatile
   int64_t deadline_ns = -1;
   int64_t lifespan_ns = -1;
-  int liveliness = 1;    ///< rmw: 1 automatic
+  int liveliness = 1;  ///< rmw: 1 automatic
   int64_t liveliness_lease_duration_ns = -1;
 };
 /// The YAML text rosbag2 (metadata < 9) keeps in topics.offered_qos_profiles:
@@ -57,10 +57,10 @@ struct QosProfile {
 std::string offered_qos_yaml(const std::vector<QosProfile>& offers);
 
 struct TopicInfo {
-  std::string name;                    ///< ROS name, "/swarm/states"
-  std::string type;                    ///< ROS type, "swarmsight_msgs/msg/DroneState"
+  std::string name;  ///< ROS name, "/swarm/states"
+  std::string type;  ///< ROS type, "swarmsight_msgs/msg/DroneState"
   std::string serialization_format = "cdr";
-  std::string offered_qos_profiles;    ///< offered_qos_yaml(...) ("" = unknown)
+  std::string offered_qos_profiles;  ///< offered_qos_yaml(...) ("" = unknown)
 };
 
 struct TopicCount {

@@ -17,14 +17,13 @@
 // If the bag holds /swarm/drift (the live leader's output), every recorded
 // estimate is compared with the replayed filter at the same point of the bag:
 // the final and the largest difference per drone are reported.
+#include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
 
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
@@ -50,13 +49,13 @@ struct DriftComparison {
 };
 
 struct BagReplayResult {
-  std::vector<uint32_t> drones;  ///< filter order (first state)
-  std::map<uint32_t, Eigen::Vector3d> drift;              ///< [m]
-  std::map<uint32_t, Eigen::Matrix3d> drift_covariance;   ///< [m²]
+  std::vector<uint32_t> drones;                          ///< filter order (first state)
+  std::map<uint32_t, Eigen::Vector3d> drift;             ///< [m]
+  std::map<uint32_t, Eigen::Matrix3d> drift_covariance;  ///< [m²]
   uint64_t states = 0, detection_frames = 0, updates_applied = 0;
-  std::map<std::string, uint64_t> drops;  ///< reason -> count (the component's names)
+  std::map<std::string, uint64_t> drops;      ///< reason -> count (the component's names)
   std::optional<DriftComparison> comparison;  ///< set when the bag has /swarm/drift
-  uint64_t undecodable = 0;  ///< messages whose CDR did not deserialize (counted, skipped)
+  uint64_t undecodable = 0;                   ///< messages whose CDR did not deserialize (counted, skipped)
 
   nlohmann::json to_json() const;
 };

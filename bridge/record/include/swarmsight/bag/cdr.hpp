@@ -3,12 +3,12 @@
 // (CDR little endian: 00 01 00 00) followed by the CDR body, exactly what the
 // type's PubSubType writes into a Fast DDS SerializedPayload_t and what a
 // ROS 2 reader receives as a serialized message.
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include <cstdint>
 #include <cstring>
 #include <exception>
 #include <vector>
-
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "swarmsight/msgs.hpp"
 

@@ -35,12 +35,12 @@
 namespace swarmsight::bag {
 
 struct RecorderOptions {
-  std::string out;                   ///< bag folder (must not exist or be empty)
+  std::string out;  ///< bag folder (must not exist or be empty)
   /// ROS topic names or globs ("/drone_*/odometry", "*" = every topic). Empty = the default set.
   std::vector<std::string> topics;
-  std::vector<uint32_t> drones;      ///< adds /drone_<id>/odometry for each
-  runtime::DdsConfig dds;            ///< transport, discovery, security (a container config's dds: block)
-  uint32_t id = 0;                   ///< this participant's id (USER_DATA, {id} in security paths)
+  std::vector<uint32_t> drones;  ///< adds /drone_<id>/odometry for each
+  runtime::DdsConfig dds;        ///< transport, discovery, security (a container config's dds: block)
+  uint32_t id = 0;               ///< this participant's id (USER_DATA, {id} in security paths)
 };
 
 /// The default topic list (the fixed swarm topics plus /drone_*/odometry).
