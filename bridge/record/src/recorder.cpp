@@ -176,9 +176,6 @@ class Recorder::Impl : public dds::DomainParticipantListener {
   explicit Impl(RecorderOptions o) : opts_(std::move(o)), writer_(opts_.out) {
     patterns_ = opts_.topics.empty() ? default_record_topics() : opts_.topics;
     for (uint32_t id : opts_.drones) patterns_.push_back("/" + runtime::drone_ns(id) + "/odometry");
-    for (const auto& p : patterns_)
-      if (p != "*" && (p.empty() || p[0] != '/'))
-        throw params::ParamError("record: topic '" + p + "' must be a ROS name starting with '/' (or '*')");
     participant_ = runtime::create_participant(opts_.dds, "swarmsight_record",
                                                runtime::ParticipantIdentity{opts_.id, false, "tool"}, this);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -349,7 +346,18 @@ class Recorder::Impl : public dds::DomainParticipantListener {
   std::map<std::string, Discovered> discovered_;  // by DDS topic name
 };
 
-Recorder::Recorder(RecorderOptions opts) : impl_(std::make_unique<Impl>(std::move(opts))) {}
+namespace {
+// Bad options fail before the bag folder is created.
+RecorderOptions checked(RecorderOptions o) {
+  for (const auto& p : o.topics)
+    if (p != "*" && (p.empty() || p[0] != '/'))
+      throw params::ParamError("record: topic '" + p + "' must be a ROS name starting with '/' (or '*')");
+  (void)runtime::security_properties(o.dds.security, o.id);  // missing credential files, named
+  return o;
+}
+}  // namespace
+
+Recorder::Recorder(RecorderOptions opts) : impl_(std::make_unique<Impl>(checked(std::move(opts)))) {}
 Recorder::~Recorder() = default;
 void Recorder::poll() { impl_->poll(); }
 std::vector<std::pair<std::string, uint64_t>> Recorder::counts() const { return impl_->counts(); }

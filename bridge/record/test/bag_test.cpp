@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -254,6 +255,32 @@ TEST(BagErrors, NameTheFileAndTheProblem) {
         w.add_topic({"/a", "std_msgs/msg/Header", "cdr", ""});
       },
       ::testing::ThrowsMessage<BagError>(HasSubstr("registered as std_msgs/msg/String")));
+}
+
+}  // namespace
+}  // namespace swarmsight::bag
+
+namespace swarmsight::bag {
+namespace {
+
+// The recorder writes every sample from DDS threads under one mutex: the bag
+// must take far more than a swarm sends (100 drones x 20 Hz states = 2000/s).
+TEST(BagWriter, WritesTensOfThousandsOfStateSizedMessagesPerSecond) {
+  const std::string dir = fresh_dir("throughput");
+  BagWriter w(dir);
+  const int id = w.add_topic({"/swarm/states", "swarmsight_msgs/msg/DroneState", "cdr", ""});
+  const auto bytes = encode_cdr(state(1, 1, 100.0));
+  const int n = 50000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < n; ++k) {
+    w.write(id, 1700000000000000000LL + k * 1000LL, bytes.data(), bytes.size());
+    if (k % 5000 == 4999) w.flush();  // the recorder commits about once a second
+  }
+  w.close();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[bag_test] %d messages of %zu bytes in %.3f s: %.0f msg/s\n", n, bytes.size(), s, n / s);
+  EXPECT_GT(n / s, 20000.0);
+  EXPECT_EQ(BagReader(dir).metadata_from_db().message_count, static_cast<uint64_t>(n));
 }
 
 }  // namespace
