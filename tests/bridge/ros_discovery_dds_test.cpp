@@ -17,6 +17,7 @@ namespace {
 
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
+using eprosima::fastrtps::types::ReturnCode_t;
 using rmw_dds_common::msg::ParticipantEntitiesInfo;
 
 /// A participant that records every remote endpoint DDS discovery announces (GUID -> topic).
@@ -48,10 +49,11 @@ class EndpointRecorder : public dds::DomainParticipantListener {
   std::map<rtps::GUID_t, std::string> writers_, readers_;
 };
 
+template <class Info = ParticipantEntitiesInfo>
 class InfoReader : public dds::DataReaderListener {
  public:
   void on_data_available(dds::DataReader* r) override {
-    ParticipantEntitiesInfo m;
+    Info m;
     dds::SampleInfo si;
     while (r->take_next_sample(&m, &si) == ReturnCode_t::RETCODE_OK)
       if (si.valid_data) {
@@ -59,7 +61,7 @@ class InfoReader : public dds::DataReaderListener {
         samples_.push_back(m);
       }
   }
-  std::vector<ParticipantEntitiesInfo> samples() {
+  std::vector<Info> samples() {
     std::lock_guard<std::mutex> l(mu_);
     return samples_;
   }
@@ -67,7 +69,7 @@ class InfoReader : public dds::DataReaderListener {
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   std::mutex mu_;
-  std::vector<ParticipantEntitiesInfo> samples_;
+  std::vector<Info> samples_;
 };
 
 class RosDiscoveryDds : public ContainerTest {};
@@ -95,7 +97,7 @@ components:
 
   dds::TypeSupport type(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType());
   auto* topic = topics->get(runtime::kRosDiscoveryTopic, type);
-  InfoReader listener;
+  InfoReader<> listener;
   auto* reader = sub->create_datareader(topic, runtime::ros_discovery_reader_qos(), &listener);
   ASSERT_NE(reader, nullptr);
   ASSERT_TRUE(wait_until([&] { return !listener.samples().empty(); }, std::chrono::seconds(10))) << log_of(4);
@@ -163,7 +165,7 @@ TEST(RosDiscoveryPublisher, RepublishesOnlyOnChange) {
   // Transient local, keep last 1: a reader joining now gets the latest content only.
   dds::TypeSupport type(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType());
   auto* topic = reader_side.topics().get(runtime::kRosDiscoveryTopic, type);
-  InfoReader listener;
+  InfoReader<> listener;
   auto* reader = reader_side.subscriber()->create_datareader(topic, runtime::ros_discovery_reader_qos(), &listener);
   ASSERT_NE(reader, nullptr);
   ASSERT_TRUE(wait_until([&] { return !listener.samples().empty(); }, std::chrono::seconds(10)));
@@ -176,6 +178,39 @@ TEST(RosDiscoveryPublisher, RepublishesOnlyOnChange) {
   EXPECT_EQ(got[0].node_entities_info_seq().size(), 2u);  // "two", not "one"
   EXPECT_EQ(got[1].node_entities_info_seq()[0].node_name().to_string(), "c");
   reader_side.subscriber()->delete_datareader(reader);
+}
+
+// container.ros_discovery_layout: humble: the same content with Humble's 24-byte GIDs,
+// under ROS 2's one type name, read here the way a Humble rmw would.
+TEST_F(RosDiscoveryDds, HumbleLayoutUnderTheRos2TypeName) {
+  const auto cfg = write_config("drone.yaml", R"(
+container: {leader: "off", status_period_s: 0, ros_discovery_layout: humble}
+components:
+  - component: state_publisher
+    params: {source: hover, rate_hz: 20}
+)");
+  EndpointRecorder recorder;
+  runtime::DdsConfig dc;
+  dc.domain_id = unique_domain();
+  auto* p = runtime::create_participant(dc, "humble_graph_probe", {9997, false, "tool"}, &recorder);
+  auto* sub = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  dds::TypeSupport type(new rmw_dds_common_humble::msg::ParticipantEntitiesInfoPubSubType());
+  ASSERT_EQ(p->register_type(type, runtime::kRosDiscoveryType), ReturnCode_t::RETCODE_OK);
+  auto* topic = p->create_topic(runtime::kRosDiscoveryTopic, runtime::kRosDiscoveryType, dds::TOPIC_QOS_DEFAULT);
+  InfoReader<rmw_dds_common_humble::msg::ParticipantEntitiesInfo> listener;
+  auto* reader = sub->create_datareader(topic, runtime::ros_discovery_reader_qos(), &listener);
+  start_drone(3, cfg);
+  ASSERT_TRUE(wait_until([&] { return !listener.samples().empty(); }, std::chrono::seconds(10))) << log_of(3);
+  const auto info = listener.samples().back();
+  for (int i = 12; i < 16; ++i) EXPECT_EQ(info.gid().data()[i], rtps::c_EntityId_RTPSParticipant.value[i - 12]);
+  for (int i = 16; i < 24; ++i) EXPECT_EQ(info.gid().data()[i], 0);
+  std::set<std::string> names;
+  for (const auto& n : info.node_entities_info_seq()) names.insert(n.node_name().to_string());
+  EXPECT_EQ(names, (std::set<std::string>{"container", "state_publisher"}));
+  sub->delete_datareader(reader);
+  p->delete_topic(topic);
+  p->delete_subscriber(sub);
+  dds::DomainParticipantFactory::get_instance()->delete_participant(p);
 }
 
 }  // namespace

@@ -65,5 +65,26 @@ TEST(RosDiscovery, CdrLayoutMatchesRos2) {
   EXPECT_EQ(payload.data[4 + 16], 1);  // one node (little endian)
 }
 
+TEST(RosDiscovery, HumbleLayoutIsTheGuidPlusEightZeroBytes) {
+  const auto info = make_participant_entities_info(guid(7, 0x1c1), {{"/d", "n", {guid(7, 0x204)}, {}}});
+  const auto h = to_humble(info);
+  ASSERT_EQ(h.gid().data().size(), 24u);
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(h.gid().data()[i], info.gid().data()[i]);
+  for (int i = 16; i < 24; ++i) EXPECT_EQ(h.gid().data()[i], 0);
+  ASSERT_EQ(h.node_entities_info_seq().size(), 1u);
+  EXPECT_EQ(h.node_entities_info_seq()[0].node_name(), "n");
+  EXPECT_EQ(h.node_entities_info_seq()[0].reader_gid_seq()[0].data()[15],
+            info.node_entities_info_seq()[0].reader_gid_seq()[0].data()[15]);
+  // On the wire: 8 more bytes per GID than the Iron layout.
+  rmw_dds_common_humble::msg::ParticipantEntitiesInfoPubSubType hts;
+  rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType ts;
+  eprosima::fastrtps::rtps::SerializedPayload_t a(1024), b(1024);
+  ASSERT_TRUE(hts.serialize(const_cast<rmw_dds_common_humble::msg::ParticipantEntitiesInfo*>(&h), &a));
+  ASSERT_TRUE(ts.serialize(const_cast<rmw_dds_common::msg::ParticipantEntitiesInfo*>(&info), &b));
+  EXPECT_EQ(a.length, b.length + 2 * 8);
+  EXPECT_EQ(ros_discovery_layout_from_string("humble"), RosDiscoveryLayout::kHumble);
+  EXPECT_THROW(ros_discovery_layout_from_string("foxy"), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace swarmsight::runtime

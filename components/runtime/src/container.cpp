@@ -156,7 +156,9 @@ Container::Container(ContainerConfig cfg)
     auto* topic = topics_->get(dds_topic_name(topics::kStatus), type);
     status_writer_ = publisher_->create_datawriter(topic, writer_qos(QosPreset::kStatus, cfg_.dds.qos_tuning()));
   }
-  if (cfg_.settings.ros_discovery_info) ros_discovery_ = std::make_unique<RosDiscoveryPublisher>(publisher_, *topics_);
+  if (cfg_.settings.ros_discovery_info)
+    ros_discovery_ = std::make_unique<RosDiscoveryPublisher>(
+        publisher_, *topics_, ros_discovery_layout_from_string(cfg_.settings.ros_discovery_layout));
 }
 
 Container::~Container() { shutdown(); }

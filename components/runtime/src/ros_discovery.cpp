@@ -1,5 +1,6 @@
 #include "swarmsight/runtime/ros_discovery.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -9,6 +10,7 @@ namespace swarmsight::runtime {
 
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
+using eprosima::fastrtps::types::ReturnCode_t;
 
 rmw_dds_common::msg::Gid to_gid(const rtps::GUID_t& guid) {
   static_assert(rtps::GuidPrefix_t::size + rtps::EntityId_t::size == 16, "a GUID is 16 bytes");
@@ -25,6 +27,36 @@ rtps::GUID_t from_gid(const rmw_dds_common::msg::Gid& gid) {
   std::memcpy(guid.guidPrefix.value, gid.data().data(), rtps::GuidPrefix_t::size);
   std::memcpy(guid.entityId.value, gid.data().data() + rtps::GuidPrefix_t::size, rtps::EntityId_t::size);
   return guid;
+}
+
+RosDiscoveryLayout ros_discovery_layout_from_string(const std::string& s) {
+  if (s == "iron") return RosDiscoveryLayout::kIron;
+  if (s == "humble") return RosDiscoveryLayout::kHumble;
+  throw std::invalid_argument("ros_discovery_info layout '" + s + "': one of {iron, humble}");
+}
+
+namespace {
+rmw_dds_common_humble::msg::Gid humble_gid(const rmw_dds_common::msg::Gid& g) {
+  rmw_dds_common_humble::msg::Gid h;
+  h.data().fill(0);
+  std::copy(g.data().begin(), g.data().end(), h.data().begin());
+  return h;
+}
+}  // namespace
+
+rmw_dds_common_humble::msg::ParticipantEntitiesInfo to_humble(
+    const rmw_dds_common::msg::ParticipantEntitiesInfo& info) {
+  rmw_dds_common_humble::msg::ParticipantEntitiesInfo h;
+  h.gid(humble_gid(info.gid()));
+  for (const auto& n : info.node_entities_info_seq()) {
+    rmw_dds_common_humble::msg::NodeEntitiesInfo hn;
+    hn.node_namespace(n.node_namespace());
+    hn.node_name(n.node_name());
+    for (const auto& g : n.reader_gid_seq()) hn.reader_gid_seq().push_back(humble_gid(g));
+    for (const auto& g : n.writer_gid_seq()) hn.writer_gid_seq().push_back(humble_gid(g));
+    h.node_entities_info_seq().push_back(std::move(hn));
+  }
+  return h;
 }
 
 rmw_dds_common::msg::ParticipantEntitiesInfo make_participant_entities_info(
@@ -63,20 +95,40 @@ dds::DataReaderQos ros_discovery_reader_qos() {
   return q;
 }
 
-RosDiscoveryPublisher::RosDiscoveryPublisher(dds::Publisher* pub, TopicCache& topics) : pub_(pub) {
-  dds::TypeSupport type(new msgs::Traits<rmw_dds_common::msg::ParticipantEntitiesInfo>::PubSubType());
-  dds::Topic* topic = topics.get(kRosDiscoveryTopic, type);
+RosDiscoveryPublisher::RosDiscoveryPublisher(dds::Publisher* pub, TopicCache& topics, RosDiscoveryLayout layout)
+    : pub_(pub), layout_(layout) {
+  dds::Topic* topic = nullptr;
+  if (layout_ == RosDiscoveryLayout::kIron) {
+    dds::TypeSupport type(new msgs::Traits<rmw_dds_common::msg::ParticipantEntitiesInfo>::PubSubType());
+    topic = topics.get(kRosDiscoveryTopic, type);
+  } else {
+    // Humble's struct under ROS 2's type name (its generated name says rmw_dds_common_humble).
+    auto* participant = const_cast<dds::DomainParticipant*>(pub_->get_participant());
+    dds::TypeSupport type(new rmw_dds_common_humble::msg::ParticipantEntitiesInfoPubSubType());
+    if (participant->register_type(type, kRosDiscoveryType) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error(std::string("cannot register ") + kRosDiscoveryType + " (humble layout)");
+    topic = own_topic_ = participant->create_topic(kRosDiscoveryTopic, kRosDiscoveryType, dds::TOPIC_QOS_DEFAULT);
+  }
+  if (!topic) throw std::runtime_error("cannot create the ros_discovery_info topic");
   writer_ = pub_->create_datawriter(topic, ros_discovery_writer_qos());
   if (!writer_) throw std::runtime_error("cannot create the ros_discovery_info writer");
 }
 
 RosDiscoveryPublisher::~RosDiscoveryPublisher() {
   if (writer_) pub_->delete_datawriter(writer_);
+  if (own_topic_) const_cast<dds::DomainParticipant*>(pub_->get_participant())->delete_topic(own_topic_);
 }
 
 bool RosDiscoveryPublisher::update(const rmw_dds_common::msg::ParticipantEntitiesInfo& info) {
   if (have_last_ && info == last_) return false;
-  if (!writer_->write(const_cast<rmw_dds_common::msg::ParticipantEntitiesInfo*>(&info))) return false;
+  bool ok = false;
+  if (layout_ == RosDiscoveryLayout::kIron) {
+    ok = writer_->write(const_cast<rmw_dds_common::msg::ParticipantEntitiesInfo*>(&info));
+  } else {
+    auto h = to_humble(info);
+    ok = writer_->write(&h);
+  }
+  if (!ok) return false;
   last_ = info;
   have_last_ = true;
   ++published_;

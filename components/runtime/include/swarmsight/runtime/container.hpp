@@ -33,6 +33,8 @@ struct ContainerSettings {
   /// Publish rmw_dds_common ParticipantEntitiesInfo on "ros_discovery_info" so the
   /// components show up in `ros2 node list` (see ros_discovery.hpp).
   bool ros_discovery_info = true;
+  /// GID layout of ros_discovery_info: iron (16 bytes: Iron, Jazzy and later) | humble (24 bytes).
+  std::string ros_discovery_layout = "iron";
 
   template <class V>
   void visit(V& v) {
@@ -45,6 +47,8 @@ struct ContainerSettings {
     v("status_period_s", status_period_s, "s", "component status period (0 = off)", params::range(0, 3600));
     v("role", role, "", "participant role", params::one_of({"drone", "sim", "tool"}));
     v("ros_discovery_info", ros_discovery_info, "", "announce components as ROS 2 nodes");
+    v("ros_discovery_layout", ros_discovery_layout, "", "GID layout of ros_discovery_info (ROS 2 generation)",
+      params::one_of({"iron", "humble"}));
   }
 };
 

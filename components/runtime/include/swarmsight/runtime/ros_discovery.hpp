@@ -11,9 +11,10 @@
 // the component's instance name) and one node "container" for its own ports.
 //
 // GID layout: the 16-byte DDS GUID (prefix + entity id) in Gid.data[16], as
-// ROS 2 Iron, Jazzy, Kilted and Rolling define it. Humble's Gid is 24 bytes
-// (GUID + 8 zero bytes) under the same type name, so Humble's tools cannot
-// decode it (docs/ros2.md, "ros_discovery_info").
+// ROS 2 Iron, Jazzy, Kilted and Rolling define it (layout "iron", default).
+// Humble's Gid is 24 bytes (GUID + 8 zero bytes) under the same type name:
+// layout "humble" publishes that instead (container.ros_discovery_layout), so
+// one swarm serves one of the two generations of ROS 2 tools (docs/ros2.md).
 #include <fastdds/rtps/common/Guid.h>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -30,6 +31,15 @@ namespace swarmsight::runtime {
 class TopicCache;
 
 inline constexpr const char* kRosDiscoveryTopic = "ros_discovery_info";
+/// The DDS type name every ROS 2 distribution uses for it (whatever the GID layout).
+inline constexpr const char* kRosDiscoveryType = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
+
+enum class RosDiscoveryLayout {
+  kIron,    ///< Gid = 16 bytes: Iron, Jazzy, Kilted, Rolling
+  kHumble,  ///< Gid = 24 bytes (GUID + 8 zeros): Humble and earlier
+};
+/// "iron" | "humble"; throws std::invalid_argument otherwise.
+RosDiscoveryLayout ros_discovery_layout_from_string(const std::string& s);
 
 /// One ROS node as ros_discovery_info lists it.
 struct RosNodeEndpoints {
@@ -46,6 +56,8 @@ eprosima::fastrtps::rtps::GUID_t from_gid(const rmw_dds_common::msg::Gid& gid);
 
 rmw_dds_common::msg::ParticipantEntitiesInfo make_participant_entities_info(
     const eprosima::fastrtps::rtps::GUID_t& participant, const std::vector<RosNodeEndpoints>& nodes);
+/// The same content in Humble's layout (each GID's 16 bytes, then 8 zero bytes).
+rmw_dds_common_humble::msg::ParticipantEntitiesInfo to_humble(const rmw_dds_common::msg::ParticipantEntitiesInfo& info);
 
 /// Writer QoS of ros_discovery_info: reliable, transient local, keep last 1.
 eprosima::fastdds::dds::DataWriterQos ros_discovery_writer_qos();
@@ -55,7 +67,8 @@ eprosima::fastdds::dds::DataReaderQos ros_discovery_reader_qos();
 /// Publishes a participant's ParticipantEntitiesInfo, again only when it changed.
 class RosDiscoveryPublisher {
  public:
-  RosDiscoveryPublisher(eprosima::fastdds::dds::Publisher* pub, TopicCache& topics);
+  RosDiscoveryPublisher(eprosima::fastdds::dds::Publisher* pub, TopicCache& topics,
+                        RosDiscoveryLayout layout = RosDiscoveryLayout::kIron);
   ~RosDiscoveryPublisher();
   RosDiscoveryPublisher(const RosDiscoveryPublisher&) = delete;
   RosDiscoveryPublisher& operator=(const RosDiscoveryPublisher&) = delete;
@@ -66,6 +79,8 @@ class RosDiscoveryPublisher {
 
  private:
   eprosima::fastdds::dds::Publisher* pub_;
+  RosDiscoveryLayout layout_;
+  eprosima::fastdds::dds::Topic* own_topic_ = nullptr;  ///< humble: registered under ROS 2's type name
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   rmw_dds_common::msg::ParticipantEntitiesInfo last_;
   bool have_last_ = false;
