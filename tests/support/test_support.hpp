@@ -60,9 +60,12 @@ class Probe : public eprosima::fastdds::dds::DataReaderListener {
                                                  eprosima::fastdds::dds::StatusMask::data_available());
   }
   ~Probe() override {
+    if (!reader_) return;  // creation refused (e.g. DDS Security permissions deny the topic)
     reader_->set_listener(nullptr);
     tp_.subscriber()->delete_datareader(reader_);
   }
+  /// False if DDS refused to create the reader (then nothing is ever received).
+  bool valid() const { return reader_ != nullptr; }
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     Msg m;
     eprosima::fastdds::dds::SampleInfo si;
@@ -96,9 +99,14 @@ class Injector {
     auto* topic = tp.topics().get(runtime::dds_topic_name(ros_topic), type);
     writer_ = tp.publisher()->create_datawriter(topic, runtime::writer_qos(preset));
   }
-  ~Injector() { tp_.publisher()->delete_datawriter(writer_); }
-  bool publish(const Msg& m) { return writer_->write(const_cast<Msg*>(&m)); }
+  ~Injector() {
+    if (writer_) tp_.publisher()->delete_datawriter(writer_);
+  }
+  /// False if DDS refused to create the writer (e.g. security permissions).
+  bool valid() const { return writer_ != nullptr; }
+  bool publish(const Msg& m) { return writer_ && writer_->write(const_cast<Msg*>(&m)); }
   size_t matched() const {
+    if (!writer_) return 0;
     // get_matched_subscriptions() is unsupported in Fast DDS 2.9; the status is.
     eprosima::fastdds::dds::PublicationMatchedStatus st;
     writer_->get_publication_matched_status(st);
