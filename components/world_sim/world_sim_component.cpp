@@ -9,7 +9,7 @@
 //   out: /sim/ground_truth            swarmsight_msgs/DroneState      [state]   TRUE poses, frame "world", ground_truth_rate_hz
 //   out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric detections, one per observer per frame
 //   out: /drone_<i>/planned_path      nav_msgs/Path                   [sensor]  active mode, VIO frame, path_rate_hz
-//   out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]  active mode, VIO frame, obstacle_rate_hz
+//   out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]  active mode, geometric, VIO frame, obstacle_rate_hz
 //   in:  /drone_<i>/odometry          nav_msgs/Odometry               [sensor]  corrected; what the controller flies on
 //   in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command] active mode: yaw set-point / back to heading
 //   in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask [command] counted (tasks sent)
@@ -23,7 +23,9 @@
 //    the observer's body frame, target id known, covariance sigma² I; the
 //    image time (header.stamp) is the sim time of the VIO tick the frame was
 //    taken at. Not produced with `detections: rendered` (camera_sim +
-//    drone_detector do it from images).
+//    drone_detector do it from images, and local_mapper maps from the depth
+//    images, so no obstacle clouds either; the flight then also waits for
+//    one /sim/ground_truth reader per drone: the camera_sims).
 //  * corrections: the corrected odometry of drone i carries p̂ = p_vio − d̂ at
 //    the VIO stamp; d̂ = p_vio(stamp) − p̂ is recovered from this component's
 //    own VIO history and handed to SimWorld::set_drift_estimate, so the
@@ -172,7 +174,9 @@ class WorldSim : public Component {
       d.vio_out = create_publisher<nav_msgs::msg::Odometry>(ns + "/vio/odometry", QosPreset::kSensor);
       if (mode_ == "active") {
         d.path_out = create_publisher<nav_msgs::msg::Path>(ns + "/planned_path", QosPreset::kSensor);
-        d.cloud_out = create_publisher<sensor_msgs::msg::PointCloud2>(ns + "/obstacles", QosPreset::kSensor);
+        // Rendered perception: local_mapper maps from camera_sim's depth images instead.
+        if (params_.detections == "geometric")
+          d.cloud_out = create_publisher<sensor_msgs::msg::PointCloud2>(ns + "/obstacles", QosPreset::kSensor);
         d.yaw_in = create_subscription<swarmsight_msgs::msg::YawCommand>(
             ns + "/yaw_command", QosPreset::kCommand,
             [this, i](const swarmsight_msgs::msg::YawCommand& m, const MessageInfo&) { on_yaw(i, m); });
@@ -292,6 +296,8 @@ class WorldSim : public Component {
       if (d.cloud_out && d.cloud_out->matched() < 1) return false;
     }
     if (det_out_ && det_out_->matched() < n) return false;
+    // Rendered perception: every drone's camera_sim must hear the ground truth.
+    if (params_.detections == "rendered" && mode_ != "vio" && truth_out_->matched() < n) return false;
     return true;
   }
 
@@ -408,7 +414,8 @@ class WorldSim : public Component {
       if (due(t, next_path_, params_.path_rate_hz))
         for (int i = 0; i < scenario_.drones(); ++i) publish_path(i);
       if (due(t, next_cloud_, params_.obstacle_rate_hz))
-        for (int i = 0; i < scenario_.drones(); ++i) publish_obstacles(i);
+        for (int i = 0; i < scenario_.drones(); ++i)
+          if (drones_[static_cast<std::size_t>(i)].cloud_out) publish_obstacles(i);
     }
   }
 

@@ -45,6 +45,7 @@ components:
     params:
       resolution: 0.29999999999999999
       max_range: 8
+      input: cloud                           # --perception rendered: depth (camera_sim's images)
   # tasks + ~/vio/odometry + ~/planned_path + known map -> ~/yaw_command, /swarm/task_status
   - component: observation_executor
     params:

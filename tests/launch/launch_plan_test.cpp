@@ -35,8 +35,18 @@ TEST(LaunchPlan, DroneComponentsDependOnTheMode) {
   r.perception = "rendered";
   const auto names = component_names(drone_container_config(s, "passive", r));
   EXPECT_NE(std::find(names.begin(), names.end(), "drone_detector"), names.end());
-  EXPECT_EQ(component_names(sim_container_config(s, "active", r, "x.json")),
-            (Names{"world_sim", "camera_sim", "camera_sim", "camera_sim", "camera_sim"}));
+  EXPECT_EQ(component_names(sim_container_config(s, "active", r, "x.json")), (Names{"world_sim"}));
+  EXPECT_EQ(component_names(*cameras_container_config(s, "active", r)),
+            (Names{"camera_sim", "camera_sim", "camera_sim", "camera_sim"}));
+  EXPECT_FALSE(cameras_container_config(s, "active", o));  // geometric: no cameras
+  EXPECT_FALSE(cameras_container_config(s, "vio", r));     // vio: nothing to see
+  const auto cams = runtime::ContainerConfig::from_yaml(
+      YAML::Load(to_yaml_text(*cameras_container_config(s, "passive", r), "x")), "cameras.yaml", 0);
+  EXPECT_TRUE(cams.settings.use_sim_time);  // renders at rate_hz of SIM time
+  EXPECT_EQ(cams.components[3].params["drone"].as<int>(), 3);
+  EXPECT_EQ(cams.components[3].name, "camera_sim_3");
+  for (const auto& c : drone_container_config(s, "active", r)["components"])
+    if (c["component"].as<std::string>() == "local_mapper") EXPECT_EQ(c["params"]["input"].as<std::string>(), "depth");
   EXPECT_EQ(component_names(sim_container_config(s, "active", o, "x.json")), (Names{"world_sim"}));
   EXPECT_THROW(drone_container_config(s, "fast", o), std::invalid_argument);
 }

@@ -89,12 +89,20 @@ class Launcher {
     std::ofstream(drone_cfg) << to_yaml_text(drone_container_config(s_, mode, o_),
                                              "drone container of a `swarmsight launch` run (generated)");
 
+    const std::optional<YAML::Node> cameras = cameras_container_config(s_, mode, o_);
+    const std::string cameras_cfg = (dir / "cameras.yaml").string();
+    if (cameras)
+      std::ofstream(cameras_cfg) << to_yaml_text(*cameras, "camera container of a `swarmsight launch` run (generated)");
+
     ProcessGroup group;
     const std::string exe = self_exe();
     const std::vector<std::string> env{"SWARMSIGHT_DOMAIN_ID=" + std::to_string(o_.domain)};
     const auto t0 = std::chrono::steady_clock::now();
     try {
       group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg}, env, (dir / "sim.log").string());
+      if (cameras)
+        group.spawn("cameras", {exe, "container", "--drone-id", "0", "--config", cameras_cfg}, env,
+                    (dir / "cameras.log").string());
       for (int i = 0; i < s_.drones(); ++i)
         group.spawn("drone_" + std::to_string(i),
                     {exe, "container", "--drone-id", std::to_string(i), "--config", drone_cfg}, env,
@@ -108,8 +116,8 @@ class Launcher {
       std::ofstream pids(fs::path(out_) / "pids.txt", std::ios::app);
       for (const auto& c : group.children()) pids << mode << " " << c.name << " " << c.pid << "\n";
     }
-    std::fprintf(stderr, "[launch] %s: sim + %d drone containers started (domain %d, logs in %s)\n", mode.c_str(),
-                 s_.drones(), o_.domain, dir.c_str());
+    std::fprintf(stderr, "[launch] %s: sim%s + %d drone containers started (domain %d, logs in %s)\n", mode.c_str(),
+                 cameras ? " + cameras" : "", s_.drones(), o_.domain, dir.c_str());
 
     // Wall budget: the flight at the requested speed three times over, plus start-up.
     const double flight_s = s_.header.duration_s > 0.0
@@ -250,6 +258,9 @@ int launch_main(int argc, char** argv) {
       std::ofstream(d / "sim.yaml") << to_yaml_text(
           sim_container_config(s, m, o, (fs::path(out_dir) / m / "result.json").string()),
           "sim container of `swarmsight launch` (" + s.name() + ", mode " + m + ")");
+      if (const auto c = cameras_container_config(s, m, o))
+        std::ofstream(d / "cameras.yaml") << to_yaml_text(*c, "camera container of `swarmsight launch` (" + s.name() +
+                                                                 ", mode " + m + ")");
       std::ofstream(d / "drone.yaml") << to_yaml_text(drone_container_config(s, m, o),
                                                       "drone container of `swarmsight launch` (" + s.name() +
                                                           ", mode " + m + ")");

@@ -67,16 +67,31 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   p["progress_period_s"] = o.progress_period_s;
   p["obstacle_range"] = o.obstacle_range;
   root["components"].push_back(component("world_sim", p, s, true));
-  if (o.perception == "rendered" && mode != "vio") {
-    for (int i = 0; i < s.drones(); ++i) {
-      YAML::Node c;
-      c["drone"] = i;
-      c["scenario"] = o.scenario_path;
-      if (o.seed > 0) c["seed"] = o.seed;
-      YAML::Node spec = component("camera_sim", c, s);
-      spec["name"] = "camera_sim_" + std::to_string(i);
-      root["components"].push_back(spec);
-    }
+  return root;
+}
+
+std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
+  check_mode(mode);
+  if (o.perception != "rendered" || mode == "vio") return std::nullopt;
+  YAML::Node root;
+  root["container"]["log_level"] = "info";
+  // camera_sim renders at rate_hz of its container's clock: sim time, so the
+  // frame rate in sim time does not depend on --speed (the world_sim
+  // container cannot follow /clock: it publishes it).
+  root["container"]["use_sim_time"] = true;
+  root["container"]["leader"] = "off";
+  root["container"]["can_lead"] = false;
+  root["container"]["status_period_s"] = 0.0;
+  root["container"]["role"] = "sim";
+  root["dds"] = dds_section(o.domain);
+  for (int i = 0; i < s.drones(); ++i) {
+    YAML::Node c;
+    c["drone"] = i;
+    c["scenario"] = o.scenario_path;
+    if (o.seed > 0) c["seed"] = o.seed;
+    YAML::Node spec = component("camera_sim", c, s);
+    spec["name"] = "camera_sim_" + std::to_string(i);
+    root["components"].push_back(spec);
   }
   return root;
 }
@@ -115,6 +130,9 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   YAML::Node lm;
   lm["resolution"] = 0.3;  // as closed_loop's known map
   lm["max_range"] = o.obstacle_range;
+  // Rendered perception maps from the camera's depth images (drones masked by
+  // their detections); geometric from the simulator's obstacle rays.
+  lm["input"] = o.perception == "rendered" ? "depth" : "cloud";
   comps.push_back(component("local_mapper", lm, s));
   YAML::Node ex;
   ex["omega"] = s.flight.max_yaw_rate;

@@ -1,15 +1,16 @@
 #pragma once
 // The pure part of `swarmsight launch` (no processes, no DDS): which container
 // configs a run of one mode needs. One sim container (role sim, system clock,
-// the world_sim component and, with --perception rendered, one camera_sim per
-// drone) and one container per drone (sim time, leader election) whose
-// components depend on the mode:
+// the world_sim component), with --perception rendered a camera container
+// (role sim, sim time, one camera_sim per drone), and one container per drone
+// (sim time, leader election) whose components depend on the mode:
 //
 //   mode      drone components
 //   vio       state_publisher                                     (no correction)
 //   passive   + leader_election, drift_estimator, localization_corrector
 //   active    + yaw_planner, local_mapper, observation_executor
-//   (rendered perception adds drone_detector in passive/active)
+//   (rendered perception adds drone_detector in passive/active, and
+//   local_mapper maps from the depth images instead of the simulator's rays)
 //
 // Component parameters derive from the scenario exactly as
 // components/closed_loop does for `swarmsight simulate` (planner range, FoV
@@ -17,6 +18,7 @@
 // `components: {<component>: {key: value}}` section overrides or adds keys.
 // config/containers/sim.yaml and drone_sim.yaml are this generator's output
 // for line4 in active mode (a test keeps them equal).
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,10 @@ sim::Scenario load_effective_scenario(const LaunchOptions& options);
 /// The sim container of one mode; `result_path` = where world_sim writes the mode report.
 YAML::Node sim_container_config(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options,
                                 const std::string& result_path);
+/// The camera container (one camera_sim per drone, sim time) with
+/// `--perception rendered` in passive/active; nullopt otherwise.
+std::optional<YAML::Node> cameras_container_config(const sim::Scenario& scenario, const std::string& mode,
+                                    const LaunchOptions& options);
 /// The container of every drone in one mode (the drone id comes from --drone-id).
 YAML::Node drone_container_config(const sim::Scenario& scenario, const std::string& mode,
                                   const LaunchOptions& options);
