@@ -162,8 +162,10 @@ TEST_F(CameraSimComponent, TruthOfTwoDronesInDetectionOfTheOtherAtItsTrueRelativ
   EXPECT_EQ(img.height(), 480u);
   EXPECT_EQ(img.step(), 1280u);
   EXPECT_TRUE(is_sent_stamp(runtime::from_msg_time(img.header().stamp())));
-  // Render time is measured and reported.
-  ASSERT_TRUE(w.status.wait_for([](const auto& v) { return counter(v, "camera_sim", "frames_published") >= 3; }, 5s));
+  // Render time is measured and reported (the status timer runs on sim time: keep the clock going).
+  ASSERT_TRUE(run_until(w, {{1, observer}, {2, target}},
+                        [&] { return counter(w.status.samples(), "camera_sim", "frames_published") >= 3; }, 5s))
+      << describe(w.status.samples(), "camera_sim");
   EXPECT_GT(counter(w.status.samples(), "camera_sim", "render_us_mean"), 0) << describe(w.status.samples(), "camera_sim");
 }
 
