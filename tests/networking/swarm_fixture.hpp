@@ -1,8 +1,7 @@
 #pragma once
 // A ContainerTest with the swarm of swarm_harness.hpp: n drone containers, a
 // loss-free observer participant (recorders for leader, drift, snapshots and
-// status) and a world participant (with the same datagram loss as the drones,
-// so states and detections suffer it too).
+// status) and a world participant (see start_world).
 #include <signal.h>
 
 #include <gtest/gtest.h>
@@ -26,9 +25,9 @@ class SwarmTest : public ContainerTest {
   }
 
   /// Starts drones 1..n with `config` and the observer.
-  void start_swarm(uint32_t n, const std::string& config) {
+  void start_swarm(uint32_t n, const std::string& config, runtime::DdsConfig observer_cfg = {}) {
     config_path_ = write_config("drone.yaml", config);
-    observer_ = std::make_unique<TestParticipant>("observer");
+    observer_ = std::make_unique<TestParticipant>("observer", observer_cfg);
     leader_ = std::make_unique<Recorder<LeaderState>>(*observer_, runtime::topics::kLeader,
                                                       runtime::QosPreset::kReliableState);
     drift_ = std::make_unique<Recorder<DriftEstimate>>(*observer_, runtime::topics::kDrift,
@@ -41,13 +40,14 @@ class SwarmTest : public ContainerTest {
       index_[id] = start_drone(id, config_path_);
     }
   }
-  /// The world with `loss_percent` on its own participant.
-  void start_world(double loss_percent = 0.0, int seed = 1, bool frames = true) {
-    runtime::DdsConfig cfg;
-    cfg.loss_percent = loss_percent;
-    cfg.loss_seed = seed + 1000;
-    world_tp_ = std::make_unique<TestParticipant>("world", cfg);
-    world_ = std::make_unique<World>(*world_tp_, ids_, static_cast<uint32_t>(seed));
+  /// The world on its own plain participant, or (on_observer) on the
+  /// observer's: a lossy world must be the process's only participant with
+  /// Fast DDS's test transport next to no other one -- a second, lossy
+  /// participant next to the observer now and then discovered nobody at all
+  /// (4 of ~12 test processes).
+  void start_world(int seed = 1, bool frames = true, bool on_observer = false) {
+    if (!on_observer) world_tp_ = std::make_unique<TestParticipant>("world");
+    world_ = std::make_unique<World>(on_observer ? *observer_ : *world_tp_, ids_, static_cast<uint32_t>(seed));
     world_->auto_frames = frames;
     world_->start();
   }
