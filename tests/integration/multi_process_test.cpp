@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <filesystem>
 #include <set>
+#include <sstream>
 
 #include "container_test.hpp"
 
@@ -75,6 +77,55 @@ TEST_F(MultiProcess, SigintStopsCleanlyToo) {
   ASSERT_TRUE(group_.wait_all(3s));
   EXPECT_EQ(group_.children()[a].exit_code, 0);
   EXPECT_THAT(log_of(3), HasSubstr("stopped on SIGINT"));
+}
+
+// A launcher that is SIGKILLed cannot stop its containers; they must notice
+// (PR_SET_PDEATHSIG through SWARMSIGHT_PARENT_PID) and stop on their own.
+TEST_F(MultiProcess, ContainersStopWhenTheirLauncherIsKilled) {
+  const size_t launcher =
+      group_.spawn("swarm", {testing::swarmsight_binary(), "swarm", "--config",
+                             testing::source_dir() + "/config/containers/heartbeat.yaml", "--drones", "1",
+                             "--first-id", "7", "--duration", "120", "--log-dir", dir_ + "/swarm_logs"},
+                   {}, dir_ + "/swarm.log");
+  testing::TestParticipant tp;
+  testing::Probe<swarmsight_msgs::msg::DroneState> states(tp, runtime::topics::kStates, runtime::QosPreset::kState);
+  ASSERT_TRUE(states.wait_for([](const auto& v) { return !v.empty(); }, 15s)) << "the swarm's container never ran";
+  // The container is the launcher's child: find it in /proc.
+  const pid_t parent = group_.children()[launcher].pid;
+  pid_t child = -1;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(e.path() / "stat");
+    std::string line;
+    std::getline(stat, line);
+    const auto close = line.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    char state = 0;
+    long ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent) child = static_cast<pid_t>(std::stol(name));
+  }
+  ASSERT_GT(child, 0) << "no child of the launcher found";
+  group_.signal(launcher, SIGKILL);
+  ASSERT_TRUE(group_.wait_all(5s));
+  // The orphan is reparented (not our child): poll /proc until it is gone
+  // (or a zombie, if this environment's init does not reap).
+  auto alive = [child] {
+    std::ifstream stat("/proc/" + std::to_string(child) + "/stat");
+    std::string line;
+    if (!std::getline(stat, line)) return false;
+    const auto close = line.rfind(')');
+    return close != std::string::npos && close + 2 < line.size() && line[close + 2] != 'Z';
+  };
+  EXPECT_TRUE(testing::wait_until([&] { return !alive(); }, 5s)) << "container " << child << " survived its launcher";
+  if (alive()) kill(child, SIGKILL);  // never leave it behind
+  // It stopped cleanly on the SIGTERM the kernel sent for the dead launcher.
+  EXPECT_TRUE(testing::wait_until(
+      [&] { return testing::read_file(dir_ + "/swarm_logs/drone_7.log").find("stopped on SIGTERM") != std::string::npos; },
+      2s))
+      << testing::read_file(dir_ + "/swarm_logs/drone_7.log");
 }
 
 TEST_F(MultiProcess, ComponentThatThrowsMakesTheContainerExitNonZeroWithItsName) {

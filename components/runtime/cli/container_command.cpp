@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "swarmsight/common/cli.hpp"
+#include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/runtime/container.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
@@ -45,6 +46,10 @@ int run_container(int argc, char** argv) {
   sigaddset(&stop_signals, SIGINT);
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  if (!stop_with_parent()) {
+    std::fprintf(stderr, "swarmsight container: drone %u: the launcher that started it is gone\n", drone_id);
+    return 1;
+  }
 
   ContainerConfig cfg;
   try {

@@ -1,5 +1,8 @@
 #include "swarmsight/runtime/process_group.hpp"
 
+#include <sys/prctl.h>
+#include <cstdlib>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -26,7 +29,11 @@ size_t ProcessGroup::spawn(const std::string& name, const std::vector<std::strin
   args.push_back(nullptr);
   std::vector<std::string> env_store;
   for (char** e = environ; *e; ++e) env_store.emplace_back(*e);
-  for (const auto& e : extra_env) {
+  // A child that knows its launcher's pid stops itself when the launcher dies
+  // without stopping it (SIGKILL, crash): see stop_with_parent().
+  std::vector<std::string> env_add{"SWARMSIGHT_PARENT_PID=" + std::to_string(getpid())};
+  env_add.insert(env_add.end(), extra_env.begin(), extra_env.end());
+  for (const auto& e : env_add) {
     const auto key = e.substr(0, e.find('=') + 1);
     for (auto it = env_store.begin(); it != env_store.end();)
       it = it->rfind(key, 0) == 0 ? env_store.erase(it) : it + 1;
@@ -164,6 +171,18 @@ int clean_stale_shm() {
     if (!in_use && fs::remove(c, ec)) ++removed;
   }
   return removed;
+}
+
+bool stop_with_parent() {
+  const char* env = std::getenv("SWARMSIGHT_PARENT_PID");
+  if (!env || !*env) return true;
+  char* end = nullptr;
+  const long parent = std::strtol(env, &end, 10);
+  if (end == env || parent <= 1) return true;
+  // SIGTERM is the normal stop signal: the container stops cleanly.
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  // The parent may have died before prctl: then it is not our parent any more.
+  return getppid() == static_cast<pid_t>(parent);
 }
 
 }  // namespace swarmsight::runtime

@@ -56,4 +56,10 @@ std::string describe_end(const ProcessGroup::Child& c);
 /// after their children ended.
 int clean_stale_shm();
 
+/// For a process started by a ProcessGroup (env SWARMSIGHT_PARENT_PID, set by
+/// spawn): asks the kernel for SIGTERM when the launcher dies, so a SIGKILLed
+/// `swarmsight launch`/`swarm` never leaves containers behind. Returns false if
+/// the launcher is already gone (the caller should exit). No-op (true) otherwise.
+bool stop_with_parent();
+
 }  // namespace swarmsight::runtime
