@@ -156,6 +156,7 @@ dds::DomainParticipantQos participant_qos(const DdsConfig& cfg, const std::strin
   const bool want_shm = cfg.transport == "shm" || cfg.transport == "udp+shm";
   if (want_shm) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    if (cfg.shm_segment_bytes > 0) shm->segment_size(static_cast<uint32_t>(cfg.shm_segment_bytes));
     q.transport().user_transports.push_back(shm);
   }
   if (want_udp) {
@@ -177,6 +178,10 @@ dds::DomainParticipantQos participant_qos(const DdsConfig& cfg, const std::strin
       udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     }
     udp->maxInitialPeersRange = static_cast<uint32_t>(cfg.max_initial_peers_range);
+    if (cfg.socket_buffer_bytes > 0) {
+      udp->sendBufferSize = static_cast<uint32_t>(cfg.socket_buffer_bytes);
+      udp->receiveBufferSize = static_cast<uint32_t>(cfg.socket_buffer_bytes);
+    }
     for (const auto& a : cfg.interfaces) udp->interfaceWhiteList.push_back(a);
     q.transport().user_transports.push_back(udp);
   }

@@ -120,6 +120,14 @@ struct DdsConfig {
   /// all outgoing datagrams at random (seeded).
   double loss_percent = 0.0;
   int loss_seed = 1;
+  /// UDP socket send/receive buffers [B] (0 = OS default). Large samples
+  /// (depth images ~0.6–0.9 MB) arrive as ~14 fragments each; with the
+  /// default ~200 KB buffer a burst overflows it. The kernel caps the value at
+  /// net.core.rmem_max / wmem_max: raise those on a drone (docs/perception.md).
+  int socket_buffer_bytes = 4 << 20;
+  /// Shared-memory segment per participant [B] (Fast DDS default 512 KB is
+  /// smaller than one VGA depth image, which then falls back to UDP).
+  int shm_segment_bytes = 16 << 20;
   SecurityConfig security;  ///< `security:` map (DDS Security; off by default)
 
   template <class V>
@@ -142,6 +150,10 @@ struct DdsConfig {
     v("discovery_servers", discovery_servers, "", "discovery servers ip:port, primary first");
     v("loss_percent", loss_percent, "%", "TESTING: random datagram loss", params::range(0, 100));
     v("loss_seed", loss_seed, "", "TESTING: loss RNG seed", params::range(0, 1 << 30));
+    v("socket_buffer_bytes", socket_buffer_bytes, "B", "UDP socket buffers (0 = OS default)",
+      params::range(0, 1 << 30));
+    v("shm_segment_bytes", shm_segment_bytes, "B", "shared-memory segment size (0 = Fast DDS default)",
+      params::range(0, 1 << 30));
     v("security", security, "", "DDS Security (see SecurityConfig)");
   }
   void check(params::Validator& v) const {
