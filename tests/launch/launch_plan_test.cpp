@@ -72,6 +72,36 @@ TEST(LaunchPlan, ConfigsPassTheContainersValidation) {
   }
 }
 
+TEST(LaunchPlan, DdsLossGoesIntoEveryContainer) {
+  LaunchOptions o = line4_options();
+  o.perception = "rendered";
+  const sim::Scenario s = load_effective_scenario(o);
+  // No loss: no loss keys at all (the checked-in templates stay as they are).
+  EXPECT_FALSE(drone_container_config(s, "active", o)["dds"]["loss_percent"]);
+  EXPECT_FALSE(sim_container_config(s, "active", o, "r.json")["dds"]["loss_percent"]);
+  o.dds_loss_percent = 30.0;
+  o.dds_loss_seed = 5;
+  for (const char* mode : {"vio", "passive", "active"}) {
+    // Through the YAML text and the container's own validation, as it reads them.
+    const auto load = [](const YAML::Node& n, const char* file, int id) {
+      return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
+    };
+    const auto drone = load(drone_container_config(s, mode, o), "drone.yaml", 2);
+    const auto simc = load(sim_container_config(s, mode, o, "r.json"), "sim.yaml", 0);
+    EXPECT_DOUBLE_EQ(drone.dds.loss_percent, 30.0) << mode;
+    EXPECT_DOUBLE_EQ(simc.dds.loss_percent, 30.0) << mode;
+    EXPECT_EQ(drone.dds.loss_seed, 5) << mode;
+    // The sim runs as drone 0 like drone_0: its own drop sequence.
+    EXPECT_EQ(simc.dds.loss_seed, 5 + kSimLossSeedOffset) << mode;
+    EXPECT_EQ(drone.dds.interfaces, std::vector<std::string>{"127.0.0.1"});  // still loopback only
+    if (const auto cams = cameras_container_config(s, mode, o)) {
+      const auto c = load(*cams, "cameras.yaml", 0);
+      EXPECT_DOUBLE_EQ(c.dds.loss_percent, 30.0) << mode;
+      EXPECT_EQ(c.dds.loss_seed, 5 + 2 * kSimLossSeedOffset) << mode;
+    }
+  }
+}
+
 TEST(LaunchPlan, ParametersComeFromTheScenarioAndItsComponentsSection) {
   const std::string dir = testing::temp_dir("launch_plan");
   const std::string path = dir + "/s.yaml";

@@ -116,8 +116,8 @@ class Launcher {
       std::ofstream pids(fs::path(out_) / "pids.txt", std::ios::app);
       for (const auto& c : group.children()) pids << mode << " " << c.name << " " << c.pid << "\n";
     }
-    std::fprintf(stderr, "[launch] %s: sim%s + %d drone containers started (domain %d, logs in %s)\n", mode.c_str(),
-                 cameras ? " + cameras" : "", s_.drones(), o_.domain, dir.c_str());
+    std::fprintf(stderr, "[launch] %s: sim%s + %d drone containers started (domain %d, %.0f%% DDS loss, logs in %s)\n",
+                 mode.c_str(), cameras ? " + cameras" : "", s_.drones(), o_.domain, o_.dds_loss_percent, dir.c_str());
 
     // Wall budget: the flight at the requested speed three times over, plus start-up.
     const double flight_s = s_.header.duration_s > 0.0
@@ -230,6 +230,10 @@ int launch_main(int argc, char** argv) {
   app.add_option("--perception", o.perception, "geometric (default) | rendered (camera_sim + drone_detector)")
       ->check(CLI::IsMember({"geometric", "rendered"}));
   app.add_option("--progress", o.progress_period_s, "sim seconds between progress lines")->check(CLI::NonNegativeNumber);
+  app.add_option("--dds-loss", o.dds_loss_percent,
+                 "TESTING: every container drops PERCENT of its outgoing DDS datagrams (discovery too)")
+      ->check(CLI::Range(0.0, 99.0));
+  app.add_option("--dds-loss-seed", o.dds_loss_seed, "seed of the --dds-loss drops")->check(CLI::Range(0, 1 << 29));
   std::string write_configs;
   app.add_option("--write-configs", write_configs,
                  "only write the container configs of each mode into DIR/<mode>/ and exit (nothing is started)");
@@ -312,7 +316,8 @@ int launch_main(int argc, char** argv) {
   in.extra["failures"] = launcher.failures();
   in.extra["launch"] = {{"speed", o.speed},        {"domain", o.domain},       {"perception", o.perception},
                         {"wall_time_s", walls},    {"total_wall_time_s", total_wall},
-                        {"interrupted", interrupted}, {"processes", "one sim container + one container per drone"}};
+                        {"interrupted", interrupted}, {"processes", "one sim container + one container per drone"},
+                        {"dds_loss_percent", o.dds_loss_percent}, {"dds_loss_seed", o.dds_loss_seed}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

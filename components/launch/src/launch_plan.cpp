@@ -7,12 +7,21 @@
 namespace swarmsight::launch {
 namespace {
 
-YAML::Node dds_section(int domain) {
+// `seed_offset` gives the sim container its own loss sequence: the test
+// transport seeds its RNG from loss_seed and the drone id, and the sim
+// container runs as drone 0 like drone_0's container.
+YAML::Node dds_section(const LaunchOptions& o, int seed_offset = 0) {
   YAML::Node d;
-  d["domain_id"] = domain;
+  d["domain_id"] = o.domain;
   d["transport"] = "udp";
   d["interfaces"].push_back("127.0.0.1");
   d["initial_peers"].push_back("127.0.0.1");
+  if (o.dds_loss_percent > 0.0) {
+    // --dds-loss: every participant drops that share of its outgoing
+    // datagrams (discovery included), like a lossy radio between all of them.
+    d["loss_percent"] = o.dds_loss_percent;
+    d["loss_seed"] = o.dds_loss_seed + seed_offset;
+  }
   return d;
 }
 
@@ -54,7 +63,7 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   root["container"]["can_lead"] = false;
   root["container"]["status_period_s"] = 0.0;
   root["container"]["role"] = "sim";
-  root["dds"] = dds_section(o.domain);
+  root["dds"] = dds_section(o, kSimLossSeedOffset);
   YAML::Node p;
   p["scenario"] = o.scenario_path;
   p["seed"] = o.seed;
@@ -83,7 +92,7 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
   root["container"]["can_lead"] = false;
   root["container"]["status_period_s"] = 0.0;
   root["container"]["role"] = "sim";
-  root["dds"] = dds_section(o.domain);
+  root["dds"] = dds_section(o, 2 * kSimLossSeedOffset);
   for (int i = 0; i < s.drones(); ++i) {
     YAML::Node c;
     c["drone"] = i;
@@ -105,7 +114,7 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   root["container"]["leader"] = mode == "vio" ? "off" : "election";
   root["container"]["status_period_s"] = 1.0;  // sim seconds: world_sim reads drift_estimator's counters
   root["container"]["role"] = "drone";
-  root["dds"] = dds_section(o.domain);
+  root["dds"] = dds_section(o);
   YAML::Node comps = root["components"];
   YAML::Node sp;
   sp["rate_hz"] = 20.0;

@@ -38,7 +38,15 @@ struct LaunchOptions {
   std::string perception = "geometric";  ///< geometric | rendered
   double progress_period_s = 10.0;    ///< [s] sim time between progress lines
   double obstacle_range = 8.0;        ///< [m] obstacle rays of the simulator = local_mapper max_range
+  /// --dds-loss [%]: the Fast DDS test transport drops this share of every
+  /// container's outgoing UDP datagrams (DdsConfig::loss_percent); 0 = none.
+  double dds_loss_percent = 0.0;
+  int dds_loss_seed = 1;              ///< DdsConfig::loss_seed of the drone/camera containers
 };
+
+/// The sim container's loss_seed is dds_loss_seed + this, the camera
+/// container's + 2x this (each its own drop sequence).
+constexpr int kSimLossSeedOffset = 1000;
 
 /// "vio" | "passive" | "active" (throws std::invalid_argument otherwise).
 void check_mode(const std::string& mode);
