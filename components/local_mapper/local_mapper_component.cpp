@@ -110,7 +110,8 @@ class LocalMapper : public Component {
            " points), " + std::to_string(stats_.depth_frames.load()) + " depth images (" +
            std::to_string(stats_.depth_masked_frames.load()) + " with drones masked, " +
            std::to_string(stats_.depth_points.load()) + " points, " + std::to_string(stats_.pixels_masked.load()) +
-           " pixels masked), " + std::to_string(shared_->map.leaf_count()) + " octree leaves";
+           " pixels masked, " + std::to_string(stats_.self_freed.load()) + " voxels freed around the body), " +
+           std::to_string(shared_->map.leaf_count()) + " octree leaves";
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
     return {{"clouds_inserted", stats_.clouds},
@@ -119,6 +120,7 @@ class LocalMapper : public Component {
             {"depth_frames_masked", stats_.depth_masked_frames},
             {"depth_points_inserted", stats_.depth_points},
             {"depth_pixels_masked", stats_.pixels_masked},
+            {"self_freed_voxels", stats_.self_freed},
             {"depth_insert_us_mean", stats_.depth_frames ? stats_.depth_insert_us / stats_.depth_frames : 0}};
   }
 
@@ -282,6 +284,10 @@ class LocalMapper : public Component {
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
       r = shared_->map.insert_depth(p.depth, p.K, R_WC, p_WC, boxes ? *boxes : kNone);
+      if (r.ok() && params_.glue.self_free_radius > 0.0) {
+        const Eigen::Vector3d half = Eigen::Vector3d::Constant(params_.glue.self_free_radius);
+        stats_.self_freed += shared_->map.free_unknown_box(pose->p_WB - half, pose->p_WB + half);
+      }
       if (r.ok() && r.points_inserted > 0) {
         ++shared_->inserts;
         shared_->t_last_insert = p.t;
@@ -301,7 +307,7 @@ class LocalMapper : public Component {
 
   struct Stats {
     std::atomic<uint64_t> clouds{0}, cloud_points{0}, depth_frames{0}, depth_masked_frames{0}, depth_points{0},
-        pixels_masked{0}, depth_insert_us{0};
+        pixels_masked{0}, depth_insert_us{0}, self_freed{0};
   };
 
   LocalMapperParams params_;

@@ -157,6 +157,30 @@ void KnownMap::set_box(const Eigen::Vector3d& min_W, const Eigen::Vector3d& max_
   tree_->prune();
 }
 
+std::size_t KnownMap::free_unknown_box(const Eigen::Vector3d& min_W, const Eigen::Vector3d& max_W) {
+  if (!finite3(min_W) || !finite3(max_W) || !(min_W.array() <= max_W.array()).all()) return 0;
+  const double eps = 1e-3 * params_.resolution;
+  octomap::OcTreeKey kmin, kmax;
+  if (!tree_->coordToKeyChecked(to_o(min_W.array() + eps), kmin) ||
+      !tree_->coordToKeyChecked(to_o(max_W.array() - eps), kmax))
+    return 0;
+  const float value = tree_->getClampingThresMinLog();
+  std::size_t marked = 0;
+  octomap::OcTreeKey k;
+  for (unsigned x = kmin[0]; x <= kmax[0]; ++x)
+    for (unsigned y = kmin[1]; y <= kmax[1]; ++y)
+      for (unsigned z = kmin[2]; z <= kmax[2]; ++z) {
+        k[0] = static_cast<octomap::key_type>(x);
+        k[1] = static_cast<octomap::key_type>(y);
+        k[2] = static_cast<octomap::key_type>(z);
+        if (tree_->search(k) != nullptr) continue;  // known: keep what the sensor saw
+        tree_->setNodeValue(k, value, /*lazy_eval=*/true);
+        ++marked;
+      }
+  if (marked > 0) tree_->updateInnerOccupancy();
+  return marked;
+}
+
 Occupancy KnownMap::occupancy(const Eigen::Vector3d& p_W) const {
   if (!finite3(p_W)) return Occupancy::kUnknown;
   octomap::OcTreeKey key;

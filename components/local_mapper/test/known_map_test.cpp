@@ -48,6 +48,24 @@ TEST(KnownMap, SpaceBehindWallAndOutsideFovStaysUnknown) {
   EXPECT_FALSE(sut.is_known({2.0, 0.0, 5.0}));
 }
 
+// The forward camera never sees behind its own drone; free_unknown_box makes
+// the body's neighbourhood known free without overwriting what was seen.
+TEST(KnownMap, FreeUnknownBoxFreesOnlyUnknownVoxels) {
+  KnownMapParams p = dense_params();
+  p.resolution = 0.3;
+  KnownMap sut(p);
+  const Eigen::Vector3d p_WB(0.05, 0.05, 1.05);
+  EXPECT_FALSE(sut.is_free_around(p_WB, 0.25));
+  sut.set_box({-0.59, 0.31, 1.21}, {-0.31, 0.59, 1.49}, /*occupied=*/true);  // a known obstacle voxel in the box
+  const std::size_t marked = sut.free_unknown_box(p_WB - Eigen::Vector3d::Constant(0.5),
+                                                   p_WB + Eigen::Vector3d::Constant(0.5));
+  EXPECT_EQ(marked, 4u * 4u * 5u - 1u);  // x, y [-0.45, 0.55]: 4 voxels, z [0.55, 1.55]: 5; the obstacle kept
+  EXPECT_TRUE(sut.is_free_around(p_WB, 0.25));
+  EXPECT_TRUE(sut.is_occupied({-0.45, 0.45, 1.35}));
+  EXPECT_EQ(sut.occupancy({-1.0, 0.0, 1.0}), Occupancy::kUnknown);  // outside the box
+  EXPECT_EQ(sut.free_unknown_box(p_WB, p_WB - Eigen::Vector3d::Ones()), 0u);  // inverted box: nothing
+}
+
 TEST(KnownMap, MillimetreDepthImageGivesTheSameWall) {
   KnownMap sut(dense_params());
   const cv::Mat depth(48, 64, CV_16UC1, cv::Scalar(4100));

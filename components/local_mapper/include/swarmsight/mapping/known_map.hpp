@@ -105,6 +105,13 @@ class KnownMap {
   /// obstacles from the simulator.
   void set_box(const Eigen::Vector3d& min_W, const Eigen::Vector3d& max_W, bool occupied);
 
+  /// Marks the still-unknown voxels that overlap the axis-aligned box free and
+  /// leaves known ones alone (an occupied voxel stays occupied). For the space
+  /// the drone's own body is in: a forward depth camera never sees the voxels
+  /// beside and behind its drone, yet the safety check needs them free.
+  /// Returns the number of voxels marked.
+  std::size_t free_unknown_box(const Eigen::Vector3d& min_W, const Eigen::Vector3d& max_W);
+
   Occupancy occupancy(const Eigen::Vector3d& p_W) const;
   bool is_known(const Eigen::Vector3d& p_W) const { return occupancy(p_W) != Occupancy::kUnknown; }
   bool is_occupied(const Eigen::Vector3d& p_W) const {
