@@ -2,14 +2,17 @@
 # The main job: installs what is missing, builds, and flies the default
 # simulated scenario (line4: 4 drones in a line 2 m apart, 1 m/s, ~100 m of
 # forest) three times with the same seed — vio (no correction), passive
-# (filter, only detections that happen) and active (the full method) — then
-# writes report.json, rpe.csv, summary.md and PNG plots to out/line4/.
-# Extra arguments go to `swarmsight simulate` (e.g. --seed 7).
+# (filter, only detections that happen) and active (the full method) — as
+# real processes over Fast DDS on loopback (`swarmsight launch`: a simulator
+# container and one container per drone, sim time 4x wall time), then writes
+# report.json, rpe.csv, summary.md and PNG plots to out/line4/.
+# Extra arguments go to `swarmsight launch` (e.g. --seed 7, --speed 2).
+# The same flights in one process, in seconds: swarmsight simulate (README).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 bash scripts/setup.sh
-./build/bin/swarmsight simulate config/scenarios/line4.yaml --mode all --seed 1 --out out/line4 "$@"
+./build/bin/swarmsight launch config/scenarios/line4.yaml --mode all --seed 1 --out out/line4 "$@"
 echo
 cat out/line4/summary.md 2>/dev/null || true
 echo
