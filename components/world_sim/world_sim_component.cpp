@@ -14,7 +14,7 @@
 //   in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command] active mode: yaw set-point / back to heading
 //   in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask [command] counted (tasks sent)
 //   in:  /swarm/task_status           swarmsight_msgs/TaskStatus      [event]   counted (accepted, rejected, done, aborted)
-//   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied
+//   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
 // Physics and sensor models mirror components/closed_loop/src/closed_loop.cpp
@@ -55,7 +55,13 @@
 // reported on /swarm/status (the filter's own count of applied updates; a
 // failover leader imports the counters with the snapshot). Task counts: sent =
 // distinct (leader_term, task_id) seen on /swarm/observation_tasks; the
-// statuses distinct by (task_id, status).
+// statuses distinct by (task_id, status). Whether a task got stuck (issue 7:
+// "no task is stuck forever", under DDS loss): `task_closure` in the report
+// has the sent tasks without a final status (REJECTED, DONE or ABORTED) seen
+// here, the planners' own timeouts (timeouts_no_ack + timeouts_no_result, the
+// last /swarm/status of each drone's yaw_planner) and the tasks the active
+// planner still holds at the end; `unresolved` = the first minus the other
+// two (at least 0): tasks that neither ended nor were given up.
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -262,6 +268,8 @@ class WorldSim : public Component {
 
   void on_task_status(const swarmsight_msgs::msg::TaskStatus& m) {
     namespace C = swarmsight_msgs::msg::TaskStatus_Constants;
+    if (m.status() == C::REJECTED || m.status() == C::DONE || m.status() == C::ABORTED)
+      finished_tasks_.insert({m.leader_term(), m.task_id()});
     if (!statuses_.insert({m.task_id(), m.status()}).second) return;
     switch (m.status()) {
       case C::ACCEPTED: ++tasks_.accepted; break;
@@ -277,6 +285,20 @@ class WorldSim : public Component {
   }
 
   void on_component_status(const swarmsight_msgs::msg::ComponentStatus& m) {
+    if (m.component_name() == "yaw_planner") {
+      // Counters only grow within one planner; the status is best effort, so keep the largest.
+      PlannerStatus& p = planners_[m.drone_id()];
+      p.active = m.active();
+      p.active_tasks = 0;
+      for (std::size_t k = 0; k < m.counter_names().size() && k < m.counter_values().size(); ++k) {
+        const std::string& name = m.counter_names()[k];
+        const uint64_t value = m.counter_values()[k];
+        if (name == "timeouts_no_ack") p.timeouts_no_ack = std::max(p.timeouts_no_ack, value);
+        if (name == "timeouts_no_result") p.timeouts_no_result = std::max(p.timeouts_no_result, value);
+        if (name == "active_tasks") p.active_tasks = value;
+      }
+      return;
+    }
     if (m.component_name() != "drift_estimator" || !m.active()) return;
     for (std::size_t k = 0; k < m.counter_names().size() && k < m.counter_values().size(); ++k)
       if (m.counter_names()[k] == "updates_applied")
@@ -597,6 +619,16 @@ class WorldSim : public Component {
       nlohmann::json other = nlohmann::json::object();
       for (const auto& [reason, count] : rejected_other_) other[std::to_string(reason)] = count;
       r.extra["rejected_by_reason_code"] = other;
+      std::int64_t open = 0, timeouts = 0, holding = 0;
+      for (const auto& key : sent_) open += finished_tasks_.count(key) ? 0 : 1;
+      for (const auto& [id, p] : planners_) {
+        timeouts += static_cast<std::int64_t>(p.timeouts_no_ack + p.timeouts_no_result);
+        if (p.active) holding += static_cast<std::int64_t>(p.active_tasks);
+      }
+      r.extra["task_closure"] = {{"sent_without_final_status", open},
+                                 {"planner_timeouts", timeouts},
+                                 {"planner_active_at_end", holding},
+                                 {"unresolved", std::max<std::int64_t>(0, open - timeouts - holding)}};
     }
     r.extra["world_sim"] = {{"sim_time_s", end_time_},
                             {"distance_m", world_->reference().s},
@@ -640,6 +672,12 @@ class WorldSim : public Component {
   sim::TaskCounts tasks_;
   std::set<std::pair<uint64_t, uint64_t>> sent_;
   std::set<std::pair<uint64_t, uint8_t>> statuses_;
+  std::set<std::pair<uint64_t, uint64_t>> finished_tasks_;  ///< (leader_term, task_id) with a final status
+  struct PlannerStatus {
+    bool active = false;
+    uint64_t timeouts_no_ack = 0, timeouts_no_result = 0, active_tasks = 0;
+  };
+  std::map<uint32_t, PlannerStatus> planners_;  ///< last yaw_planner status per drone
   std::map<int, std::int64_t> rejected_other_;
 };
 

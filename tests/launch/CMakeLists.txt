@@ -23,3 +23,22 @@ swarmsight_add_gtest(NAME world_sim_component_test
 if(TARGET world_sim_component_test)
   add_dependencies(world_sim_component_test swarmsight)
 endif()
+
+# launch_loss_test: `swarmsight launch --dds-loss` (issue 7). Short (integration):
+# test_line4_short active at 30% loss. Stress: full line4 active, loss-free vs
+# 30% loss, the 1.5x RPE bound (minutes).
+swarmsight_add_gtest(NAME launch_loss_test
+  SOURCES launch_loss_test.cpp
+  LIBS swarmsight_test_support nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 180)
+swarmsight_add_gtest(NAME launch_loss_test_stress
+  SOURCES launch_loss_test.cpp
+  LIBS swarmsight_test_support nlohmann_json::nlohmann_json
+  LABELS stress
+  TIMEOUT 900)
+if(TARGET launch_loss_test)
+  add_dependencies(launch_loss_test swarmsight)
+  target_compile_definitions(launch_loss_test_stress PRIVATE LAUNCH_LOSS_STRESS=1)
+  add_dependencies(launch_loss_test_stress swarmsight)
+endif()

@@ -75,6 +75,10 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   p["result"] = result_path;
   p["progress_period_s"] = o.progress_period_s;
   p["obstacle_range"] = o.obstacle_range;
+  // With loss the drones' last ComponentStatus (best effort: the planners'
+  // timeouts and drift_estimator's count for the report) may be dropped: a
+  // longer drain gives each drone a few more.
+  if (o.dds_loss_percent > 0.0) p["drain_s"] = 4.0;
   root["components"].push_back(component("world_sim", p, s, true));
   return root;
 }

@@ -1,0 +1,111 @@
+// `swarmsight launch --dds-loss`: a launched flight (sim container + one
+// container per drone, real Fast DDS on loopback) where every participant
+// drops a share of its outgoing datagrams (the test UDPv4 transport, seeded;
+// discovery included). Issue 7: at 30% loss the filter keeps working, no
+// task is stuck, and line4 active's final RPE stays within 1.5x of the
+// loss-free run.
+//
+// Default build (label integration): test_line4_short active at 30% loss.
+// LAUNCH_LOSS_STRESS (label stress, minutes): the full 100 m line4 active
+// without loss and at 30% loss, same seed, compared.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace swarmsight::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct LaunchRun {
+  int rc = 999;  ///< the launcher's exit code (999: still running at the deadline)
+  std::string log;
+  nlohmann::json report;
+};
+
+/// One `swarmsight launch` of `scenario` in active mode, in its own domain.
+LaunchRun launch_active(const std::string& scenario, double loss_percent, double speed, std::chrono::seconds deadline) {
+  const std::string dir = temp_dir(std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                                   "_loss" + std::to_string(static_cast<int>(loss_percent)));
+  const std::string out = dir + "/out";
+  runtime::ProcessGroup group;
+  const size_t l = group.spawn(
+      "launch",
+      {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/" + scenario, "--mode", "active", "--seed",
+       "1", "--speed", std::to_string(speed), "--dds-loss", std::to_string(loss_percent), "--dds-loss-seed", "3",
+       "--out", out, "--domain", std::to_string(unique_domain())},
+      {}, dir + "/launch.log");
+  LaunchRun r;
+  if (wait_until([&] {
+        group.poll();
+        return !group.children()[l].running;
+      }, deadline, 100ms)) {
+    const auto& c = group.children()[l];
+    r.rc = c.term_signal ? -c.term_signal : c.exit_code;
+  }
+  group.stop_all(std::chrono::seconds(5));
+  runtime::clean_stale_shm();
+  r.log = read_file(dir + "/launch.log");
+  if (std::filesystem::exists(out + "/report.json")) r.report = nlohmann::json::parse(read_file(out + "/report.json"));
+  return r;
+}
+
+/// What every lossy launched flight must show: it ended normally, the loss
+/// was on, the filter used detections, tasks ended, nothing collided and no
+/// task was left without a final status that the planner had not given up.
+void expect_healthy(const LaunchRun& r, double loss_percent) {
+  ASSERT_EQ(r.rc, 0) << r.log;
+  ASSERT_TRUE(r.report.is_object()) << r.log;
+  EXPECT_TRUE(r.report["failures"].empty()) << r.report["failures"].dump();
+  EXPECT_DOUBLE_EQ(r.report["launch"]["dds_loss_percent"].get<double>(), loss_percent);
+  const auto& a = r.report["modes"]["active"];
+  EXPECT_GT(a["detections_used"].get<int>(), 0) << r.log;
+  EXPECT_GT(a["tasks"]["sent"].get<int>(), 0) << r.log;
+  EXPECT_GT(a["tasks"]["completed"].get<int>(), 0) << a["tasks"].dump();
+  EXPECT_EQ(a["collisions"].get<int>(), 0);
+  ASSERT_TRUE(a.contains("task_closure")) << a.dump();
+  EXPECT_EQ(a["task_closure"]["unresolved"].get<int>(), 0) << a["task_closure"].dump() << " " << a["tasks"].dump();
+  EXPECT_TRUE(std::isfinite(a["rpe_paper_final"].get<double>()));
+}
+
+#ifndef LAUNCH_LOSS_STRESS
+
+TEST(LaunchLoss, ShortLine4ActiveAt30PercentLoss) {
+  const LaunchRun r = launch_active("test_line4_short.yaml", 30.0, 4.0, 120s);
+  expect_healthy(r, 30.0);
+  std::printf("30%% loss, test_line4_short active: final RPE %.3f m, tasks %s, closure %s, wall %.1f s\n",
+              r.report["modes"]["active"]["rpe_paper_final"].get<double>(),
+              r.report["modes"]["active"]["tasks"].dump().c_str(),
+              r.report["modes"]["active"]["task_closure"].dump().c_str(),
+              r.report["launch"]["total_wall_time_s"].get<double>());
+}
+
+#else
+
+TEST(LaunchLossStress, Line4ActiveRpeAt30PercentWithin1p5xOfLossFree) {
+  const LaunchRun clean = launch_active("line4.yaml", 0.0, 4.0, 400s);
+  ASSERT_EQ(clean.rc, 0) << clean.log;
+  EXPECT_TRUE(clean.report["failures"].empty()) << clean.report["failures"].dump();
+  EXPECT_EQ(clean.report["modes"]["active"]["collisions"].get<int>(), 0);
+  const LaunchRun lossy = launch_active("line4.yaml", 30.0, 4.0, 400s);
+  expect_healthy(lossy, 30.0);
+  const double rpe0 = clean.report["modes"]["active"]["rpe_paper_final"];
+  const double rpe30 = lossy.report["modes"]["active"]["rpe_paper_final"];
+  std::printf("line4 active final RPE: %.3f m loss-free, %.3f m at 30%% loss (ratio %.2f); tasks %s / %s; "
+              "closure %s; wall %.1f / %.1f s\n",
+              rpe0, rpe30, rpe30 / rpe0, clean.report["modes"]["active"]["tasks"].dump().c_str(),
+              lossy.report["modes"]["active"]["tasks"].dump().c_str(),
+              lossy.report["modes"]["active"]["task_closure"].dump().c_str(),
+              clean.report["launch"]["total_wall_time_s"].get<double>(),
+              lossy.report["launch"]["total_wall_time_s"].get<double>());
+  EXPECT_LE(rpe30, 1.5 * rpe0) << "loss-free " << rpe0 << " m, 30% loss " << rpe30 << " m";
+}
+
+#endif
+
+}  // namespace
+}  // namespace swarmsight::testing
