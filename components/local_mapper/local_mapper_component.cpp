@@ -162,8 +162,22 @@ class LocalMapper : public Component {
     const auto& p = m.pose().pose().position();
     const auto& q = m.pose().pose().orientation();
     if (!poses_.add(from_msg_time(m.header().stamp()), Eigen::Vector3d(p.x(), p.y(), p.z()),
-                    Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z())))
+                    Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()))) {
       drop("nan_odometry", "VIO odometry with NaN/Inf or a zero quaternion");
+      return;
+    }
+    // The drone's body is where its newest odometry says, which is where the
+    // executor checks safety; depth images are inserted up to
+    // detection_wait_s later than that (0.5 m at 1 m/s), so the body box
+    // follows the odometry, not the images. Every 5 cm moved.
+    if (!params_.glue.use_depth() || params_.glue.self_free_radius <= 0.0) return;
+    const Eigen::Vector3d p_WB(p.x(), p.y(), p.z());
+    if (have_freed_ && (p_WB - p_WB_freed_).norm() < 0.05) return;
+    const Eigen::Vector3d half = Eigen::Vector3d::Constant(params_.glue.self_free_radius);
+    std::lock_guard<std::mutex> lock(shared_->mu);
+    stats_.self_freed += shared_->map.free_unknown_box(p_WB - half, p_WB + half);
+    p_WB_freed_ = p_WB;
+    have_freed_ = true;
   }
 
   void on_cloud(const sensor_msgs::msg::PointCloud2& m) {
@@ -284,10 +298,6 @@ class LocalMapper : public Component {
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
       r = shared_->map.insert_depth(p.depth, p.K, R_WC, p_WC, boxes ? *boxes : kNone);
-      if (r.ok() && params_.glue.self_free_radius > 0.0) {
-        const Eigen::Vector3d half = Eigen::Vector3d::Constant(params_.glue.self_free_radius);
-        stats_.self_freed += shared_->map.free_unknown_box(pose->p_WB - half, pose->p_WB + half);
-      }
       if (r.ok() && r.points_inserted > 0) {
         ++shared_->inserts;
         shared_->t_last_insert = p.t;
@@ -321,6 +331,8 @@ class LocalMapper : public Component {
   std::shared_ptr<Subscription<swarmsight_msgs::msg::DetectionArray>> det_sub_;
   std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_;
   mapping::PoseHistory poses_;
+  Eigen::Vector3d p_WB_freed_ = Eigen::Vector3d::Zero();  ///< where the body box was last freed
+  bool have_freed_ = false;
   perception::CameraIntrinsics info_K_;
   bool have_info_ = false;
   std::deque<PendingDepth> pending_;

@@ -75,6 +75,7 @@ InsertResult KnownMap::insert_depth(const cv::Mat& depth, const PinholeIntrinsic
   const int s = params_.pixel_stride;
   octomap::Pointcloud cloud;
   cloud.reserve(static_cast<size_t>((depth.rows / s + 1) * (depth.cols / s + 1)));
+  octomap::Pointcloud no_return;
   for (int v = s / 2; v < depth.rows; v += s) {
     for (int u = s / 2; u < depth.cols; u += s) {
       bool masked = false;
@@ -86,6 +87,12 @@ InsertResult KnownMap::insert_depth(const cv::Mat& depth, const PinholeIntrinsic
       const double z = mm ? 1e-3 * depth.at<uint16_t>(v, u) : double(depth.at<float>(v, u));
       if (!std::isfinite(z) || z < params_.min_depth || z <= 0.0) {
         ++r.pixels_invalid;
+        // No return (0): nothing within the sensor's range along this ray.
+        // Placed beyond no_return_free_range, it only clears free space.
+        if (z == 0.0 && params_.no_return_free_range > 0.0) {
+          const Eigen::Vector3d d_C((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+          no_return.push_back(to_o(R_WC * (d_C.normalized() * (2.0 * params_.no_return_free_range)) + p_WC));
+        }
         continue;
       }
       const Eigen::Vector3d p_C((u - K.cx) * z / K.fx, (v - K.cy) * z / K.fy, z);
@@ -93,6 +100,12 @@ InsertResult KnownMap::insert_depth(const cv::Mat& depth, const PinholeIntrinsic
     }
   }
   r.points_inserted = cloud.size();
+  r.no_return_rays = no_return.size();
+  // Free rays first: a voxel hit in this image then ends up occupied even if
+  // a neighbouring no-return ray grazes it.
+  if (no_return.size() > 0)
+    tree_->insertPointCloud(no_return, to_o(p_WC), params_.no_return_free_range, /*lazy_eval=*/true,
+                            /*discretize=*/true);
   insert_cloud_(cloud, p_WC);
   return r;
 }

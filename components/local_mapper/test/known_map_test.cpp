@@ -66,6 +66,32 @@ TEST(KnownMap, FreeUnknownBoxFreesOnlyUnknownVoxels) {
   EXPECT_EQ(sut.free_unknown_box(p_WB, p_WB - Eigen::Vector3d::Ones()), 0u);  // inverted box: nothing
 }
 
+// An image without any return (open space) clears free space only with
+// no_return_free_range, and only up to it.
+TEST(KnownMap, NoReturnPixelsClearFreeSpaceUpToTheirRange) {
+  const cv::Mat empty(48, 64, CV_32FC1, cv::Scalar(0.0f));
+  KnownMap off(dense_params());
+  const auto r0 = off.insert_depth(empty, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  EXPECT_EQ(r0.no_return_rays, 0u);
+  EXPECT_EQ(off.occupancy({2.0, 0.0, 1.0}), Occupancy::kUnknown);
+  KnownMapParams p = dense_params();
+  p.no_return_free_range = 3.0;
+  KnownMap on(p);
+  const auto r1 = on.insert_depth(empty, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  ASSERT_TRUE(r1.ok());
+  EXPECT_EQ(r1.no_return_rays, 48u * 64u);
+  EXPECT_EQ(on.occupancy({2.0, 0.0, 1.0}), Occupancy::kFree);
+  EXPECT_EQ(on.occupancy({2.0, 0.5, 1.4}), Occupancy::kFree);
+  EXPECT_EQ(on.occupancy({3.6, 0.0, 1.0}), Occupancy::kUnknown);  // beyond the range
+  // A wall in the lower half: still occupied, and nothing behind it cleared.
+  cv::Mat half = empty.clone();
+  half.rowRange(24, 48).setTo(2.0f);
+  KnownMap both(p);
+  both.insert_depth(half, small_intrinsics(), forward_camera(), {0, 0, 1.0});
+  EXPECT_TRUE(both.is_occupied({2.0, 0.0, 0.8}));
+  EXPECT_EQ(both.occupancy({2.7, 0.0, 0.6}), Occupancy::kUnknown);
+}
+
 TEST(KnownMap, MillimetreDepthImageGivesTheSameWall) {
   KnownMap sut(dense_params());
   const cv::Mat depth(48, 64, CV_16UC1, cv::Scalar(4100));

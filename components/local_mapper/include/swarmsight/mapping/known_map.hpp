@@ -37,6 +37,15 @@ struct KnownMapParams {
   double prob_hit = 0.7;         ///< [1] occupancy probability of a hit
   double prob_miss = 0.4;        ///< [1] occupancy probability of a miss (free ray)
   int drone_mask_margin = 4;     ///< [px] grow each drone bounding box by this on every side
+  /// [m] a depth pixel of exactly 0 ("no return": camera_sim writes 0 where
+  /// no surface lies within its max_depth, e.g. open sky and the lane ahead)
+  /// clears free space up to this range along its ray; 0 = such pixels are
+  /// ignored. Without it a forward camera never sees the space above the
+  /// horizon as free, and the known free space ahead ends ~1 m in front of
+  /// the drone. Set it to at most the camera's max_depth; only for sensors
+  /// whose 0 means "nothing in range" (a stereo 0 can also be a textureless
+  /// wall).
+  double no_return_free_range = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +58,9 @@ struct KnownMapParams {
     v("prob_hit", prob_hit, "1", "occupancy probability given to a hit", params::open_range(0.5, 1.0));
     v("prob_miss", prob_miss, "1", "occupancy probability given to a miss",
       params::open_range(0.0, 0.5));
+    v("no_return_free_range", no_return_free_range, "m",
+      "depth 0 (no return) clears free space up to this along its ray (0 = ignored; <= camera max_depth)",
+      params::non_negative());
     v("drone_mask_margin", drone_mask_margin, "px",
       "detected-drone bounding boxes are grown by this before masking", params::range(0, 1000));
   }
@@ -74,6 +86,7 @@ struct InsertResult {
   std::size_t points_inserted = 0;  ///< rays given to OctoMap (hits and max-range rays)
   std::size_t pixels_masked = 0;    ///< sampled pixels inside a drone box
   std::size_t pixels_invalid = 0;   ///< sampled pixels with NaN/Inf/too small depth
+  std::size_t no_return_rays = 0;   ///< invalid pixels of depth 0 inserted as free rays (no_return_free_range)
   bool ok() const { return error == InsertError::kNone; }
 };
 

@@ -26,8 +26,8 @@ struct MapperComponentParams {
   int depth_buffer_frames = 12;  ///< [1] depth images held while waiting (a full buffer inserts the oldest)
   std::array<double, 3> p_BC{0.08, 0.0, 0.02};  ///< [m] camera optical centre in the body frame (FLU), as camera_sim
   std::string save_map_path;    ///< "" = off; else the map is written there as an OctoMap .bt at shutdown
-  /// [m] half edge of the box around the drone body (at each depth image's
-  /// pose) whose still-unknown voxels are marked free: the drone is there, so
+  /// [m] half edge of the box around the drone body (at its newest odometry,
+  /// depth input only) whose still-unknown voxels are marked free: the drone is there, so
   /// that space is free, but a forward camera never sees beside or behind its
   /// own drone and the executor's safety check (safety_radius 0.25 m around
   /// the current position, 0.3 m voxels: up to 3 voxels per axis) would
@@ -48,7 +48,7 @@ struct MapperComponentParams {
     v("p_BC", p_BC, "m", "camera optical centre in the body frame (FLU); R_BC is the forward camera",
       params::range(-1.0, 1.0));
     v("self_free_radius", self_free_radius, "m",
-      "unknown voxels within this (per axis) of the drone body are marked free at each depth image (0 = off)",
+      "depth input: unknown voxels within this (per axis) of the drone body (newest odometry) are marked free (0 = off)",
       params::range(0.0, 2.0));
     v("save_map_path", save_map_path, "", "write the map as an OctoMap .bt file here at shutdown (\"\" = never)");
   }
