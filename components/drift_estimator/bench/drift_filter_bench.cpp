@@ -7,6 +7,7 @@
 
 #include "swarmsight/estimation/dense_reference_filter.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/synthetic_filter.hpp"
 
 namespace {
 
@@ -16,38 +17,9 @@ using swarmsight::estimation::DriftFilterParams;
 using swarmsight::estimation::RelativeMeasurement;
 using swarmsight::estimation::UpdateOutcome;
 
-// A filter with n drones and a dense, well-conditioned P: each drone has
-// moved (variance grown) and a chain of updates has correlated everyone.
-DriftFilter make_filter(int n) {
-  DriftFilter f{DriftFilterParams{}};
-  f.reserve(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) {
-    f.add_drone(static_cast<std::uint32_t>(k), 0.01);
-    f.propagate(static_cast<std::uint32_t>(k), 0.0, Eigen::Vector3d::Zero());
-    f.propagate(static_cast<std::uint32_t>(k), 1.0, Eigen::Vector3d(10.0, 0.0, 0.0));
-  }
-  RelativeMeasurement m;
-  m.N_O = 0.01 * Eigen::Matrix3d::Identity();
-  for (int k = 0; k + 1 < n; ++k) {
-    m.observer = static_cast<std::uint32_t>(k);
-    m.target = static_cast<std::uint32_t>(k + 1);
-    f.update(m);
-  }
-  return f;
-}
-
-// A measurement of (i, j) with zero residual, so it is never gated: the
-// benchmark times an applied update every iteration.
-RelativeMeasurement consistent_measurement(const DriftFilter& f, std::uint32_t i, std::uint32_t j) {
-  RelativeMeasurement m;
-  m.observer = i;
-  m.target = j;
-  m.p_WO_vio = Eigen::Vector3d(0.0, 0.0, 1.0);
-  m.p_WT_vio = Eigen::Vector3d(2.0, 1.0, 1.0);
-  m.p_OT_O = (m.p_WT_vio - m.p_WO_vio) - (*f.drift(j) - *f.drift(i));
-  m.N_O = 0.01 * Eigen::Matrix3d::Identity();
-  return m;
-}
+// Workloads shared with `swarmsight experiment scalability` (synthetic_filter.hpp).
+using swarmsight::estimation::synthetic::consistent_measurement;
+DriftFilter make_filter(int n) { return swarmsight::estimation::synthetic::correlated_filter(n); }
 
 void BM_DriftFilterUpdate(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -18,6 +18,8 @@
 #include "swarmsight/closed_loop/closed_loop.hpp"
 #include "swarmsight/estimation/dense_reference_filter.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/synthetic_filter.hpp"
+#include "swarmsight/planning/synthetic_swarm.hpp"
 #include "swarmsight/planning/yaw_planner.hpp"
 #include "swarmsight/sim/report.hpp"
 
@@ -464,54 +466,7 @@ std::vector<std::string> write_threshold(const std::string& dir, const Threshold
 }
 
 // ------------------------------------------------------------------ scalability
-
-namespace {
-
-// A filter with n drones, every drone moved and correlated through a chain of
-// updates (as in the benchmark: a dense, well-conditioned P).
-estimation::DriftFilter make_filter(int n) {
-  estimation::DriftFilter f{estimation::DriftFilterParams{}};
-  f.reserve(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) {
-    f.add_drone(static_cast<std::uint32_t>(k), 0.01);
-    f.propagate(static_cast<std::uint32_t>(k), 0.0, Eigen::Vector3d::Zero());
-    f.propagate(static_cast<std::uint32_t>(k), 1.0, Eigen::Vector3d(10.0, 0.0, 0.0));
-  }
-  estimation::RelativeMeasurement m;
-  m.N_O = 0.01 * Eigen::Matrix3d::Identity();
-  for (int k = 0; k + 1 < n; ++k) {
-    m.observer = static_cast<std::uint32_t>(k);
-    m.target = static_cast<std::uint32_t>(k + 1);
-    f.update(m);
-  }
-  return f;
-}
-
-struct PlanInput {
-  std::vector<planning::DroneInput> drones;
-  Eigen::MatrixXd P;
-};
-
-PlanInput plan_input(std::size_t n, bool spread, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> U(0.0, 1.7), J(-0.3, 0.3), Y(-3.14159, 3.14159), V(0.06, 0.3);
-  PlanInput in;
-  for (std::size_t i = 0; i < n; ++i) {
-    planning::DroneInput d;
-    d.id = static_cast<planning::DroneId>(i + 1);
-    d.p_W = spread ? Eigen::Vector3d(3.0 * double(i % 40) + J(rng), 3.0 * double(i / 40) + J(rng), 1.5 + J(rng))
-                   : Eigen::Vector3d(U(rng), U(rng), 1.0 + U(rng));
-    d.p_vio_W = d.p_W;
-    d.yaw = Y(rng);
-    in.drones.push_back(d);
-  }
-  in.P = Eigen::MatrixXd::Zero(3 * long(n), 3 * long(n));
-  for (std::size_t i = 0; i < n; ++i)
-    in.P.block<3, 3>(3 * long(i), 3 * long(i)) = Eigen::Vector3d(V(rng), V(rng), 0.3 * V(rng)).asDiagonal();
-  return in;
-}
-
-}  // namespace
+// The workloads are the benchmark's (synthetic_filter.hpp, synthetic_swarm.hpp).
 
 ScalabilityResult run_scalability(const ScalabilityOptions& opt, const ProgressFn& progress) {
   if (opt.sizes.empty()) throw std::invalid_argument("scalability: no sizes");
@@ -523,7 +478,7 @@ ScalabilityResult run_scalability(const ScalabilityOptions& opt, const ProgressF
     ScalabilityRow row;
     row.n = n;
     {
-      estimation::DriftFilter f = make_filter(n);
+      estimation::DriftFilter f = estimation::synthetic::correlated_filter(n);
       std::mt19937 rng(7);
       std::uniform_int_distribution<int> pick(0, n - 1);
       row.filter_update_us = time_per_call_us(
@@ -531,14 +486,7 @@ ScalabilityResult run_scalability(const ScalabilityOptions& opt, const ProgressF
             const auto i = static_cast<std::uint32_t>(pick(rng));
             auto j = static_cast<std::uint32_t>(pick(rng));
             if (j == i) j = (i + 1) % static_cast<std::uint32_t>(n);
-            estimation::RelativeMeasurement m;
-            m.observer = i;
-            m.target = j;
-            m.p_WO_vio = Eigen::Vector3d(0.0, 0.0, 1.0);
-            m.p_WT_vio = Eigen::Vector3d(2.0, 1.0, 1.0);
-            m.p_OT_O = (m.p_WT_vio - m.p_WO_vio) - (*f.drift(j) - *f.drift(i));
-            m.N_O = 0.01 * Eigen::Matrix3d::Identity();
-            f.update(m);
+            f.update(estimation::synthetic::consistent_measurement(f, i, j));
           },
           opt.min_time_s);
       if (n <= opt.dense_max_n) {
@@ -559,7 +507,8 @@ ScalabilityResult run_scalability(const ScalabilityOptions& opt, const ProgressF
       }
     }
     for (bool spread : {false, true}) {
-      const PlanInput in = plan_input(static_cast<std::size_t>(n), spread, spread ? 2u : 1u);
+      const planning::synthetic::Swarm in = spread ? planning::synthetic::spread_out(static_cast<std::size_t>(n))
+                                                    : planning::synthetic::all_in_range(static_cast<std::size_t>(n));
       planning::YawPlanner planner({}, 1, 1);
       double t = 0.0;
       const double us = time_per_call_us(

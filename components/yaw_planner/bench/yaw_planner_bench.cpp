@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "swarmsight/planning/synthetic_swarm.hpp"
 #include "swarmsight/planning/yaw_geometry.hpp"
 #include "swarmsight/planning/yaw_planner.hpp"
 
@@ -15,61 +16,10 @@ namespace {
 using namespace swarmsight;
 using namespace swarmsight::planning;
 
-struct Scenario {
-  std::vector<DroneInput> drones;
-  Eigen::MatrixXd P;
-};
-
-// A filter-like P: every drone's drift variance above the threshold, with
-// some correlation between neighbours in list order (as after observations).
-Eigen::MatrixXd make_P(std::size_t n, std::mt19937& rng) {
-  std::uniform_real_distribution<double> V(0.06, 0.3);
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(3 * n, 3 * n);
-  for (std::size_t i = 0; i < n; ++i)
-    P.block<3, 3>(3 * i, 3 * i) = Eigen::Vector3d(V(rng), V(rng), 0.3 * V(rng)).asDiagonal();
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const Eigen::Matrix3d c = 0.02 * Eigen::Matrix3d::Identity();
-    P.block<3, 3>(3 * i, 3 * (i + 1)) = c;
-    P.block<3, 3>(3 * (i + 1), 3 * i) = c;
-  }
-  return P;
-}
-
-// All pairs within range: a 1.7 m cube (diagonal 2.94 m < 3 m). Synthetic for
-// large n (1000 drones in a 5 m³ box), but it is the worst case.
-Scenario all_in_range(std::size_t n) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> U(0.0, 1.7), Y(-kPi, kPi);
-  Scenario s;
-  for (std::size_t i = 0; i < n; ++i) {
-    DroneInput d;
-    d.id = static_cast<DroneId>(i + 1);
-    d.p_W = {U(rng), U(rng), 1.0 + U(rng)};
-    d.p_vio_W = d.p_W;
-    d.yaw = Y(rng);
-    s.drones.push_back(d);
-  }
-  s.P = make_P(n, rng);
-  return s;
-}
-
-// Realistic large swarm: a 40 × 25 grid 3 m apart (120 m × 75 m), with a
-// little jitter; every drone has 4-8 neighbours within the range.
-Scenario spread_out(std::size_t n) {
-  std::mt19937 rng(2);
-  std::uniform_real_distribution<double> J(-0.3, 0.3), Y(-kPi, kPi);
-  Scenario s;
-  for (std::size_t i = 0; i < n; ++i) {
-    DroneInput d;
-    d.id = static_cast<DroneId>(i + 1);
-    d.p_W = {3.0 * double(i % 40) + J(rng), 3.0 * double(i / 40) + J(rng), 1.5 + J(rng)};
-    d.p_vio_W = d.p_W;
-    d.yaw = Y(rng);
-    s.drones.push_back(d);
-  }
-  s.P = make_P(n, rng);
-  return s;
-}
+// The workloads live in synthetic_swarm.hpp (shared with `swarmsight experiment scalability`).
+using Scenario = synthetic::Swarm;
+using synthetic::all_in_range;
+using synthetic::spread_out;
 
 void run_cycle(benchmark::State& state, const Scenario& s) {
   YawPlanner sut({}, 1, 1);
