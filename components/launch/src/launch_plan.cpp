@@ -102,6 +102,11 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
     c["drone"] = i;
     c["scenario"] = o.scenario_path;
     if (o.seed > 0) c["seed"] = o.seed;
+    // The camera sees as far as the simulator's obstacle rays reach: the
+    // mapper clears its no-return pixels that far, and the executor's safety
+    // check needs ~5 m of known free space ahead (a 3 s turn plus 1.5 s hold
+    // at 1 m/s) beyond the ~0.5 m the depth map lags.
+    c["max_depth"] = o.obstacle_range;
     YAML::Node spec = component("camera_sim", c, s);
     spec["name"] = "camera_sim_" + std::to_string(i);
     root["components"].push_back(spec);
@@ -146,6 +151,9 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   // Rendered perception maps from the camera's depth images (drones masked by
   // their detections); geometric from the simulator's obstacle rays.
   lm["input"] = o.perception == "rendered" ? "depth" : "cloud";
+  // camera_sim writes depth 0 where nothing lies within its max_depth
+  // (open sky, the lane ahead): free space up to that range.
+  if (o.perception == "rendered") lm["no_return_free_range"] = o.obstacle_range;
   comps.push_back(component("local_mapper", lm, s));
   YAML::Node ex;
   ex["omega"] = s.flight.max_yaw_rate;
