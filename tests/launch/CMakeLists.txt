@@ -42,3 +42,14 @@ if(TARGET launch_loss_test)
   target_compile_definitions(launch_loss_test_stress PRIVATE LAUNCH_LOSS_STRESS=1)
   add_dependencies(launch_loss_test_stress swarmsight)
 endif()
+
+# rendered_launch_test: `swarmsight launch --perception rendered`, a 20 s
+# active flight at 1x with camera_sim + drone_detector (~30 s wall).
+swarmsight_add_gtest(NAME rendered_launch_test
+  SOURCES rendered_launch_test.cpp
+  LIBS swarmsight_test_support nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 60)
+if(TARGET rendered_launch_test)
+  add_dependencies(rendered_launch_test swarmsight)
+endif()
