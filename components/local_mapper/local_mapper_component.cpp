@@ -170,7 +170,9 @@ class LocalMapper : public Component {
     // executor checks safety; depth images are inserted up to
     // detection_wait_s later than that (0.5 m at 1 m/s), so the body box
     // follows the odometry, not the images. Every 5 cm moved.
-    if (!params_.glue.use_depth() || params_.glue.self_free_radius <= 0.0) return;
+    // Depth input only: with clouds (input cloud|both) the simulator's
+    // all-round obstacle rays already clear the body's neighbourhood.
+    if (params_.glue.input != "depth" || params_.glue.self_free_radius <= 0.0) return;
     const Eigen::Vector3d p_WB(p.x(), p.y(), p.z());
     if (have_freed_ && (p_WB - p_WB_freed_).norm() < 0.05) return;
     const Eigen::Vector3d half = Eigen::Vector3d::Constant(params_.glue.self_free_radius);

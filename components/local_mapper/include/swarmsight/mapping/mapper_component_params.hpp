@@ -27,7 +27,7 @@ struct MapperComponentParams {
   std::array<double, 3> p_BC{0.08, 0.0, 0.02};  ///< [m] camera optical centre in the body frame (FLU), as camera_sim
   std::string save_map_path;    ///< "" = off; else the map is written there as an OctoMap .bt at shutdown
   /// [m] half edge of the box around the drone body (at its newest odometry,
-  /// depth input only) whose still-unknown voxels are marked free: the drone is there, so
+  /// input depth only) whose still-unknown voxels are marked free: the drone is there, so
   /// that space is free, but a forward camera never sees beside or behind its
   /// own drone and the executor's safety check (safety_radius 0.25 m around
   /// the current position, 0.3 m voxels: up to 3 voxels per axis) would
