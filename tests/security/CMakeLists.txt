@@ -1,6 +1,7 @@
 # DDS Security (issue 8 item 2, docs/security.md): credentials from
 # scripts/make_security.sh, secure containers, and participants without valid
 # credentials (none, or another CA's) that must get nothing in and nothing out.
+# security_test needs local_mapper + observation_executor for the task test.
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()
@@ -13,5 +14,6 @@ swarmsight_add_gtest(NAME security_test
   LABELS integration
   TIMEOUT 180)
 if(TARGET security_test)
-  add_dependencies(security_test swarmsight swarmsight_component_state_publisher swarmsight_component_drift_estimator)
+  add_dependencies(security_test swarmsight swarmsight_component_state_publisher swarmsight_component_drift_estimator
+                   swarmsight_component_local_mapper swarmsight_component_observation_executor)
 endif()

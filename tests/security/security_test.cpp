@@ -4,7 +4,10 @@
 // (identity drone_9 of the same CA) as the positive control, and two
 // participants without valid credentials in the same domain: a plain one (no
 // security at all) and one whose certificate and permissions come from
-// another CA. Those two must receive nothing and get nothing accepted.
+// another CA. Those two must receive nothing and get nothing accepted: no
+// detection fused, and (a secure drone 2 running local_mapper +
+// observation_executor, its sensors played by the test with the "sim" tool
+// identity) no ObservationTask answered or turned.
 //
 // Absence is asserted honestly: only after the positive control has shown the
 // data flowing (the secure probe receives states, its detection was fused),
@@ -13,9 +16,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <map>
+#include <thread>
 
 #include "container_test.hpp"
 #include "swarmsight/bag/bag.hpp"
@@ -30,6 +36,9 @@ using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
 using ::testing::HasSubstr;
+using swarmsight_msgs::msg::ObservationTask;
+using swarmsight_msgs::msg::TaskStatus;
+using swarmsight_msgs::msg::YawCommand;
 
 constexpr uint32_t kProbeId = 9;  // the test's own secure identity
 
@@ -71,6 +80,92 @@ DetectionArray detection(double t, uint64_t seq) {
   return f;
 }
 
+
+// ---- the task test plays drone 2 (as in components/yaw_planner/test/planner_components_test.cpp)
+const double kObsX = 2.0, kObsZ = 1.0;  // drone 2 hovers at (2, 0, 1) in its VIO frame
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+nav_msgs::msg::Odometry drone2_odom(double t, double yaw) {
+  nav_msgs::msg::Odometry o;
+  o.header().stamp(runtime::to_msg_time(t));
+  o.header().frame_id("drone_2/odom");
+  o.child_frame_id("drone_2/base_link");
+  o.pose().pose().position().x(kObsX);
+  o.pose().pose().position().z(kObsZ);
+  o.pose().pose().orientation().w(std::cos(yaw / 2));
+  o.pose().pose().orientation().z(std::sin(yaw / 2));
+  return o;
+}
+
+/// Obstacles on a 5 m sphere around drone 2 (Fibonacci directions): the rays clear the space around it.
+sensor_msgs::msg::PointCloud2 drone2_cloud(double t) {
+  constexpr int n = 3000;
+  sensor_msgs::msg::PointCloud2 m;
+  m.header().stamp(runtime::to_msg_time(t));
+  m.header().frame_id("drone_2/odom");
+  m.height(1);
+  m.width(n);
+  const char* names[3] = {"x", "y", "z"};
+  for (uint32_t a = 0; a < 3; ++a) {
+    sensor_msgs::msg::PointField f;
+    f.name(names[a]);
+    f.offset(4 * a);
+    f.datatype(7);  // FLOAT32
+    f.count(1);
+    m.fields().push_back(f);
+  }
+  m.point_step(12);
+  m.row_step(12 * n);
+  m.is_dense(true);
+  m.data().resize(12 * n);
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n, rho = std::sqrt(1.0 - z * z);
+    const float p[3] = {static_cast<float>(kObsX + 5.0 * rho * std::cos(golden * i)),
+                        static_cast<float>(5.0 * rho * std::sin(golden * i)), static_cast<float>(kObsZ + 5.0 * z)};
+    std::memcpy(m.data().data() + 12 * i, p, 12);
+  }
+  return m;
+}
+
+nav_msgs::msg::Path drone2_hover_path(double t) {
+  nav_msgs::msg::Path p;
+  p.header().stamp(runtime::to_msg_time(t));
+  p.header().frame_id("drone_2/odom");
+  for (int k = 0; k <= 25; ++k) {
+    geometry_msgs::msg::PoseStamped ps;
+    ps.header().stamp(runtime::to_msg_time(t + 0.2 * k));
+    ps.header().frame_id("drone_2/odom");
+    ps.pose().position().x(kObsX);
+    ps.pose().position().z(kObsZ);
+    ps.pose().orientation().w(1.0);
+    p.poses().push_back(ps);
+  }
+  return p;
+}
+
+/// Drone 2 (yaw pi/2) is told to look at drone 1 at the origin (yaw pi), valid for 5 s.
+ObservationTask task_for_drone2(uint64_t id, uint64_t term) {
+  ObservationTask k;
+  const double t = wall_now();
+  k.header().stamp(runtime::to_msg_time(t));
+  k.header().frame_id("drone_2/odom");
+  k.task_id(id);
+  k.leader_id(1);
+  k.leader_term(term);
+  k.observer_id(2);
+  k.target_id(1);
+  k.desired_yaw(M_PI);
+  k.turn_time(2.0);
+  k.hold_time(0.5);
+  k.target_position().z(kObsZ);
+  k.expires(runtime::to_msg_time(t + 5.0));
+  return k;
+}
+
 class Security : public testing::ContainerTest {
  protected:
   // Credentials once for the suite (openssl takes a few seconds on a busy machine).
@@ -78,14 +173,16 @@ class Security : public testing::ContainerTest {
     creds_ = testing::temp_dir("security_credentials");
     const std::string script = testing::source_dir() + "/scripts/make_security.sh";
     const auto t0 = std::chrono::steady_clock::now();
-    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' --tools recorder > " + creds_ +
+    // Tool "sim" plays drone 2's sensors in the task test (a drone may only
+    // write its own namespace, the simulator writes every drone's).
+    script_ok_ = std::system((script + " " + creds_ + "/sec --drones '1 2 9' --tools 'recorder sim' > " + creds_ +
                               "/make_sec.log 2>&1")
                                  .c_str()) == 0 &&
                  // Another CA, the same subject names: a valid-looking drone_9 the swarm must not trust.
                  std::system((script + " " + creds_ + "/rogue --drones 9 --ca-name 'rogue CA' > " + creds_ +
                               "/make_rogue.log 2>&1")
                                  .c_str()) == 0;
-    std::printf("[security_test] credentials for 5 identities and 2 CAs in %.1f s\n",
+    std::printf("[security_test] credentials for 6 identities and 2 CAs in %.1f s\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   void SetUp() override {
@@ -244,6 +341,150 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherReceiveNorGetADetecti
   EXPECT_EQ(rogue_states.samples().size(), 0u) << "another CA's participant received swarm states";
   EXPECT_EQ(plain_inject.matched(), 0u) << "the plain writer matched a secure reader";
   EXPECT_EQ(rogue_inject.matched(), 0u) << "the rogue writer matched a secure reader";
+}
+
+TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered) {
+  // Drone 2, secure: the local_mapper's known map and the observation_executor.
+  start_drone(2, write_config("observer.yaml", "container: {leader: off, status_period_s: 0}\n" + secure_dds() +
+                                                   "components:\n  - component: local_mapper\n"
+                                                   "  - component: observation_executor\n    params: {tick_hz: 50}\n"));
+  // The test's secure participants: "sim" plays drone 2's sensors, drone_9 sends tasks and listens.
+  runtime::DdsConfig sim_cfg;
+  sim_cfg.security = credentials(sec_, "sim");
+  testing::TestParticipant sim("secure_sim", sim_cfg);
+  testing::Injector<nav_msgs::msg::Odometry> odom(sim, "/drone_2/vio/odometry", QosPreset::kSensor);
+  testing::Injector<sensor_msgs::msg::PointCloud2> cloud(sim, "/drone_2/obstacles", QosPreset::kSensor);
+  testing::Injector<nav_msgs::msg::Path> path(sim, "/drone_2/planned_path", QosPreset::kSensor);
+  testing::TestParticipant secure("secure_probe", secure_probe_cfg());
+  testing::Injector<ObservationTask> secure_tasks(secure, runtime::topics::kObservationTasks, QosPreset::kCommand);
+  testing::Probe<TaskStatus> statuses(secure, runtime::topics::kTaskStatus, QosPreset::kEvent);
+  testing::Probe<YawCommand> commands(secure, "/drone_2/yaw_command", QosPreset::kCommand);
+
+  // The intruders: no security, and a valid-looking drone_9 of another CA.
+  testing::TestParticipant plain("plain_intruder");
+  testing::Injector<ObservationTask> plain_tasks(plain, runtime::topics::kObservationTasks, QosPreset::kCommand);
+  testing::Probe<TaskStatus> plain_statuses(plain, runtime::topics::kTaskStatus, QosPreset::kEvent);
+  testing::Probe<YawCommand> plain_commands(plain, "/drone_2/yaw_command", QosPreset::kCommand);
+  runtime::DdsConfig rogue_cfg;
+  rogue_cfg.security = credentials(rogue_, "drone_9");
+  testing::TestParticipant rogue("rogue_intruder", rogue_cfg);
+  testing::Injector<ObservationTask> rogue_tasks(rogue, runtime::topics::kObservationTasks, QosPreset::kCommand);
+  testing::Probe<TaskStatus> rogue_statuses(rogue, runtime::topics::kTaskStatus, QosPreset::kEvent);
+
+  // Plays drone 2 until done() or the deadline: odometry every 20 ms with the
+  // yaw following the last command, the cloud every 0.25 s, the path every 0.1 s.
+  double yaw = M_PI / 2, last_cloud = 0.0, last_path = 0.0;
+  auto play = [&](const std::function<bool()>& done, std::chrono::milliseconds deadline) {
+    const auto end = std::chrono::steady_clock::now() + deadline;
+    while (std::chrono::steady_clock::now() < end) {
+      const double t = wall_now();
+      const auto c = commands.samples();
+      if (!c.empty()) yaw = c.back().yaw();
+      odom.publish(drone2_odom(t, yaw));
+      if (t - last_cloud >= 0.25) {
+        cloud.publish(drone2_cloud(t));
+        last_cloud = t;
+      }
+      if (t - last_path >= 0.1) {
+        path.publish(drone2_hover_path(t));
+        last_path = t;
+      }
+      if (done()) return true;
+      std::this_thread::sleep_for(20ms);  // the sensor rate, not synchronisation
+    }
+    return done();
+  };
+  namespace SC = swarmsight_msgs::msg::TaskStatus_Constants;
+  auto status_of = [&](uint64_t id, int state = -1) {
+    for (const auto& s : statuses.samples())
+      if (s.task_id() == id && (state < 0 || s.status() == state)) return true;
+    return false;
+  };
+  auto command_of = [&](uint64_t id) {
+    for (const auto& c : commands.samples())
+      if (c.task_id() == id) return true;
+    return false;
+  };
+
+  // Positive control: the drone is up (idle yaw commands reach the secure
+  // probe), a secure task is answered from the secure side and turned.
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(play([&] { return !commands.samples().empty() && secure_tasks.matched() > 0; }, 20s)) << log_of(2);
+  // The map needs a few clouds before a turn is safe (earlier tasks are
+  // REJECTED SAFETY): a task every 0.5 s until one is ACCEPTED.
+  constexpr uint64_t kSecureTask = 1000;
+  uint64_t secure_id = kSecureTask, first_answered = 0;
+  auto next_try = std::chrono::steady_clock::now();
+  ASSERT_TRUE(play(
+      [&] {
+        for (uint64_t id = kSecureTask + 1; id <= secure_id; ++id) {
+          if (first_answered == 0 && status_of(id)) first_answered = id;
+          if (status_of(id, SC::ACCEPTED)) {
+            secure_id = id;
+            return true;
+          }
+        }
+        if (std::chrono::steady_clock::now() >= next_try) {
+          secure_tasks.publish(task_for_drone2(++secure_id, 1));
+          next_try += 500ms;
+        }
+        return false;
+      },
+      15s))
+      << "no secure task ACCEPTED (first answered: " << first_answered << ")\n"
+      << log_of(2);
+  const double control_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(play([&] { return command_of(secure_id); }, 5s)) << "the accepted task is turned";
+
+  // The intruders send tasks of a newer leader term (they would supersede the
+  // secure one) for 2 s, one each per 0.1 s, paced by drone 2's own commands.
+  uint64_t plain_id = 2000, rogue_id = 3000;
+  const size_t status_before = statuses.samples().size(), commands_before = commands.samples().size();
+  const auto window_end = std::chrono::steady_clock::now() + 2s;
+  auto next_intrusion = std::chrono::steady_clock::now();
+  play(
+      [&] {
+        if (std::chrono::steady_clock::now() >= next_intrusion) {
+          plain_tasks.publish(task_for_drone2(++plain_id, 7));
+          rogue_tasks.publish(task_for_drone2(++rogue_id, 7));
+          next_intrusion += 100ms;
+        }
+        return std::chrono::steady_clock::now() >= window_end;
+      },
+      3s);
+  // End of the window: a later secure task is still answered (the executor and
+  // its status writer were live for everything sent before it).
+  const uint64_t late_id = 1500;
+  ASSERT_TRUE(secure_tasks.publish(task_for_drone2(late_id, 1)));
+  ASSERT_TRUE(play([&] { return status_of(late_id); }, 10s)) << "no TaskStatus for the late secure task\n"
+                                                                 << log_of(2);
+
+  size_t intruder_status = 0, intruder_commands = 0;
+  for (const auto& s : statuses.samples()) intruder_status += s.task_id() >= 2000;
+  for (const auto& c : commands.samples()) intruder_commands += c.task_id() >= 2000;
+  const size_t window_commands = commands.samples().size() - commands_before;
+  std::printf(
+      "[security_test] secure task %lu (of %lu sent) ACCEPTED %.2f s after drone 2 started; window: %lu plain + "
+      "%lu rogue tasks, %zu yaw commands and %zu statuses reached the secure probe, %zu for an intruder's "
+      "task, %zu yaw commands for one\n",
+      static_cast<unsigned long>(secure_id), static_cast<unsigned long>(secure_id - kSecureTask), control_s,
+      static_cast<unsigned long>(plain_id - 2000),
+      static_cast<unsigned long>(rogue_id - 3000), window_commands, statuses.samples().size() - status_before,
+      intruder_status, intruder_commands);
+  EXPECT_GE(plain_id - 2000, 15u);
+  EXPECT_GT(window_commands, 50u) << "drone 2 kept commanding (50 Hz) during the window";
+  EXPECT_EQ(intruder_status, 0u) << "an intruder's task was answered\n" << log_of(2);
+  EXPECT_EQ(intruder_commands, 0u) << "an intruder's task was turned\n" << log_of(2);
+  for (const auto& s : statuses.samples()) {
+    if (s.task_id() == secure_id) {
+      EXPECT_NE(s.status(), SC::ABORTED) << "superseded by an intruder's newer term";
+    }
+  }
+  EXPECT_EQ(plain_tasks.matched(), 0u) << "the plain task writer matched a secure reader";
+  EXPECT_EQ(rogue_tasks.matched(), 0u) << "the rogue task writer matched a secure reader";
+  EXPECT_EQ(plain_statuses.samples().size(), 0u) << "a plain participant received task statuses";
+  EXPECT_EQ(plain_commands.samples().size(), 0u) << "a plain participant received yaw commands";
+  EXPECT_EQ(rogue_statuses.samples().size(), 0u) << "another CA's participant received task statuses";
 }
 
 TEST_F(Security, ASecureRecorderRecordsTheSwarmAndAPlainRecorderGetsNothing) {
