@@ -236,13 +236,20 @@ TEST_F(PlannerComponents, LeaderPlansObserverTurnsHoldsAndReportsDone) {
   // The commands of this task ramp from pi/2 toward the desired yaw at about
   // omega (pi/3 rad/s at 50 Hz: <= ~0.021 rad per command), through
   // intermediate yaws, and reach it.
-  std::vector<double> yaws;
+  std::vector<double> yaws, stamps;
   for (const auto& c : commands_->samples())
-    if (c.task_id() == done_task) yaws.push_back(c.yaw());
+    if (c.task_id() == done_task) {
+      yaws.push_back(c.yaw());
+      stamps.push_back(runtime::from_msg_time(c.header().stamp()));
+    }
   ASSERT_GE(yaws.size(), 10u);
   int intermediate = 0;
   for (size_t i = 1; i < yaws.size(); ++i) {
-    EXPECT_LE(std::abs(angle_diff(yaws[i], yaws[i - 1])), 0.1) << "the set-point jumps at command " << i;
+    // A rate bound, not a per-command one: on a loaded host an executor tick
+    // can come late, and then one command legitimately covers more angle.
+    const double dt = std::max(0.0, stamps[i] - stamps[i - 1]);
+    EXPECT_LE(std::abs(angle_diff(yaws[i], yaws[i - 1])), kPi / 3.0 * dt * 1.2 + 0.03)
+        << "the set-point turns faster than omega at command " << i << " (dt " << dt << " s)";
     const double from_start = std::abs(angle_diff(yaws[i], kPi / 2));
     if (from_start > 0.2 && std::abs(angle_diff(yaws[i], task->desired_yaw())) > 0.2) ++intermediate;
   }
