@@ -150,12 +150,14 @@ class DriftEstimator : public Component {
   }
 
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
-    uint64_t applied = 0;
+    uint64_t applied = 0, drones = 0;
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
       applied = shared_->filter.counters().updates_applied;
+      drones = shared_->filter.size();
     }
     return {{"updates_applied", applied},
+            {"filter_drones", drones},
             {"drift_published", drift_out_->published()},
             {"snapshots_published", snapshot_out_->published()},
             {"snapshots_imported", snapshots_imported_},

@@ -56,7 +56,12 @@ class LeaderElection : public Component {
     return who + " (term " + std::to_string(d.term) + ", " + std::to_string(election_.changes()) + " changes)";
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
-    return {{"term", election_.current().term}, {"is_leader", election_.current().is_leader}, {"changes", election_.changes()}};
+    const auto& d = election_.current();
+    return {{"term", d.term},
+            {"is_leader", d.is_leader},
+            {"has_leader", d.leader_id.has_value()},
+            {"leader_id", d.leader_id.value_or(0)},  // valid when has_leader
+            {"changes", election_.changes()}};
   }
 
  private:

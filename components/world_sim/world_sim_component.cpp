@@ -43,9 +43,26 @@
 //    into the drone's VIO frame by its current VIO error (the frame of the
 //    drone's map and odometry), poses stamped with their planned times.
 //
-// Start: the flight begins when every drone's containers are up (each
-// per-drone VIO writer has a reader and, in passive/active, the detections
-// writer has one reader per drone), or fails after start_timeout_s. End: when
+// Start (pre-flight): the sim clock runs from 0 and every drone's VIO
+// reports it hovering at its start pose (the t = 0 sample, re-stamped; no
+// motion, no new noise, so the flight's random streams do not depend on how
+// long this takes), while the swarm comes up: containers discover each
+// other, elect a leader and fill its filter. No detections, paths, obstacle
+// clouds or ground truth go out, and yaw commands, corrections and tasks are
+// ignored. The flight (world time 0, clock time t0_) begins when the swarm is
+// operational -- every VIO writer has a reader, in passive/active every
+// drone's leader_election follows the same leader and term, that leader's
+// drift_estimator is active with every drone in its filter and has matched
+// every state writer, the detection writers (1: this component, or the n
+// drone_detectors) and a drift reader per drone, every localization_corrector
+// has accepted a drift estimate and, in active, the leader's yaw_planner and
+// every observation_executor have matched each other's task topics (all read
+// from the components' /swarm/status: their counters and matched_* endpoint
+// counts; `wait_for_swarm: false` skips this for a drone stack that is not
+// swarmsight's) -- or fails after start_timeout_s of wall time. Over a lossy link
+// discovery takes seconds (docs/networking.md); starting the flight before it
+// completes would measure discovery, not the method. Every message stamp is
+// clock time = world time + t0_. End: when
 // SimWorld::finished(); the clock then runs on for drain_s without VIO so the
 // drones' last ComponentStatus arrives, and the mode's report (metrics, task
 // counts, detections_used) is written to `result` atomically, which is what
@@ -69,6 +86,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "swarmsight/common/angles.hpp"
@@ -95,7 +113,8 @@ struct WorldSimParams {
   std::string result;               ///< where the mode's report JSON goes ("" = nowhere)
   double step_period_s = 0.005;     ///< [s] wall period of the stepping timer
   double max_step_s = 0.05;         ///< [s] sim time advanced per timer callback at most (CPU-bound runs fall behind)
-  double start_timeout_s = 30.0;    ///< [s] wall time to wait for the drones' readers
+  double start_timeout_s = 60.0;    ///< [s] wall time to wait for the swarm to be operational
+  bool wait_for_swarm = true;       ///< false: fly once the per-drone readers match (drones that are not swarmsight containers)
   double progress_period_s = 10.0;  ///< [s] sim time between progress lines (0 = none)
   double ground_truth_rate_hz = 30.0;
   double path_rate_hz = 5.0;
@@ -120,7 +139,10 @@ struct WorldSimParams {
     v("result", result, "", "path of the mode report JSON written at the end");
     v("step_period_s", step_period_s, "s", "wall period of the stepping timer", params::range(0.0005, 1));
     v("max_step_s", max_step_s, "s", "sim time advanced per callback at most", params::range(0.001, 10));
-    v("start_timeout_s", start_timeout_s, "s", "wall time to wait for the drones", params::positive());
+    v("start_timeout_s", start_timeout_s, "s", "wall time to wait for the swarm to be operational",
+      params::positive());
+    v("wait_for_swarm", wait_for_swarm, "",
+      "true: fly once leader, filter and task topics are up (from /swarm/status); false: once the readers match");
     v("progress_period_s", progress_period_s, "s", "sim time between progress lines (0 = none)",
       params::non_negative());
     v("ground_truth_rate_hz", ground_truth_rate_hz, "Hz", "true poses on /sim/ground_truth", params::range(1, 1000));
@@ -197,6 +219,7 @@ class WorldSim : public Component {
       tasks_in_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(
           topics::kObservationTasks, QosPreset::kCommand,
           [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo&) {
+            if (phase_ == Phase::kWaiting) return;  // pre-flight: not part of the flight
             if (sent_.insert({m.leader_term(), m.task_id()}).second) ++tasks_.sent;
           });
       status_in_ = create_subscription<swarmsight_msgs::msg::TaskStatus>(
@@ -268,6 +291,7 @@ class WorldSim : public Component {
 
   void on_task_status(const swarmsight_msgs::msg::TaskStatus& m) {
     namespace C = swarmsight_msgs::msg::TaskStatus_Constants;
+    if (phase_ == Phase::kWaiting) return;
     if (m.status() == C::REJECTED || m.status() == C::DONE || m.status() == C::ABORTED)
       finished_tasks_.insert({m.leader_term(), m.task_id()});
     if (!statuses_.insert({m.task_id(), m.status()}).second) return;
@@ -285,6 +309,10 @@ class WorldSim : public Component {
   }
 
   void on_component_status(const swarmsight_msgs::msg::ComponentStatus& m) {
+    SeenStatus& seen = seen_[{m.drone_id(), m.component_name()}];
+    seen.active = m.active();
+    for (std::size_t k = 0; k < m.counter_names().size() && k < m.counter_values().size(); ++k)
+      seen.counters[m.counter_names()[k]] = m.counter_values()[k];
     if (m.component_name() == "yaw_planner") {
       // Counters only grow within one planner; the status is best effort, so keep the largest.
       PlannerStatus& p = planners_[m.drone_id()];
@@ -323,6 +351,70 @@ class WorldSim : public Component {
     return true;
   }
 
+  /// The last counter `name` of drone `id`'s component `comp` (nullopt: none seen).
+  std::optional<uint64_t> seen_counter(uint32_t id, const std::string& comp, const std::string& name) const {
+    const auto it = seen_.find({id, comp});
+    if (it == seen_.end()) return std::nullopt;
+    const auto c = it->second.counters.find(name);
+    if (c == it->second.counters.end()) return std::nullopt;
+    return c->second;
+  }
+
+  /// True when the swarm is operational (see the header comment); otherwise
+  /// `missing` says what it is still waiting for.
+  bool swarm_ready(std::string& missing) const {
+    missing.clear();
+    if (mode_ == "vio" || !params_.wait_for_swarm) return true;
+    const auto n = static_cast<uint32_t>(drones_.size());
+    auto at_least = [&](uint32_t id, const char* comp, const std::string& name, uint64_t want) {
+      const auto v = seen_counter(id, comp, name);
+      if (v && *v >= want) return true;
+      missing += "drone_" + std::to_string(id) + " " + comp + " " + name + " " + (v ? std::to_string(*v) : "?") +
+                 "/" + std::to_string(want) + "; ";
+      return false;
+    };
+    // One leader and term, agreed by every drone.
+    std::optional<std::pair<uint64_t, uint64_t>> agreed;  // (leader_id, term)
+    bool one_leader = true;
+    for (uint32_t i = 0; i < n; ++i) {
+      const auto has = seen_counter(i, "leader_election", "has_leader");
+      const auto id = seen_counter(i, "leader_election", "leader_id");
+      const auto term = seen_counter(i, "leader_election", "term");
+      if (!has || !*has || !id || !term) {
+        missing += "drone_" + std::to_string(i) + " has no leader; ";
+        one_leader = false;
+        continue;
+      }
+      if (!agreed) agreed = {*id, *term};
+      if (*agreed != std::make_pair(*id, *term)) {
+        missing += "drones disagree on the leader; ";
+        one_leader = false;
+      }
+    }
+    if (!one_leader || !agreed) return false;
+    const auto L = static_cast<uint32_t>(agreed->first);
+    const auto lit = seen_.find({L, "drift_estimator"});
+    if (lit == seen_.end() || !lit->second.active) {
+      missing += "drone_" + std::to_string(L) + " drift_estimator not active yet; ";
+      return false;
+    }
+    const uint64_t detection_writers = params_.detections == "rendered" ? n : 1;
+    bool ok = at_least(L, "drift_estimator", "filter_drones", n);
+    ok = at_least(L, "drift_estimator", std::string("matched_writers:") + topics::kStates, n) && ok;
+    ok = at_least(L, "drift_estimator", std::string("matched_writers:") + topics::kDetections, detection_writers) && ok;
+    ok = at_least(L, "drift_estimator", std::string("matched_readers:") + topics::kDrift, n) && ok;
+    for (uint32_t i = 0; i < n; ++i) ok = at_least(i, "localization_corrector", "drifts_accepted", 1) && ok;
+    if (mode_ == "active") {
+      ok = at_least(L, "yaw_planner", std::string("matched_readers:") + topics::kObservationTasks, n) && ok;
+      ok = at_least(L, "yaw_planner", std::string("matched_writers:") + topics::kTaskStatus, n) && ok;
+      for (uint32_t i = 0; i < n; ++i) {
+        ok = at_least(i, "observation_executor", std::string("matched_writers:") + topics::kObservationTasks, 1) && ok;
+        ok = at_least(i, "observation_executor", std::string("matched_readers:") + topics::kTaskStatus, 1) && ok;
+      }
+    }
+    return ok;
+  }
+
   /// Which readers are still missing (for the start-timeout message).
   std::string readiness() const {
     std::string out;
@@ -341,17 +433,26 @@ class WorldSim : public Component {
     const double w = wall();
     switch (phase_) {
       case Phase::kWaiting: {
-        if (wait_start_ == 0.0) wait_start_ = w;
-        if (drones_ready()) {
-          log()->info("all {} drones are up after {:.1f} s: flying", drones_.size(), w - wait_start_);
+        if (wait_start_ == 0.0) {
+          wait_start_ = w;
+          next_wait_report_ = w - 3.0;  // the first "waiting" line after 2 s, then every 5 s
+          publish_clock(0.0);
+        }
+        preflight(w);
+        std::string missing;
+        const bool up = drones_ready();
+        if (up && swarm_ready(missing)) {
+          t0_ = preflight_t_;
+          log()->info("progress: [{}] swarm operational after {:.1f} s (sim clock {:.2f} s): flying", mode_,
+                      w - wait_start_, t0_);
           phase_ = Phase::kFlying;
           wall_start_ = flight_wall0_ = w;
-          publish_clock(0.0);
+          publish_clock(clock_of(0.0));
           sample_metrics();
           publish_outputs();
         } else if (w - wait_start_ > params_.start_timeout_s) {
-          const std::string why = "the drones did not come up within " + std::to_string(params_.start_timeout_s) +
-                                  " s (" + readiness() + ")";
+          const std::string why = "the swarm was not operational within " + std::to_string(params_.start_timeout_s) +
+                                  " s (" + (up ? missing : readiness()) + ")";
           log()->error("{}: not flying", why);
           phase_ = Phase::kDone;
           // The launcher waits for the result file: tell it at once instead of letting it time out.
@@ -363,12 +464,17 @@ class WorldSim : public Component {
             }
           }
         }
+        if (w >= next_wait_report_ + 5.0) {
+          next_wait_report_ = w;
+          log()->info("progress: [{}] waiting for the swarm ({:.0f} s): {}", mode_, w - wait_start_,
+                      up ? missing : readiness());
+        }
         return;
       }
       case Phase::kFlying: return fly(w);
       case Phase::kDraining: {
         const double t = end_time_ + std::min(params_.drain_s, (w - drain_wall_start_) * params_.speed);
-        publish_clock(t);
+        publish_clock(clock_of(t));
         if (t >= end_time_ + params_.drain_s - 1e-9) finish();
         return;
       }
@@ -387,8 +493,8 @@ class WorldSim : public Component {
     const double tick = world_->tick_period();
     while (world_->time() + tick <= due + 1e-12 && !world_->finished()) {
       world_->step(tick);
-      for (const sim::VioSample& v : world_->vio_samples()) publish_vio(v);
-      publish_clock(world_->time());
+      for (const sim::VioSample& v : world_->vio_samples()) publish_vio(v, clock_of(v.t));
+      publish_clock(clock_of(world_->time()));
       publish_outputs();
       sample_metrics();
       progress();
@@ -441,6 +547,28 @@ class WorldSim : public Component {
     }
   }
 
+  /// Clock time of world time t: the flight starts at clock t0_.
+  double clock_of(double t) const { return t + t0_; }
+
+  /// Pre-flight: the clock runs at `speed` in VIO ticks; every drone's VIO
+  /// reports its start pose (the t = 0 sample) at the clock time.
+  void preflight(double w) {
+    const double tick = world_->tick_period();
+    const double due = (w - wait_start_) * params_.speed;
+    // A stalled process does not burst: at most max_step_s per callback.
+    double target = std::min(due, preflight_t_ + params_.max_step_s);
+    while (preflight_t_ + tick <= target + 1e-12) {
+      // On the VIO tick grid, as in flight (an integer count: no summed rounding).
+      preflight_t_ = static_cast<double>(++preflight_ticks_) * tick;
+      publish_clock(preflight_t_);
+      for (std::size_t k = 0; k < drones_.size(); ++k) {
+        sim::VioSample v = world_->latest_vio(k);
+        v.v_W.setZero();
+        publish_vio(v, preflight_t_);
+      }
+    }
+  }
+
   // ---- outputs --------------------------------------------------------------
   void publish_clock(double t) {
     rosgraph_msgs::msg::Clock c;
@@ -448,10 +576,11 @@ class WorldSim : public Component {
     clock_out_->publish(c);
   }
 
-  void publish_vio(const sim::VioSample& v) {
+  /// VIO sample v on the wire, stamped with clock time `stamp`.
+  void publish_vio(const sim::VioSample& v, double stamp) {
     Drone& d = drones_[static_cast<std::size_t>(v.drone)];
     nav_msgs::msg::Odometry m;
-    m.header().stamp(to_msg_time(v.t));
+    m.header().stamp(to_msg_time(stamp));
     m.header().frame_id(d.frame);
     m.child_frame_id(drone_ns(static_cast<uint32_t>(v.drone)) + "/base_link");
     set_pose(m.pose().pose(), v.p_W, v.q_WB);
@@ -465,9 +594,10 @@ class WorldSim : public Component {
       m.pose().covariance()[static_cast<std::size_t>(k * 6 + k)] = std::max(1e-6, sk * sk);
     }
     d.vio_out->publish(m);
-    // The stamp as it comes back on the wire (ns resolution).
-    d.vio_history.emplace_back(from_msg_time(to_msg_time(v.t)), v.p_W);
-    while (!d.vio_history.empty() && d.vio_history.front().first < v.t - 2.0) d.vio_history.pop_front();
+    // The stamp as it comes back on the wire (ns resolution): corrected
+    // odometry carries it back (clock time).
+    d.vio_history.emplace_back(from_msg_time(to_msg_time(stamp)), v.p_W);
+    while (!d.vio_history.empty() && d.vio_history.front().first < stamp - 2.0) d.vio_history.pop_front();
   }
 
   void publish_truth() {
@@ -475,7 +605,7 @@ class WorldSim : public Component {
     for (std::size_t i = 0; i < drones_.size(); ++i) {
       const sim::DroneTruth& tr = world_->truth(i);
       swarmsight_msgs::msg::DroneState s;
-      s.header().stamp(to_msg_time(world_->time()));
+      s.header().stamp(to_msg_time(clock_of(world_->time())));
       s.header().frame_id("world");
       s.drone_id(static_cast<uint32_t>(i));
       s.seq(++truth_seq_);
@@ -495,7 +625,7 @@ class WorldSim : public Component {
     for (int i = 0; i < n; ++i) {
       const sim::CameraTruth view = world_->camera_truth(i);
       swarmsight_msgs::msg::DetectionArray a;
-      a.header().stamp(to_msg_time(view.t));
+      a.header().stamp(to_msg_time(clock_of(view.t)));
       a.header().frame_id(drone_ns(static_cast<uint32_t>(i)) + "/base_link");
       a.observer_id(static_cast<uint32_t>(i));
       a.seq(++det_seq_);
@@ -536,12 +666,12 @@ class WorldSim : public Component {
     Drone& d = drones_[static_cast<std::size_t>(i)];
     const Eigen::Vector3d shift = vio_error(i);
     nav_msgs::msg::Path m;
-    m.header().stamp(to_msg_time(world_->time()));
+    m.header().stamp(to_msg_time(clock_of(world_->time())));
     m.header().frame_id(d.frame);
     for (const sim::TrajectorySample& s :
          world_->planned_trajectory(i, params_.path_horizon_s, params_.path_dt_s, sim::PlanFrame::kTrue)) {
       geometry_msgs::msg::PoseStamped ps;
-      ps.header().stamp(to_msg_time(s.t));
+      ps.header().stamp(to_msg_time(clock_of(s.t)));
       ps.header().frame_id(d.frame);
       set_pose(ps.pose(), s.p_W + shift, Eigen::Quaterniond::Identity());
       m.poses().push_back(ps);
@@ -587,7 +717,7 @@ class WorldSim : public Component {
       }
     }
     sensor_msgs::msg::PointCloud2 m;
-    m.header().stamp(to_msg_time(world_->latest_vio(k).t));
+    m.header().stamp(to_msg_time(clock_of(world_->latest_vio(k).t)));
     m.header().frame_id(d.frame);
     m.height(1);
     m.width(static_cast<uint32_t>(xyz.size() / 3));
@@ -631,6 +761,8 @@ class WorldSim : public Component {
                                  {"unresolved", std::max<std::int64_t>(0, open - timeouts - holding)}};
     }
     r.extra["world_sim"] = {{"sim_time_s", end_time_},
+                            {"preflight_wall_s", flight_wall0_ - wait_start_},
+                            {"preflight_clock_s", t0_},
                             {"distance_m", world_->reference().s},
                             {"wall_time_s", drain_wall_start_ - flight_wall0_},
                             {"corrections", corrections_},
@@ -663,6 +795,15 @@ class WorldSim : public Component {
   std::shared_ptr<Subscription<swarmsight_msgs::msg::TaskStatus>> status_in_;
   std::shared_ptr<Subscription<swarmsight_msgs::msg::ComponentStatus>> comp_status_in_;
   Phase phase_ = Phase::kWaiting;
+  double t0_ = 0.0;           ///< [s] clock time of world time 0 (the end of the pre-flight)
+  double preflight_t_ = 0.0;  ///< [s] clock time of the last pre-flight tick
+  std::int64_t preflight_ticks_ = 0;
+  double next_wait_report_ = 0.0;
+  struct SeenStatus {
+    bool active = false;
+    std::map<std::string, uint64_t> counters;
+  };
+  std::map<std::pair<uint32_t, std::string>, SeenStatus> seen_;  ///< last /swarm/status per (drone, component)
   double wait_start_ = 0.0, wall_start_ = 0.0, flight_wall0_ = 0.0, drain_wall_start_ = 0.0, end_time_ = 0.0;
   double next_truth_ = 0.0, next_frame_ = 0.0, next_path_ = 0.0, next_cloud_ = 0.0, next_progress_ = 0.0;
   std::int64_t next_sample_ = 0;

@@ -54,6 +54,25 @@ TEST_F(MultiProcess, TwoContainersDiscoverEachOtherAndStopCleanlyOnSigterm) {
   };
   ASSERT_TRUE(status.wait_for([&](const auto& v) { return heard(v, 1, 2) && heard(v, 2, 1); }, 15s))
       << "the containers did not hear each other";
+  // Each port's matched endpoints go out with the counters: drone 1's monitor
+  // has matched both state publishers, and drone 1's state publisher the
+  // readers of both monitors (and the probe's).
+  auto matched = [](const std::vector<swarmsight_msgs::msg::ComponentStatus>& v, const std::string& comp,
+                    const std::string& key, uint64_t want) {
+    for (const auto& s : v) {
+      if (s.drone_id() != 1 || s.component_name() != comp) continue;
+      for (size_t i = 0; i < s.counter_names().size(); ++i)
+        if (s.counter_names()[i] == key && s.counter_values()[i] >= want) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(status.wait_for(
+      [&](const auto& v) {
+        return matched(v, "swarm_monitor", "matched_writers:/swarm/states", 2) &&
+               matched(v, "state_publisher", "matched_readers:/swarm/states", 3);
+      },
+      15s))
+      << "no matched_* counts on /swarm/status";
 
   const auto t0 = std::chrono::steady_clock::now();
   group_.signal(a, SIGTERM);

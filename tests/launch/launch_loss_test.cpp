@@ -5,9 +5,11 @@
 // task is stuck, and line4 active's RPE stays within 1.5x of the loss-free
 // run (the mean over the flight: see the stress test).
 //
-// Default build (label integration): test_line4_short active at 30% loss.
-// LAUNCH_LOSS_STRESS (label stress, minutes): the full 100 m line4 active
-// without loss and at 30% loss, same seed, compared.
+// Default build (label integration): test_line4_short active at 30% and 50%
+// loss. LAUNCH_LOSS_STRESS (label stress, minutes): the full 100 m line4
+// active without loss and at 10, 30 and 50% loss, same seed, compared.
+// world_sim starts each flight once the swarm is operational (its pre-flight),
+// so the loss costs start-up time, not the start of the flight.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -74,40 +76,52 @@ void expect_healthy(const LaunchRun& r, double loss_percent) {
 
 #ifndef LAUNCH_LOSS_STRESS
 
-TEST(LaunchLoss, ShortLine4ActiveAt30PercentLoss) {
-  const LaunchRun r = launch_active("test_line4_short.yaml", 30.0, 4.0, 120s);
-  expect_healthy(r, 30.0);
-  std::printf("30%% loss, test_line4_short active: final RPE %.3f m, tasks %s, closure %s, wall %.1f s\n",
-              r.report["modes"]["active"]["rpe_paper_final"].get<double>(),
-              r.report["modes"]["active"]["tasks"].dump().c_str(),
-              r.report["modes"]["active"]["task_closure"].dump().c_str(),
+class LaunchLoss : public ::testing::TestWithParam<double> {};
+
+TEST_P(LaunchLoss, ShortLine4ActiveStaysHealthy) {
+  const double loss = GetParam();
+  const LaunchRun r = launch_active("test_line4_short.yaml", loss, 4.0, 150s);
+  expect_healthy(r, loss);
+  const auto& a = r.report["modes"]["active"];
+  std::printf("%.0f%% loss, test_line4_short active: swarm operational after %.1f s, final RPE %.3f m, tasks %s, "
+              "closure %s, wall %.1f s\n",
+              loss, a["world_sim"]["preflight_wall_s"].get<double>(), a["rpe_paper_final"].get<double>(),
+              a["tasks"].dump().c_str(), a["task_closure"].dump().c_str(),
               r.report["launch"]["total_wall_time_s"].get<double>());
 }
 
+// 30%: the bound; 50%: discovery takes ~20 s (the flight waits for it).
+INSTANTIATE_TEST_SUITE_P(Percent, LaunchLoss, ::testing::Values(30.0, 50.0),
+                         [](const auto& info) { return std::to_string(static_cast<int>(info.param)); });
+
 #else
 
-TEST(LaunchLossStress, Line4ActiveRpeAt30PercentWithin1p5xOfLossFree) {
+TEST(LaunchLossStress, Line4ActiveAt10To50PercentAndRpeAt30PercentWithin1p5xOfLossFree) {
   const LaunchRun clean = launch_active("line4.yaml", 0.0, 4.0, 400s);
   ASSERT_EQ(clean.rc, 0) << clean.log;
   EXPECT_TRUE(clean.report["failures"].empty()) << clean.report["failures"].dump();
   EXPECT_EQ(clean.report["modes"]["active"]["collisions"].get<int>(), 0);
-  const LaunchRun lossy = launch_active("line4.yaml", 30.0, 4.0, 400s);
-  expect_healthy(lossy, 30.0);
   const auto& a0 = clean.report["modes"]["active"];
-  const auto& a30 = lossy.report["modes"]["active"];
-  const double mean0 = a0["rpe_paper_mean"], mean30 = a30["rpe_paper_mean"];
-  const double final0 = a0["rpe_paper_final"], final30 = a30["rpe_paper_final"];
-  std::printf("line4 active RPE(paper) mean / final: %.3f / %.3f m loss-free, %.3f / %.3f m at 30%% loss "
-              "(ratios %.2f / %.2f); tasks %s / %s; closure %s; wall %.1f / %.1f s\n",
-              mean0, final0, mean30, final30, mean30 / mean0, final30 / final0, a0["tasks"].dump().c_str(),
-              a30["tasks"].dump().c_str(), a30["task_closure"].dump().c_str(),
-              clean.report["launch"]["total_wall_time_s"].get<double>(),
-              lossy.report["launch"]["total_wall_time_s"].get<double>());
-  // The bound is on the mean over the flight: the final sample is one instant
-  // of an RPE that swings between ~1 and ~5 m within seconds on line4 even
-  // without loss (two loss-free launches of the same seed ended at 1.8 and
-  // 2.7 m; docs/networking.md, "Loss in a launched flight").
-  EXPECT_LE(mean30, 1.5 * mean0) << "loss-free " << mean0 << " m, 30% loss " << mean30 << " m";
+  const double mean0 = a0["rpe_paper_mean"], final0 = a0["rpe_paper_final"];
+  std::printf("line4 active loss-free: RPE(paper) mean / final %.3f / %.3f m; tasks %s; wall %.1f s\n", mean0, final0,
+              a0["tasks"].dump().c_str(), clean.report["launch"]["total_wall_time_s"].get<double>());
+  for (const double loss : {10.0, 30.0, 50.0}) {
+    SCOPED_TRACE(std::to_string(static_cast<int>(loss)) + "% loss");
+    const LaunchRun lossy = launch_active("line4.yaml", loss, 4.0, 400s);
+    expect_healthy(lossy, loss);
+    if (!lossy.report.is_object()) continue;
+    const auto& a = lossy.report["modes"]["active"];
+    const double mean = a["rpe_paper_mean"], fin = a["rpe_paper_final"];
+    std::printf("line4 active at %.0f%% loss: operational after %.1f s; RPE(paper) mean / final %.3f / %.3f m "
+                "(ratios %.2f / %.2f); tasks %s; closure %s; wall %.1f s\n",
+                loss, a["world_sim"]["preflight_wall_s"].get<double>(), mean, fin, mean / mean0, fin / final0,
+                a["tasks"].dump().c_str(), a["task_closure"].dump().c_str(),
+                lossy.report["launch"]["total_wall_time_s"].get<double>());
+    // The bound is on the mean over the flight: the final sample is one
+    // instant of an RPE that swings between ~1 and ~5 m within seconds on
+    // line4 even without loss (docs/networking.md, "Loss in a launched flight").
+    if (loss == 30.0) EXPECT_LE(mean, 1.5 * mean0) << "loss-free " << mean0 << " m, 30% loss " << mean << " m";
+  }
 }
 
 #endif

@@ -21,7 +21,7 @@ using runtime::QosPreset;
 
 class WorldSimComponent : public testing::ContainerTest {
  protected:
-  std::string sim_config(const std::string& mode, double start_timeout_s) {
+  std::string sim_config(const std::string& mode, double start_timeout_s, bool wait_for_swarm = false) {
     result_ = dir_ + "/result.json";
     return write_config("sim.yaml",
                         "container: {use_sim_time: false, leader: \"off\", can_lead: false, status_period_s: 0, "
@@ -31,7 +31,8 @@ class WorldSimComponent : public testing::ContainerTest {
                         "  - component: world_sim\n"
                         "    params: {scenario: " + testing::source_dir() + "/config/scenarios/test_pair_short.yaml, "
                         "mode: " + mode + ", speed: 4, progress_period_s: 1, drain_s: 0.2, start_timeout_s: " +
-                        std::to_string(start_timeout_s) + ", result: " + result_ + "}\n");
+                        std::to_string(start_timeout_s) + ", wait_for_swarm: " +
+                        (wait_for_swarm ? "true" : "false") + ", result: " + result_ + "}\n");
   }
   nlohmann::json result() { return nlohmann::json::parse(testing::read_file(result_)); }
   std::string result_;
@@ -119,6 +120,97 @@ TEST_F(WorldSimComponent, PublishesTheWorldAndFliesOnTheCorrection) {
     EXPECT_NEAR(t * 200.0, std::round(t * 200.0), 1e-3);
     for (const auto& d : a.detections()) EXPECT_EQ(d.target_id(), 1 - static_cast<int>(a.observer_id()));
   }
+}
+
+swarmsight_msgs::msg::ComponentStatus status_of(uint32_t drone, const std::string& component, bool active,
+                                                const std::vector<std::pair<std::string, uint64_t>>& counters) {
+  swarmsight_msgs::msg::ComponentStatus s;
+  s.drone_id(drone);
+  s.component_name(component);
+  s.active(active);
+  for (const auto& [k, v] : counters) {
+    s.counter_names().push_back(k);
+    s.counter_values().push_back(v);
+  }
+  return s;
+}
+
+// The start gate: with wait_for_swarm the clock runs and the drones hover at
+// their start poses until /swarm/status shows an operational swarm (here the
+// test plays two drones' leader_election, drift_estimator and
+// localization_corrector); only then does the flight, and with it the
+// detections, begin.
+TEST_F(WorldSimComponent, HoversUntilTheSwarmIsOperationalThenFlies) {
+  testing::TestParticipant tp;
+  using Odom = nav_msgs::msg::Odometry;
+  using swarmsight_msgs::msg::ComponentStatus;
+  testing::Probe<Odom> vio0(tp, "/drone_0/vio/odometry", QosPreset::kSensor);
+  testing::Probe<Odom> vio1(tp, "/drone_1/vio/odometry", QosPreset::kSensor);
+  testing::Probe<rosgraph_msgs::msg::Clock> clock(tp, runtime::topics::kClock, QosPreset::kClock);
+  testing::Probe<swarmsight_msgs::msg::DetectionArray> det_a(tp, runtime::topics::kDetections, QosPreset::kEvent);
+  testing::Probe<swarmsight_msgs::msg::DetectionArray> det_b(tp, runtime::topics::kDetections, QosPreset::kEvent);
+  testing::Injector<ComponentStatus> status(tp, runtime::topics::kStatus, QosPreset::kStatus);
+  start_drone(0, sim_config("passive", 30.0, true));
+
+  const std::string states = std::string("matched_writers:") + runtime::topics::kStates;
+  const std::string dets = std::string("matched_writers:") + runtime::topics::kDetections;
+  const std::string drift = std::string("matched_readers:") + runtime::topics::kDrift;
+  auto publish_swarm = [&](bool drone1_has_leader) {
+    for (uint32_t i = 0; i < 2; ++i) {
+      const bool has = i == 0 || drone1_has_leader;
+      status.publish(status_of(i, "leader_election", true,
+                               {{"term", has ? 1 : 0}, {"has_leader", has}, {"leader_id", 0}, {"is_leader", i == 0}}));
+      status.publish(status_of(i, "drift_estimator", i == 0,
+                               {{"filter_drones", i == 0 ? 2 : 0}, {states, 2}, {dets, 1}, {drift, 2}}));
+      status.publish(status_of(i, "localization_corrector", true, {{"drifts_accepted", 5}}));
+    }
+  };
+
+  // Pre-flight: the clock runs, VIO reports the start pose, nothing else flies.
+  auto clock_s = [&] {
+    const auto c = clock.samples();
+    return c.empty() ? 0.0 : runtime::from_msg_time(c.back().clock());
+  };
+  ASSERT_TRUE(testing::wait_until([&] {
+    publish_swarm(false);
+    return clock_s() > 2.0 && vio0.samples().size() > 50;
+  }, 20s, 20ms)) << log_of(0);
+  EXPECT_FALSE(fs::exists(result_));
+  EXPECT_TRUE(det_a.samples().empty());
+  {
+    const auto v = vio0.samples();
+    for (const auto& m : v) {
+      EXPECT_DOUBLE_EQ(m.pose().pose().position().x(), v.front().pose().pose().position().x());
+      EXPECT_DOUBLE_EQ(m.pose().pose().position().y(), v.front().pose().pose().position().y());
+      EXPECT_DOUBLE_EQ(m.twist().twist().linear().x(), 0.0);
+    }
+  }
+  // What it waits for is said (after 2 s, every 5 s).
+  EXPECT_TRUE(testing::wait_until([&] {
+    publish_swarm(false);
+    return log_of(0).find("waiting for the swarm") != std::string::npos;
+  }, 10s, 20ms)) << log_of(0);
+  EXPECT_NE(log_of(0).find("drone_1 has no leader"), std::string::npos) << log_of(0);
+  EXPECT_FALSE(fs::exists(result_));
+
+  // The swarm comes up: the flight starts and ends normally.
+  ASSERT_TRUE(testing::wait_until([&] {
+    publish_swarm(true);
+    return fs::exists(result_);
+  }, 30s, 20ms)) << log_of(0);
+  const auto r = result();
+  ASSERT_FALSE(r.contains("error")) << r.dump();
+  const double t0 = r["extra"]["world_sim"]["preflight_clock_s"].get<double>();
+  EXPECT_GT(t0, 2.0);
+  EXPECT_EQ(r["summary"]["samples"], 31);  // the full 3 s flight, measured from the flight's start
+  // Stamps are clock times: detections only from the flight, VIO increasing across the start.
+  const auto d = det_a.samples();
+  ASSERT_GT(d.size(), 60u);
+  EXPECT_GE(runtime::from_msg_time(d.front().header().stamp()), t0);
+  const auto v = vio1.samples();
+  for (size_t i = 1; i < v.size(); ++i)
+    ASSERT_GT(runtime::from_msg_time(v[i].header().stamp()), runtime::from_msg_time(v[i - 1].header().stamp()));
+  EXPECT_GE(runtime::from_msg_time(v.back().header().stamp()), t0 + 2.9);
 }
 
 }  // namespace

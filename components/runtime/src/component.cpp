@@ -1,5 +1,6 @@
 #include "swarmsight/runtime/component.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace swarmsight::runtime {
@@ -85,6 +86,21 @@ std::vector<eprosima::fastrtps::rtps::GUID_t> Component::writer_guids() const {
   return out;
 }
 
+std::vector<std::pair<std::string, uint64_t>> Component::matched_counts() const {
+  std::vector<std::pair<std::string, uint64_t>> out;
+  for (size_t k = 0; k < writers_.size(); ++k) {
+    dds::PublicationMatchedStatus st;
+    writers_[k]->get_publication_matched_status(st);
+    out.emplace_back("matched_readers:" + writer_topics_[k], static_cast<uint64_t>(std::max(0, st.current_count)));
+  }
+  for (size_t k = 0; k < readers_.size(); ++k) {
+    dds::SubscriptionMatchedStatus st;
+    readers_[k].first->get_subscription_matched_status(st);
+    out.emplace_back("matched_writers:" + reader_topics_[k], static_cast<uint64_t>(std::max(0, st.current_count)));
+  }
+  return out;
+}
+
 void Component::set_active(bool active, uint64_t term) {
   ctx_.executor->post([this, active, term] {
     leader_term_ = term;
@@ -123,6 +139,7 @@ dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset 
   dds::DataWriter* w = ctx_.publisher->create_datawriter(topic, writer_qos(preset, ctx_.qos));
   if (!w) throw std::runtime_error("cannot create writer on '" + ros_topic + "' with QoS " + to_string(preset));
   writers_.push_back(w);
+  writer_topics_.push_back(ros_topic);
   ports_.push_back({PortInfo::Direction::kOut, ros_topic, ros_type, preset});
   return w;
 }
@@ -134,6 +151,7 @@ dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset 
                                                           dds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create reader on '" + ros_topic + "' with QoS " + to_string(preset));
   readers_.emplace_back(r, listener);
+  reader_topics_.push_back(ros_topic);
   ports_.push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
   return r;
 }

@@ -258,6 +258,10 @@ void Container::publish_status() {
       s.counter_names().push_back(k);
       s.counter_values().push_back(v);
     }
+    for (const auto& [k, v] : c->matched_counts()) {
+      s.counter_names().push_back(k);
+      s.counter_values().push_back(v);
+    }
     s.summary(c->summary());
     status_writer_->write(&s);
   }

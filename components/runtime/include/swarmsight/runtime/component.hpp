@@ -239,6 +239,13 @@ class Component {
   /// Ports are created in the constructor, so this is stable once the component is loaded.
   std::vector<eprosima::fastrtps::rtps::GUID_t> reader_guids() const;
   std::vector<eprosima::fastrtps::rtps::GUID_t> writer_guids() const;
+  /// How many endpoints each port has matched, as this participant's
+  /// discovery sees it: "matched_readers:<topic>" per writer and
+  /// "matched_writers:<topic>" per reader. Published on /swarm/status with the
+  /// counters, so a supervisor (world_sim's start gate, an operator) can tell
+  /// a swarm that is up from one whose discovery is still incomplete: over a
+  /// lossy link one side of a pair can match long before the other.
+  std::vector<std::pair<std::string, uint64_t>> matched_counts() const;
   const ComponentContext& context() const { return ctx_; }
 
  protected:
@@ -282,6 +289,7 @@ class Component {
   ComponentContext ctx_;
   std::vector<PortInfo> ports_;
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
+  std::vector<std::string> writer_topics_, reader_topics_;  ///< resolved ROS names, parallel to writers_ / readers_
   std::vector<std::pair<eprosima::fastdds::dds::DataReader*, std::shared_ptr<SubscriptionBase>>> readers_;
   std::vector<uint64_t> timers_;
   DropCounters drops_;
