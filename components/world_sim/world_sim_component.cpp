@@ -17,10 +17,11 @@
 //   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
-// Physics and sensor models mirror components/closed_loop/src/closed_loop.cpp
+// Physics and sensor models are components/closed_loop/src/closed_loop.cpp's
 // (`swarmsight simulate`) so both give comparable numbers:
-//  * detections: FoV, range, trunk occlusion, Gaussian noise sigma per axis in
-//    the observer's body frame, target id known, covariance sigma² I; the
+//  * detections: sim::geometric_detection, the one model both use (FoV,
+//    range, trunk occlusion, Gaussian noise sigma per axis in the observer's
+//    body frame), target id known, covariance sigma² I; the
 //    image time (header.stamp) is the sim time of the VIO tick the frame was
 //    taken at. Not produced with `detections: rendered` (camera_sim +
 //    drone_detector do it from images, and local_mapper maps from the depth
@@ -630,16 +631,9 @@ class WorldSim : public Component {
       a.observer_id(static_cast<uint32_t>(i));
       a.seq(++det_seq_);
       for (const sim::DronePose& o : view.others) {
-        const Eigen::Vector3d p_BO_W = o.p_WB - view.observer.p_WB;
-        const double range = p_BO_W.norm();
-        const double bearing = angle_diff(std::atan2(p_BO_W.y(), p_BO_W.x()), view.observer.yaw);
-        const double elevation = std::atan2(p_BO_W.z(), std::hypot(p_BO_W.x(), p_BO_W.y()));
-        if (range > det.range || range < det.min_range || std::abs(bearing) > 0.5 * det.fov_horizontal ||
-            std::abs(elevation) > 0.5 * det.fov_vertical)
-          continue;
-        if (det.occlusion && view.forest->segment_blocked(view.observer.p_WB, o.p_WB)) continue;
-        const Eigen::Vector3d z = view.observer.q_WB.toRotationMatrix().transpose() * p_BO_W +
-                                  det.sigma * Eigen::Vector3d(noise_.normal(), noise_.normal(), noise_.normal());
+        const auto z_opt = sim::geometric_detection(view, o, det, noise_);
+        if (!z_opt) continue;
+        const Eigen::Vector3d& z = *z_opt;
         swarmsight_msgs::msg::Detection d;
         d.target_id(o.drone);
         d.position_body().x(z.x());

@@ -123,22 +123,15 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
         const sim::CameraTruth view = w.camera_truth(i);
         const sim::VioSample& vio_i = w.latest_vio(static_cast<std::size_t>(i));
         for (const sim::DronePose& o : view.others) {
-          const Eigen::Vector3d p_BO_W = o.p_WB - view.observer.p_WB;
-          const double range = p_BO_W.norm();
-          const double bearing = angle_diff(std::atan2(p_BO_W.y(), p_BO_W.x()), view.observer.yaw);
-          const double elevation = std::atan2(p_BO_W.z(), std::hypot(p_BO_W.x(), p_BO_W.y()));
-          if (range > det.range || range < det.min_range || std::abs(bearing) > 0.5 * det.fov_horizontal ||
-              std::abs(elevation) > 0.5 * det.fov_vertical)
-            continue;
-          if (det.occlusion && view.forest->segment_blocked(view.observer.p_WB, o.p_WB)) continue;
+          const auto z = sim::geometric_detection(view, o, det, noise);
+          if (!z) continue;
           estimation::RelativeMeasurement m;
           m.observer = static_cast<estimation::DroneId>(i);
           m.target = static_cast<estimation::DroneId>(o.drone);
           m.p_WO_vio = vio_i.p_W;
           m.q_WO_vio = vio_i.q_WB;
           m.p_WT_vio = w.latest_vio(static_cast<std::size_t>(o.drone)).p_W;
-          m.p_OT_O = view.observer.q_WB.toRotationMatrix().transpose() * p_BO_W +
-                     det.sigma * Eigen::Vector3d(noise.normal(), noise.normal(), noise.normal());
+          m.p_OT_O = *z;
           m.N_O = det.sigma * det.sigma * Eigen::Matrix3d::Identity();
           if (filter.update(m).outcome == estimation::UpdateOutcome::kApplied) ++used;
         }

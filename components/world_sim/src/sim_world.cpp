@@ -187,4 +187,23 @@ std::vector<TrajectorySample> SimWorld::planned_trajectory(int drone, double hor
   return out;
 }
 
+std::optional<Eigen::Vector3d> geometric_detection(const CameraTruth& view, const DronePose& target,
+                                                   const DetectionParams& det, Rng& noise) {
+  const Eigen::Vector3d p_OT_W = target.p_WB - view.observer.p_WB;
+  const double range = p_OT_W.norm();
+  const double bearing = angle_diff(std::atan2(p_OT_W.y(), p_OT_W.x()), view.observer.yaw);
+  const double elevation = std::atan2(p_OT_W.z(), std::hypot(p_OT_W.x(), p_OT_W.y()));
+  if (range > det.range || range < det.min_range || std::abs(bearing) > 0.5 * det.fov_horizontal ||
+      std::abs(elevation) > 0.5 * det.fov_vertical)
+    return std::nullopt;
+  if (det.occlusion && view.forest && view.forest->segment_blocked(view.observer.p_WB, target.p_WB))
+    return std::nullopt;
+  // Drawn z, y, x: the order GCC evaluated the earlier
+  // Vector3d(normal(), normal(), normal()) in (unspecified in C++), kept so
+  // every seeded result stays what it was, now on every compiler.
+  const double nz = noise.normal(), ny = noise.normal(), nx = noise.normal();
+  return Eigen::Vector3d(view.observer.q_WB.toRotationMatrix().transpose() * p_OT_W +
+                         det.sigma * Eigen::Vector3d(nx, ny, nz));
+}
+
 }  // namespace swarmsight::sim

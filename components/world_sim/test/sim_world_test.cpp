@@ -285,3 +285,64 @@ TEST(SimWorldCopy, ACopyFliesOnIndependentlyAndOutlivesTheOriginal) {
 
 }  // namespace
 }  // namespace swarmsight::sim
+
+namespace swarmsight::sim {
+namespace {
+
+// The geometric detection model both simulators use: what it sees, the noisy
+// body-frame measurement, and that it draws noise only for what it sees.
+TEST(GeometricDetection, SeesInsideTheFovAndRangeAndDrawsNoiseOnlyThen) {
+  const Forest forest({Tree{5.0, 2.0, 0.3, 6.0}});  // a trunk on the line to (10, 4, 2)
+  CameraTruth view;
+  view.observer.p_WB = {0.0, 0.0, 2.0};
+  view.observer.yaw = 0.5 * kPi;  // looking along +y
+  view.observer.q_WB = quaternion_from_yaw(view.observer.yaw);
+  view.forest = &forest;
+  DetectionParams det;
+  det.sigma = 0.0;
+  Rng noise(7);
+
+  DronePose ahead;
+  ahead.p_WB = {0.5, 2.0, 2.3};
+  const auto z = geometric_detection(view, ahead, det, noise);
+  ASSERT_TRUE(z);
+  // Body frame: x forward (= W +y), y left (= W -x), z up.
+  EXPECT_NEAR(z->x(), 2.0, 1e-12);
+  EXPECT_NEAR(z->y(), -0.5, 1e-12);
+  EXPECT_NEAR(z->z(), 0.3, 1e-12);
+
+  DronePose behind, too_far, too_close, occluded, too_high;
+  behind.p_WB = {0.0, -2.0, 2.0};
+  too_far.p_WB = {0.0, det.range + 0.1, 2.0};
+  too_close.p_WB = {0.0, 0.5 * det.min_range, 2.0};
+  too_high.p_WB = {0.0, 1.0, 2.0 + 2.0};  // 63° up, beyond the 30° half vertical FoV
+  // Occlusion needs a target in range: put the trunk between at 2 m.
+  const Forest near_trunk({Tree{0.0, 1.5, 0.3, 6.0}});
+  CameraTruth blocked = view;
+  blocked.forest = &near_trunk;
+  occluded.p_WB = {0.0, 2.5, 2.0};
+  det.sigma = 0.2;
+  const Rng before = noise;
+  EXPECT_FALSE(geometric_detection(view, behind, det, noise));
+  EXPECT_FALSE(geometric_detection(view, too_far, det, noise));
+  EXPECT_FALSE(geometric_detection(view, too_close, det, noise));
+  EXPECT_FALSE(geometric_detection(view, too_high, det, noise));
+  EXPECT_FALSE(geometric_detection(blocked, occluded, det, noise));
+  Rng untouched = before;
+  EXPECT_EQ(untouched.normal(), Rng(noise).normal()) << "a target not seen must not consume noise";
+  det.occlusion = false;
+  EXPECT_TRUE(geometric_detection(blocked, occluded, det, noise));
+
+  // Seen: exactly three normals, z first, scaled by sigma.
+  Rng reference = noise;
+  const double nz = reference.normal(), ny = reference.normal(), nx = reference.normal();
+  const auto noisy = geometric_detection(view, ahead, det, noise);
+  ASSERT_TRUE(noisy);
+  EXPECT_NEAR(noisy->x(), 2.0 + 0.2 * nx, 1e-12);
+  EXPECT_NEAR(noisy->y(), -0.5 + 0.2 * ny, 1e-12);
+  EXPECT_NEAR(noisy->z(), 0.3 + 0.2 * nz, 1e-12);
+  EXPECT_EQ(reference.normal(), noise.normal());
+}
+
+}  // namespace
+}  // namespace swarmsight::sim

@@ -18,6 +18,7 @@
 // gives the same result.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +27,7 @@
 #include "swarmsight/sim/forest.hpp"
 #include "swarmsight/sim/formation_controller.hpp"
 #include "swarmsight/sim/kinematics.hpp"
+#include "swarmsight/sim/rng.hpp"
 #include "swarmsight/sim/scenario.hpp"
 #include "swarmsight/sim/vio_drift.hpp"
 
@@ -170,5 +172,17 @@ class SimWorld {
 
 /// Quaternion (w, x, y, z) of a pure yaw rotation.
 Eigen::Quaterniond quaternion_from_yaw(double yaw);
+
+/// The geometric detection model (scenario `detection: geometric`), shared by
+/// `swarmsight simulate` (closed_loop) and the world_sim DDS component so
+/// both fly the same sensor: nullopt unless `target` lies within
+/// [min_range, range], inside both fields of view of `view`'s observer and,
+/// with occlusion on, not behind a trunk; otherwise the body-frame
+/// measurement p_OT_O = R_WOᵀ (p_T − p_O) + σ·n, n ~ N(0, I₃). The three
+/// normals are drawn from `noise` only for a detectable target (z first,
+/// then y, then x), so the noise stream -- and with it every seeded run --
+/// depends only on what was seen. The covariance is σ²·I.
+std::optional<Eigen::Vector3d> geometric_detection(const CameraTruth& view, const DronePose& target,
+                                                   const DetectionParams& det, Rng& noise);
 
 }  // namespace swarmsight::sim
