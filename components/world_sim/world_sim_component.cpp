@@ -44,7 +44,8 @@
 //    into the drone's VIO frame by its current VIO error (the frame of the
 //    drone's map and odometry), poses stamped with their planned times.
 //
-// Start (pre-flight): the sim clock runs from 0 and every drone's VIO
+// Start (pre-flight): once every per-drone reader has matched (the drones'
+// containers are up) the sim clock runs from 0 and every drone's VIO
 // reports it hovering at its start pose (the t = 0 sample, re-stamped; no
 // motion, no new noise, so the flight's random streams do not depend on how
 // long this takes), while the swarm comes up: containers discover each
@@ -439,9 +440,12 @@ class WorldSim : public Component {
           next_wait_report_ = w - 3.0;  // the first "waiting" line after 2 s, then every 5 s
           publish_clock(0.0);
         }
-        preflight(w);
         std::string missing;
         const bool up = drones_ready();
+        // The clock starts once every reader is there (the drones' containers
+        // are up), so their election's start-up grace sees them all.
+        if (up && clock_wall0_ == 0.0) clock_wall0_ = w;
+        if (clock_wall0_ > 0.0) preflight(w);
         if (up && swarm_ready(missing)) {
           t0_ = preflight_t_;
           log()->info("progress: [{}] swarm operational after {:.1f} s (sim clock {:.2f} s): flying", mode_,
@@ -555,7 +559,7 @@ class WorldSim : public Component {
   /// reports its start pose (the t = 0 sample) at the clock time.
   void preflight(double w) {
     const double tick = world_->tick_period();
-    const double due = (w - wait_start_) * params_.speed;
+    const double due = (w - clock_wall0_) * params_.speed;
     // A stalled process does not burst: at most max_step_s per callback.
     double target = std::min(due, preflight_t_ + params_.max_step_s);
     while (preflight_t_ + tick <= target + 1e-12) {
@@ -791,6 +795,7 @@ class WorldSim : public Component {
   Phase phase_ = Phase::kWaiting;
   double t0_ = 0.0;           ///< [s] clock time of world time 0 (the end of the pre-flight)
   double preflight_t_ = 0.0;  ///< [s] clock time of the last pre-flight tick
+  double clock_wall0_ = 0.0;  ///< [s] wall time the pre-flight clock started (0: not yet)
   std::int64_t preflight_ticks_ = 0;
   double next_wait_report_ = 0.0;
   struct SeenStatus {

@@ -185,12 +185,12 @@ TEST_F(WorldSimComponent, HoversUntilTheSwarmIsOperationalThenFlies) {
       EXPECT_DOUBLE_EQ(m.twist().twist().linear().x(), 0.0);
     }
   }
-  // What it waits for is said (after 2 s, every 5 s).
+  // What it waits for is said (after 2 s, then every 5 s; an early line may
+  // still name a reader that has not matched yet on a loaded machine).
   EXPECT_TRUE(testing::wait_until([&] {
     publish_swarm(false);
-    return log_of(0).find("waiting for the swarm") != std::string::npos;
-  }, 10s, 20ms)) << log_of(0);
-  EXPECT_NE(log_of(0).find("drone_1 has no leader"), std::string::npos) << log_of(0);
+    return log_of(0).find("drone_1 has no leader") != std::string::npos;
+  }, 15s, 20ms)) << log_of(0);
   EXPECT_FALSE(fs::exists(result_));
 
   // The swarm comes up: the flight starts and ends normally.
