@@ -51,6 +51,26 @@ TEST(LaunchPlan, DroneComponentsDependOnTheMode) {
   EXPECT_THROW(drone_container_config(s, "fast", o), std::invalid_argument);
 }
 
+TEST(LaunchPlan, VizContainerOnlyWithTheFlag) {
+  LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  for (const char* mode : {"vio", "passive", "active"}) EXPECT_FALSE(viz_container_config(s, mode, o)) << mode;
+  o.viz = true;
+  o.dds_loss_percent = 10.0;
+  for (const char* mode : {"vio", "passive", "active"}) {
+    const auto node = viz_container_config(s, mode, o);
+    ASSERT_TRUE(node) << mode;
+    EXPECT_EQ(component_names(*node), (Names{"viz_bridge"}));
+    const auto c = runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(*node, "x")), "viz.yaml", 0);
+    EXPECT_TRUE(c.settings.use_sim_time);  // ages the sim-time states on sim time
+    EXPECT_EQ(c.settings.role, "tool");    // never elected
+    EXPECT_EQ(c.settings.leader, "off");
+    EXPECT_EQ(c.dds.domain_id, 7u);
+    EXPECT_DOUBLE_EQ(c.dds.loss_percent, 10.0);
+    EXPECT_EQ(c.dds.loss_seed, 1 + 3 * kSimLossSeedOffset);
+  }
+}
+
 TEST(LaunchPlan, ConfigsPassTheContainersValidation) {
   const LaunchOptions o = line4_options();
   const sim::Scenario s = load_effective_scenario(o);

@@ -153,10 +153,26 @@ TEST_F(LaunchTest, ModeOrderingOnShortLine4) {
   EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});
 }
 
+// Also --viz: the viz container's viz_bridge draws the launched swarm on
+// /swarm/markers (a probe in the run's domain stands in for rviz2), and is
+// stopped with the rest.
 TEST_F(LaunchTest, CtrlCStopsEverythingAndCleansUp) {
+  TestParticipant tp;  // the run's domain: --domain is unique_domain()
+  Probe<visualization_msgs::msg::MarkerArray> markers(tp, runtime::topics::kMarkers, runtime::QosPreset::kViz);
   const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "active", "--duration", "120",
-                                 "--speed", "1"});
-  ASSERT_TRUE(wait_until([&] { return flying("active", 5); }, 60s, 50ms)) << launch_log();
+                                 "--speed", "1", "--viz"});
+  ASSERT_TRUE(wait_until([&] { return flying("active", 6); }, 60s, 50ms)) << launch_log();
+  // Drawn: markers of the 4 drones in the shared VIO world frame.
+  EXPECT_TRUE(markers.wait_for(
+      [](const auto& v) {
+        if (v.empty()) return false;
+        std::set<int32_t> ids;
+        for (const auto& m : v.back().markers())
+          if (m.ns() == "swarmsight/label" && m.header().frame_id() == "swarm/odom") ids.insert(m.id());
+        return ids.size() >= 4;
+      },
+      20s))
+      << read_file(out_ + "/active/viz.log");
   const auto pids = read_pids(out_);
   for (const auto& e : pids) EXPECT_TRUE(alive(e.pid)) << e.name;
   group_.signal(l, SIGINT);

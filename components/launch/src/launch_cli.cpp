@@ -93,6 +93,9 @@ class Launcher {
     const std::string cameras_cfg = (dir / "cameras.yaml").string();
     if (cameras)
       std::ofstream(cameras_cfg) << to_yaml_text(*cameras, "camera container of a `swarmsight launch` run (generated)");
+    const std::optional<YAML::Node> viz = viz_container_config(s_, mode, o_);
+    const std::string viz_cfg = (dir / "viz.yaml").string();
+    if (viz) std::ofstream(viz_cfg) << to_yaml_text(*viz, "viz container of a `swarmsight launch` run (generated)");
 
     ProcessGroup group;
     const std::string exe = self_exe();
@@ -103,6 +106,8 @@ class Launcher {
       if (cameras)
         group.spawn("cameras", {exe, "container", "--drone-id", "0", "--config", cameras_cfg}, env,
                     (dir / "cameras.log").string());
+      if (viz)
+        group.spawn("viz", {exe, "container", "--drone-id", "0", "--config", viz_cfg}, env, (dir / "viz.log").string());
       for (int i = 0; i < s_.drones(); ++i)
         group.spawn("drone_" + std::to_string(i),
                     {exe, "container", "--drone-id", std::to_string(i), "--config", drone_cfg}, env,
@@ -116,8 +121,12 @@ class Launcher {
       std::ofstream pids(fs::path(out_) / "pids.txt", std::ios::app);
       for (const auto& c : group.children()) pids << mode << " " << c.name << " " << c.pid << "\n";
     }
-    std::fprintf(stderr, "[launch] %s: sim%s + %d drone containers started (domain %d, %.0f%% DDS loss, logs in %s)\n",
-                 mode.c_str(), cameras ? " + cameras" : "", s_.drones(), o_.domain, o_.dds_loss_percent, dir.c_str());
+    std::fprintf(stderr, "[launch] %s: sim%s%s + %d drone containers started (domain %d, %.0f%% DDS loss, logs in %s)\n",
+                 mode.c_str(), cameras ? " + cameras" : "", viz ? " + viz" : "", s_.drones(), o_.domain,
+                 o_.dds_loss_percent, dir.c_str());
+    if (viz)
+      std::fprintf(stderr, "[launch] %s: markers on /swarm/markers (frame swarm/odom), ROS_DOMAIN_ID=%d\n", mode.c_str(),
+                   o_.domain);
 
     // Wall budget: the flight at the requested speed three times over, plus start-up.
     const double flight_s = s_.header.duration_s > 0.0
@@ -234,6 +243,8 @@ int launch_main(int argc, char** argv) {
                  "TESTING: every container drops PERCENT of its outgoing DDS datagrams (discovery too)")
       ->check(CLI::Range(0.0, 99.0));
   app.add_option("--dds-loss-seed", o.dds_loss_seed, "seed of the --dds-loss drops")->check(CLI::Range(0, 1 << 29));
+  app.add_flag("--viz", o.viz,
+               "also run viz_bridge (MarkerArray on /swarm/markers: point rviz2 or Foxglove at the run's domain)");
   std::string write_configs;
   app.add_option("--write-configs", write_configs,
                  "only write the container configs of each mode into DIR/<mode>/ and exit (nothing is started)");
@@ -265,6 +276,9 @@ int launch_main(int argc, char** argv) {
       if (const auto c = cameras_container_config(s, m, o))
         std::ofstream(d / "cameras.yaml") << to_yaml_text(*c, "camera container of `swarmsight launch` (" + s.name() +
                                                                  ", mode " + m + ")");
+      if (const auto c = viz_container_config(s, m, o))
+        std::ofstream(d / "viz.yaml") << to_yaml_text(*c, "viz container of `swarmsight launch` (" + s.name() +
+                                                             ", mode " + m + ")");
       std::ofstream(d / "drone.yaml") << to_yaml_text(drone_container_config(s, m, o),
                                                       "drone container of `swarmsight launch` (" + s.name() +
                                                           ", mode " + m + ")");

@@ -114,6 +114,22 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
   return root;
 }
 
+std::optional<YAML::Node> viz_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
+  check_mode(mode);
+  if (!o.viz) return std::nullopt;
+  YAML::Node root;
+  root["container"]["log_level"] = "info";
+  // Sim time: viz_bridge ages the drones' states (stamped in sim time) on its clock.
+  root["container"]["use_sim_time"] = true;
+  root["container"]["leader"] = "off";
+  root["container"]["can_lead"] = false;
+  root["container"]["status_period_s"] = 0.0;
+  root["container"]["role"] = "tool";
+  root["dds"] = dds_section(o, 3 * kSimLossSeedOffset);
+  root["components"].push_back(component("viz_bridge", YAML::Node(YAML::NodeType::Map), s));
+  return root;
+}
+
 YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
   check_mode(mode);
   const auto& det = s.detection;

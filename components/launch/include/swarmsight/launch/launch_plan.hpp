@@ -3,7 +3,8 @@
 // configs a run of one mode needs. One sim container (role sim, system clock,
 // the world_sim component), with --perception rendered a camera container
 // (role sim, sim time, one camera_sim per drone), and one container per drone
-// (sim time, leader election) whose components depend on the mode:
+// (sim time, leader election) whose components depend on the mode, and with
+// --viz a tool container with viz_bridge:
 //
 //   mode      drone components
 //   vio       state_publisher                                     (no correction)
@@ -42,6 +43,7 @@ struct LaunchOptions {
   /// container's outgoing UDP datagrams (DdsConfig::loss_percent); 0 = none.
   double dds_loss_percent = 0.0;
   int dds_loss_seed = 1;              ///< DdsConfig::loss_seed of the drone/camera containers
+  bool viz = false;                   ///< --viz: a viz container (viz_bridge -> /swarm/markers for rviz2 / Foxglove)
 };
 
 /// The sim container's loss_seed is dds_loss_seed + this, the camera
@@ -62,6 +64,11 @@ YAML::Node sim_container_config(const sim::Scenario& scenario, const std::string
 /// `--perception rendered` in passive/active; nullopt otherwise.
 std::optional<YAML::Node> cameras_container_config(const sim::Scenario& scenario, const std::string& mode,
                                     const LaunchOptions& options);
+/// With --viz: a tool container (sim time, no leader) running viz_bridge, so
+/// rviz2 or Foxglove on the run's domain shows the swarm on /swarm/markers;
+/// nullopt otherwise.
+std::optional<YAML::Node> viz_container_config(const sim::Scenario& scenario, const std::string& mode,
+                                               const LaunchOptions& options);
 /// The container of every drone in one mode (the drone id comes from --drone-id).
 YAML::Node drone_container_config(const sim::Scenario& scenario, const std::string& mode,
                                   const LaunchOptions& options);
