@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include "component_status.hpp"
 #include "container_test.hpp"
 #include "swarmsight/perception/scenario_scene.hpp"
 
@@ -22,6 +23,8 @@ namespace {
 
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
+using testing::describe_status;
+using testing::status_counter;
 using sensor_msgs::msg::Image;
 using swarmsight_msgs::msg::ComponentStatus;
 using swarmsight_msgs::msg::DetectionArray;
@@ -29,26 +32,6 @@ using swarmsight_msgs::msg::DroneState;
 
 constexpr uint32_t kSimId = 100;  // the simulator container's own drone id
 const std::string kLine4 = std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml";
-
-int64_t counter(const std::vector<ComponentStatus>& v, const std::string& component, const std::string& name) {
-  for (auto it = v.rbegin(); it != v.rend(); ++it) {
-    if (it->component_name() != component) continue;
-    for (size_t i = 0; i < it->counter_names().size(); ++i)
-      if (it->counter_names()[i] == name) return static_cast<int64_t>(it->counter_values()[i]);
-    return -1;
-  }
-  return -1;
-}
-std::string describe(const std::vector<ComponentStatus>& v, const std::string& component) {
-  for (auto it = v.rbegin(); it != v.rend(); ++it) {
-    if (it->component_name() != component) continue;
-    std::string out;
-    for (size_t i = 0; i < it->counter_names().size(); ++i)
-      out += it->counter_names()[i] + "=" + std::to_string(it->counter_values()[i]) + " ";
-    return out + "| " + it->summary();
-  }
-  return "no status of " + component;
-}
 
 class CameraSimComponent : public testing::ContainerTest {
  protected:
@@ -139,8 +122,8 @@ TEST_F(CameraSimComponent, TruthOfTwoDronesInDetectionOfTheOtherAtItsTrueRelativ
     return v;
   };
   ASSERT_TRUE(run_until(w, {{1, observer}, {2, target}}, [&] { return ours().size() >= 3; }))
-      << describe(w.status.samples(), "camera_sim") << "\n"
-      << describe(w.status.samples(), "drone_detector") << "\n"
+      << describe_status(w.status.samples(), "camera_sim") << "\n"
+      << describe_status(w.status.samples(), "drone_detector") << "\n"
       << log_of(kSimId) << log_of(1);
 
   const double tol = 0.05 + 0.02 * p_BT_B.norm();
@@ -164,9 +147,10 @@ TEST_F(CameraSimComponent, TruthOfTwoDronesInDetectionOfTheOtherAtItsTrueRelativ
   EXPECT_TRUE(is_sent_stamp(runtime::from_msg_time(img.header().stamp())));
   // Render time is measured and reported (the status timer runs on sim time: keep the clock going).
   ASSERT_TRUE(run_until(w, {{1, observer}, {2, target}},
-                        [&] { return counter(w.status.samples(), "camera_sim", "frames_published") >= 3; }, 5s))
-      << describe(w.status.samples(), "camera_sim");
-  EXPECT_GT(counter(w.status.samples(), "camera_sim", "render_us_mean"), 0) << describe(w.status.samples(), "camera_sim");
+                        [&] { return status_counter(w.status.samples(), "camera_sim", "frames_published") >= 3; }, 5s))
+      << describe_status(w.status.samples(), "camera_sim");
+  EXPECT_GT(status_counter(w.status.samples(), "camera_sim", "render_us_mean"), 0)
+      << describe_status(w.status.samples(), "camera_sim");
 }
 
 TEST_F(CameraSimComponent, RendersTheScenariosForestAtTheTrunkItFaces) {
@@ -223,7 +207,7 @@ TEST_F(CameraSimComponent, BadAndStaleTruthIsDroppedByReasonAndRendersNothing) {
     w.truth.publish(state(2, t_, p, "map"));     // wrong_frame
   };
   auto dropped = [&](const char* reason) {
-    return counter(w.status.samples(), "camera_sim", std::string("drop.") + reason);
+    return status_counter(w.status.samples(), "camera_sim", std::string("drop.") + reason);
   };
   const auto end = std::chrono::steady_clock::now() + 20s;
   bool all = false;
@@ -234,7 +218,7 @@ TEST_F(CameraSimComponent, BadAndStaleTruthIsDroppedByReasonAndRendersNothing) {
                      dropped("no_truth") >= 1; },
         30ms);
   }
-  ASSERT_TRUE(all) << describe(w.status.samples(), "camera_sim");
+  ASSERT_TRUE(all) << describe_status(w.status.samples(), "camera_sim");
   EXPECT_TRUE(depth.samples().empty()) << "no valid truth of drone 1: no frame";
 
   // Good truth renders; then the clock runs on without truth: stale, no more frames.
@@ -249,7 +233,7 @@ TEST_F(CameraSimComponent, BadAndStaleTruthIsDroppedByReasonAndRendersNothing) {
     w.clock.publish(c);
     stale = testing::wait_until([&] { return dropped("stale_truth") >= 2; }, 30ms);
   }
-  ASSERT_TRUE(stale) << describe(w.status.samples(), "camera_sim");
+  ASSERT_TRUE(stale) << describe_status(w.status.samples(), "camera_sim");
   for (const auto& img : depth.samples())
     EXPECT_LE(runtime::from_msg_time(img.header().stamp()), last_truth + 1e-6) << "a frame from stale truth";
   group_.stop_all(3s);

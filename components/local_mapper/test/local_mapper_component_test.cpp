@@ -9,6 +9,7 @@
 
 #include <octomap/OcTree.h>
 
+#include "component_status.hpp"
 #include "container_test.hpp"
 #include "swarmsight/perception/camera_renderer.hpp"
 
@@ -16,29 +17,11 @@ namespace swarmsight {
 namespace {
 
 using namespace std::chrono_literals;
+using testing::describe_status;
+using testing::status_counter;
 using sensor_msgs::msg::CameraInfo;
 using sensor_msgs::msg::Image;
 using swarmsight_msgs::msg::ComponentStatus;
-
-int64_t counter(const std::vector<ComponentStatus>& v, const std::string& component, const std::string& name) {
-  for (auto it = v.rbegin(); it != v.rend(); ++it) {
-    if (it->component_name() != component) continue;
-    for (size_t i = 0; i < it->counter_names().size(); ++i)
-      if (it->counter_names()[i] == name) return static_cast<int64_t>(it->counter_values()[i]);
-    return -1;
-  }
-  return -1;
-}
-std::string describe(const std::vector<ComponentStatus>& v, const std::string& component) {
-  for (auto it = v.rbegin(); it != v.rend(); ++it) {
-    if (it->component_name() != component) continue;
-    std::string out;
-    for (size_t i = 0; i < it->counter_names().size(); ++i)
-      out += it->counter_names()[i] + "=" + std::to_string(it->counter_values()[i]) + " ";
-    return out + "| " + it->summary();
-  }
-  return "no status of " + component;
-}
 
 Image to_image(const cv::Mat& m, const std::string& encoding, double t) {
   Image img;
@@ -154,14 +137,15 @@ TEST_F(LocalMapperDepth, DetectedDroneIsMaskedOutOfTheMapAndTheTrunkIsMapped) {
   ASSERT_TRUE(testing::wait_until(
       [&] { return w.depth.matched() >= 2 && w.odom.matched() >= 1 && w.info.matched() >= 2; }, 15s))
       << log_of(1);
-  ASSERT_TRUE(send_until(w, [&] { return counter(w.status.samples(), "local_mapper", "depth_frames_masked") >= 3; }))
-      << describe(w.status.samples(), "local_mapper") << "\n"
-      << describe(w.status.samples(), "drone_detector") << "\n"
+  ASSERT_TRUE(
+      send_until(w, [&] { return status_counter(w.status.samples(), "local_mapper", "depth_frames_masked") >= 3; }))
+      << describe_status(w.status.samples(), "local_mapper") << "\n"
+      << describe_status(w.status.samples(), "drone_detector") << "\n"
       << log_of(1);
-  EXPECT_GT(counter(w.status.samples(), "local_mapper", "depth_pixels_masked"), 0);
-  EXPECT_EQ(counter(w.status.samples(), "local_mapper", "drop.late_detections"), -1);
-  const std::string counters = describe(w.status.samples(), "local_mapper") + "\n" +
-                               describe(w.status.samples(), "drone_detector");
+  EXPECT_GT(status_counter(w.status.samples(), "local_mapper", "depth_pixels_masked"), 0);
+  EXPECT_EQ(status_counter(w.status.samples(), "local_mapper", "drop.late_detections"), -1);
+  const std::string counters = describe_status(w.status.samples(), "local_mapper") + "\n" +
+                               describe_status(w.status.samples(), "drone_detector");
   auto map = saved_map();
   ASSERT_TRUE(map) << "no map at " << map_path_ << "\n" << log_of(1);
   EXPECT_FALSE(occupied_near(*map, p_WD_, 0.2)) << "the detected drone is in the map as an obstacle\n"
@@ -175,10 +159,11 @@ TEST_F(LocalMapperDepth, WithoutMaskingTheOtherDroneIsMappedAsAnObstacle) {
   start(", mask_drones: false", /*with_detector=*/false);
   Wires w;
   ASSERT_TRUE(testing::wait_until([&] { return w.depth.matched() >= 1 && w.odom.matched() >= 1; }, 15s)) << log_of(1);
-  ASSERT_TRUE(send_until(w, [&] { return counter(w.status.samples(), "local_mapper", "depth_frames_inserted") >= 3; }))
-      << describe(w.status.samples(), "local_mapper") << "\n"
+  ASSERT_TRUE(
+      send_until(w, [&] { return status_counter(w.status.samples(), "local_mapper", "depth_frames_inserted") >= 3; }))
+      << describe_status(w.status.samples(), "local_mapper") << "\n"
       << log_of(1);
-  EXPECT_EQ(counter(w.status.samples(), "local_mapper", "depth_pixels_masked"), 0);
+  EXPECT_EQ(status_counter(w.status.samples(), "local_mapper", "depth_pixels_masked"), 0);
   auto map = saved_map();
   ASSERT_TRUE(map) << log_of(1);
   EXPECT_TRUE(occupied_near(*map, p_WD_, 0.2));
@@ -191,7 +176,7 @@ TEST_F(LocalMapperDepth, ImagesWithoutCameraInfoOrPoseAreDroppedByReason) {
   ASSERT_TRUE(testing::wait_until([&] { return w.depth.matched() >= 1; }, 15s)) << log_of(1);
   renderer_.render(scene_, 1, p_WB_, Eigen::Matrix3d::Identity(), frame_);
   const auto dropped = [&](const char* r) {
-    return counter(w.status.samples(), "local_mapper", std::string("drop.") + r);
+    return status_counter(w.status.samples(), "local_mapper", std::string("drop.") + r);
   };
   // No camera_info yet.
   ASSERT_TRUE(testing::wait_until(
@@ -200,7 +185,7 @@ TEST_F(LocalMapperDepth, ImagesWithoutCameraInfoOrPoseAreDroppedByReason) {
         return dropped("no_camera_info") >= 1;
       },
       15s))
-      << describe(w.status.samples(), "local_mapper");
+      << describe_status(w.status.samples(), "local_mapper");
   // camera_info but no odometry: no pose at the image stamp.
   const auto& K = renderer_.intrinsics();
   CameraInfo c;
@@ -214,8 +199,8 @@ TEST_F(LocalMapperDepth, ImagesWithoutCameraInfoOrPoseAreDroppedByReason) {
         return dropped("no_pose") >= 1;
       },
       15s))
-      << describe(w.status.samples(), "local_mapper");
-  EXPECT_EQ(counter(w.status.samples(), "local_mapper", "depth_frames_inserted"), 0);
+      << describe_status(w.status.samples(), "local_mapper");
+  EXPECT_EQ(status_counter(w.status.samples(), "local_mapper", "depth_frames_inserted"), 0);
 }
 
 }  // namespace
