@@ -1,8 +1,10 @@
 # Drift estimator (paper section IV): the pure swarm drift filter, pose
-# history, identity association and the trace replay. No DDS here; the DDS
+# history, identity association, the leader's detection handling shared with
+# the bag replay (LeaderFusion) and the trace replay. No DDS here; the DDS
 # component glue goes inside if(SWARMSIGHT_WITH_DDS) below when written.
 swarmsight_add_library(NAME swarmsight_drift_filter
   SOURCES src/drift_filter.cpp src/pose_history.cpp src/swarm_pose_history.cpp src/association.cpp
+    src/leader_fusion.cpp
     src/replay.cpp
   LIBS swarmsight_common Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp)
 
@@ -22,6 +24,9 @@ swarmsight_add_gtest(NAME pose_history_test
   LIBS swarmsight_drift_filter)
 swarmsight_add_gtest(NAME association_test
   SOURCES test/association_test.cpp
+  LIBS swarmsight_drift_filter)
+swarmsight_add_gtest(NAME leader_fusion_test
+  SOURCES test/leader_fusion_test.cpp
   LIBS swarmsight_drift_filter)
 swarmsight_add_gtest(NAME replay_test
   SOURCES test/replay_test.cpp

@@ -29,56 +29,37 @@
 // leader's transient-local delivery can lag its activation); later ones are
 // counted and ignored (there is only one leader).
 //
+// The state intake, readiness, pending frames and fusion are
+// estimation::LeaderFusion (leader_fusion.hpp), the same code the bag replay
+// runs; this file is the DDS glue around it.
+//
 // Locking: every access to the shared filter and `latest` holds its mutex (the
-// yaw_planner runs on another executor); the pose history and the pending
-// frames are this component's alone (its callbacks run one at a time).
-#include <cmath>
-#include <deque>
+// yaw_planner runs on another executor): each LeaderFusion call that is given
+// the filter runs under it, one state or one frame per lock, and its drops are
+// logged and the drift published after the lock is released. The pose history
+// and the pending frames (inside LeaderFusion) are this component's alone (its
+// callbacks run one at a time).
 #include <optional>
 #include <sstream>
 #include <utility>
 
 #include "drift_estimator_params.hpp"
+#include "fusion_msg.hpp"
 #include "snapshot_msg.hpp"
-#include "swarmsight/estimation/association.hpp"
+#include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/shared_filter.hpp"
-#include "swarmsight/estimation/swarm_pose_history.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
 
 using namespace swarmsight::runtime;
 using estimation::DroneId;
-using estimation::PoseLookupOutcome;
-using estimation::UpdateOutcome;
 using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
 using swarmsight_msgs::msg::FilterSnapshot;
 
 namespace {
-
-const char* drop_reason(PoseLookupOutcome o) {
-  switch (o) {
-    case PoseLookupOutcome::kEmpty: return "unknown_drone";
-    case PoseLookupOutcome::kTooOld: return "too_old";
-    case PoseLookupOutcome::kTooNew: return "too_new";
-    case PoseLookupOutcome::kInvalid:
-    case PoseLookupOutcome::kOk: break;
-  }
-  return "invalid";
-}
-
-const char* drop_reason(UpdateOutcome o) {
-  switch (o) {
-    case UpdateOutcome::kGated: return "gate";
-    case UpdateOutcome::kUnknownDrone: return "unknown_drone";
-    case UpdateOutcome::kSameDrone: return "same_drone";
-    case UpdateOutcome::kInvalid:
-    case UpdateOutcome::kApplied: break;
-  }
-  return "invalid";
-}
 
 /// (term, seq): the order of snapshots across leaders.
 using SnapshotKey = std::pair<uint64_t, uint64_t>;
@@ -89,7 +70,7 @@ class DriftEstimator : public Component {
  public:
   explicit DriftEstimator(ComponentContext ctx) : Component(std::move(ctx)) {
     params_ = load_params<DriftEstimatorParams>();
-    poses_ = estimation::SwarmPoseHistory(params_.history);
+    fusion_ = estimation::LeaderFusion(estimation::leader_fusion_params(params_));
     shared_ = std::make_shared<estimation::SharedDriftFilter>();
     shared_->filter = estimation::DriftFilter(params_.filter);
     blackboard().put(estimation::kSharedDriftFilter, shared_);
@@ -130,7 +111,7 @@ class DriftEstimator : public Component {
 
   void on_deactivate() override {
     // Frames waiting for states are the next leader's business now.
-    pending_.clear();
+    fusion_.clear_pending();
   }
 
   std::string summary() const override {
@@ -161,204 +142,62 @@ class DriftEstimator : public Component {
             {"drift_published", drift_out_->published()},
             {"snapshots_published", snapshot_out_->published()},
             {"snapshots_imported", snapshots_imported_},
-            {"pending_frames", pending_.size()}};
+            {"pending_frames", fusion_.pending_frames()}};
   }
 
  private:
-  struct PendingFrame {
-    DetectionArray msg;
-    double received = 0.0;  ///< [s] component clock
-  };
-
   // ---- states ----------------------------------------------------------
   void on_state(const DroneState& m) {
-    const DroneId id = m.drone_id();
-    const double t = from_msg_time(m.header().stamp());
-    const auto& pp = m.pose().position();
-    const auto& pq = m.pose().orientation();
-    estimation::PoseSample s;
-    s.t = t;
-    s.p_WB = Eigen::Vector3d(pp.x(), pp.y(), pp.z());
-    s.q_WB = Eigen::Quaterniond(pq.w(), pq.x(), pq.y(), pq.z());
-    const Eigen::Vector3d v(m.velocity().x(), m.velocity().y(), m.velocity().z());
-    if (!std::isfinite(t) || !s.p_WB.allFinite() || !s.q_WB.coeffs().allFinite() || !v.allFinite() ||
-        !std::isfinite(m.yaw()) || !std::isfinite(m.flight_yaw()))
-      return drop("invalid_state", "state of drone " + std::to_string(id) + " with NaN/Inf");
-    switch (poses_.insert(id, s)) {
-      case estimation::PoseInsertOutcome::kInvalid:
-        return drop("invalid_state", "state of drone " + std::to_string(id) + " with a zero quaternion");
-      case estimation::PoseInsertOutcome::kTooOld:
-        return drop("stale_state", "state of drone " + std::to_string(id) + " older than the pose history");
-      case estimation::PoseInsertOutcome::kInserted:
-      case estimation::PoseInsertOutcome::kReplaced: break;
-    }
-    estimation::PropagateOutcome prop = estimation::PropagateOutcome::kApplied;
+    const estimation::FusionState s = fusion_state(m);
+    estimation::FusionReport r;
+    bool in_history = false;
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
-      auto& latest = shared_->latest[id];
-      if (t >= latest.t) latest = {t, s.p_WB, v, m.yaw(), m.flight_yaw()};
-      if (active()) {
-        if (!shared_->filter.has_drone(id)) {
-          shared_->filter.add_drone(id);
-          log()->info("drone {} joined the filter ({} drone(s))", id, shared_->filter.size());
-        }
-        prop = shared_->filter.propagate(id, t, s.p_WB);
+      in_history = fusion_.on_state(s, active() ? &shared_->filter : nullptr, r);
+      if (in_history) {
+        auto& latest = shared_->latest[s.id];
+        if (s.t >= latest.t) latest = {s.t, s.p_WB, s.v_WB, s.yaw, s.flight_yaw};
       }
     }
-    if (!active()) return;
-    if (prop == estimation::PropagateOutcome::kNonIncreasingTime)
-      drop("state_out_of_order", "state of drone " + std::to_string(id) + " not newer than its last one");
-    else if (prop == estimation::PropagateOutcome::kInvalid)
-      drop("invalid_state", "state of drone " + std::to_string(id));
-    process_pending();
+    report(r);
+    if (in_history && active()) process_pending();
   }
 
   // ---- detections --------------------------------------------------------
   void on_detections(const DetectionArray& m) {
     if (!active()) return;  // the leader fuses; nothing to keep (detections are not replayed)
-    if (m.detections().empty()) return;
-    if (params_.detection_wait_s > 0.0 && !ready(m)) {
-      if (pending_.size() >= static_cast<size_t>(params_.max_pending_frames)) {
-        PendingFrame oldest = std::move(pending_.front());
-        pending_.pop_front();
-        process(oldest.msg);
-      }
-      pending_.push_back({m, now()});
-      return;
+    estimation::FusionReport r;
+    {
+      std::lock_guard<std::mutex> lock(shared_->mu);
+      fusion_.on_detections(fusion_frame(m), now(), shared_->filter, r);
     }
-    process(m);
+    report(r);
   }
 
-  /// True when every drone the frame needs has a state at or after its image
-  /// time (within the history's future tolerance), or can never have one
-  /// (no state at all: unknown, counted as such).
-  bool ready(const DetectionArray& m) {
-    const double t = from_msg_time(m.header().stamp());
-    if (!std::isfinite(t)) return true;
-    auto has_caught_up = [&](DroneId id) {
-      const auto* h = poses_.history(id);
-      if (!h) return true;
-      const auto newest = h->newest();
-      return newest && newest->t + params_.history.future_tolerance >= t;
-    };
-    if (!has_caught_up(m.observer_id())) return false;
-    bool anonymous = false;
-    for (const auto& d : m.detections()) {
-      if (d.target_id() >= 0) {
-        if (!has_caught_up(static_cast<DroneId>(d.target_id()))) return false;
-      } else {
-        anonymous = true;
-      }
-    }
-    if (anonymous) {
-      std::vector<DroneId> ids;
-      {
-        std::lock_guard<std::mutex> lock(shared_->mu);
-        ids = shared_->filter.drone_ids();
-      }
-      for (DroneId id : ids)
-        if (!has_caught_up(id)) return false;
-    }
-    return true;
-  }
-
+  /// One frame per lock and per report, so a drift estimate follows every
+  /// frame that applied an update.
   void process_pending() {
     const double t_now = now();
-    while (!pending_.empty()) {
-      auto it = pending_.begin();
-      for (; it != pending_.end(); ++it)
-        if (t_now - it->received >= params_.detection_wait_s || ready(it->msg)) break;
-      if (it == pending_.end()) return;
-      DetectionArray m = std::move(it->msg);
-      pending_.erase(it);
-      process(m);
+    for (;;) {
+      estimation::FusionReport r;
+      bool fused = false;
+      {
+        std::lock_guard<std::mutex> lock(shared_->mu);
+        fused = fusion_.process_next_pending(t_now, shared_->filter, r);
+      }
+      report(r);
+      if (!fused) return;
     }
   }
 
-  void process(const DetectionArray& m) {
-    const DroneId observer = m.observer_id();
-    const double t = from_msg_time(m.header().stamp());
-    const std::string frame = "frame of drone " + std::to_string(observer) + " seq " + std::to_string(m.seq());
-    size_t applied = 0;
-    std::vector<estimation::AnonymousDetection> anonymous;
-    for (const auto& d : m.detections()) {
-      estimation::AnonymousDetection z;
-      z.p_OT_O = Eigen::Vector3d(d.position_body().x(), d.position_body().y(), d.position_body().z());
-      for (int k = 0; k < 9; ++k) z.N_O(k / 3, k % 3) = d.covariance()[k];
-      if (!z.p_OT_O.allFinite() || !z.N_O.allFinite() || !std::isfinite(t) || d.target_id() < -1) {
-        drop("invalid", frame + ": NaN/Inf, bad stamp or target id " + std::to_string(d.target_id()));
-        continue;
-      }
-      if (d.target_id() == -1) {
-        anonymous.push_back(z);
-        continue;
-      }
-      const DroneId target = static_cast<DroneId>(d.target_id());
-      if (target == observer) {
-        drop("same_drone", frame + ": target is the observer");
-        continue;
-      }
-      const auto b = poses_.measurement_at(observer, target, t, z.p_OT_O, z.N_O);
-      if (b.outcome != PoseLookupOutcome::kOk) {
-        drop(drop_reason(b.outcome), frame + ": poses of " + std::to_string(observer) + "/" +
-                                         std::to_string(target) + " at the image time: " + to_string(b.outcome));
-        continue;
-      }
-      applied += apply(b.measurement, frame);
-    }
-    if (!anonymous.empty()) applied += associate_and_apply(observer, t, anonymous, frame);
-    if (applied > 0) {
-      updates_since_activation_ += applied;
+  /// Outside the filter's lock: counts and logs the drops, publishes after updates.
+  void report(const estimation::FusionReport& r) {
+    for (const auto& [id, n] : r.joined) log()->info("drone {} joined the filter ({} drone(s))", id, n);
+    for (const auto& d : r.drops) drop(d.reason, d.detail);
+    if (r.updates_applied > 0) {
+      updates_since_activation_ += r.updates_applied;
       publish_drift();
     }
-  }
-
-  size_t associate_and_apply(DroneId observer, double t, const std::vector<estimation::AnonymousDetection>& dets,
-                             const std::string& frame) {
-    const auto o = poses_.pose_at(observer, t);
-    if (o.outcome != PoseLookupOutcome::kOk) {
-      for (size_t k = 0; k < dets.size(); ++k)
-        drop(drop_reason(o.outcome), frame + ": observer pose at the image time: " + to_string(o.outcome));
-      return 0;
-    }
-    const auto candidates = poses_.candidates_at(t, observer);
-    estimation::AssociationResult a;
-    {
-      std::lock_guard<std::mutex> lock(shared_->mu);
-      a = estimation::associate(shared_->filter, observer, o.pose.p_WB, o.pose.q_WB, candidates, dets);
-    }
-    size_t applied = 0;
-    for (size_t k = 0; k < dets.size(); ++k) {
-      if (!a.target[k]) {
-        drop("unassociated", frame + ": anonymous detection matches no drone inside the gate");
-        continue;
-      }
-      estimation::RelativeMeasurement rm;
-      rm.observer = observer;
-      rm.target = *a.target[k];
-      rm.p_WO_vio = o.pose.p_WB;
-      rm.q_WO_vio = o.pose.q_WB;
-      for (const auto& c : candidates)
-        if (c.id == rm.target) rm.p_WT_vio = c.p_WT_vio;
-      rm.p_OT_O = dets[k].p_OT_O;
-      rm.N_O = dets[k].N_O;
-      applied += apply(rm, frame);
-    }
-    return applied;
-  }
-
-  size_t apply(const estimation::RelativeMeasurement& rm, const std::string& frame) {
-    estimation::UpdateResult r;
-    {
-      std::lock_guard<std::mutex> lock(shared_->mu);
-      r = shared_->filter.update(rm);
-    }
-    if (r.outcome == UpdateOutcome::kApplied) return 1;
-    std::ostringstream why;
-    why << frame << ": " << rm.observer << " -> " << rm.target << ": " << to_string(r.outcome);
-    if (r.outcome == UpdateOutcome::kGated) why << " (Mahalanobis^2 " << r.mahalanobis_sq << ")";
-    drop(drop_reason(r.outcome), why.str());
-    return 0;
   }
 
   // ---- snapshots ---------------------------------------------------------
@@ -448,14 +287,13 @@ class DriftEstimator : public Component {
   }
 
   DriftEstimatorParams params_;
-  estimation::SwarmPoseHistory poses_;
+  estimation::LeaderFusion fusion_;
   std::shared_ptr<estimation::SharedDriftFilter> shared_;
   std::shared_ptr<Publisher<DriftEstimate>> drift_out_;
   std::shared_ptr<Publisher<FilterSnapshot>> snapshot_out_;
   std::shared_ptr<Subscription<DroneState>> states_;
   std::shared_ptr<Subscription<DetectionArray>> detections_;
   std::shared_ptr<Subscription<FilterSnapshot>> snapshots_;
-  std::deque<PendingFrame> pending_;
   std::optional<FilterSnapshot> best_snapshot_;  ///< newest foreign snapshot heard
   std::optional<SnapshotKey> imported_;          ///< the last one imported
   uint64_t own_term_ = 0;                        ///< term under which this filter last ran

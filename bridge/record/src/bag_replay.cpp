@@ -4,115 +4,48 @@
 
 #include <cmath>
 #include <cstring>
-#include <deque>
 
 #include "drift_estimator_params.hpp"  // components/drift_estimator: the live component's parameter list
+#include "fusion_msg.hpp"              // components/drift_estimator: the component's message conversion
 #include "swarmsight/bag/cdr.hpp"
-#include "swarmsight/estimation/association.hpp"
-#include "swarmsight/estimation/swarm_pose_history.hpp"
+#include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/runtime/clock.hpp"
 #include "swarmsight/runtime/topics.hpp"
 
 namespace swarmsight::bag {
 
 using estimation::DroneId;
-using estimation::PoseLookupOutcome;
-using estimation::UpdateOutcome;
 using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
 
 namespace {
 
-// The component's drop reasons (drift_estimator_component.cpp), so a replay's
-// counts read like the live /swarm/status counters.
-const char* reason(PoseLookupOutcome o) {
-  switch (o) {
-    case PoseLookupOutcome::kEmpty:
-      return "unknown_drone";
-    case PoseLookupOutcome::kTooOld:
-      return "too_old";
-    case PoseLookupOutcome::kTooNew:
-      return "too_new";
-    case PoseLookupOutcome::kInvalid:
-    case PoseLookupOutcome::kOk:
-      break;
-  }
-  return "invalid";
-}
-const char* reason(UpdateOutcome o) {
-  switch (o) {
-    case UpdateOutcome::kGated:
-      return "gate";
-    case UpdateOutcome::kUnknownDrone:
-      return "unknown_drone";
-    case UpdateOutcome::kSameDrone:
-      return "same_drone";
-    case UpdateOutcome::kInvalid:
-    case UpdateOutcome::kApplied:
-      break;
-  }
-  return "invalid";
-}
-
-/// The leader's filter, driven by bag messages instead of DDS callbacks.
+/// The leader's filter, driven by bag messages instead of DDS callbacks: the
+/// component's own LeaderFusion, with bag time for the pending frames' wait.
 class Replayer {
  public:
-  explicit Replayer(const BagReplayParams& p) : p_(p), filter_(p.filter), poses_(p.history) {}
+  explicit Replayer(const BagReplayParams& p) : filter_(p.filter), fusion_(estimation::leader_fusion_params(p)) {}
 
   void state(const DroneState& m, double now) {
-    now_ = now;
     ++out_.states;
-    const DroneId id = m.drone_id();
-    const double t = runtime::from_msg_time(m.header().stamp());
-    estimation::PoseSample s;
-    s.t = t;
-    const auto& pp = m.pose().position();
-    const auto& pq = m.pose().orientation();
-    s.p_WB = Eigen::Vector3d(pp.x(), pp.y(), pp.z());
-    s.q_WB = Eigen::Quaterniond(pq.w(), pq.x(), pq.y(), pq.z());
-    const Eigen::Vector3d v(m.velocity().x(), m.velocity().y(), m.velocity().z());
-    if (!std::isfinite(t) || !s.p_WB.allFinite() || !s.q_WB.coeffs().allFinite() || !v.allFinite() ||
-        !std::isfinite(m.yaw()) || !std::isfinite(m.flight_yaw()))
-      return drop("invalid_state");
-    switch (poses_.insert(id, s)) {
-      case estimation::PoseInsertOutcome::kInvalid:
-        return drop("invalid_state");
-      case estimation::PoseInsertOutcome::kTooOld:
-        return drop("stale_state");
-      case estimation::PoseInsertOutcome::kInserted:
-      case estimation::PoseInsertOutcome::kReplaced:
-        break;
-    }
-    if (!filter_.has_drone(id)) filter_.add_drone(id);
-    const auto prop = filter_.propagate(id, t, s.p_WB);
-    if (prop == estimation::PropagateOutcome::kNonIncreasingTime)
-      drop("state_out_of_order");
-    else if (prop == estimation::PropagateOutcome::kInvalid)
-      drop("invalid_state");
-    process_pending();
+    estimation::FusionReport r;
+    if (fusion_.on_state(components::fusion_state(m), &filter_, r)) fusion_.process_pending(now, filter_, r);
+    count(r);
   }
 
   void detections(const DetectionArray& m, double now) {
-    now_ = now;
     ++out_.detection_frames;
-    if (m.detections().empty()) return;
-    if (p_.detection_wait_s > 0.0 && !ready(m)) {
-      if (pending_.size() >= static_cast<size_t>(p_.max_pending_frames)) {
-        DetectionArray oldest = std::move(pending_.front().first);
-        pending_.pop_front();
-        process(oldest);
-      }
-      pending_.emplace_back(m, now);
-      return;
-    }
-    process(m);
+    estimation::FusionReport r;
+    fusion_.on_detections(components::fusion_frame(m), now, filter_, r);
+    count(r);
   }
 
   /// The time passes (any bag message): frames that waited long enough go.
   void tick(double now) {
-    now_ = now;
-    process_pending();
+    estimation::FusionReport r;
+    fusion_.process_pending(now, filter_, r);
+    count(r);
   }
 
   void compare(const DriftEstimate& m) {
@@ -135,11 +68,9 @@ class Replayer {
   BagReplayResult finish() {
     // The end of the bag: whatever still waits is tried (as the live leader
     // would after detection_wait_s).
-    while (!pending_.empty()) {
-      DetectionArray m = std::move(pending_.front().first);
-      pending_.pop_front();
-      process(m);
-    }
+    estimation::FusionReport r;
+    fusion_.flush_pending(filter_, r);
+    count(r);
     out_.drones.assign(filter_.drone_ids().begin(), filter_.drone_ids().end());
     for (DroneId id : filter_.drone_ids()) {
       out_.drift[id] = *filter_.drift(id);
@@ -154,112 +85,13 @@ class Replayer {
     return out_;
   }
 
-  void drop(const std::string& why) { ++out_.drops[why]; }
-
  private:
-  bool ready(const DetectionArray& m) {
-    const double t = runtime::from_msg_time(m.header().stamp());
-    if (!std::isfinite(t)) return true;
-    auto caught_up = [&](DroneId id) {
-      const auto* h = poses_.history(id);
-      if (!h) return true;
-      const auto newest = h->newest();
-      return newest && newest->t + p_.history.future_tolerance >= t;
-    };
-    if (!caught_up(m.observer_id())) return false;
-    bool anonymous = false;
-    for (const auto& d : m.detections()) {
-      if (d.target_id() >= 0) {
-        if (!caught_up(static_cast<DroneId>(d.target_id()))) return false;
-      } else {
-        anonymous = true;
-      }
-    }
-    if (anonymous)
-      for (DroneId id : filter_.drone_ids())
-        if (!caught_up(id)) return false;
-    return true;
+  void count(const estimation::FusionReport& r) {
+    for (const auto& d : r.drops) ++out_.drops[d.reason];
   }
 
-  void process_pending() {
-    while (!pending_.empty()) {
-      auto it = pending_.begin();
-      for (; it != pending_.end(); ++it)
-        if (now_ - it->second >= p_.detection_wait_s || ready(it->first)) break;
-      if (it == pending_.end()) return;
-      DetectionArray m = std::move(it->first);
-      pending_.erase(it);
-      process(m);
-    }
-  }
-
-  void process(const DetectionArray& m) {
-    const DroneId observer = m.observer_id();
-    const double t = runtime::from_msg_time(m.header().stamp());
-    std::vector<estimation::AnonymousDetection> anonymous;
-    for (const auto& d : m.detections()) {
-      estimation::AnonymousDetection z;
-      z.p_OT_O = Eigen::Vector3d(d.position_body().x(), d.position_body().y(), d.position_body().z());
-      for (int k = 0; k < 9; ++k) z.N_O(k / 3, k % 3) = d.covariance()[k];
-      if (!z.p_OT_O.allFinite() || !z.N_O.allFinite() || !std::isfinite(t) || d.target_id() < -1) {
-        drop("invalid");
-        continue;
-      }
-      if (d.target_id() == -1) {
-        anonymous.push_back(z);
-        continue;
-      }
-      const DroneId target = static_cast<DroneId>(d.target_id());
-      if (target == observer) {
-        drop("same_drone");
-        continue;
-      }
-      const auto b = poses_.measurement_at(observer, target, t, z.p_OT_O, z.N_O);
-      if (b.outcome != PoseLookupOutcome::kOk) {
-        drop(reason(b.outcome));
-        continue;
-      }
-      apply(b.measurement);
-    }
-    if (!anonymous.empty()) associate_and_apply(observer, t, anonymous);
-  }
-
-  void associate_and_apply(DroneId observer, double t, const std::vector<estimation::AnonymousDetection>& dets) {
-    const auto o = poses_.pose_at(observer, t);
-    if (o.outcome != PoseLookupOutcome::kOk) {
-      for (size_t k = 0; k < dets.size(); ++k) drop(reason(o.outcome));
-      return;
-    }
-    const auto candidates = poses_.candidates_at(t, observer);
-    const auto a = estimation::associate(filter_, observer, o.pose.p_WB, o.pose.q_WB, candidates, dets);
-    for (size_t k = 0; k < dets.size(); ++k) {
-      if (!a.target[k]) {
-        drop("unassociated");
-        continue;
-      }
-      estimation::RelativeMeasurement rm;
-      rm.observer = observer;
-      rm.target = *a.target[k];
-      rm.p_WO_vio = o.pose.p_WB;
-      rm.q_WO_vio = o.pose.q_WB;
-      for (const auto& c : candidates)
-        if (c.id == rm.target) rm.p_WT_vio = c.p_WT_vio;
-      rm.p_OT_O = dets[k].p_OT_O;
-      rm.N_O = dets[k].N_O;
-      apply(rm);
-    }
-  }
-
-  void apply(const estimation::RelativeMeasurement& rm) {
-    const auto r = filter_.update(rm);
-    if (r.outcome != UpdateOutcome::kApplied) drop(reason(r.outcome));
-  }
-
-  BagReplayParams p_;
   estimation::DriftFilter filter_;
-  estimation::SwarmPoseHistory poses_;
-  std::deque<std::pair<DetectionArray, double>> pending_;  // frame, bag time it arrived [s]
-  double now_ = 0.0;
+  estimation::LeaderFusion fusion_;
   BagReplayResult out_;
   std::optional<DriftComparison> comparison_;
   uint64_t recorded_ = 0;

@@ -1,0 +1,206 @@
+#include "swarmsight/estimation/leader_fusion.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "swarmsight/estimation/association.hpp"
+
+namespace swarmsight::estimation {
+
+namespace {
+
+const char* drop_reason(PoseLookupOutcome o) {
+  switch (o) {
+    case PoseLookupOutcome::kEmpty: return "unknown_drone";
+    case PoseLookupOutcome::kTooOld: return "too_old";
+    case PoseLookupOutcome::kTooNew: return "too_new";
+    case PoseLookupOutcome::kInvalid:
+    case PoseLookupOutcome::kOk: break;
+  }
+  return "invalid";
+}
+
+const char* drop_reason(UpdateOutcome o) {
+  switch (o) {
+    case UpdateOutcome::kGated: return "gate";
+    case UpdateOutcome::kUnknownDrone: return "unknown_drone";
+    case UpdateOutcome::kSameDrone: return "same_drone";
+    case UpdateOutcome::kInvalid:
+    case UpdateOutcome::kApplied: break;
+  }
+  return "invalid";
+}
+
+void drop(FusionReport& r, const char* reason, std::string detail) {
+  r.drops.push_back({reason, std::move(detail)});
+}
+
+}  // namespace
+
+LeaderFusion::LeaderFusion(const LeaderFusionParams& params) : params_(params), poses_(params.history) {}
+
+bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionReport& r) {
+  const std::string who = "state of drone " + std::to_string(s.id);
+  if (!std::isfinite(s.t) || !s.p_WB.allFinite() || !s.q_WB.coeffs().allFinite() || !s.v_WB.allFinite() ||
+      !std::isfinite(s.yaw) || !std::isfinite(s.flight_yaw)) {
+    drop(r, "invalid_state", who + " with NaN/Inf");
+    return false;
+  }
+  PoseSample p;
+  p.t = s.t;
+  p.p_WB = s.p_WB;
+  p.q_WB = s.q_WB;
+  switch (poses_.insert(s.id, p)) {
+    case PoseInsertOutcome::kInvalid: drop(r, "invalid_state", who + " with a zero quaternion"); return false;
+    case PoseInsertOutcome::kTooOld: drop(r, "stale_state", who + " older than the pose history"); return false;
+    case PoseInsertOutcome::kInserted:
+    case PoseInsertOutcome::kReplaced: break;
+  }
+  if (!filter) return true;
+  if (!filter->has_drone(s.id)) {
+    filter->add_drone(s.id);
+    r.joined.emplace_back(s.id, filter->size());
+  }
+  const PropagateOutcome prop = filter->propagate(s.id, s.t, s.p_WB);
+  if (prop == PropagateOutcome::kNonIncreasingTime)
+    drop(r, "state_out_of_order", who + " not newer than its last one");
+  else if (prop == PropagateOutcome::kInvalid)
+    drop(r, "invalid_state", who);
+  return true;
+}
+
+void LeaderFusion::on_detections(FusionFrame frame, double now, DriftFilter& filter, FusionReport& r) {
+  if (frame.detections.empty()) return;
+  if (params_.detection_wait_s > 0.0 && !ready(frame, filter)) {
+    if (pending_.size() >= static_cast<std::size_t>(params_.max_pending_frames)) {
+      const FusionFrame oldest = std::move(pending_.front().frame);
+      pending_.pop_front();
+      process(oldest, filter, r);
+    }
+    pending_.push_back({std::move(frame), now});
+    return;
+  }
+  process(frame, filter, r);
+}
+
+bool LeaderFusion::process_next_pending(double now, DriftFilter& filter, FusionReport& r) {
+  auto it = pending_.begin();
+  for (; it != pending_.end(); ++it)
+    if (now - it->received >= params_.detection_wait_s || ready(it->frame, filter)) break;
+  if (it == pending_.end()) return false;
+  const FusionFrame f = std::move(it->frame);
+  pending_.erase(it);
+  process(f, filter, r);
+  return true;
+}
+
+void LeaderFusion::process_pending(double now, DriftFilter& filter, FusionReport& r) {
+  while (process_next_pending(now, filter, r)) {
+  }
+}
+
+void LeaderFusion::flush_pending(DriftFilter& filter, FusionReport& r) {
+  while (!pending_.empty()) {
+    const FusionFrame f = std::move(pending_.front().frame);
+    pending_.pop_front();
+    process(f, filter, r);
+  }
+}
+
+bool LeaderFusion::ready(const FusionFrame& f, const DriftFilter& filter) const {
+  if (!std::isfinite(f.t)) return true;
+  auto has_caught_up = [&](DroneId id) {
+    const auto* h = poses_.history(id);
+    if (!h) return true;
+    const auto newest = h->newest();
+    return newest && newest->t + params_.history.future_tolerance >= f.t;
+  };
+  if (!has_caught_up(f.observer)) return false;
+  bool anonymous = false;
+  for (const auto& d : f.detections) {
+    if (d.target_id >= 0) {
+      if (!has_caught_up(static_cast<DroneId>(d.target_id))) return false;
+    } else {
+      anonymous = true;
+    }
+  }
+  if (anonymous)
+    for (DroneId id : filter.drone_ids())
+      if (!has_caught_up(id)) return false;
+  return true;
+}
+
+void LeaderFusion::process(const FusionFrame& f, DriftFilter& filter, FusionReport& r) {
+  const DroneId observer = f.observer;
+  const std::string frame = "frame of drone " + std::to_string(observer) + " seq " + std::to_string(f.seq);
+  std::vector<AnonymousDetection> anonymous;
+  for (const auto& d : f.detections) {
+    AnonymousDetection z;
+    z.p_OT_O = d.p_OT_O;
+    z.N_O = d.N_O;
+    if (!z.p_OT_O.allFinite() || !z.N_O.allFinite() || !std::isfinite(f.t) || d.target_id < -1) {
+      drop(r, "invalid", frame + ": NaN/Inf, bad stamp or target id " + std::to_string(d.target_id));
+      continue;
+    }
+    if (d.target_id == -1) {
+      anonymous.push_back(z);
+      continue;
+    }
+    const DroneId target = static_cast<DroneId>(d.target_id);
+    if (target == observer) {
+      drop(r, "same_drone", frame + ": target is the observer");
+      continue;
+    }
+    const auto b = poses_.measurement_at(observer, target, f.t, z.p_OT_O, z.N_O);
+    if (b.outcome != PoseLookupOutcome::kOk) {
+      drop(r, drop_reason(b.outcome), frame + ": poses of " + std::to_string(observer) + "/" +
+                                          std::to_string(target) + " at the image time: " + to_string(b.outcome));
+      continue;
+    }
+    apply(b.measurement, frame, filter, r);
+  }
+  if (!anonymous.empty()) associate_and_apply(f, anonymous, frame, filter, r);
+}
+
+void LeaderFusion::associate_and_apply(const FusionFrame& f, const std::vector<AnonymousDetection>& dets,
+                                       const std::string& frame, DriftFilter& filter, FusionReport& r) {
+  const auto o = poses_.pose_at(f.observer, f.t);
+  if (o.outcome != PoseLookupOutcome::kOk) {
+    for (std::size_t k = 0; k < dets.size(); ++k)
+      drop(r, drop_reason(o.outcome), frame + ": observer pose at the image time: " + to_string(o.outcome));
+    return;
+  }
+  const auto candidates = poses_.candidates_at(f.t, f.observer);
+  const auto a = associate(filter, f.observer, o.pose.p_WB, o.pose.q_WB, candidates, dets);
+  for (std::size_t k = 0; k < dets.size(); ++k) {
+    if (!a.target[k]) {
+      drop(r, "unassociated", frame + ": anonymous detection matches no drone inside the gate");
+      continue;
+    }
+    RelativeMeasurement rm;
+    rm.observer = f.observer;
+    rm.target = *a.target[k];
+    rm.p_WO_vio = o.pose.p_WB;
+    rm.q_WO_vio = o.pose.q_WB;
+    for (const auto& c : candidates)
+      if (c.id == rm.target) rm.p_WT_vio = c.p_WT_vio;
+    rm.p_OT_O = dets[k].p_OT_O;
+    rm.N_O = dets[k].N_O;
+    apply(rm, frame, filter, r);
+  }
+}
+
+void LeaderFusion::apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter,
+                         FusionReport& r) {
+  const UpdateResult u = filter.update(rm);
+  if (u.outcome == UpdateOutcome::kApplied) {
+    ++r.updates_applied;
+    return;
+  }
+  std::ostringstream why;
+  why << frame << ": " << rm.observer << " -> " << rm.target << ": " << to_string(u.outcome);
+  if (u.outcome == UpdateOutcome::kGated) why << " (Mahalanobis^2 " << u.mahalanobis_sq << ")";
+  drop(r, drop_reason(u.outcome), why.str());
+}
+
+}  // namespace swarmsight::estimation

@@ -1,0 +1,250 @@
+#include "swarmsight/estimation/leader_fusion.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace swarmsight::estimation {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// Drone `id` at x = `x` (y = 10·id, z = 1), level, at time t.
+FusionState state(DroneId id, double t, double x = 0.0) {
+  FusionState s;
+  s.id = id;
+  s.t = t;
+  s.p_WB = Eigen::Vector3d(x, 10.0 * id, 1.0);
+  return s;
+}
+
+/// Observer `obs` sees `target` (-1: anonymous) at image time t, measured
+/// `z` (observer body = W, the states are level).
+FusionFrame frame(DroneId obs, std::uint64_t seq, double t, std::int64_t target, const Eigen::Vector3d& z) {
+  FusionFrame f;
+  f.observer = obs;
+  f.seq = seq;
+  f.t = t;
+  FusionDetection d;
+  d.target_id = target;
+  d.p_OT_O = z;
+  d.N_O = 0.01 * Eigen::Matrix3d::Identity();
+  f.detections.push_back(d);
+  return f;
+}
+
+/// The true relative position of drone 2 seen from drone 1 (both at x = 0).
+const Eigen::Vector3d kZ12(0.0, 10.0, 0.0);
+
+std::size_t count(const FusionReport& r, const std::string& reason) {
+  std::size_t n = 0;
+  for (const auto& d : r.drops) n += d.reason == reason;
+  return n;
+}
+
+class LeaderFusionTest : public ::testing::Test {
+ protected:
+  LeaderFusionParams params() const {
+    LeaderFusionParams p;
+    p.detection_wait_s = 0.3;
+    p.max_pending_frames = 2;
+    return p;
+  }
+
+  /// Drones 1 and 2 with states at t = 0 and 1 (history and filter).
+  void two_drones() {
+    for (double t : {0.0, 1.0})
+      for (DroneId id : {1u, 2u}) ASSERT_TRUE(sut.on_state(state(id, t), &filter, r));
+    ASSERT_TRUE(r.drops.empty());
+    r = {};
+  }
+
+  DriftFilter filter;
+  LeaderFusion sut{params()};
+  FusionReport r;
+};
+
+TEST_F(LeaderFusionTest, DroneJoinsTheFilterAtItsFirstStateOnlyOnTheLeader) {
+  ASSERT_TRUE(sut.on_state(state(1, 0.0), nullptr, r));  // not the leader: history only
+  EXPECT_FALSE(filter.has_drone(1));
+  EXPECT_NE(sut.poses().history(1), nullptr);
+  EXPECT_TRUE(r.joined.empty());
+
+  ASSERT_TRUE(sut.on_state(state(1, 1.0), &filter, r));
+  ASSERT_TRUE(sut.on_state(state(2, 1.0), &filter, r));
+  ASSERT_TRUE(sut.on_state(state(2, 2.0), &filter, r));
+
+  EXPECT_TRUE(filter.has_drone(1));
+  ASSERT_EQ(r.joined.size(), 2u);
+  EXPECT_EQ(r.joined[0], std::make_pair(DroneId{1}, std::size_t{1}));
+  EXPECT_EQ(r.joined[1], std::make_pair(DroneId{2}, std::size_t{2}));
+  EXPECT_TRUE(r.drops.empty());
+}
+
+TEST_F(LeaderFusionTest, ReadyFrameIsFusedAtOnce) {
+  two_drones();
+  sut.on_detections(frame(1, 1, 0.5, 2, kZ12), 5.0, filter, r);
+  EXPECT_EQ(r.updates_applied, 1u);
+  EXPECT_EQ(filter.counters().updates_applied, 1u);
+  EXPECT_EQ(sut.pending_frames(), 0u);
+  EXPECT_TRUE(r.drops.empty());
+}
+
+TEST_F(LeaderFusionTest, FrameNewerThanAStateWaitsAndIsFusedWhenTheStateArrives) {
+  two_drones();
+  sut.on_detections(frame(1, 1, 1.5, 2, kZ12), 5.0, filter, r);
+  EXPECT_EQ(sut.pending_frames(), 1u);
+  EXPECT_EQ(r.updates_applied, 0u);
+
+  // The observer catches up, the target does not yet: still waiting.
+  ASSERT_TRUE(sut.on_state(state(1, 2.0), &filter, r));
+  EXPECT_FALSE(sut.process_next_pending(5.1, filter, r));
+  EXPECT_EQ(sut.pending_frames(), 1u);
+
+  ASSERT_TRUE(sut.on_state(state(2, 2.0), &filter, r));
+  EXPECT_TRUE(sut.process_next_pending(5.1, filter, r));
+  EXPECT_EQ(sut.pending_frames(), 0u);
+  EXPECT_EQ(r.updates_applied, 1u);
+  EXPECT_TRUE(r.drops.empty()) << r.drops.front().reason;
+}
+
+TEST_F(LeaderFusionTest, FrameWaitsAtMostDetectionWaitThenIsTriedAndCountedTooNew) {
+  two_drones();
+  sut.on_detections(frame(1, 1, 1.5, 2, kZ12), 10.0, filter, r);
+  EXPECT_FALSE(sut.process_next_pending(10.2, filter, r));  // 0.2 s < 0.3 s
+  EXPECT_EQ(sut.pending_frames(), 1u);
+
+  sut.process_pending(10.5, filter, r);
+
+  EXPECT_EQ(sut.pending_frames(), 0u);
+  EXPECT_EQ(r.updates_applied, 0u);
+  ASSERT_EQ(r.drops.size(), 1u);
+  EXPECT_EQ(r.drops[0].reason, "too_new");
+  EXPECT_NE(r.drops[0].detail.find("frame of drone 1 seq 1"), std::string::npos) << r.drops[0].detail;
+}
+
+TEST_F(LeaderFusionTest, FullQueueForcesTheOldestFrameOut) {
+  two_drones();
+  for (std::uint64_t seq = 1; seq <= 3; ++seq) sut.on_detections(frame(1, seq, 1.5, 2, kZ12), 5.0, filter, r);
+
+  EXPECT_EQ(sut.pending_frames(), 2u);  // max_pending_frames
+  ASSERT_EQ(r.drops.size(), 1u);        // seq 1, tried while its states are missing
+  EXPECT_EQ(r.drops[0].reason, "too_new");
+  EXPECT_NE(r.drops[0].detail.find("seq 1:"), std::string::npos) << r.drops[0].detail;
+
+  // The end of a bag: the rest is tried too, oldest first.
+  sut.flush_pending(filter, r);
+  EXPECT_EQ(sut.pending_frames(), 0u);
+  ASSERT_EQ(count(r, "too_new"), 3u);
+  EXPECT_NE(r.drops[2].detail.find("seq 3:"), std::string::npos) << r.drops[2].detail;
+}
+
+TEST_F(LeaderFusionTest, NoWaitWithZeroDetectionWait) {
+  LeaderFusionParams p = params();
+  p.detection_wait_s = 0.0;
+  sut = LeaderFusion(p);
+  two_drones();
+  sut.on_detections(frame(1, 1, 1.5, 2, kZ12), 5.0, filter, r);
+  EXPECT_EQ(sut.pending_frames(), 0u);
+  EXPECT_EQ(count(r, "too_new"), 1u);
+}
+
+TEST_F(LeaderFusionTest, UnknownTargetIsCountedUnknownDrone) {
+  two_drones();
+  sut.on_detections(frame(1, 1, 0.5, 7, kZ12), 5.0, filter, r);  // drone 7: never a state
+  EXPECT_EQ(sut.pending_frames(), 0u);                           // nothing to wait for
+  ASSERT_EQ(r.drops.size(), 1u);
+  EXPECT_EQ(r.drops[0].reason, "unknown_drone");
+}
+
+TEST_F(LeaderFusionTest, BadDetectionsAreCountedByReason) {
+  two_drones();
+  sut.on_detections(frame(1, 1, 0.5, 1, kZ12), 5.0, filter, r);                          // observer itself
+  sut.on_detections(frame(1, 2, 0.5, -2, kZ12), 5.0, filter, r);                         // bad target id
+  sut.on_detections(frame(1, 3, 0.5, 2, Eigen::Vector3d(kNaN, 0, 0)), 5.0, filter, r);  // NaN
+  sut.on_detections(frame(1, 4, kNaN, 2, kZ12), 5.0, filter, r);                         // NaN stamp
+  sut.on_detections(frame(1, 5, 0.5, 2, Eigen::Vector3d(0, 20, 0)), 5.0, filter, r);    // 10 m off
+  sut.on_detections(frame(1, 6, -5.0, 2, kZ12), 5.0, filter, r);                         // before the history
+  sut.on_detections(FusionFrame{}, 5.0, filter, r);                                      // empty: ignored
+
+  EXPECT_EQ(count(r, "same_drone"), 1u);
+  EXPECT_EQ(count(r, "invalid"), 3u);
+  EXPECT_EQ(count(r, "gate"), 1u);
+  EXPECT_EQ(count(r, "too_old"), 1u);
+  EXPECT_EQ(r.drops.size(), 6u);
+  EXPECT_EQ(r.updates_applied, 0u);
+  EXPECT_EQ(sut.pending_frames(), 0u);
+}
+
+TEST_F(LeaderFusionTest, AnonymousDetectionsAreAssociatedOrCountedUnassociated) {
+  two_drones();
+  sut.on_detections(frame(1, 1, 0.5, -1, kZ12), 5.0, filter, r);
+  EXPECT_EQ(r.updates_applied, 1u);
+  EXPECT_TRUE(r.drops.empty());
+
+  sut.on_detections(frame(1, 2, 0.5, -1, Eigen::Vector3d(30, -30, 5)), 5.0, filter, r);  // nobody there
+  EXPECT_EQ(r.updates_applied, 1u);
+  EXPECT_EQ(count(r, "unassociated"), 1u);
+
+  sut.on_detections(frame(9, 3, 0.5, -1, kZ12), 5.0, filter, r);  // observer without a state
+  EXPECT_EQ(count(r, "unknown_drone"), 1u);
+}
+
+TEST_F(LeaderFusionTest, AnonymousFrameWaitsForEveryDroneOfTheFilter) {
+  two_drones();
+  ASSERT_TRUE(sut.on_state(state(1, 2.0), &filter, r));  // drone 2 still at 1.0
+  sut.on_detections(frame(1, 1, 1.5, -1, kZ12), 5.0, filter, r);
+  EXPECT_EQ(sut.pending_frames(), 1u);
+  ASSERT_TRUE(sut.on_state(state(2, 2.0), &filter, r));
+  sut.process_pending(5.0, filter, r);
+  EXPECT_EQ(sut.pending_frames(), 0u);
+  EXPECT_EQ(r.updates_applied, 1u);
+}
+
+TEST_F(LeaderFusionTest, NaNStateIsCountedInvalidAndKeptOut) {
+  FusionState s = state(1, 0.0);
+  s.v_WB.x() = kNaN;
+  EXPECT_FALSE(sut.on_state(s, &filter, r));
+  s = state(1, kNaN);
+  EXPECT_FALSE(sut.on_state(s, &filter, r));
+  s = state(1, 0.0);
+  s.q_WB = Eigen::Quaterniond(0, 0, 0, 0);
+  EXPECT_FALSE(sut.on_state(s, &filter, r));
+
+  EXPECT_EQ(count(r, "invalid_state"), 3u);
+  // (The zero quaternion leaves an empty history behind: SwarmPoseHistory
+  // creates it before the sample is refused.)
+  const PoseHistory* h = sut.poses().history(1);
+  EXPECT_TRUE(h == nullptr || !h->newest());
+  EXPECT_FALSE(filter.has_drone(1));
+}
+
+TEST_F(LeaderFusionTest, OutOfOrderAndStaleStatesAreCounted) {
+  ASSERT_TRUE(sut.on_state(state(1, 10.0), &filter, r));
+  ASSERT_TRUE(sut.on_state(state(1, 11.0), &filter, r));
+  // Inside the history (it interpolates with it) but not newer for the filter.
+  EXPECT_TRUE(sut.on_state(state(1, 10.5), &filter, r));
+  EXPECT_EQ(count(r, "state_out_of_order"), 1u);
+  // Older than max_age before the newest: not even the history takes it.
+  EXPECT_FALSE(sut.on_state(state(1, 1.0), &filter, r));
+  EXPECT_EQ(count(r, "stale_state"), 1u);
+  EXPECT_EQ(r.drops.size(), 2u);
+}
+
+TEST(LeaderFusionParamsTest, TakesTheFusionFieldsOfAParameterStruct) {
+  struct Other {
+    PoseHistoryParams history;
+    double detection_wait_s = 0.7;
+    int max_pending_frames = 5;
+  } o;
+  o.history.future_tolerance = 0.05;
+  const LeaderFusionParams p = leader_fusion_params(o);
+  EXPECT_EQ(p.detection_wait_s, 0.7);
+  EXPECT_EQ(p.max_pending_frames, 5);
+  EXPECT_EQ(p.history.future_tolerance, 0.05);
+}
+
+}  // namespace
+}  // namespace swarmsight::estimation
