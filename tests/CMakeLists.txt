@@ -1,7 +1,9 @@
 # Integration, multi-process, stress and fault tests (unit tests sit beside the code).
-add_library(swarmsight_test_support STATIC support/test_support.cpp)
+add_library(swarmsight_test_support STATIC support/test_support.cpp support/synthetic_flight.cpp
+  support/drone_player.cpp)
 target_include_directories(swarmsight_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(swarmsight_test_support PUBLIC swarmsight_runtime)
+# drift_filter: the synthetic flight's reference filter (synthetic_flight.hpp).
+target_link_libraries(swarmsight_test_support PUBLIC swarmsight_runtime swarmsight_drift_filter Eigen3::Eigen)
 target_compile_definitions(swarmsight_test_support PRIVATE
   SWARMSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SWARMSIGHT_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
