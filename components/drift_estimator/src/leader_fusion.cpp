@@ -9,27 +9,13 @@ namespace swarmsight::estimation {
 
 namespace {
 
+// The drop reasons (as counted on /swarm/status) are the outcomes' names but
+// for two: a drone without a pose history is "unknown_drone" like one unknown
+// to the filter, and a gated update is "gate". Only called on failures.
 const char* drop_reason(PoseLookupOutcome o) {
-  switch (o) {
-    case PoseLookupOutcome::kEmpty: return "unknown_drone";
-    case PoseLookupOutcome::kTooOld: return "too_old";
-    case PoseLookupOutcome::kTooNew: return "too_new";
-    case PoseLookupOutcome::kInvalid:
-    case PoseLookupOutcome::kOk: break;
-  }
-  return "invalid";
+  return o == PoseLookupOutcome::kEmpty ? "unknown_drone" : to_string(o);
 }
-
-const char* drop_reason(UpdateOutcome o) {
-  switch (o) {
-    case UpdateOutcome::kGated: return "gate";
-    case UpdateOutcome::kUnknownDrone: return "unknown_drone";
-    case UpdateOutcome::kSameDrone: return "same_drone";
-    case UpdateOutcome::kInvalid:
-    case UpdateOutcome::kApplied: break;
-  }
-  return "invalid";
-}
+const char* drop_reason(UpdateOutcome o) { return o == UpdateOutcome::kGated ? "gate" : to_string(o); }
 
 void drop(FusionReport& r, const char* reason, std::string detail) {
   r.drops.push_back({reason, std::move(detail)});

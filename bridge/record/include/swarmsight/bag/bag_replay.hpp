@@ -5,9 +5,9 @@
 // Input: /swarm/states (swarmsight_msgs/DroneState) and /swarm/detections
 // (swarmsight_msgs/DetectionArray) from the bag, in the bag's order (receive
 // time, the order the recorder, and with it the live leader, got them).
-// The semantics are the drift_estimator component's while it is leader
-// (components/drift_estimator/drift_estimator_component.cpp, on_state /
-// on_detections / process): every state goes into the interpolating pose
+// The semantics are the drift_estimator component's while it is leader, by
+// running the same estimation::LeaderFusion (leader_fusion.hpp) with bag time
+// instead of the component clock: every state goes into the interpolating pose
 // history and propagates the filter (a drone joins at its first state);
 // detections carry the image time, wait until every drone they need has a
 // state at or after it (or until detection_wait_s of bag time passed), then
