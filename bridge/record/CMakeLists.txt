@@ -23,5 +23,7 @@ target_link_libraries(swarmsight_recorder PUBLIC swarmsight_bag swarmsight_runti
 swarmsight_add_command(NAME record SOURCES cli/record_command.cpp LIBS swarmsight_recorder)
 swarmsight_add_command(NAME bag SOURCES cli/bag_command.cpp LIBS swarmsight_recorder)
 
-swarmsight_add_gtest(NAME bag_test SOURCES test/bag_test.cpp LIBS swarmsight_recorder)
-swarmsight_add_gtest(NAME bag_replay_test SOURCES test/bag_replay_test.cpp LIBS swarmsight_recorder)
+# test support: sqlite_rows.hpp and the synthetic flight (tests/support).
+swarmsight_add_gtest(NAME bag_test SOURCES test/bag_test.cpp LIBS swarmsight_recorder swarmsight_test_support)
+swarmsight_add_gtest(NAME bag_replay_test SOURCES test/bag_replay_test.cpp
+  LIBS swarmsight_recorder swarmsight_test_support)

@@ -10,6 +10,5 @@ swarmsight_add_gtest(NAME record_test
   LABELS integration
   TIMEOUT 180)
 if(TARGET record_test)
-  target_include_directories(record_test PRIVATE ${PROJECT_SOURCE_DIR}/bridge/record/test)
   add_dependencies(record_test swarmsight swarmsight_component_drift_estimator)
 endif()

@@ -14,39 +14,25 @@
 #include <nlohmann/json.hpp>
 
 #include "container_test.hpp"
-#include "flight.hpp"
+#include "sqlite_rows.hpp"
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/bag/bag_replay.hpp"
 #include "swarmsight/bag/cdr.hpp"
+#include "synthetic_flight.hpp"
 
 namespace swarmsight {
 namespace {
 
 using namespace std::chrono_literals;
-using bag::testing::Flight;
+using Flight = testing::SyntheticFlight;
 using runtime::QosPreset;
 using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
 using ::testing::HasSubstr;
+using testing::sqlite_rows;
 
 constexpr uint32_t kLeaderId = 7;
-
-std::vector<std::vector<std::string>> query(sqlite3* db, const std::string& sql) {
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(db);
-  std::vector<std::vector<std::string>> rows;
-  while (st && sqlite3_step(st) == SQLITE_ROW) {
-    std::vector<std::string> r;
-    for (int c = 0; c < sqlite3_column_count(st); ++c) {
-      const auto* p = sqlite3_column_text(st, c);
-      r.push_back(p ? reinterpret_cast<const char*>(p) : "NULL");
-    }
-    rows.push_back(r);
-  }
-  sqlite3_finalize(st);
-  return rows;
-}
 
 class Record : public testing::ContainerTest {
  protected:
@@ -99,8 +85,7 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
     o.pose().pose().position().x(f.p_vio(1, t).x());
     odom.publish(o);
     if (k > 0 && k % 10 == 0) {
-      const DetectionArray frame =
-          f.frame((k / 10) % Flight::kN, t - 0.33, static_cast<uint64_t>(k), false, rng, nullptr);
+      const DetectionArray frame = f.frame((k / 10) % Flight::kN, t - 0.33, static_cast<uint64_t>(k), false, rng);
       sent_frames[frame.seq()] = bag::encode_cdr(frame);
       dets.publish(frame);
     }
@@ -138,12 +123,12 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
   const std::string db_path = bag_dir + "/flight_bag_0.db3";
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK) << db_path;
-  EXPECT_EQ(query(db, "SELECT schema_version, ros_distro FROM schema;"),
+  EXPECT_EQ(sqlite_rows(db, "SELECT schema_version, ros_distro FROM schema;"),
             (std::vector<std::vector<std::string>>{{"3", "humble"}}));
   std::map<std::string, std::vector<std::string>> topic;  // name -> type, format, qos, count
-  for (const auto& r : query(db,
-                             "SELECT name, type, serialization_format, offered_qos_profiles, (SELECT COUNT(*) "
-                             "FROM messages WHERE messages.topic_id = topics.id) FROM topics;"))
+  for (const auto& r : sqlite_rows(db,
+                                   "SELECT name, type, serialization_format, offered_qos_profiles, (SELECT COUNT(*) "
+                                   "FROM messages WHERE messages.topic_id = topics.id) FROM topics;"))
     topic[r[0]] = {r[1], r[2], r[3], r[4]};
   for (const char* t : {"/swarm/states", "/swarm/detections", "/swarm/observation_tasks", "/swarm/task_status",
                         "/swarm/drift", "/swarm/leader", "/drone_1/odometry"})
@@ -170,9 +155,9 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
 
   // Payloads: byte for byte what the test published (encapsulation header included).
   size_t compared = 0, padded = 0;
-  for (const auto& r : query(db,
-                             "SELECT hex(data) FROM messages JOIN topics ON messages.topic_id = topics.id WHERE "
-                             "topics.name = '/swarm/states' ORDER BY timestamp, messages.id;")) {
+  for (const auto& r : sqlite_rows(db,
+                                   "SELECT hex(data) FROM messages JOIN topics ON messages.topic_id = topics.id WHERE "
+                                   "topics.name = '/swarm/states' ORDER BY timestamp, messages.id;")) {
     std::vector<uint8_t> bytes;
     for (size_t k = 0; k + 1 < r[0].size(); k += 2)
       bytes.push_back(static_cast<uint8_t>(std::stoi(r[0].substr(k, 2), nullptr, 16)));

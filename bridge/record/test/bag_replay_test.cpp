@@ -10,16 +10,16 @@
 #include <filesystem>
 #include <fstream>
 
-#include "flight.hpp"
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/common/params.hpp"
+#include "synthetic_flight.hpp"
 
 namespace swarmsight::bag {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::Flight;
+using Flight = swarmsight::testing::SyntheticFlight;
 using ::testing::HasSubstr;
 
 std::string fresh_dir(const std::string& tag) {
@@ -103,7 +103,7 @@ BagOfFlight make_bag(const std::string& tag, int steps, bool anonymous, double i
     if (k == 0 || k % 10 != 0 || k == steps) continue;
     const int o = (k / 10) % Flight::kN;
     const double t_img = t - image_lag;
-    const auto frame = f.frame(o, t_img, static_cast<uint64_t>(k), anonymous, rng, nullptr);
+    const auto frame = f.frame(o, t_img, static_cast<uint64_t>(k), anonymous, rng);
     put(dets, encode_cdr(frame));
     if (image_lag < 0.0)
       waiting = Waiting{o, t_img, frame};

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "sqlite_rows.hpp"
 #include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/runtime/clock.hpp"
 
@@ -20,6 +21,7 @@ namespace swarmsight::bag {
 namespace {
 
 namespace fs = std::filesystem;
+using swarmsight::testing::sqlite_rows;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
@@ -46,26 +48,9 @@ swarmsight_msgs::msg::DroneState state(uint32_t id, uint64_t seq, double t) {
   return s;
 }
 
-/// Runs a query and returns the rows as strings.
-std::vector<std::vector<std::string>> query(sqlite3* db, const std::string& sql) {
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(db);
-  std::vector<std::vector<std::string>> rows;
-  while (st && sqlite3_step(st) == SQLITE_ROW) {
-    std::vector<std::string> r;
-    for (int c = 0; c < sqlite3_column_count(st); ++c) {
-      const auto* p = sqlite3_column_text(st, c);
-      r.push_back(p ? reinterpret_cast<const char*>(p) : "NULL");
-    }
-    rows.push_back(r);
-  }
-  sqlite3_finalize(st);
-  return rows;
-}
-
 std::vector<std::string> columns(sqlite3* db, const std::string& table) {
   std::vector<std::string> out;
-  for (const auto& r : query(db, "PRAGMA table_info(" + table + ");")) out.push_back(r[1] + " " + r[2]);
+  for (const auto& r : sqlite_rows(db, "PRAGMA table_info(" + table + ");")) out.push_back(r[1] + " " + r[2]);
   return out;
 }
 
@@ -111,22 +96,23 @@ TEST(BagWriter, WritesRosbag2HumbleTablesAndRosbag2ReadQueriesWork) {
   EXPECT_THAT(columns(db, "topics"), ElementsAre("id INTEGER", "name TEXT", "type TEXT", "serialization_format TEXT",
                                                  "offered_qos_profiles TEXT"));
   EXPECT_THAT(columns(db, "messages"), ElementsAre("id INTEGER", "topic_id INTEGER", "timestamp INTEGER", "data BLOB"));
-  EXPECT_EQ(query(db, "SELECT name FROM sqlite_master WHERE type='index' AND name='timestamp_idx';").size(), 1u);
-  EXPECT_EQ(query(db, "SELECT schema_version, ros_distro FROM schema;"),
+  EXPECT_EQ(sqlite_rows(db, "SELECT name FROM sqlite_master WHERE type='index' AND name='timestamp_idx';").size(), 1u);
+  EXPECT_EQ(sqlite_rows(db, "SELECT schema_version, ros_distro FROM schema;"),
             (std::vector<std::vector<std::string>>{{"3", "humble"}}));
 
   // rosbag2's reader query (prepare_for_reading) and its metadata query (read_metadata).
-  const auto msgs = query(db,
-                          "SELECT data, timestamp, topics.name, messages.id FROM messages JOIN topics ON "
-                          "messages.topic_id = topics.id WHERE (((timestamp = 0) AND (messages.id >= 0)) OR "
-                          "(timestamp > 0)) ORDER BY messages.timestamp ASC, messages.id ASC;");
+  const auto msgs = sqlite_rows(db,
+                                "SELECT data, timestamp, topics.name, messages.id FROM messages JOIN topics ON "
+                                "messages.topic_id = topics.id WHERE (((timestamp = 0) AND (messages.id >= 0)) OR "
+                                "(timestamp > 0)) ORDER BY messages.timestamp ASC, messages.id ASC;");
   ASSERT_EQ(msgs.size(), 7u);
   EXPECT_EQ(msgs[0][2], "/swarm/states");
   EXPECT_EQ(msgs[1][2], "/swarm/drift");  // t0 + 10 ns sorts before the second state
-  const auto counts = query(db,
-                            "SELECT messages.topic_id, name, type, serialization_format, COUNT(messages.id), "
-                            "MIN(messages.timestamp), MAX(messages.timestamp), offered_qos_profiles FROM messages "
-                            "JOIN topics on topics.id = messages.topic_id GROUP BY topics.name;");
+  const auto counts =
+      sqlite_rows(db,
+                  "SELECT messages.topic_id, name, type, serialization_format, COUNT(messages.id), "
+                  "MIN(messages.timestamp), MAX(messages.timestamp), offered_qos_profiles FROM messages "
+                  "JOIN topics on topics.id = messages.topic_id GROUP BY topics.name;");
   ASSERT_EQ(counts.size(), 2u);
   for (const auto& r : counts) {
     if (r[1] == "/swarm/states") {
@@ -139,7 +125,7 @@ TEST(BagWriter, WritesRosbag2HumbleTablesAndRosbag2ReadQueriesWork) {
     }
   }
   // The metadata row (rosbag2 >= schema 3 decodes it when metadata.yaml is gone).
-  const auto meta = query(db, "SELECT metadata_version, metadata FROM metadata ORDER BY id;");
+  const auto meta = sqlite_rows(db, "SELECT metadata_version, metadata FROM metadata ORDER BY id;");
   ASSERT_EQ(meta.size(), 1u);
   EXPECT_EQ(meta[0][0], "5");
   const YAML::Node m = YAML::Load(meta[0][1]);

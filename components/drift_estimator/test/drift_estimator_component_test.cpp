@@ -2,12 +2,13 @@
 // test injects DroneStates and DetectionArrays over DDS and probes
 // /swarm/drift and /swarm/filter_snapshot.
 //
-// The flight: three drones on straight lines at constant, different
-// velocities, with a drift that grows linearly with the distance travelled (a
-// VIO scale/heading error). On straight lines the VIO path is straight too, so
-// the propagated variance q·Σ|Δp| and the interpolated image-time poses do not
-// depend on which states a best-effort link happened to drop: a DriftFilter fed
-// the same data in the test is an exact reference, step by step.
+// The flight (testing::SyntheticFlight): three drones on straight lines at
+// constant, different velocities, with a drift that grows linearly with the
+// distance travelled (a VIO scale/heading error). On straight lines the VIO
+// path is straight too, so the propagated variance q·Σ|Δp| and the
+// interpolated image-time poses do not depend on which states a best-effort
+// link happened to drop: a DriftFilter fed the same data in the test is an
+// exact reference, step by step.
 //
 // Synchronisation: before each detection frame the test waits until the
 // component's published covariance shows it propagated through the last state
@@ -23,6 +24,7 @@
 
 #include "snapshot_msg.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "synthetic_flight.hpp"
 // Angle brackets: this folder has its own test_support.hpp (the filter tests').
 #include <test_support.hpp>
 
@@ -40,96 +42,11 @@ using swarmsight_msgs::msg::DetectionArray;
 using swarmsight_msgs::msg::DriftEstimate;
 using swarmsight_msgs::msg::DroneState;
 using swarmsight_msgs::msg::FilterSnapshot;
+using Flight = testing::SyntheticFlight;
+using Det = Flight::Detection;
 
 constexpr uint32_t kLeaderId = 7;  // the container's drone (not one of the flying ones)
-constexpr double kSigmaZ = 0.05;   // [m] detection noise per axis
 constexpr double kImageLag = 0.33; // [s] image time before the newest state when the frame is sent
-
-/// Three drones on straight lines; drift = rate · distance travelled.
-struct Flight {
-  static constexpr int kN = 3;
-  double t0 = 1000.0;  // [s]
-  double dt = 0.05;    // [s] 20 Hz states
-  Eigen::Vector3d p0(int i) const { return {0.0, 2.5 * i, 1.0 + 0.2 * i}; }
-  Eigen::Vector3d v(int i) const { return {1.0 + 0.3 * (i - 1), 0.05 * (i - 1), 0.02 * i}; }
-  double yaw(int i) const { return 0.4 * (i - 1) + 0.1; }
-  Eigen::Vector3d rate(int i) const {
-    static const Eigen::Vector3d r[kN] = {{0.01, -0.005, 0.002}, {-0.008, 0.012, -0.001}, {0.004, 0.006, 0.003}};
-    return r[i];
-  }
-  Eigen::Vector3d p_true(int i, double t) const { return p0(i) + v(i) * (t - t0); }
-  Eigen::Vector3d drift(int i, double t) const { return rate(i) * v(i).norm() * (t - t0); }
-  Eigen::Vector3d p_vio(int i, double t) const { return p_true(i, t) + drift(i, t); }
-  Eigen::Quaterniond q(int i) const { return Eigen::Quaterniond(Eigen::AngleAxisd(yaw(i), Eigen::Vector3d::UnitZ())); }
-};
-
-DriftFilterParams filter_params() {
-  DriftFilterParams p;
-  p.q_distance = {0.004, 0.004, 0.001};
-  p.q_time = {1e-5, 1e-5, 1e-6};
-  return p;
-}
-
-DroneState make_state(const Flight& f, int i, double t, uint64_t seq) {
-  DroneState s;
-  s.header().stamp(runtime::to_msg_time(t));
-  s.header().frame_id("drone_" + std::to_string(i) + "/odom");
-  s.drone_id(static_cast<uint32_t>(i));
-  s.seq(seq);
-  const Eigen::Vector3d p = f.p_vio(i, t);
-  s.pose().position().x(p.x());
-  s.pose().position().y(p.y());
-  s.pose().position().z(p.z());
-  const Eigen::Quaterniond q = f.q(i);
-  s.pose().orientation().w(q.w());
-  s.pose().orientation().x(q.x());
-  s.pose().orientation().y(q.y());
-  s.pose().orientation().z(q.z());
-  const Eigen::Vector3d v = f.v(i) + f.rate(i) * f.v(i).norm();
-  s.velocity().x(v.x());
-  s.velocity().y(v.y());
-  s.velocity().z(v.z());
-  s.yaw(f.yaw(i));
-  s.flight_yaw(f.yaw(i));
-  s.can_lead(true);
-  return s;
-}
-
-/// The detection of target j by observer i at image time t (noisy, body frame).
-struct Det {
-  Eigen::Vector3d z;
-  Eigen::Matrix3d N;
-};
-Det make_detection(const Flight& f, int i, int j, double t, std::mt19937& rng) {
-  std::normal_distribution<double> g(0.0, kSigmaZ);
-  Det d;
-  d.z = f.q(i).conjugate() * (f.p_true(j, t) - f.p_true(i, t)) + Eigen::Vector3d(g(rng), g(rng), g(rng));
-  d.N = kSigmaZ * kSigmaZ * Eigen::Matrix3d::Identity();
-  return d;
-}
-
-estimation::RelativeMeasurement reference_measurement(const Flight& f, int i, int j, double t, const Det& d) {
-  estimation::RelativeMeasurement m;
-  m.observer = static_cast<DroneId>(i);
-  m.target = static_cast<DroneId>(j);
-  m.p_WO_vio = f.p_vio(i, t);  // the VIO poses AT THE IMAGE TIME (exact on straight lines)
-  m.q_WO_vio = f.q(i);
-  m.p_WT_vio = f.p_vio(j, t);
-  m.p_OT_O = d.z;
-  m.N_O = d.N;
-  return m;
-}
-
-swarmsight_msgs::msg::Detection to_msg(const Det& d, int target_id) {
-  swarmsight_msgs::msg::Detection m;
-  m.target_id(target_id);
-  m.position_body().x(d.z.x());
-  m.position_body().y(d.z.y());
-  m.position_body().z(d.z.z());
-  for (int k = 0; k < 9; ++k) m.covariance()[k] = d.N(k / 3, k % 3);
-  m.confidence(1.0f);
-  return m;
-}
 
 /// Largest differences between a published estimate and the reference.
 struct Diff {
@@ -211,7 +128,7 @@ class DriftEstimatorComponent : public ::testing::Test {
       const double t = flight_.t0 + k * flight_.dt;
       std::vector<DroneState> step;
       for (int i = 0; i < Flight::kN; ++i) {
-        step.push_back(make_state(flight_, i, t, static_cast<uint64_t>(k)));
+        step.push_back(flight_.state(i, t, static_cast<uint64_t>(k)));
         states_->publish(step.back());
         if (!ref.has_drone(static_cast<DroneId>(i))) ref.add_drone(static_cast<DroneId>(i));
         ref.propagate(static_cast<DroneId>(i), t, flight_.p_vio(i, t));
@@ -230,10 +147,9 @@ class DriftEstimatorComponent : public ::testing::Test {
       frame.seq(++frame_seq);
       for (int j = 0; j < Flight::kN; ++j) {
         if (j == o) continue;
-        const Det d = make_detection(flight_, o, j, t_img, rng);
-        frame.detections().push_back(to_msg(d, anonymous ? -1 : j));
-        ASSERT_EQ(ref.update(reference_measurement(flight_, o, j, t_img, d)).outcome,
-                  estimation::UpdateOutcome::kApplied);
+        const Det d = flight_.detection(o, j, t_img, rng);
+        frame.detections().push_back(Flight::to_msg(d, anonymous ? -1 : j));
+        ASSERT_EQ(ref.update(flight_.measurement(o, j, t_img, d)).outcome, estimation::UpdateOutcome::kApplied);
       }
       detections_->publish(frame);
       ASSERT_TRUE(wait_match(probe, ref, step, "update of a frame")) << "frame at step " << k;
@@ -285,7 +201,7 @@ TEST_F(DriftEstimatorComponent, NamedDetectionsConvergeAndEqualAReferenceFilterF
   ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
       << log();
 
-  DriftFilter ref(filter_params());
+  DriftFilter ref(flight_.filter_params());
   const int steps = 400;  // 20 s of flight, 40 frames of 2 detections
   fly(drift, ref, steps, /*anonymous=*/false);
   if (HasFatalFailure()) return;
@@ -322,7 +238,7 @@ TEST_F(DriftEstimatorComponent, AnonymousDetectionsAreAssociatedToTheRightDrones
       << log();
   // The reference is told the true identities: the component, seeing only
   // anonymous detections, must reach the same numbers.
-  DriftFilter ref(filter_params());
+  DriftFilter ref(flight_.filter_params());
   const int steps = 300;
   fly(drift, ref, steps, /*anonymous=*/true);
   if (HasFatalFailure()) return;
@@ -343,12 +259,12 @@ TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {
   std::mt19937 rng(3);
   for (int k = 0; k <= 40; ++k) {
     const double t = flight_.t0 + k * flight_.dt;
-    for (int i = 0; i < Flight::kN; ++i) states_->publish(make_state(flight_, i, t, static_cast<uint64_t>(k)));
+    for (int i = 0; i < Flight::kN; ++i) states_->publish(flight_.state(i, t, static_cast<uint64_t>(k)));
     if (k % 10 == 0 && k > 0) {
       DetectionArray frame;
       frame.header().stamp(runtime::to_msg_time(t - kImageLag));
       frame.observer_id(0);
-      frame.detections().push_back(to_msg(make_detection(flight_, 0, 1, t - kImageLag, rng), 1));
+      frame.detections().push_back(Flight::to_msg(flight_.detection(0, 1, t - kImageLag, rng), 1));
       detections_->publish(frame);
     }
   }
@@ -370,7 +286,7 @@ TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {
 
 TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromItsLastOdometry) {
   // A previous leader's filter: 3 drones, 100 steps with frames.
-  DriftFilter ref(filter_params());
+  DriftFilter ref(flight_.filter_params());
   std::mt19937 rng(11);
   const int steps = 100;
   for (int k = 0; k <= steps; ++k) {
@@ -382,9 +298,8 @@ TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromIt
     if (k > 0 && k % 10 == 0) {
       const int o = (k / 10) % Flight::kN;
       const int j = (o + 1) % Flight::kN;
-      const Det d = make_detection(flight_, o, j, t - kImageLag, rng);
-      ASSERT_EQ(ref.update(reference_measurement(flight_, o, j, t - kImageLag, d)).outcome,
-                estimation::UpdateOutcome::kApplied);
+      const Det d = flight_.detection(o, j, t - kImageLag, rng);
+      ASSERT_EQ(ref.update(flight_.measurement(o, j, t - kImageLag, d)).outcome, estimation::UpdateOutcome::kApplied);
     }
   }
   FilterSnapshot snap;
@@ -411,18 +326,18 @@ TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromIt
   const double t = flight_.t0 + k * flight_.dt;
   std::vector<DroneState> step;
   for (int i = 0; i < Flight::kN; ++i) {
-    step.push_back(make_state(flight_, i, t, static_cast<uint64_t>(k)));
+    step.push_back(flight_.state(i, t, static_cast<uint64_t>(k)));
     states_->publish(step.back());
     ref.propagate(static_cast<DroneId>(i), t, flight_.p_vio(i, t));
   }
   ASSERT_TRUE(wait_match(drift, ref, step, "propagation after the resume"));
   // The image time must lie inside the new history, which starts at t.
-  const Det d = make_detection(flight_, 2, 0, t, rng);
+  const Det d = flight_.detection(2, 0, t, rng);
   DetectionArray frame;
   frame.header().stamp(runtime::to_msg_time(t));
   frame.observer_id(2);
-  frame.detections().push_back(to_msg(d, 0));
-  ASSERT_EQ(ref.update(reference_measurement(flight_, 2, 0, t, d)).outcome, estimation::UpdateOutcome::kApplied);
+  frame.detections().push_back(Flight::to_msg(d, 0));
+  ASSERT_EQ(ref.update(flight_.measurement(2, 0, t, d)).outcome, estimation::UpdateOutcome::kApplied);
   detections_->publish(frame);
   ASSERT_TRUE(wait_match(drift, ref, step, "update after the resume"));
   EXPECT_THAT(log(), HasSubstr("imported filter snapshot"));
@@ -441,7 +356,7 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
   for (int k = 0; k <= 10; ++k) {
     last.clear();
     for (int i = 0; i < 2; ++i) {
-      last.push_back(make_state(flight_, i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
+      last.push_back(flight_.state(i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
       states_->publish(last.back());
     }
   }
@@ -453,12 +368,12 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
       5s));
 
   const double t_end = flight_.t0 + 10 * flight_.dt;
-  DroneState nan_state = make_state(flight_, 0, t_end + 0.05, 11);
+  DroneState nan_state = flight_.state(0, t_end + 0.05, 11);
   nan_state.pose().position().x(std::nan(""));
-  DroneState zero_q = make_state(flight_, 0, t_end + 0.06, 12);
+  DroneState zero_q = flight_.state(0, t_end + 0.06, 12);
   zero_q.pose().orientation().w(0.0);
   zero_q.pose().orientation().z(0.0);
-  DroneState stale = make_state(flight_, 0, flight_.t0 - 5.0, 13);
+  DroneState stale = flight_.state(0, flight_.t0 - 5.0, 13);
   for (const auto& s : {nan_state, zero_q, stale, last[0]}) states_->publish(s);  // last[0]: a duplicate
 
   std::mt19937 rng(5);
@@ -472,16 +387,18 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
     f.detections(std::move(dets));
     detections_->publish(f);
   };
-  const Det good = make_detection(flight_, 0, 1, t_img, rng);
+  const Det good = flight_.detection(0, 1, t_img, rng);
   Det nan_det = good;
   nan_det.z.x() = std::nan("");
   Det outlier = good;
   outlier.z += Eigen::Vector3d(3.0, -3.0, 1.0);
-  frame(t_img, 0, {to_msg(nan_det, 1), to_msg(good, 0), to_msg(good, 9), to_msg(good, -5), to_msg(outlier, 1)});
-  frame(flight_.t0 - 5.0, 0, {to_msg(good, 1)});   // before the kept history
-  frame(t_end + 10.0, 0, {to_msg(good, 1)});       // after the newest state, even after waiting
-  frame(t_img, 0, {to_msg(outlier, -1)});          // anonymous, near no drone
-  frame(t_img, 5, {to_msg(good, 1)});              // observer never sent a state
+  frame(t_img, 0,
+        {Flight::to_msg(nan_det, 1), Flight::to_msg(good, 0), Flight::to_msg(good, 9), Flight::to_msg(good, -5),
+         Flight::to_msg(outlier, 1)});
+  frame(flight_.t0 - 5.0, 0, {Flight::to_msg(good, 1)});  // before the kept history
+  frame(t_end + 10.0, 0, {Flight::to_msg(good, 1)});      // after the newest state, even after waiting
+  frame(t_img, 0, {Flight::to_msg(outlier, -1)});         // anonymous, near no drone
+  frame(t_img, 5, {Flight::to_msg(good, 1)});             // observer never sent a state
 
   const std::vector<std::string> reasons = {"invalid_state", "stale_state", "state_out_of_order", "invalid",
                                             "same_drone",    "unknown_drone", "gate",             "too_old",
