@@ -166,10 +166,12 @@ class DriftEstimator : public Component {
   // ---- detections --------------------------------------------------------
   void on_detections(const DetectionArray& m) {
     if (!active()) return;  // the leader fuses; nothing to keep (detections are not replayed)
+    estimation::FusionFrame frame = fusion_frame(m);
+    const double t_now = now();
     estimation::FusionReport r;
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
-      fusion_.on_detections(fusion_frame(m), now(), shared_->filter, r);
+      fusion_.on_detections(std::move(frame), t_now, shared_->filter, r);
     }
     report(r);
   }
