@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "container_test.hpp"
+#include "drone_player.hpp"
 #include "swarmsight/bag/bag.hpp"
 
 namespace swarmsight {
@@ -39,6 +40,7 @@ using ::testing::HasSubstr;
 using swarmsight_msgs::msg::ObservationTask;
 using swarmsight_msgs::msg::TaskStatus;
 using swarmsight_msgs::msg::YawCommand;
+using testing::wall_now;
 
 constexpr uint32_t kProbeId = 9;  // the test's own secure identity
 
@@ -80,72 +82,8 @@ DetectionArray detection(double t, uint64_t seq) {
   return f;
 }
 
-
-// ---- the task test plays drone 2 (as in components/yaw_planner/test/planner_components_test.cpp)
+// ---- the task test plays drone 2 (testing::DronePlayer, as in planner_components_test)
 const double kObsX = 2.0, kObsZ = 1.0;  // drone 2 hovers at (2, 0, 1) in its VIO frame
-
-double wall_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-nav_msgs::msg::Odometry drone2_odom(double t, double yaw) {
-  nav_msgs::msg::Odometry o;
-  o.header().stamp(runtime::to_msg_time(t));
-  o.header().frame_id("drone_2/odom");
-  o.child_frame_id("drone_2/base_link");
-  o.pose().pose().position().x(kObsX);
-  o.pose().pose().position().z(kObsZ);
-  o.pose().pose().orientation().w(std::cos(yaw / 2));
-  o.pose().pose().orientation().z(std::sin(yaw / 2));
-  return o;
-}
-
-/// Obstacles on a 5 m sphere around drone 2 (Fibonacci directions): the rays clear the space around it.
-sensor_msgs::msg::PointCloud2 drone2_cloud(double t) {
-  constexpr int n = 3000;
-  sensor_msgs::msg::PointCloud2 m;
-  m.header().stamp(runtime::to_msg_time(t));
-  m.header().frame_id("drone_2/odom");
-  m.height(1);
-  m.width(n);
-  const char* names[3] = {"x", "y", "z"};
-  for (uint32_t a = 0; a < 3; ++a) {
-    sensor_msgs::msg::PointField f;
-    f.name(names[a]);
-    f.offset(4 * a);
-    f.datatype(7);  // FLOAT32
-    f.count(1);
-    m.fields().push_back(f);
-  }
-  m.point_step(12);
-  m.row_step(12 * n);
-  m.is_dense(true);
-  m.data().resize(12 * n);
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n, rho = std::sqrt(1.0 - z * z);
-    const float p[3] = {static_cast<float>(kObsX + 5.0 * rho * std::cos(golden * i)),
-                        static_cast<float>(5.0 * rho * std::sin(golden * i)), static_cast<float>(kObsZ + 5.0 * z)};
-    std::memcpy(m.data().data() + 12 * i, p, 12);
-  }
-  return m;
-}
-
-nav_msgs::msg::Path drone2_hover_path(double t) {
-  nav_msgs::msg::Path p;
-  p.header().stamp(runtime::to_msg_time(t));
-  p.header().frame_id("drone_2/odom");
-  for (int k = 0; k <= 25; ++k) {
-    geometry_msgs::msg::PoseStamped ps;
-    ps.header().stamp(runtime::to_msg_time(t + 0.2 * k));
-    ps.header().frame_id("drone_2/odom");
-    ps.pose().position().x(kObsX);
-    ps.pose().position().z(kObsZ);
-    ps.pose().orientation().w(1.0);
-    p.poses().push_back(ps);
-  }
-  return p;
-}
 
 /// Drone 2 (yaw pi/2) is told to look at drone 1 at the origin (yaw pi), valid for 5 s.
 ObservationTask task_for_drone2(uint64_t id, uint64_t term) {
@@ -352,9 +290,6 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered
   runtime::DdsConfig sim_cfg;
   sim_cfg.security = credentials(sec_, "sim");
   testing::TestParticipant sim("secure_sim", sim_cfg);
-  testing::Injector<nav_msgs::msg::Odometry> odom(sim, "/drone_2/vio/odometry", QosPreset::kSensor);
-  testing::Injector<sensor_msgs::msg::PointCloud2> cloud(sim, "/drone_2/obstacles", QosPreset::kSensor);
-  testing::Injector<nav_msgs::msg::Path> path(sim, "/drone_2/planned_path", QosPreset::kSensor);
   testing::TestParticipant secure("secure_probe", secure_probe_cfg());
   testing::Injector<ObservationTask> secure_tasks(secure, runtime::topics::kObservationTasks, QosPreset::kCommand);
   testing::Probe<TaskStatus> statuses(secure, runtime::topics::kTaskStatus, QosPreset::kEvent);
@@ -371,29 +306,11 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered
   testing::Injector<ObservationTask> rogue_tasks(rogue, runtime::topics::kObservationTasks, QosPreset::kCommand);
   testing::Probe<TaskStatus> rogue_statuses(rogue, runtime::topics::kTaskStatus, QosPreset::kEvent);
 
-  // Plays drone 2 until done() or the deadline: odometry every 20 ms with the
-  // yaw following the last command, the cloud every 0.25 s, the path every 0.1 s.
-  double yaw = M_PI / 2, last_cloud = 0.0, last_path = 0.0;
-  auto play = [&](const std::function<bool()>& done, std::chrono::milliseconds deadline) {
-    const auto end = std::chrono::steady_clock::now() + deadline;
-    while (std::chrono::steady_clock::now() < end) {
-      const double t = wall_now();
-      const auto c = commands.samples();
-      if (!c.empty()) yaw = c.back().yaw();
-      odom.publish(drone2_odom(t, yaw));
-      if (t - last_cloud >= 0.25) {
-        cloud.publish(drone2_cloud(t));
-        last_cloud = t;
-      }
-      if (t - last_path >= 0.1) {
-        path.publish(drone2_hover_path(t));
-        last_path = t;
-      }
-      if (done()) return true;
-      std::this_thread::sleep_for(20ms);  // the sensor rate, not synchronisation
-    }
-    return done();
-  };
+  // Plays drone 2: odometry every 20 ms with the yaw following the last
+  // command, the cloud (obstacles on a 5 m sphere around it: the rays clear
+  // the space around it) every 0.25 s, the path every 0.1 s.
+  testing::DronePlayer drone2(sim, 2, {kObsX, 0.0, kObsZ}, M_PI / 2, commands);
+  drone2.cloud = testing::fibonacci_sphere({kObsX, 0.0, kObsZ}, 5.0, 3000);
   namespace SC = swarmsight_msgs::msg::TaskStatus_Constants;
   auto status_of = [&](uint64_t id, int state = -1) {
     for (const auto& s : statuses.samples())
@@ -409,13 +326,13 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered
   // Positive control: the drone is up (idle yaw commands reach the secure
   // probe), a secure task is answered from the secure side and turned.
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(play([&] { return !commands.samples().empty() && secure_tasks.matched() > 0; }, 20s)) << log_of(2);
+  ASSERT_TRUE(drone2.play([&] { return !commands.samples().empty() && secure_tasks.matched() > 0; }, 20s)) << log_of(2);
   // The map needs a few clouds before a turn is safe (earlier tasks are
   // REJECTED SAFETY): a task every 0.5 s until one is ACCEPTED.
   constexpr uint64_t kSecureTask = 1000;
   uint64_t secure_id = kSecureTask, first_answered = 0;
   auto next_try = std::chrono::steady_clock::now();
-  ASSERT_TRUE(play(
+  ASSERT_TRUE(drone2.play(
       [&] {
         for (uint64_t id = kSecureTask + 1; id <= secure_id; ++id) {
           if (first_answered == 0 && status_of(id)) first_answered = id;
@@ -434,7 +351,7 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered
       << "no secure task ACCEPTED (first answered: " << first_answered << ")\n"
       << log_of(2);
   const double control_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_TRUE(play([&] { return command_of(secure_id); }, 5s)) << "the accepted task is turned";
+  EXPECT_TRUE(drone2.play([&] { return command_of(secure_id); }, 5s)) << "the accepted task is turned";
 
   // The intruders send tasks of a newer leader term (they would supersede the
   // secure one) for 2 s, one each per 0.1 s, paced by drone 2's own commands.
@@ -442,7 +359,7 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered
   const size_t status_before = statuses.samples().size(), commands_before = commands.samples().size();
   const auto window_end = std::chrono::steady_clock::now() + 2s;
   auto next_intrusion = std::chrono::steady_clock::now();
-  play(
+  drone2.play(
       [&] {
         if (std::chrono::steady_clock::now() >= next_intrusion) {
           plain_tasks.publish(task_for_drone2(++plain_id, 7));
@@ -456,8 +373,8 @@ TEST_F(Security, ParticipantsWithoutValidCredentialsGetNoObservationTaskAnswered
   // its status writer were live for everything sent before it).
   const uint64_t late_id = 1500;
   ASSERT_TRUE(secure_tasks.publish(task_for_drone2(late_id, 1)));
-  ASSERT_TRUE(play([&] { return status_of(late_id); }, 10s)) << "no TaskStatus for the late secure task\n"
-                                                                 << log_of(2);
+  ASSERT_TRUE(drone2.play([&] { return status_of(late_id); }, 10s)) << "no TaskStatus for the late secure task\n"
+                                                                    << log_of(2);
 
   size_t intruder_status = 0, intruder_commands = 0;
   for (const auto& s : statuses.samples()) intruder_status += s.task_id() >= 2000;

@@ -15,8 +15,9 @@
 
 #include <Eigen/Core>
 
-#include "swarmsight/common/angles.hpp"
 #include "container_test.hpp"
+#include "drone_player.hpp"
+#include "swarmsight/common/angles.hpp"
 
 namespace swarmsight {
 namespace {
@@ -26,84 +27,10 @@ using namespace std::chrono_literals;
 using runtime::ProcessGroup;
 using runtime::QosPreset;
 using Status = swarmsight_msgs::msg::TaskStatus;
+using testing::wall_now;
 namespace StatusC = swarmsight_msgs::msg::TaskStatus_Constants;
 
 const Eigen::Vector3d kObserverPos(2.0, 0.0, 1.0);  // drone 2, VIO = corrected (zero drift)
-
-double wall_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-std::vector<Eigen::Vector3d> sphere(const Eigen::Vector3d& c, double r, int n) {
-  // Fibonacci sphere: evenly spread directions, so the rays clear the space
-  // all around the sensor.
-  std::vector<Eigen::Vector3d> pts;
-  const double golden = kPi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n;
-    const double rho = std::sqrt(1.0 - z * z);
-    pts.push_back(c + r * Eigen::Vector3d(rho * std::cos(golden * i), rho * std::sin(golden * i), z));
-  }
-  return pts;
-}
-
-sensor_msgs::msg::PointCloud2 make_cloud(const std::vector<Eigen::Vector3d>& pts, double t) {
-  sensor_msgs::msg::PointCloud2 m;
-  m.header().stamp(runtime::to_msg_time(t));
-  m.header().frame_id("drone_2/odom");
-  m.height(1);
-  m.width(static_cast<uint32_t>(pts.size()));
-  const char* names[3] = {"x", "y", "z"};
-  for (uint32_t a = 0; a < 3; ++a) {
-    sensor_msgs::msg::PointField f;
-    f.name(names[a]);
-    f.offset(4 * a);
-    f.datatype(7);  // FLOAT32
-    f.count(1);
-    m.fields().push_back(f);
-  }
-  m.is_bigendian(false);
-  m.point_step(12);
-  m.row_step(12 * m.width());
-  m.data().resize(12 * pts.size());
-  for (size_t i = 0; i < pts.size(); ++i)
-    for (int a = 0; a < 3; ++a) {
-      const float v = static_cast<float>(pts[i][a]);
-      std::memcpy(m.data().data() + 12 * i + 4 * a, &v, 4);
-    }
-  m.is_dense(true);
-  return m;
-}
-
-nav_msgs::msg::Odometry make_odom(double t, double yaw) {
-  nav_msgs::msg::Odometry o;
-  o.header().stamp(runtime::to_msg_time(t));
-  o.header().frame_id("drone_2/odom");
-  o.child_frame_id("drone_2/base_link");
-  o.pose().pose().position().x(kObserverPos.x());
-  o.pose().pose().position().y(kObserverPos.y());
-  o.pose().pose().position().z(kObserverPos.z());
-  o.pose().pose().orientation().w(std::cos(yaw / 2));
-  o.pose().pose().orientation().z(std::sin(yaw / 2));
-  return o;
-}
-
-nav_msgs::msg::Path make_hover_path(double t) {
-  nav_msgs::msg::Path p;
-  p.header().stamp(runtime::to_msg_time(t));
-  p.header().frame_id("drone_2/odom");
-  for (int k = 0; k <= 25; ++k) {
-    geometry_msgs::msg::PoseStamped ps;
-    ps.header().stamp(runtime::to_msg_time(t + 0.2 * k));
-    ps.header().frame_id("drone_2/odom");
-    ps.pose().position().x(kObserverPos.x());
-    ps.pose().position().y(kObserverPos.y());
-    ps.pose().position().z(kObserverPos.z());
-    ps.pose().orientation().w(1.0);
-    p.poses().push_back(ps);
-  }
-  return p;
-}
 
 class PlannerComponents : public testing::ContainerTest {
  protected:
@@ -131,30 +58,11 @@ class PlannerComponents : public testing::ContainerTest {
     start_drone(2, write_config("observer.yaml", cfg));
   }
 
-  // Plays drone 2 until `done()` or the deadline: odometry every 20 ms with
-  // the yaw following the last yaw command, the cloud every 0.25 s (same
-  // stamp as an odometry sample: the mapper's sensor origin), the path every
-  // 0.1 s.
+  // Plays drone 2 until `done()` or the deadline (testing::DronePlayer: the
+  // yaw follows the yaw commands); the cloud and the path go out at once.
   bool play(const std::function<bool()>& done, std::chrono::milliseconds deadline) {
-    const auto end = std::chrono::steady_clock::now() + deadline;
-    double last_cloud = 0.0, last_path = 0.0;
-    while (std::chrono::steady_clock::now() < end) {
-      const double t = wall_now();
-      const auto cmds = commands_->samples();
-      if (!cmds.empty()) yaw_ = cmds.back().yaw();
-      odom_->publish(make_odom(t, yaw_));
-      if (t - last_cloud >= 0.25 && !cloud_points_.empty()) {
-        cloud_->publish(make_cloud(cloud_points_, t));
-        last_cloud = t;
-      }
-      if (t - last_path >= 0.1) {
-        path_->publish(make_hover_path(t));
-        last_path = t;
-      }
-      if (done()) return true;
-      std::this_thread::sleep_for(20ms);  // the sensor rate, not synchronisation
-    }
-    return done();
+    drone2_->restart_rates();
+    return drone2_->play(done, deadline);
   }
 
   void make_ports() {
@@ -163,23 +71,14 @@ class PlannerComponents : public testing::ContainerTest {
     statuses_ = std::make_unique<testing::Probe<Status>>(tp_, runtime::topics::kTaskStatus, QosPreset::kEvent);
     commands_ = std::make_unique<testing::Probe<swarmsight_msgs::msg::YawCommand>>(tp_, "/drone_2/yaw_command",
                                                                                    QosPreset::kCommand);
-    odom_ = std::make_unique<testing::Injector<nav_msgs::msg::Odometry>>(tp_, "/drone_2/vio/odometry",
-                                                                         QosPreset::kSensor);
-    cloud_ = std::make_unique<testing::Injector<sensor_msgs::msg::PointCloud2>>(tp_, "/drone_2/obstacles",
-                                                                                QosPreset::kSensor);
-    path_ = std::make_unique<testing::Injector<nav_msgs::msg::Path>>(tp_, "/drone_2/planned_path",
-                                                                     QosPreset::kSensor);
+    drone2_ = std::make_unique<testing::DronePlayer>(tp_, 2, kObserverPos, kPi / 2, *commands_);
   }
 
   testing::TestParticipant tp_;
   std::unique_ptr<testing::Probe<swarmsight_msgs::msg::ObservationTask>> tasks_;
   std::unique_ptr<testing::Probe<Status>> statuses_;
   std::unique_ptr<testing::Probe<swarmsight_msgs::msg::YawCommand>> commands_;
-  std::unique_ptr<testing::Injector<nav_msgs::msg::Odometry>> odom_;
-  std::unique_ptr<testing::Injector<sensor_msgs::msg::PointCloud2>> cloud_;
-  std::unique_ptr<testing::Injector<nav_msgs::msg::Path>> path_;
-  std::vector<Eigen::Vector3d> cloud_points_;
-  double yaw_ = kPi / 2;
+  std::unique_ptr<testing::DronePlayer> drone2_;
 };
 
 const Status* find_status(const std::vector<Status>& v, uint64_t task, uint8_t state) {
@@ -190,7 +89,7 @@ const Status* find_status(const std::vector<Status>& v, uint64_t task, uint8_t s
 
 TEST_F(PlannerComponents, LeaderPlansObserverTurnsHoldsAndReportsDone) {
   make_ports();
-  cloud_points_ = sphere(kObserverPos, 5.0, 3000);  // free space all around, obstacles 5 m away
+  drone2_->cloud = testing::fibonacci_sphere(kObserverPos, 5.0, 3000);  // free space all around, obstacles 5 m away
   start_observer();
   // The default 4 s cooldown: the return (~1.4 s) ends before the next task
   // (one could be accepted while returning).
@@ -276,10 +175,10 @@ TEST_F(PlannerComponents, LeaderPlansObserverTurnsHoldsAndReportsDone) {
 
 TEST_F(PlannerComponents, WallHidingTheTargetIsRejectedAndThePlannerFreesBothDrones) {
   make_ports();
-  cloud_points_ = sphere(kObserverPos, 5.0, 3000);
+  drone2_->cloud = testing::fibonacci_sphere(kObserverPos, 5.0, 3000);
   // A wall at x = 1 m between the observer (x = 2) and the target (x = 0).
   for (double y = -1.5; y <= 1.5; y += 0.05)
-    for (double z = 0.0; z <= 2.0; z += 0.05) cloud_points_.emplace_back(1.0, y, z);
+    for (double z = 0.0; z <= 2.0; z += 0.05) drone2_->cloud.emplace_back(1.0, y, z);
   start_observer();
   start_leader();
 
