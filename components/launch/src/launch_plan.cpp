@@ -25,6 +25,20 @@ YAML::Node dds_section(const LaunchOptions& o, int seed_offset = 0) {
   return d;
 }
 
+/// A container that is not a drone (simulator, cameras, tools): never leads,
+/// publishes no status, has its own loss sequence (`seed_offset`).
+YAML::Node support_container(const LaunchOptions& o, bool use_sim_time, const char* role, int seed_offset) {
+  YAML::Node root;
+  root["container"]["log_level"] = "info";
+  root["container"]["use_sim_time"] = use_sim_time;
+  root["container"]["leader"] = "off";
+  root["container"]["can_lead"] = false;
+  root["container"]["status_period_s"] = 0.0;
+  root["container"]["role"] = role;
+  root["dds"] = dds_section(o, seed_offset);
+  return root;
+}
+
 YAML::Node component(const std::string& name, const YAML::Node& params, const sim::Scenario& s,
                      bool dedicated_thread = false) {
   YAML::Node c;
@@ -56,14 +70,7 @@ sim::Scenario load_effective_scenario(const LaunchOptions& o) {
 YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o,
                                 const std::string& result_path) {
   check_mode(mode);
-  YAML::Node root;
-  root["container"]["log_level"] = "info";
-  root["container"]["use_sim_time"] = false;  // the simulator is the clock
-  root["container"]["leader"] = "off";
-  root["container"]["can_lead"] = false;
-  root["container"]["status_period_s"] = 0.0;
-  root["container"]["role"] = "sim";
-  root["dds"] = dds_section(o, kSimLossSeedOffset);
+  YAML::Node root = support_container(o, false, "sim", kSimLossSeedOffset);  // system clock: the simulator is the clock
   YAML::Node p;
   p["scenario"] = o.scenario_path;
   p["seed"] = o.seed;
@@ -86,17 +93,10 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
 std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
   check_mode(mode);
   if (o.perception != "rendered" || mode == "vio") return std::nullopt;
-  YAML::Node root;
-  root["container"]["log_level"] = "info";
   // camera_sim renders at rate_hz of its container's clock: sim time, so the
   // frame rate in sim time does not depend on --speed (the world_sim
   // container cannot follow /clock: it publishes it).
-  root["container"]["use_sim_time"] = true;
-  root["container"]["leader"] = "off";
-  root["container"]["can_lead"] = false;
-  root["container"]["status_period_s"] = 0.0;
-  root["container"]["role"] = "sim";
-  root["dds"] = dds_section(o, 2 * kSimLossSeedOffset);
+  YAML::Node root = support_container(o, true, "sim", 2 * kSimLossSeedOffset);
   for (int i = 0; i < s.drones(); ++i) {
     YAML::Node c;
     c["drone"] = i;
@@ -117,15 +117,8 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
 std::optional<YAML::Node> viz_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
   check_mode(mode);
   if (!o.viz) return std::nullopt;
-  YAML::Node root;
-  root["container"]["log_level"] = "info";
   // Sim time: viz_bridge ages the drones' states (stamped in sim time) on its clock.
-  root["container"]["use_sim_time"] = true;
-  root["container"]["leader"] = "off";
-  root["container"]["can_lead"] = false;
-  root["container"]["status_period_s"] = 0.0;
-  root["container"]["role"] = "tool";
-  root["dds"] = dds_section(o, 3 * kSimLossSeedOffset);
+  YAML::Node root = support_container(o, true, "tool", 3 * kSimLossSeedOffset);
   root["components"].push_back(component("viz_bridge", YAML::Node(YAML::NodeType::Map), s));
   return root;
 }
