@@ -4,7 +4,15 @@ namespace swarmsight::estimation {
 
 PoseInsertOutcome SwarmPoseHistory::insert(DroneId id, const PoseSample& s) {
   auto it = histories_.find(id);
-  if (it == histories_.end()) it = histories_.emplace(id, PoseHistory(params_)).first;
+  if (it == histories_.end()) {
+    // A drone's first sample creates its history only if it is accepted: an
+    // empty history would make frames that need the drone wait for it as if
+    // it were merely late, instead of counting it unknown at once.
+    PoseHistory h(params_);
+    const PoseInsertOutcome r = h.insert(s);
+    if (r == PoseInsertOutcome::kInserted || r == PoseInsertOutcome::kReplaced) histories_.emplace(id, std::move(h));
+    return r;
+  }
   return it->second.insert(s);
 }
 

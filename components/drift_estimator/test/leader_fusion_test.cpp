@@ -214,10 +214,9 @@ TEST_F(LeaderFusionTest, NaNStateIsCountedInvalidAndKeptOut) {
   EXPECT_FALSE(sut.on_state(s, &filter, r));
 
   EXPECT_EQ(count(r, "invalid_state"), 3u);
-  // (The zero quaternion leaves an empty history behind: SwarmPoseHistory
-  // creates it before the sample is refused.)
-  const PoseHistory* h = sut.poses().history(1);
-  EXPECT_TRUE(h == nullptr || !h->newest());
+  // No history is left behind: a frame needing drone 1 counts it unknown at
+  // once instead of waiting detection_wait_s for it.
+  EXPECT_EQ(sut.poses().history(1), nullptr);
   EXPECT_FALSE(filter.has_drone(1));
 }
 
