@@ -23,6 +23,10 @@ components:
   # VIO odometry, /sim/ground_truth, geometric /swarm/detections and (active)
   # planned paths and obstacle clouds; flies the drones on their corrected
   # odometry and yaw commands; writes the mode's result JSON at the end.
+  # World time 0 waits for a pre-flight: the clock runs and the drones hover
+  # until /swarm/status shows an operational swarm (leader agreed, filter
+  # full, topics matched; `wait_for_swarm`, `start_timeout_s` 60 s of wall
+  # time; docs/simulation.md).
   # With --perception rendered one camera_sim per drone is added here.
   - component: world_sim
     dedicated_thread: true
