@@ -192,9 +192,20 @@ TEST_F(Security, SecureContainersExchangeStatesAndFuseASecureDetection) {
       20s))
       << logs();
   ASSERT_TRUE(testing::wait_until([&] { return inject.matched() > 0; }, 20s)) << logs();
-  double t1 = 0.0;
-  for (const auto& s : states.samples())
-    if (s.drone_id() == 1) t1 = runtime::from_msg_time(s.header().stamp());
+  auto newest_of_drone1 = [&] {
+    double t = 0.0;
+    for (const auto& s : states.samples())
+      if (s.drone_id() == 1) t = runtime::from_msg_time(s.header().stamp());
+    return t;
+  };
+  // The leader's pose history of drone 1 starts at the first state it got,
+  // just before the drift above showed drone 1 (the containers' secure
+  // discovery can end a second after the test's): an image time 0.1 s before
+  // the newest state the test holds may be older than that (dropped too_old).
+  // 0.2 s more of drone 1's states put it inside the history.
+  const double t_in_filter = newest_of_drone1();
+  ASSERT_TRUE(testing::wait_until([&] { return newest_of_drone1() >= t_in_filter + 0.2; }, 5s)) << logs();
+  const double t1 = newest_of_drone1();
   ASSERT_TRUE(inject.publish(detection(t1 - 0.1, 1)));
   EXPECT_TRUE(status.wait_for([](const auto& v) { return updates_applied(v) == 1; }, 10s))
       << "the secure detection must be fused\n"
