@@ -7,7 +7,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <fstream>
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -32,18 +31,6 @@ class FirstState : public dds::DataReaderListener {
   std::atomic<int> last_id{-1};
 };
 
-double rss_mib(pid_t pid) {
-  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
-  std::string k;
-  while (f >> k)
-    if (k == "VmRSS:") {
-      double kb = 0;
-      f >> kb;
-      return kb / 1024.0;
-    }
-  return 0.0;
-}
-
 void BM_ContainerStartup(benchmark::State& state) {
   const int domain = 20 + static_cast<int>(getpid() % 200);
   setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
@@ -57,7 +44,7 @@ void BM_ContainerStartup(benchmark::State& state) {
                                         runtime::reader_qos(runtime::QosPreset::kState), &listener);
   const std::string exe = std::string(SWARMSIGHT_BINARY_DIR) + "/bin/swarmsight";
   const std::string config = std::string(SWARMSIGHT_SOURCE_DIR) + "/config/containers/heartbeat.yaml";
-  double rss = 0, stop_ms = 0;
+  double rss = 0, anon = 0, stop_ms = 0;
   int id = 100;
   for (auto _ : state) {
     ++id;
@@ -71,7 +58,8 @@ void BM_ContainerStartup(benchmark::State& state) {
     state.PauseTiming();
     // Let it settle (discovery done, buffers allocated) before reading its memory.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    rss = rss_mib(g.children()[0].pid);
+    rss = runtime::resident_mib(g.children()[0].pid);
+    anon = runtime::resident_mib(g.children()[0].pid, "RssAnon:");
     const auto s0 = std::chrono::steady_clock::now();
     g.signal(0, SIGTERM);
     g.wait_all(std::chrono::seconds(5));
@@ -79,6 +67,7 @@ void BM_ContainerStartup(benchmark::State& state) {
     state.ResumeTiming();
   }
   state.counters["rss_MiB"] = rss;
+  state.counters["anon_MiB"] = anon;  // without the shared libraries' (clean, shared) file pages
   state.counters["stop_ms"] = stop_ms;
   reader->set_listener(nullptr);
   sub->delete_datareader(reader);

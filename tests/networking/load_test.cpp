@@ -65,7 +65,7 @@ TEST_F(Load, HundredDronesAtTwentyHertzIntoOneContainer) {
   // Warm-up phase (pose histories fill to their capacity, buffers reach their size).
   const auto t_steady = t_world + std::chrono::milliseconds(static_cast<int>(kWarmupS * 1000));
   wait_until([&] { return Clock::now() >= t_steady; }, std::chrono::milliseconds(static_cast<int>(kWarmupS * 1000)));
-  const double rss0 = vm_rss_mib(pid);
+  const double rss0 = runtime::resident_mib(pid);
   const uint64_t sent0 = world_->states_sent();
   auto monitor_total = [&](const char* what) {
     uint64_t s = 0;
@@ -86,7 +86,7 @@ TEST_F(Load, HundredDronesAtTwentyHertzIntoOneContainer) {
   const auto t_end = Clock::now() + std::chrono::milliseconds(static_cast<int>(kSteadyS * 1000));
   wait_until(
       [&] {
-        rss.push_back(vm_rss_mib(pid));
+        rss.push_back(runtime::resident_mib(pid));
         if (const auto d = snapshot_state()) {
           newest_lag = wall_now() - runtime::from_msg_time(d->header().stamp());
           worst_lag = std::max(worst_lag, newest_lag);
@@ -94,7 +94,7 @@ TEST_F(Load, HundredDronesAtTwentyHertzIntoOneContainer) {
         return Clock::now() >= t_end;
       },
       std::chrono::milliseconds(static_cast<int>(kSteadyS * 1000) + 5000), 500ms);
-  const double rss1 = vm_rss_mib(pid);
+  const double rss1 = runtime::resident_mib(pid);
   const uint64_t sent = world_->states_sent() - sent0;
   // Status is sampled every 0.5 s: let the last one arrive before reading.
   const uint64_t recv_target = monitor_total("received");

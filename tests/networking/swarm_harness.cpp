@@ -225,16 +225,4 @@ std::optional<LeaderState> newest_leader(const std::vector<Recorder<LeaderState>
   return best;
 }
 
-double vm_rss_mib(pid_t pid) {
-  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
-  std::string k;
-  while (f >> k)
-    if (k == "VmRSS:") {
-      double kb = 0;
-      f >> kb;
-      return kb / 1024.0;
-    }
-  return 0.0;
-}
-
 }  // namespace swarmsight::testing::net

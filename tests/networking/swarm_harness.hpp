@@ -193,6 +193,5 @@ std::string swarm_config(double loss_percent = 0.0, int loss_seed = 1, const std
 /// Leader with the highest term among the samples (nullopt if none).
 std::optional<LeaderState> newest_leader(const std::vector<Recorder<LeaderState>::Sample>& v);
 
-double vm_rss_mib(pid_t pid);
 
 }  // namespace swarmsight::testing::net

@@ -124,6 +124,18 @@ void ProcessGroup::stop_all(std::chrono::steady_clock::duration grace) {
   }
 }
 
+double resident_mib(pid_t pid, const char* field) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string k;
+  while (f >> k)
+    if (k == field) {
+      double kb = 0;
+      f >> kb;
+      return kb / 1024.0;
+    }
+  return 0.0;
+}
+
 std::string describe_end(const ProcessGroup::Child& c) {
   if (c.running) return "running";
   if (c.term_signal) return std::string("killed by signal ") + std::to_string(c.term_signal) + " (" + strsignal(c.term_signal) + ")";

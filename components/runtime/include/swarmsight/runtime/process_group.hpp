@@ -51,6 +51,12 @@ class ProcessGroup {
 /// Human-readable end of a child: "exit 0", "exit 3", "killed by SIGKILL".
 std::string describe_end(const ProcessGroup::Child& c);
 
+/// Resident memory of process `pid` [MiB]: the `field` of /proc/<pid>/status
+/// ("VmRSS:" all resident pages, "RssAnon:" heap and pools only, without the
+/// shared libraries' file pages); 0 if the process is gone or the field is
+/// missing. Load tests and benchmarks watch it for growth.
+double resident_mib(pid_t pid, const char* field = "VmRSS:");
+
 /// Removes Fast DDS shared-memory files (/dev/shm/fastrtps_*, fast_datasharing_*) whose owning
 /// processes are gone. Returns the number removed. Used by launchers and tests
 /// after their children ended.
