@@ -43,7 +43,10 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
   lossy.loss_percent = loss;
   lossy.loss_seed = 1007;
   start_swarm(4, swarm_config(loss, 7, "", "  - component: swarm_monitor\n"), lossy);
-  const auto leader = wait_leader(4, 20s);
+  // Discovery at 50% takes 10 to 40 s: each lost endpoint-discovery datagram
+  // costs Fast DDS's fixed 1 s builtin heartbeat (docs/networking.md).
+  const auto discovery = loss >= 50 ? 45s : 20s;
+  const auto leader = wait_leader(4, discovery);
   ASSERT_TRUE(leader) << "no leader with 4 members at " << loss << "% loss";
   const uint32_t L = leader->leader_id();
   start_world(7, /*frames=*/false, /*on_observer=*/true);
@@ -57,7 +60,7 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
           if (status_->get(id, "localization_corrector", "drifts_accepted") == 0) return false;
         return drift_->count() > 0;
       },
-      25s))
+      discovery + 5s))
       << "not every drone receives drift estimates at " << loss << "% loss: accepted "
       << status_->get(1, "localization_corrector", "drifts_accepted") << "/"
       << status_->get(2, "localization_corrector", "drifts_accepted") << "/"
@@ -139,7 +142,7 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
 }
 
 // Short: 10 and 30% (each ~10-20 s); stress: 0 (the reference), 10, 30, 50%.
-// 50% is stress-only: endpoint discovery alone can take 15 s there.
+// 50% is stress-only: endpoint discovery alone takes 10-40 s there.
 #if NET_STRESS
 INSTANTIATE_TEST_SUITE_P(Percent, Loss, ::testing::Values(0, 10, 30, 50),
 #else
