@@ -206,7 +206,8 @@ TEST_F(WorldSimComponent, HoversUntilTheSwarmIsOperationalThenFlies) {
   // Stamps are clock times: detections only from the flight, VIO increasing across the start.
   const auto d = det_a.samples();
   ASSERT_GT(d.size(), 60u);
-  EXPECT_GE(runtime::from_msg_time(d.front().header().stamp()), t0);
+  // (Stamps travel with ns resolution: t0 itself may come back 1e-15 s lower.)
+  EXPECT_GE(runtime::from_msg_time(d.front().header().stamp()), t0 - 1e-6);
   const auto v = vio1.samples();
   for (size_t i = 1; i < v.size(); ++i)
     ASSERT_GT(runtime::from_msg_time(v[i].header().stamp()), runtime::from_msg_time(v[i - 1].header().stamp()));
