@@ -49,6 +49,13 @@ if(SWARMSIGHT_WITH_DDS)
   find_program(FASTDDSGEN fastddsgen REQUIRED)
 endif()
 
+# Install layout: the container finds components in <dir of swarmsight>/../lib/swarmsight,
+# so the libraries go to <prefix>/lib (not Debian's multiarch libdir).
+include(GNUInstallDirs)
+set(SWARMSIGHT_INSTALL_LIBDIR lib)
+set(SWARMSIGHT_INSTALL_COMPONENTDIR lib/swarmsight)
+set(SWARMSIGHT_INSTALL_CMAKEDIR lib/cmake/swarmsight)
+
 include(cmake/swarmsight.cmake)
 
 if(SWARMSIGHT_BUILD_TESTS)
@@ -69,6 +76,9 @@ if(SWARMSIGHT_BUILD_BENCH)
 endif()
 if(SWARMSIGHT_WITH_DDS)
   add_subdirectory(bridge)
+endif()
+add_subdirectory(apps)
+if(SWARMSIGHT_WITH_DDS)
   if(SWARMSIGHT_BUILD_TESTS)
     add_subdirectory(tests)
   endif()
@@ -79,4 +89,10 @@ endif()
 swarmsight_finalize_cli()
 if(SWARMSIGHT_BUILD_BENCH)
   swarmsight_finalize_bench()
+endif()
+
+# `cmake --install build --prefix P`, the CMake package find_package(swarmsight)
+# and the .deb (cpack -G DEB): cmake/install.cmake, docs/sdk.md.
+if(SWARMSIGHT_WITH_DDS)
+  include(cmake/install.cmake)
 endif()

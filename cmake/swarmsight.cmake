@@ -9,9 +9,9 @@ function(swarmsight_add_library)
   add_library(${A_NAME} STATIC ${A_SOURCES})
   target_link_libraries(${A_NAME} PUBLIC ${A_LIBS})
   if(A_INCLUDE_DIRS)
-    target_include_directories(${A_NAME} PUBLIC ${A_INCLUDE_DIRS})
+    target_include_directories(${A_NAME} PUBLIC $<BUILD_INTERFACE:${A_INCLUDE_DIRS}>)
   else()
-    target_include_directories(${A_NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_include_directories(${A_NAME} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   endif()
 endfunction()
 
@@ -26,13 +26,17 @@ function(swarmsight_add_component)
   set_target_properties(${target} PROPERTIES
     OUTPUT_NAME swarmsight_${A_NAME}
     PREFIX "lib"
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/swarmsight)
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/swarmsight
+    # Installed next to the other components in <prefix>/lib/swarmsight; the
+    # runtime and message libraries are one folder up.
+    INSTALL_RPATH "$ORIGIN/..")
+  install(TARGETS ${target} LIBRARY DESTINATION ${SWARMSIGHT_INSTALL_COMPONENTDIR} COMPONENT runtime)
   set_property(GLOBAL APPEND PROPERTY SWARMSIGHT_COMPONENT_TARGETS ${target})
 endfunction()
 
 # swarmsight_add_command(NAME <subcommand> SOURCES ... [LIBS ...])
 # Adds a `swarmsight <subcommand>`; the sources register it with
-# SWARMSIGHT_REGISTER_COMMAND (components/common/include/swarmsight/common/cli.hpp).
+# SWARMSIGHT_REGISTER_COMMAND (apps/main/include/swarmsight/apps/cli.hpp).
 function(swarmsight_add_command)
   cmake_parse_arguments(A "" "NAME" "SOURCES;LIBS" ${ARGN})
   set(target swarmsight_cmd_${A_NAME})
@@ -84,7 +88,7 @@ endfunction()
 
 function(swarmsight_finalize_cli)
   get_property(cmds GLOBAL PROPERTY SWARMSIGHT_COMMAND_TARGETS)
-  add_executable(swarmsight ${PROJECT_SOURCE_DIR}/components/common/src/cli_main.cpp)
+  add_executable(swarmsight ${PROJECT_SOURCE_DIR}/apps/main/src/cli_main.cpp)
   target_link_libraries(swarmsight PRIVATE swarmsight_cli_api)
   target_compile_definitions(swarmsight PRIVATE SWARMSIGHT_VERSION="${PROJECT_VERSION}")
   foreach(c ${cmds})
@@ -96,6 +100,8 @@ function(swarmsight_finalize_cli)
   if(comps)
     add_dependencies(swarmsight ${comps})
   endif()
+  set_target_properties(swarmsight PROPERTIES INSTALL_RPATH "$ORIGIN/../${SWARMSIGHT_INSTALL_LIBDIR}")
+  install(TARGETS swarmsight RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 endfunction()
 
 function(swarmsight_finalize_bench)

@@ -59,7 +59,10 @@ file(GENERATE OUTPUT ${traits} CONTENT "${traits_text}")
 # One shared library: the container and every component .so must share a single
 # copy of the type support.
 add_library(swarmsight_msgs SHARED ${gen_sources})
-target_include_directories(swarmsight_msgs PUBLIC ${gen_root})
+target_include_directories(swarmsight_msgs PUBLIC $<BUILD_INTERFACE:${gen_root}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/swarmsight/gen>)
+set_target_properties(swarmsight_msgs PROPERTIES EXPORT_NAME msgs)
+set(SWARMSIGHT_IDL_GEN_DIR ${gen_root} CACHE INTERNAL "generated message headers")
 target_link_libraries(swarmsight_msgs PUBLIC fastrtps fastcdr)
 # Generated code is not ours to warn about.
 target_compile_options(swarmsight_msgs PRIVATE -w)

@@ -11,7 +11,9 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
-bash scripts/setup.sh
+# Only what the flight needs (the executable and the component libraries); the
+# test command builds the rest.
+bash scripts/setup.sh swarmsight
 ./build/bin/swarmsight launch config/scenarios/line4.yaml --mode all --seed 1 --out out/line4 "$@"
 echo
 cat out/line4/summary.md 2>/dev/null || true

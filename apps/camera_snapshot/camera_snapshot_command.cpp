@@ -13,7 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/perception/camera_renderer.hpp"
 #include "swarmsight/perception/classical_box_detector.hpp"
 #include "swarmsight/perception/drone_detector.hpp"

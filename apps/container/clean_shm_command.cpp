@@ -3,7 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 
 namespace {

@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/runtime/container.hpp"
 #include "swarmsight/runtime/registry.hpp"

@@ -8,7 +8,7 @@
 
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/bag/bag_replay.hpp"
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/common/params.hpp"
 
 namespace swarmsight::bag {

@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "swarmsight/bag/recorder.hpp"
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 
 namespace swarmsight::bag {
 namespace {

@@ -9,7 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/estimation/replay.hpp"
 
 namespace {

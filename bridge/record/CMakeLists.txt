@@ -14,14 +14,11 @@ set_target_properties(swarmsight_bag PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The DDS recorder and the filter replay of a bag.
 add_library(swarmsight_recorder STATIC src/recorder.cpp src/bag_replay.cpp)
-target_include_directories(swarmsight_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  # drift_estimator_params.hpp: the replay loads the live component's parameter list.
-  PRIVATE ${PROJECT_SOURCE_DIR}/components/drift_estimator)
-target_link_libraries(swarmsight_recorder PUBLIC swarmsight_bag swarmsight_runtime swarmsight_drift_filter
+target_include_directories(swarmsight_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# swarmsight_estimation_msg: the live component's parameter list and message
+# conversions, so the replay fuses exactly as the leader does.
+target_link_libraries(swarmsight_recorder PUBLIC swarmsight_bag swarmsight_runtime swarmsight_estimation_msg
   nlohmann_json::nlohmann_json)
-
-swarmsight_add_command(NAME record SOURCES cli/record_command.cpp LIBS swarmsight_recorder)
-swarmsight_add_command(NAME bag SOURCES cli/bag_command.cpp LIBS swarmsight_recorder)
 
 # test support: sqlite_rows.hpp and the synthetic flight (tests/support).
 swarmsight_add_gtest(NAME bag_test SOURCES test/bag_test.cpp LIBS swarmsight_recorder swarmsight_test_support)

@@ -1,9 +1,8 @@
-# viz bridge (issue 8): swarm states, drift covariances and observation tasks as
-# visualization_msgs/MarkerArray on /swarm/markers for rviz2 / Foxglove.
-add_library(swarmsight_viz_markers STATIC marker_builder.cpp)
-target_include_directories(swarmsight_viz_markers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(swarmsight_viz_markers PUBLIC swarmsight_msgs swarmsight_common Eigen3::Eigen)
-set_target_properties(swarmsight_viz_markers PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# viz bridge (namespace swarmsight::viz): swarm states, drift covariances and
+# observation tasks as visualization_msgs/MarkerArray on /swarm/markers for
+# rviz2 / Foxglove. The marker builder is pure (types from swarmsight_msgs).
+swarmsight_add_library(NAME swarmsight_viz_markers SOURCES src/marker_builder.cpp
+  LIBS swarmsight_msgs swarmsight_common Eigen3::Eigen)
 swarmsight_add_gtest(NAME viz_markers_test SOURCES test/marker_builder_test.cpp LIBS swarmsight_viz_markers)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()

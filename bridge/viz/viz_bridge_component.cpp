@@ -13,7 +13,7 @@
 // reliable). Markers are described in marker_builder.hpp; the corrected
 // odometry with covariance per drone is the localization_corrector's
 // /drone_<id>/odometry, not repeated here.
-#include "marker_builder.hpp"
+#include "swarmsight/viz/marker_builder.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {

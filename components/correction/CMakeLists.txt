@@ -1,6 +1,6 @@
-add_library(swarmsight_corrector STATIC corrector.cpp)
-target_include_directories(swarmsight_corrector PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(swarmsight_corrector PUBLIC Eigen3::Eigen)
+# Localization correction (namespace swarmsight::correction): VIO + drift ->
+# corrected odometry, and the localization_corrector component.
+swarmsight_add_library(NAME swarmsight_corrector SOURCES src/corrector.cpp LIBS Eigen3::Eigen)
 swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp LIBS swarmsight_corrector)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()

@@ -13,22 +13,15 @@
 // drift estimate the VIO is passed through (d̂ = 0) and counted.
 #include <cmath>
 
-#include "corrector.hpp"
+#include "swarmsight/correction/corrector.hpp"
+#include "swarmsight/correction/localization_corrector_params.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
 
 using namespace swarmsight::runtime;
 
-struct LocalizationCorrectorParams {
-  double max_rate_hz = 50.0;  ///< [Hz] corrected odometry rate cap (0 = every VIO sample)
-
-  template <class V>
-  void visit(V& v) {
-    v("max_rate_hz", max_rate_hz, "Hz", "corrected odometry rate cap (0 = every VIO sample)",
-      params::range(0, 1000));
-  }
-};
+using correction::LocalizationCorrectorParams;  // include/swarmsight/correction/localization_corrector_params.hpp
 
 class LocalizationCorrector : public Component {
  public:

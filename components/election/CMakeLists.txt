@@ -1,5 +1,6 @@
-add_library(swarmsight_election STATIC election.cpp)
-target_include_directories(swarmsight_election PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Leader election (namespace swarmsight::election): the pure rule over the
+# discovered candidates, and the leader_election component.
+swarmsight_add_library(NAME swarmsight_election SOURCES src/election.cpp LIBS swarmsight_common)
 swarmsight_add_gtest(NAME election_test SOURCES test/election_test.cpp LIBS swarmsight_election)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()

@@ -11,25 +11,15 @@
 //
 // On a change it calls the container's set_leader(leader, term), which
 // activates or deactivates every leader-only component of this container.
-#include "election.hpp"
+#include "swarmsight/election/election.hpp"
+#include "swarmsight/election/leader_election_params.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
 
 using namespace swarmsight::runtime;
 
-struct LeaderElectionParams {
-  double startup_grace_s = 1.0;    ///< [s] discovery time before a drone may take over at start
-  double announce_period_s = 0.5;  ///< [s] LeaderState period while leader
-  double evaluate_period_s = 0.05; ///< [s] how often the rule is applied
-
-  template <class V>
-  void visit(V& v) {
-    v("startup_grace_s", startup_grace_s, "s", "discovery time before taking over at start", params::range(0, 60));
-    v("announce_period_s", announce_period_s, "s", "LeaderState period while leader", params::range(0.01, 60));
-    v("evaluate_period_s", evaluate_period_s, "s", "how often the rule is applied", params::range(0.005, 10));
-  }
-};
+using election::LeaderElectionParams;  // include/swarmsight/election/leader_election_params.hpp
 
 class LeaderElection : public Component {
  public:

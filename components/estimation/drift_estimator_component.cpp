@@ -43,9 +43,9 @@
 #include <sstream>
 #include <utility>
 
-#include "drift_estimator_params.hpp"
-#include "fusion_msg.hpp"
-#include "snapshot_msg.hpp"
+#include "swarmsight/estimation/drift_estimator_params.hpp"
+#include "swarmsight/estimation/fusion_msg.hpp"
+#include "swarmsight/estimation/snapshot_msg.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/shared_filter.hpp"
 #include "swarmsight/runtime/registry.hpp"

@@ -33,7 +33,7 @@
 #include <Eigen/Geometry>
 
 #include "swarmsight/common/angles.hpp"
-#include "swarmsight/execution/executor_component_params.hpp"
+#include "swarmsight/execution/observation_executor_params.hpp"
 #include "swarmsight/execution/observation_executor.hpp"
 #include "swarmsight/mapping/shared_known_map.hpp"
 #include "swarmsight/runtime/registry.hpp"
@@ -44,16 +44,7 @@ using namespace swarmsight::runtime;
 namespace ex = swarmsight::execution;
 namespace pl = swarmsight::planning;
 
-struct ObservationExecutorParams {
-  ex::ExecutorParams executor;       ///< the state machine and checks
-  ex::ExecutorComponentParams glue;  ///< rates, path and odometry ages
-
-  template <class V>
-  void visit(V& v) {
-    executor.visit(v);
-    glue.visit(v);
-  }
-};
+using execution::ObservationExecutorParams;  // include/swarmsight/execution/observation_executor_params.hpp
 
 class ObservationExecutorComponent : public Component {
  public:

@@ -43,7 +43,7 @@
 #include <octomap/OcTree.h>
 
 #include "swarmsight/mapping/cloud_decode.hpp"
-#include "swarmsight/mapping/mapper_component_params.hpp"
+#include "swarmsight/mapping/local_mapper_params.hpp"
 #include "swarmsight/mapping/pose_history.hpp"
 #include "swarmsight/mapping/shared_known_map.hpp"
 #include "swarmsight/perception/camera_model.hpp"
@@ -54,17 +54,7 @@ namespace swarmsight::components {
 
 using namespace swarmsight::runtime;
 
-struct LocalMapperParams {
-  mapping::KnownMapParams map;        ///< the octree and the depth insert
-  mapping::MapperComponentParams glue;  ///< inputs, sensor poses, masking
-
-  template <class V>
-  void visit(V& v) {
-    map.visit(v);
-    glue.visit(v);
-  }
-  void check(params::Validator& v) const { map.check(v); }
-};
+using mapping::LocalMapperParams;  // include/swarmsight/mapping/local_mapper_params.hpp
 
 class LocalMapper : public Component {
  public:

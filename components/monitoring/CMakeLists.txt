@@ -1,6 +1,7 @@
-add_library(swarmsight_swarm_monitor_core STATIC swarm_monitor.cpp)
-target_include_directories(swarmsight_swarm_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-swarmsight_add_gtest(NAME swarm_monitor_test SOURCES swarm_monitor_test.cpp LIBS swarmsight_swarm_monitor_core)
+# Monitoring (namespace swarmsight::monitoring): what a drone hears of the
+# swarm, and the swarm_monitor component (bring-up, tools).
+swarmsight_add_library(NAME swarmsight_swarm_monitor_core SOURCES src/swarm_monitor.cpp LIBS swarmsight_common)
+swarmsight_add_gtest(NAME swarm_monitor_test SOURCES test/swarm_monitor_test.cpp LIBS swarmsight_swarm_monitor_core)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()

@@ -10,29 +10,15 @@
 // /swarm/status) is what the foundation demo shows per drone.
 #include <cmath>
 
-#include "swarm_monitor.hpp"
+#include "swarmsight/monitoring/swarm_monitor.hpp"
+#include "swarmsight/monitoring/swarm_monitor_params.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
 
 using namespace swarmsight::runtime;
 
-struct SwarmMonitorParams {
-  std::vector<int> expected_drones;  ///< ids that should be heard; empty = any
-  bool include_self = false;         ///< also count this drone's own states
-  double dead_after_s = 1.5;         ///< [s] silence after which a peer is lost
-  double max_age_s = 2.0;            ///< [s] states older than this are stale
-  double report_period_s = 0.0;      ///< [s] log the summary this often; 0 = only at shutdown
-
-  template <class V>
-  void visit(V& v) {
-    v("expected_drones", expected_drones, "", "ids that should be heard (empty = any)", params::range(0, 1e9));
-    v("include_self", include_self, "", "count this drone's own states");
-    v("dead_after_s", dead_after_s, "s", "silence after which a peer is lost", params::positive());
-    v("max_age_s", max_age_s, "s", "states older than this are stale", params::positive());
-    v("report_period_s", report_period_s, "s", "summary log period (0 = off)", params::non_negative());
-  }
-};
+using monitoring::SwarmMonitorParams;  // include/swarmsight/monitoring/swarm_monitor_params.hpp
 
 class SwarmMonitorComponent : public Component {
  public:

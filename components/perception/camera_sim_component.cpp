@@ -34,7 +34,7 @@
 #include <cstdio>
 
 #include "swarmsight/perception/camera_renderer.hpp"
-#include "swarmsight/perception/camera_sim_component_params.hpp"
+#include "swarmsight/perception/camera_sim_params.hpp"
 #include "swarmsight/perception/scenario_scene.hpp"
 #include "swarmsight/perception/truth_table.hpp"
 #include "swarmsight/runtime/registry.hpp"

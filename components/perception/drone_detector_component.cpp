@@ -38,7 +38,7 @@
 
 #include "swarmsight/perception/association.hpp"
 #include "swarmsight/perception/drone_detector.hpp"
-#include "swarmsight/perception/drone_detector_component_params.hpp"
+#include "swarmsight/perception/drone_detector_params.hpp"
 #include "swarmsight/perception/image_view.hpp"
 #include "swarmsight/perception/stamp_buffer.hpp"
 #include "swarmsight/runtime/registry.hpp"

@@ -21,7 +21,7 @@
 #include <cmath>
 
 #include "swarmsight/estimation/shared_filter.hpp"
-#include "swarmsight/planning/planner_component_params.hpp"
+#include "swarmsight/planning/yaw_planner_params.hpp"
 #include "swarmsight/planning/yaw_planner.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
@@ -30,16 +30,7 @@ namespace swarmsight::components {
 using namespace swarmsight::runtime;
 namespace pl = swarmsight::planning;
 
-struct YawPlannerComponentParams {
-  pl::PlannerParams planner;         ///< the planner
-  pl::PlannerComponentParams glue;   ///< period, state age
-
-  template <class V>
-  void visit(V& v) {
-    planner.visit(v);
-    glue.visit(v);
-  }
-};
+using planning::YawPlannerComponentParams;  // include/swarmsight/planning/yaw_planner_params.hpp
 
 class YawPlannerComponent : public Component {
  public:

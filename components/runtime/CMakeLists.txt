@@ -19,15 +19,13 @@ add_library(swarmsight_runtime SHARED
   src/registry.cpp
   src/ros_discovery.cpp
   src/topics.cpp)
-target_include_directories(swarmsight_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(swarmsight_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(swarmsight_runtime PUBLIC swarmsight_msgs swarmsight_common fastrtps fastcdr
   spdlog::spdlog yaml-cpp Threads::Threads ${CMAKE_DL_LIBS})
 # Components find the runtime and message libraries next to the executable.
-set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN")
-
-swarmsight_add_command(NAME container SOURCES cli/container_command.cpp LIBS swarmsight_runtime)
-swarmsight_add_command(NAME swarm SOURCES cli/swarm_command.cpp LIBS swarmsight_runtime)
-swarmsight_add_command(NAME clean_shm SOURCES cli/clean_shm_command.cpp LIBS swarmsight_runtime)
+set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN"
+  EXPORT_NAME runtime)
 
 swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp

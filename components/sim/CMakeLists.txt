@@ -1,6 +1,7 @@
-# World simulator core (pure, no DDS): forest, scenarios, kinematics, VIO drift
-# model, formation controller, the in-process SimWorld, metrics and the report
-# writer. The DDS `swarmsight sim` / launcher wrap this (issue 6).
+# Simulation (namespace swarmsight::sim), pure core without DDS: forest,
+# scenarios, kinematics, VIO drift model, formation controller, the in-process
+# SimWorld, metrics and the report writer; the world_sim component (the
+# simulator container, `swarmsight launch`) at the end.
 swarmsight_add_library(NAME swarmsight_world_sim
   SOURCES
     src/forest.cpp
@@ -14,12 +15,6 @@ swarmsight_add_library(NAME swarmsight_world_sim
     src/flight_runner.cpp
   LIBS swarmsight_common Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json)
 
-# `swarmsight scenario`: the logic is a small library so the tests call it directly.
-add_library(swarmsight_world_sim_cli STATIC cli/scenario_cli.cpp)
-target_include_directories(swarmsight_world_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(swarmsight_world_sim_cli PUBLIC swarmsight_world_sim CLI11::CLI11)
-swarmsight_add_command(NAME scenario SOURCES cli/scenario_command.cpp LIBS swarmsight_world_sim_cli)
-
 swarmsight_add_gtest(NAME world_sim_test
   SOURCES
     test/forest_test.cpp
@@ -30,9 +25,8 @@ swarmsight_add_gtest(NAME world_sim_test
     test/metrics_test.cpp
     test/report_test.cpp
     test/flight_runner_test.cpp
-    test/scenario_cli_test.cpp
     test/closed_loop_test.cpp
-  LIBS swarmsight_world_sim swarmsight_world_sim_cli opencv_core opencv_imgcodecs
+  LIBS swarmsight_world_sim opencv_core opencv_imgcodecs
   TIMEOUT 120)
 
 swarmsight_add_bench(SOURCES bench/world_sim_bench.cpp LIBS swarmsight_world_sim swarmsight_world_sim_bench_defs)

@@ -17,7 +17,7 @@
 //   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
-// Physics and sensor models are components/closed_loop/src/closed_loop.cpp's
+// Physics and sensor models are apps/simulate/src/closed_loop.cpp's
 // (`swarmsight simulate`) so both give comparable numbers:
 //  * detections: sim::geometric_detection, the one model both use (FoV,
 //    range, trunk occlusion, Gaussian noise sigma per axis in the observer's

@@ -15,7 +15,7 @@
 // runs. It is never used by the simulated scenarios.
 #include <cmath>
 
-#include "state_publisher_params.hpp"
+#include "swarmsight/state/state_publisher_params.hpp"
 #include "swarmsight/common/angles.hpp"
 #include "swarmsight/runtime/registry.hpp"
 

@@ -1,7 +1,7 @@
 # The drone container of `swarmsight launch` (DIR/<mode>/drone.yaml; one process per
 # drone, `--drone-id` gives the id; this copy: line4, mode active, `--domain 0`;
 # tests/launch/launch_plan_test.cpp keeps it equal to the generator in
-# components/launch/src/launch_plan.cpp). vio mode loads state_publisher only,
+# apps/launch/src/launch_plan.cpp). vio mode loads state_publisher only,
 # passive the first four components, active all of them.
 container:
   log_level: info

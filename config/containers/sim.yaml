@@ -1,6 +1,6 @@
 # The sim container of `swarmsight launch` (what it writes into DIR/<mode>/sim.yaml;
 # this copy: line4, mode active, `--domain 0`; tests/launch/launch_plan_test.cpp keeps
-# it equal to the generator in components/launch/src/launch_plan.cpp).
+# it equal to the generator in apps/launch/src/launch_plan.cpp).
 # It runs the world simulator and is the clock of the run: its own clock is the
 # system clock and it publishes /clock. See docs/simulation.md, "Multi-process launch".
 container:
@@ -18,7 +18,7 @@ dds:
   initial_peers:
     - 127.0.0.1
 components:
-  # world_sim (components/world_sim/world_sim_component.cpp): SimWorld of the
+  # world_sim (components/sim/world_sim_component.cpp): SimWorld of the
   # scenario stepped at `speed` x wall time; publishes /clock, every drone's
   # VIO odometry, /sim/ground_truth, geometric /swarm/detections and (active)
   # planned paths and obstacle clouds; flies the drones on their corrected

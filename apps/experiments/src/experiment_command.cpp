@@ -1,5 +1,5 @@
 // Registers `swarmsight experiment` (logic in experiment_cli.cpp).
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/experiments/experiments.hpp"
 
 SWARMSIGHT_REGISTER_COMMAND(experiment, "The paper's experiments: robustness grid, scalability, seeds, threshold",

@@ -22,7 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/launch/launch_plan.hpp"
 #include "swarmsight/runtime/process_group.hpp"

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 
 namespace {
 void usage() {

@@ -1,4 +1,4 @@
-#include "swarmsight/common/cli.hpp"
+#include "swarmsight/apps/cli.hpp"
 
 namespace swarmsight::cli {
 std::map<std::string, Command>& registry() {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "drift_estimator_params.hpp"  // components/drift_estimator: the live component's parameter list
-#include "fusion_msg.hpp"              // components/drift_estimator: the component's message conversion
+#include "swarmsight/estimation/drift_estimator_params.hpp"  // the live component's parameter list
+#include "swarmsight/estimation/fusion_msg.hpp"              // the component's message conversion
 #include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/runtime/clock.hpp"

@@ -1,4 +1,4 @@
-#include "marker_builder.hpp"
+#include "swarmsight/viz/marker_builder.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>

@@ -1,6 +1,6 @@
 // Marker building: ellipsoid axes and orientation from the covariance, task arrows
 // and their DELETE, formation lines, stale drones, bad input.
-#include "marker_builder.hpp"
+#include "swarmsight/viz/marker_builder.hpp"
 
 #include <gtest/gtest.h>
 

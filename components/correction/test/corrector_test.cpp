@@ -1,4 +1,4 @@
-#include "corrector.hpp"
+#include "swarmsight/correction/corrector.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "election.hpp"
+#include "swarmsight/election/election.hpp"
 
 #include <gtest/gtest.h>
 

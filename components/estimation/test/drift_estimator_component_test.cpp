@@ -22,7 +22,7 @@
 #include <map>
 #include <random>
 
-#include "snapshot_msg.hpp"
+#include "swarmsight/estimation/snapshot_msg.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
 #include "synthetic_flight.hpp"
 // Angle brackets: this folder has its own test_support.hpp (the filter tests').

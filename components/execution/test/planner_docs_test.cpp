@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include "swarmsight/execution/executor_component_params.hpp"
+#include "swarmsight/execution/observation_executor_params.hpp"
 #include "swarmsight/execution/executor_params.hpp"
-#include "swarmsight/mapping/mapper_component_params.hpp"
+#include "swarmsight/mapping/local_mapper_params.hpp"
 #include "swarmsight/mapping/known_map.hpp"
-#include "swarmsight/planning/planner_component_params.hpp"
+#include "swarmsight/planning/yaw_planner_params.hpp"
 #include "swarmsight/planning/planner_params.hpp"
 
 namespace swarmsight {

@@ -1,4 +1,4 @@
-#include "swarm_monitor.hpp"
+#include "swarmsight/monitoring/swarm_monitor.hpp"
 
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.hpp"  // from components/drone_detector/test
+#include "test_scenes.hpp"  // from components/perception/test
 
 namespace swarmsight::perception {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "swarmsight/perception/drone_detector_component_params.hpp"
+#include "swarmsight/perception/drone_detector_params.hpp"
 
 namespace swarmsight::perception {
 namespace {

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "swarmsight/common/params.hpp"
-#include "swarmsight/perception/camera_sim_component_params.hpp"
+#include "swarmsight/perception/camera_sim_params.hpp"
 
 namespace swarmsight::perception {
 namespace {

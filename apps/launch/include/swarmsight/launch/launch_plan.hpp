@@ -14,7 +14,7 @@
 //   local_mapper maps from the depth images instead of the simulator's rays)
 //
 // Component parameters derive from the scenario exactly as
-// components/closed_loop does for `swarmsight simulate` (planner range, FoV
+// apps/simulate does for `swarmsight simulate` (planner range, FoV
 // and yaw rate; executor yaw rate, a_max, range + 1 m), and a scenario's
 // `components: {<component>: {key: value}}` section overrides or adds keys.
 // config/containers/sim.yaml and drone_sim.yaml are this generator's output

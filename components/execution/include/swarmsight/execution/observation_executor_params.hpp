@@ -1,6 +1,7 @@
 #pragma once
 // Parameters of the observation_executor component's DDS glue, besides
 // ExecutorParams (both are read from the component's one flat `params:` map).
+#include "swarmsight/execution/executor_params.hpp"
 #include "swarmsight/common/params.hpp"
 
 namespace swarmsight::execution {
@@ -26,6 +27,18 @@ struct ExecutorComponentParams {
       params::non_negative());
     v("odometry_max_age", odometry_max_age, "s", "no tick (no command) on odometry older than this",
       params::positive());
+  }
+};
+
+/// All parameters of the component (its one flat `params:` map).
+struct ObservationExecutorParams {
+  ExecutorParams executor;       ///< the state machine and checks
+  ExecutorComponentParams glue;  ///< rates, path and odometry ages
+
+  template <class V>
+  void visit(V& v) {
+    executor.visit(v);
+    glue.visit(v);
   }
 };
 

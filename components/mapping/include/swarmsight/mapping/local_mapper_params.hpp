@@ -6,6 +6,7 @@
 #include <array>
 #include <string>
 
+#include "swarmsight/mapping/known_map.hpp"
 #include "swarmsight/common/params.hpp"
 
 namespace swarmsight::mapping {
@@ -54,6 +55,19 @@ struct MapperComponentParams {
   }
   bool use_cloud() const { return input != "depth"; }
   bool use_depth() const { return input != "cloud"; }
+};
+
+/// All parameters of the component (its one flat `params:` map).
+struct LocalMapperParams {
+  KnownMapParams map;        ///< the octree and the depth insert
+  MapperComponentParams glue;  ///< inputs, sensor poses, masking
+
+  template <class V>
+  void visit(V& v) {
+    map.visit(v);
+    glue.visit(v);
+  }
+  void check(params::Validator& v) const { map.check(v); }
 };
 
 }  // namespace swarmsight::mapping

@@ -1,6 +1,7 @@
 #pragma once
 // Parameters of the yaw_planner component's DDS glue, besides PlannerParams
 // (both are read from the component's one flat `params:` map).
+#include "swarmsight/planning/planner_params.hpp"
 #include "swarmsight/common/params.hpp"
 
 namespace swarmsight::planning {
@@ -14,6 +15,18 @@ struct PlannerComponentParams {
     v("period_s", period_s, "s", "planning cycle period", params::range(0.001, 10.0));
     v("state_max_age", state_max_age, "s", "drones whose latest state is older than this are not planned for",
       params::positive());
+  }
+};
+
+/// All parameters of the component (its one flat `params:` map).
+struct YawPlannerComponentParams {
+  PlannerParams planner;         ///< the planner
+  PlannerComponentParams glue;   ///< period, state age
+
+  template <class V>
+  void visit(V& v) {
+    planner.visit(v);
+    glue.visit(v);
   }
 };
 

@@ -1,0 +1,17 @@
+#pragma once
+// The one header a component author includes (docs/sdk.md): the Component
+// base class with typed publishers and subscriptions, timers, parameters,
+// clock, logger and drop counters; the registration macro; topic names and
+// QoS presets; every message type (swarmsight/msgs.hpp).
+//
+//   #include <swarmsight/component.hpp>
+//   class Mine : public swarmsight::runtime::Component { ... };
+//   SWARMSIGHT_REGISTER_COMPONENT(Mine, "mine")
+//
+// Built against an installed swarmsight with find_package(swarmsight) and
+// swarmsight_add_component() (examples/out_of_tree_component).
+#include "swarmsight/common/params.hpp"
+#include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/qos.hpp"
+#include "swarmsight/runtime/registry.hpp"
+#include "swarmsight/runtime/topics.hpp"
