@@ -7,8 +7,10 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 bash scripts/setup.sh
-jobs="${SWARMSIGHT_JOBS:-$(nproc)}"
 status=0
+# Format and naming of what the last commit changed (scripts/lint.sh BASE for more).
+bash scripts/lint.sh || status=$?
+jobs="${SWARMSIGHT_JOBS:-$(nproc)}"
 ctest --test-dir build --output-on-failure -j "${jobs}" -LE stress --timeout 600 "$@" || status=$?
 # Tests clean up after themselves; remove anything a crashed test left behind.
 ./build/bin/swarmsight clean-shm >/dev/null 2>&1 || true

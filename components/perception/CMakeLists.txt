@@ -7,7 +7,7 @@
 # ---------------------------------------------------------------------------
 # Drone detector
 # ---------------------------------------------------------------------------
-# Drone detector, pure part (issue 5): box backends (classical on depth, YOLOv8
+# Drone detector, pure part: box backends (classical on depth, YOLOv8
 # ONNX through cv::dnn), the paper's depth rule, the noise model. The DDS
 # component (depth + gray + camera_info in, detections out) goes on top.
 swarmsight_add_library(NAME swarmsight_drone_detector
@@ -48,7 +48,7 @@ endif()
 # ---------------------------------------------------------------------------
 # Camera simulator
 # ---------------------------------------------------------------------------
-# Camera simulator, pure part (issue 5): renders depth + gray + drone-id images
+# Camera simulator, pure part: renders depth + gray + drone-id images
 # from a scene of tree cylinders and drone spheroids, and the fast geometric
 # detection mode that skips rendering. The DDS component goes on top.
 #

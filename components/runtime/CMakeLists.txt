@@ -1,4 +1,4 @@
-# Component runtime (issue 2): component API, registry/loader, executor, clock,
+# Component runtime: component API, registry/loader, executor, clock,
 # QoS presets, participant set-up, container, process supervision.
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
