@@ -13,6 +13,10 @@ swarmsight_add_library(NAME swarmsight_world_sim
     src/metrics.cpp
     src/report.cpp
     src/flight_runner.cpp
+    src/obstacle_rays.cpp
+    src/sim_pacer.cpp
+    src/start_gate.cpp
+    src/task_ledger.cpp
   LIBS swarmsight_common Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json)
 
 swarmsight_add_gtest(NAME world_sim_test
@@ -26,6 +30,10 @@ swarmsight_add_gtest(NAME world_sim_test
     test/report_test.cpp
     test/flight_runner_test.cpp
     test/closed_loop_test.cpp
+    test/start_gate_test.cpp
+    test/task_ledger_test.cpp
+    test/obstacle_rays_test.cpp
+    test/sim_pacer_test.cpp
   LIBS swarmsight_world_sim opencv_core opencv_imgcodecs
   TIMEOUT 120)
 
@@ -47,5 +55,11 @@ swarmsight_add_library(NAME swarmsight_world_sim_io
 
 if(SWARMSIGHT_WITH_DDS)
   # The world simulator as a DDS component of the sim container (docs/simulation.md, "Multi-process launch").
-  swarmsight_add_component(NAME world_sim SOURCES world_sim_component.cpp LIBS swarmsight_world_sim_io)
+  # The simulator's outputs as messages (types only, no DDS entities).
+  swarmsight_add_library(NAME swarmsight_world_sim_msg SOURCES src/world_msgs.cpp
+    LIBS swarmsight_world_sim swarmsight_runtime)
+  swarmsight_add_gtest(NAME world_msgs_test SOURCES test/world_msgs_test.cpp
+    LIBS swarmsight_world_sim_msg swarmsight_known_map)
+  swarmsight_add_component(NAME world_sim SOURCES world_sim_component.cpp
+    LIBS swarmsight_world_sim_io swarmsight_world_sim_msg)
 endif()

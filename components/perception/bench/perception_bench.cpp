@@ -13,6 +13,7 @@
 
 #include <Eigen/Geometry>
 
+#include "swarmsight/common/geometry.hpp"
 #include "swarmsight/perception/camera_renderer.hpp"
 #include "swarmsight/perception/classical_box_detector.hpp"
 #include "swarmsight/perception/drone_detector.hpp"
@@ -71,9 +72,9 @@ void BM_BaselineNaiveRenderDepthOnly(benchmark::State& state) {
           const double ox = p.x() - t.x, oy = p.y() - t.y;
           const double A = d.x() * d.x() + d.y() * d.y(), B = d.x() * ox + d.y() * oy,
                        C = ox * ox + oy * oy - t.radius * t.radius;
-          const double disc = B * B - A * C;
-          if (disc < 0) continue;
-          const double z = (-B - std::sqrt(disc)) / A;
+          const auto root = geometry::first_root(A, B, C);
+          if (!root) continue;
+          const double z = *root;
           const double hz = p.z() + z * d.z();
           if (z > 0 && z < best && hz >= t.z_min && hz <= t.z_max) best = z;
         }
@@ -81,9 +82,9 @@ void BM_BaselineNaiveRenderDepthOnly(benchmark::State& state) {
           if (dr.id == 0) continue;
           const Eigen::Vector3d o = (p - dr.p_WD).cwiseQuotient(dr.semi_axes), dd = d.cwiseQuotient(dr.semi_axes);
           const double A = dd.squaredNorm(), B = o.dot(dd), C = o.squaredNorm() - 1.0;
-          const double disc = B * B - A * C;
-          if (disc < 0) continue;
-          const double z = (-B - std::sqrt(disc)) / A;
+          const auto root = geometry::first_root(A, B, C);
+          if (!root) continue;
+          const double z = *root;
           if (z > 0 && z < best) best = z;
         }
         row[u] = best <= 5.0 ? static_cast<float>(best) : 0.0f;

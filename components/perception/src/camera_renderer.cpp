@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Dense>
 
 #include "swarmsight/common/check.hpp"
+#include "swarmsight/common/geometry.hpp"
 
 namespace swarmsight::perception {
 namespace {
@@ -176,9 +178,10 @@ void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Ve
         const Eigen::Vector3f d = base + a_u_[u] * c0;
         const float A = d.x() * d.x() + d.y() * d.y();
         const float B = d.x() * ox + d.y() * oy;
-        const float disc = B * B - A * C;
-        if (disc < 0.0f || A < 1e-12f) continue;
-        const float t = (-B - std::sqrt(disc)) / A;
+        if (A < 1e-12f) continue;
+        const std::optional<float> root = geometry::first_root(A, B, C);  // ray vs trunk side
+        if (!root) continue;
+        const float t = *root;
         if (!(t > 0.0f) || t >= zb[u]) continue;
         const float hz = pc.z() + t * d.z();
         if (hz < zlo || hz > zhi) continue;
@@ -224,9 +227,9 @@ void CameraRenderer::render(const Scene& scene, int observer_id, const Eigen::Ve
         const Eigen::Vector3f d = base + a_u_[u] * g0;
         const float A = d.squaredNorm();
         const float B = d.dot(o);
-        const float disc = B * B - A * C;
-        if (disc < 0.0f) continue;
-        const float t = (-B - std::sqrt(disc)) / A;
+        const std::optional<float> root = geometry::first_root(A, B, C);  // ray vs unit sphere
+        if (!root) continue;
+        const float t = *root;
         if (!(t > 0.0f) || t >= zb[u]) continue;
         zb[u] = t;
         id[u] = dr.id;

@@ -5,24 +5,18 @@
 
 #include <Eigen/Dense>
 
+#include "swarmsight/common/geometry.hpp"
+
 namespace swarmsight::perception {
 namespace {
 
-// Does the open segment a -> b (parameter s in (0, 1)) hit the vertical cylinder?
+// Does the open segment a -> b (parameter s in (0, 1)) hit the vertical
+// cylinder? A segment that starts inside sees nothing (the renderer draws
+// nothing either).
 bool segment_hits_tree(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const TreeCylinder& t) {
-  const double ox = a.x() - t.x, oy = a.y() - t.y;
-  const double dx = b.x() - a.x(), dy = b.y() - a.y();
-  const double A = dx * dx + dy * dy;
-  const double B = ox * dx + oy * dy;
-  const double C = ox * ox + oy * oy - t.radius * t.radius;
-  if (C <= 0.0) return false;  // starts inside: the renderer draws nothing either
-  if (A < 1e-12) return false;
-  const double disc = B * B - A * C;
-  if (disc < 0.0) return false;
-  const double s = (-B - std::sqrt(disc)) / A;
-  if (s <= 0.0 || s >= 1.0) return false;
-  const double z = a.z() + s * (b.z() - a.z());
-  return z >= t.z_min && z <= t.z_max;
+  const Eigen::Vector3d d = b - a;
+  const auto s = geometry::cylinder_entry(a.x(), a.y(), a.z(), d.x(), d.y(), d.z(), t.x, t.y, t.radius, t.z_min, t.z_max);
+  return s && *s < 1.0;
 }
 
 bool segment_hits_drone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const DroneShape& d) {
@@ -32,10 +26,8 @@ bool segment_hits_drone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, cons
   const Eigen::Vector3d v = (R_DW * (b - a)).cwiseProduct(inv_s);
   const double A = v.squaredNorm(), B = o.dot(v), C = o.squaredNorm() - 1.0;
   if (C <= 0.0 || A < 1e-12) return false;
-  const double disc = B * B - A * C;
-  if (disc < 0.0) return false;
-  const double s = (-B - std::sqrt(disc)) / A;
-  return s > 0.0 && s < 1.0;
+  const auto s = geometry::first_root(A, B, C);
+  return s && *s > 0.0 && *s < 1.0;
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "swarmsight/common/topic_names.hpp"
+
 namespace swarmsight::runtime {
 
 /// "/swarm/states" -> "rt/swarm/states". Throws std::invalid_argument for a
@@ -19,30 +21,9 @@ std::string expand_topic(const std::string& name, uint32_t drone_id);
 /// "drone_<id>": namespace and frame prefix of a drone.
 inline std::string drone_ns(uint32_t drone_id) { return "drone_" + std::to_string(drone_id); }
 
-// The swarm-wide topics (see docs/architecture.md, "Topics").
-namespace topics {
-inline constexpr const char* kStates = "/swarm/states";
-inline constexpr const char* kDetections = "/swarm/detections";
-inline constexpr const char* kObservationTasks = "/swarm/observation_tasks";
-inline constexpr const char* kTaskStatus = "/swarm/task_status";
-inline constexpr const char* kDrift = "/swarm/drift";
-inline constexpr const char* kFilterSnapshot = "/swarm/filter_snapshot";
-inline constexpr const char* kLeader = "/swarm/leader";
-inline constexpr const char* kMarkers = "/swarm/markers";
-inline constexpr const char* kStatus = "/swarm/status";
-inline constexpr const char* kClock = "/clock";
-// Simulation only: true poses of every drone (DroneState, pose in frame "world"),
-// published by the world simulator for the camera simulator and for viz.
-inline constexpr const char* kGroundTruth = "/sim/ground_truth";
-// Per-drone (relative to "~" = /drone_<id>).
-inline constexpr const char* kVioOdometry = "~/vio/odometry";
-inline constexpr const char* kOdometry = "~/odometry";
-inline constexpr const char* kYawCommand = "~/yaw_command";
-inline constexpr const char* kDepthImage = "~/camera/depth/image_raw";
-inline constexpr const char* kGrayImage = "~/camera/gray/image_raw";
-inline constexpr const char* kCameraInfo = "~/camera/depth/camera_info";
-inline constexpr const char* kPlannedPath = "~/planned_path";  ///< nav_msgs/Path, the flight controller's plan (VIO frame)
-inline constexpr const char* kObstacles = "~/obstacles";       ///< sensor_msgs/PointCloud2, obstacle points (simulator / depth)
-}  // namespace topics
+// The topic names (swarmsight/common/topic_names.hpp, shared with the pure
+// libraries that name topics, e.g. the simulator's start gate), also as
+// runtime::topics::kStates.
+namespace topics = ::swarmsight::topics;
 
 }  // namespace swarmsight::runtime
