@@ -34,6 +34,13 @@ swarmsight_add_gtest(NAME multi_process_test
 add_dependencies(multi_process_test swarmsight fake_throwing)
 target_compile_definitions(multi_process_test PRIVATE SWARMSIGHT_FAKE_COMPONENT_DIR="${fake_dir}")
 
+# Code, @component blocks and docs/ports.md agree (issue 13 item 5).
+swarmsight_add_gtest(NAME ports_docs_test
+  SOURCES integration/ports_docs_test.cpp
+  LIBS swarmsight_test_support
+  LABELS integration)
+add_dependencies(ports_docs_test swarmsight)
+
 # Every tests/<area>/CMakeLists.txt (networking, interop, security, launch, ...)
 # is picked up automatically, so a new test area never edits this file.
 file(GLOB test_areas RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)

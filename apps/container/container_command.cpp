@@ -5,8 +5,13 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "swarmsight/apps/cli.hpp"
 #include "swarmsight/runtime/process_group.hpp"
@@ -15,6 +20,69 @@
 
 namespace swarmsight::runtime {
 namespace {
+
+/// A container of just these components with their default parameters, on
+/// loopback, no status, no ROS graph entry: for listing their ports.
+YAML::Node listing_config(const std::vector<std::string>& names) {
+  YAML::Node root;
+  root["container"]["leader"] = "off";
+  root["container"]["status_period_s"] = 0.0;
+  root["container"]["ros_discovery_info"] = false;
+  root["dds"]["transport"] = "udp";
+  root["dds"]["interfaces"].push_back("127.0.0.1");
+  root["dds"]["initial_peers"].push_back("127.0.0.1");
+  for (const auto& n : names) {
+    YAML::Node c;
+    c["component"] = n;
+    root["components"].push_back(c);
+  }
+  return root;
+}
+
+/// "<component> -> <topic> <type> [<preset>]" per port, then
+/// "<component> => blackboard:<name> <type> [shared|used]" per shared object.
+std::string ports_text(const Container& c) {
+  std::string out;
+  char buf[512];
+  for (const auto& comp : c.components()) {
+    for (const auto& p : comp->ports()) {
+      std::snprintf(buf, sizeof(buf), "%s %s %s %s [%s]\n", comp->name().c_str(),
+                    p.direction == PortInfo::Direction::kIn ? "<-" : "->", p.ros_topic.c_str(), p.ros_type.c_str(),
+                    to_string(p.qos));
+      out += buf;
+    }
+    for (const auto& o : comp->shared_objects()) {
+      const bool shares = o.direction == PortInfo::Direction::kOut;
+      std::snprintf(buf, sizeof(buf), "%s %s blackboard:%s %s [%s]\n", comp->name().c_str(), shares ? "=>" : "<=",
+                    o.name.c_str(), o.type.c_str(), shares ? "shared" : "used");
+      out += buf;
+    }
+  }
+  return out;
+}
+
+/// "/drone_3/odometry" -> "/drone_<i>/odometry": one row for every drone's copy of a port.
+std::string per_drone(const std::string& topic) { return std::regex_replace(topic, std::regex("^/drone_[0-9]+/"), "/drone_<i>/"); }
+
+/// One table per component, per-drone topics as /drone_<i>/ (docs/ports.md is generated from this).
+std::string ports_markdown(const Container& c) {
+  std::string out;
+  for (const auto& comp : c.components()) {
+    out += "### `" + comp->type_name() + "`" + (comp->leader_only() ? " (leader only)" : "") + "\n\n";
+    out += "| dir | topic / object | type | QoS |\n| --- | --- | --- | --- |\n";
+    std::set<std::string> rows;
+    for (const auto& p : comp->ports()) {
+      const std::string row = std::string("| ") + (p.direction == PortInfo::Direction::kIn ? "in" : "out") + " | `" +
+                              per_drone(p.ros_topic) + "` | " + p.ros_type + " | " + to_string(p.qos) + " |\n";
+      if (rows.insert(row).second) out += row;
+    }
+    for (const auto& o : comp->shared_objects())
+      out += std::string("| ") + (o.direction == PortInfo::Direction::kIn ? "uses" : "shares") + " | blackboard `" +
+             o.name + "` | " + o.type + " | — |\n";
+    out += "\n";
+  }
+  return out;
+}
 
 int run_container(int argc, char** argv) {
   CLI::App app{"Run one drone: a DDS participant with the components of a container config loaded into it.\n"
@@ -25,18 +93,35 @@ int run_container(int argc, char** argv) {
   std::string config;
   double duration = 0.0;
   int domain = -1;
-  bool list_ports = false;
-  app.add_option("--drone-id", drone_id, "this drone's id (also in the participant's USER_DATA)")->required();
-  app.add_option("--config", config, "container config YAML (see docs/architecture.md)")->required();
+  std::vector<std::string> list_names;
+  std::string list_format = "text";
+  app.add_option("--drone-id", drone_id, "this drone's id (also in the participant's USER_DATA); 0 with --list-ports NAME");
+  app.add_option("--config", config, "container config YAML (see docs/architecture.md)");
   app.add_option("--duration", duration, "stop after this many seconds of wall time (0 = run until a signal)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--domain", domain, "DDS domain id (overrides the config and SWARMSIGHT_DOMAIN_ID)")
       ->check(CLI::Range(0, 232));
-  app.add_flag("--list-ports", list_ports, "print every component's ports after loading, then run");
+  auto* list_opt = app.add_option("--list-ports", list_names,
+                                  "print the ports (topic, type, QoS preset, direction) and blackboard objects of every "
+                                  "component after loading, then run; with component NAMEs and no --config: load only "
+                                  "those, with default parameters, print and exit")
+                       ->expected(0, -1);
+  app.add_option("--list-format", list_format, "text (one line per port) | markdown (a table per component)")
+      ->check(CLI::IsMember({"text", "markdown"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  const bool list_ports = list_opt->count() > 0;
+  const bool list_only = list_ports && !list_names.empty() && config.empty();
+  if (config.empty() && !list_only) {
+    std::fprintf(stderr, "swarmsight container: --config is required (or --list-ports NAME...)\n");
+    return 2;
+  }
+  if (!list_only && app.count("--drone-id") == 0) {
+    std::fprintf(stderr, "swarmsight container: --drone-id is required\n");
+    return 2;
   }
 
   // Block the stop signals before any thread exists, so every thread inherits
@@ -53,7 +138,8 @@ int run_container(int argc, char** argv) {
 
   ContainerConfig cfg;
   try {
-    cfg = ContainerConfig::from_file(config, drone_id);
+    cfg = list_only ? ContainerConfig::from_yaml(listing_config(list_names), "--list-ports", drone_id)
+                    : ContainerConfig::from_file(config, drone_id);
     if (domain >= 0) cfg.dds.domain_id = domain, setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarmsight container: %s\n", e.what());
@@ -70,11 +156,12 @@ int run_container(int argc, char** argv) {
       return 2;
     }
     if (list_ports) {
-      for (const auto& comp : c.components())
-        for (const auto& p : comp->ports())
-          std::printf("%s %s %s %s [%s]\n", comp->name().c_str(), p.direction == PortInfo::Direction::kIn ? "<-" : "->",
-                      p.ros_topic.c_str(), p.ros_type.c_str(), to_string(p.qos));
+      std::fputs(list_format == "markdown" ? ports_markdown(c).c_str() : ports_text(c).c_str(), stdout);
       std::fflush(stdout);
+      if (list_only) {
+        c.shutdown();
+        return 0;
+      }
     }
     c.start();
     std::fprintf(stderr, "swarmsight container: drone %u running %zu component(s)%s\n", drone_id,

@@ -6,7 +6,7 @@
 //   in:  /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  other leaders' (failover)
 //   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  after updates, >= drift_rate_hz
 //   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz
-//   blackboard: "drift_estimator.filter" = estimation::SharedDriftFilter (read by yaw_planner)
+//   shares: drift_estimator.filter  estimation::SharedDriftFilter  (blackboard; read by yaw_planner)
 //   @endcomponent
 //
 // Every state, active or not, goes into the per-drone VIO pose history and
@@ -73,7 +73,7 @@ class DriftEstimator : public Component {
     fusion_ = estimation::LeaderFusion(estimation::leader_fusion_params(params_));
     shared_ = std::make_shared<estimation::SharedDriftFilter>();
     shared_->filter = estimation::DriftFilter(params_.filter);
-    blackboard().put(estimation::kSharedDriftFilter, shared_);
+    share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
 
     drift_out_ = create_publisher<DriftEstimate>(topics::kDrift, QosPreset::kReliableState);
     snapshot_out_ = create_publisher<FilterSnapshot>(topics::kFilterSnapshot, QosPreset::kSnapshot);

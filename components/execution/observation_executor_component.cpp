@@ -8,6 +8,7 @@
 //   in:  ~/planned_path            nav_msgs/Path                    [sensor]   each pose's stamp = planned time
 //   out: ~/yaw_command             swarmsight_msgs/YawCommand       [command]  every tick
 //   out: /swarm/task_status        swarmsight_msgs/TaskStatus       [event]
+//   uses:   local_mapper.known_map  mapping::SharedKnownMap          (blackboard; the drone's own map)
 //   @endcomponent
 //
 // Runs execution::ObservationExecutor (the pure state machine) every
@@ -53,6 +54,7 @@ class ObservationExecutorComponent : public Component {
         params_(load_params<ObservationExecutorParams>()),
         exec_(params_.executor, drone_id()) {
     frame_ = drone_ns(drone_id()) + "/odom";
+    uses_shared(mapping::kSharedKnownMap, "mapping::SharedKnownMap");  // looked up lazily (load order)
     cmd_out_ = create_publisher<swarmsight_msgs::msg::YawCommand>(topics::kYawCommand, QosPreset::kCommand);
     status_out_ = create_publisher<swarmsight_msgs::msg::TaskStatus>(topics::kTaskStatus, QosPreset::kEvent);
     tasks_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(

@@ -7,6 +7,7 @@
 //   in:  ~/camera/depth/camera_info   sensor_msgs/CameraInfo          [sensor]  latest one is used                           (input depth|both)
 //   in:  /swarm/detections            swarmsight_msgs/DetectionArray  [event]   this drone's own detections: boxes to mask   (input depth|both)
 //   in:  ~/vio/odometry               nav_msgs/Odometry               [sensor]  sensor pose of each insert
+//   shares: local_mapper.known_map    mapping::SharedKnownMap         (blackboard; read by observation_executor)
 //   @endcomponent
 //
 // Owns the SharedKnownMap (swarmsight/mapping/shared_known_map.hpp) and puts
@@ -65,7 +66,7 @@ class LocalMapper : public Component {
     p_BC_ = Eigen::Vector3d(params_.glue.p_BC[0], params_.glue.p_BC[1], params_.glue.p_BC[2]);
     R_BC_ = perception::forward_camera_R_BC();
     shared_ = std::make_shared<mapping::SharedKnownMap>(params_.map);
-    blackboard().put(mapping::kSharedKnownMap, shared_);
+    share(mapping::kSharedKnownMap, shared_, "mapping::SharedKnownMap");
     if (params_.glue.use_cloud())
       cloud_ = create_subscription<sensor_msgs::msg::PointCloud2>(
           topics::kObstacles, QosPreset::kSensor,

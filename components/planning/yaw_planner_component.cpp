@@ -3,6 +3,7 @@
 //   @component yaw_planner  [leader-only]
 //   out: /swarm/observation_tasks  swarmsight_msgs/ObservationTask  [command]
 //   in:  /swarm/task_status        swarmsight_msgs/TaskStatus       [event]
+//   uses:   drift_estimator.filter  estimation::SharedDriftFilter   (blackboard; this container's filter)
 //   @endcomponent
 //
 // Every `period_s` while active: reads the leader's drift filter from the
@@ -38,6 +39,7 @@ class YawPlannerComponent : public Component {
       : Component(std::move(ctx)),
         params_(load_params<YawPlannerComponentParams>()),
         planner_(params_.planner, drone_id(), 0) {
+    uses_shared(estimation::kSharedDriftFilter, "estimation::SharedDriftFilter");  // looked up on activation
     tasks_out_ = create_publisher<swarmsight_msgs::msg::ObservationTask>(topics::kObservationTasks,
                                                                          QosPreset::kCommand);
     status_ = create_subscription<swarmsight_msgs::msg::TaskStatus>(

@@ -37,7 +37,7 @@ class FakeDriftFilter : public Component {
     shared_->filter.add_drone(p_.id_a, p_.variance);
     shared_->filter.add_drone(p_.id_b, p_.variance);
     refresh();
-    blackboard().put(estimation::kSharedDriftFilter, shared_);
+    share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
     create_timer(0.1, [this] { refresh(); });
   }
 

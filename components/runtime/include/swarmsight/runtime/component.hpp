@@ -109,6 +109,14 @@ struct PortInfo {
   QosPreset qos;
 };
 
+/// An object shared with the other components of this container through the
+/// blackboard (blackboard.hpp), for introspection and docs like a port.
+struct SharedInfo {
+  PortInfo::Direction direction;  ///< kOut: this component shares it; kIn: it uses it
+  std::string name;               ///< blackboard name, e.g. "drift_estimator.filter"
+  std::string type;               ///< C++ type, e.g. "estimation::SharedDriftFilter"
+};
+
 /// Metadata of a received sample.
 struct MessageInfo {
   double source_time = 0.0;  ///< writer's source timestamp [s] (system time)
@@ -223,6 +231,7 @@ class Component {
   const std::string& name() const { return ctx_.instance_name; }
   const std::string& type_name() const { return ctx_.type_name; }
   const std::vector<PortInfo>& ports() const { return ports_; }
+  const std::vector<SharedInfo>& shared_objects() const { return shared_; }
   const DropCounters& drops() const { return drops_; }
   Logger& log() { return ctx_.logger; }
   uint32_t drone_id() const { return ctx_.drone_id; }
@@ -267,6 +276,19 @@ class Component {
     return params::load<P>(ctx_.params, ctx_.params_owner);
   }
 
+  /// Shares `obj` on the container's blackboard under `name` and records it
+  /// (listed by --list-ports); `type` names the C++ type for people.
+  template <class T>
+  void share(const std::string& name, std::shared_ptr<T> obj, const std::string& type) {
+    blackboard().put(name, std::move(obj));
+    shared_.push_back({PortInfo::Direction::kOut, name, type});
+  }
+  /// Declares (in the constructor) that this component uses the blackboard
+  /// object `name`, which it may look up later with blackboard().get<T>().
+  void uses_shared(const std::string& name, const std::string& type) {
+    shared_.push_back({PortInfo::Direction::kIn, name, type});
+  }
+
   /// Counts a dropped input by reason and logs it, rate-limited per reason.
   void drop(const std::string& reason, const std::string& detail = "");
 
@@ -288,6 +310,7 @@ class Component {
 
   ComponentContext ctx_;
   std::vector<PortInfo> ports_;
+  std::vector<SharedInfo> shared_;
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<std::string> writer_topics_, reader_topics_;  ///< resolved ROS names, parallel to writers_ / readers_
   std::vector<std::pair<eprosima::fastdds::dds::DataReader*, std::shared_ptr<SubscriptionBase>>> readers_;

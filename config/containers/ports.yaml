@@ -1,0 +1,30 @@
+# Every component with the parameters that switch all of its ports on, for
+# listing them (docs/ports.md is generated from this, and the ports test checks
+# code, @component blocks and docs against each other):
+#   swarmsight container --drone-id 0 --config config/containers/ports.yaml --list-ports --list-format markdown --duration 0
+# Run from the repository root (world_sim's scenario path is relative).
+container:
+  leader: "off"
+  status_period_s: 0
+  ros_discovery_info: false
+dds:
+  transport: udp
+  interfaces: [127.0.0.1]
+  initial_peers: [127.0.0.1]
+components:
+  - component: state_publisher
+    params: {source: vio}
+  - component: leader_election
+  - component: drift_estimator
+  - component: localization_corrector
+  - component: yaw_planner
+  - component: observation_executor
+  - component: local_mapper
+    params: {input: both}
+  - component: drone_detector
+    params: {association_prior: states}
+  - component: swarm_monitor
+  - component: viz_bridge
+  - component: world_sim
+    params: {scenario: config/scenarios/test_pair_short.yaml, mode: active, detections: geometric}
+  - component: camera_sim
