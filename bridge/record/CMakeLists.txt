@@ -5,11 +5,15 @@ if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()
 find_package(SQLite3 REQUIRED)  # Debian libsqlite3-dev
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # Debian libzstd-dev: MCAP chunk compression
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)    # Debian liblz4-dev: reading lz4 MCAP chunks
 
-# The bag format: sqlite3 + yaml-cpp only (no DDS).
-add_library(swarmsight_bag STATIC src/bag.cpp)
+# The bag formats: sqlite3 and MCAP (zstd/lz4), yaml-cpp, the message definitions; no DDS.
+add_library(swarmsight_bag STATIC src/bag.cpp src/mcap.cpp)
 target_include_directories(swarmsight_bag PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(swarmsight_bag PUBLIC SQLite::SQLite3 yaml-cpp)
+target_link_libraries(swarmsight_bag PUBLIC SQLite::SQLite3 yaml-cpp PRIVATE PkgConfig::ZSTD PkgConfig::LZ4
+  swarmsight_msg_definitions)
 set_target_properties(swarmsight_bag PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The DDS recorder and the filter replay of a bag.
@@ -25,5 +29,6 @@ swarmsight_add_command(NAME bag SOURCES cli/bag_command.cpp LIBS swarmsight_reco
 
 # test support: sqlite_rows.hpp and the synthetic flight (tests/support).
 swarmsight_add_gtest(NAME bag_test SOURCES test/bag_test.cpp LIBS swarmsight_recorder swarmsight_test_support)
+swarmsight_add_gtest(NAME mcap_test SOURCES test/mcap_test.cpp LIBS swarmsight_recorder swarmsight_test_support)
 swarmsight_add_gtest(NAME bag_replay_test SOURCES test/bag_replay_test.cpp
   LIBS swarmsight_recorder swarmsight_test_support)

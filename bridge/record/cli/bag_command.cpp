@@ -26,15 +26,22 @@ std::string stamp(int64_t ns) {
   return out;
 }
 
+// As `ros2 bag info` prints it: from metadata.yaml when the bag has one (its
+// counts, duration and topics exactly), else from the files; a disagreement
+// between the two, and a file cut short, are noted below the table.
 void print_info(const BagReader& r) {
-  const BagMetadata m = r.metadata_from_db();
+  const BagMetadata files = r.metadata_from_db();
+  const BagMetadata& m = r.metadata() ? *r.metadata() : files;
   std::printf("Files:             ");
   for (size_t i = 0; i < r.files().size(); ++i)
     std::printf("%s%s\n", i ? "                   " : "", r.files()[i].c_str());
-  std::printf("Storage id:        sqlite3 (schema %d%s)\n", r.schema_version(),
-              r.metadata() ? (", metadata.yaml version " + std::to_string(r.metadata()->version)).c_str()
-                           : ", no metadata.yaml");
-  std::printf("Duration:          %.3f s\n", static_cast<double>(m.duration_ns) * 1e-9);
+  std::string storage = r.storage_identifier() + " (";
+  if (r.storage_identifier() == kStorageSqlite3) storage += "schema " + std::to_string(r.schema_version()) + ", ";
+  storage += r.metadata() ? "metadata.yaml version " + std::to_string(r.metadata()->version) + ")"
+                          : std::string("no metadata.yaml: counts from the files)");
+  std::printf("Storage id:        %s\n", storage.c_str());
+  if (!m.ros_distro.empty()) std::printf("ROS distro:        %s\n", m.ros_distro.c_str());
+  std::printf("Duration:          %.9f s\n", static_cast<double>(m.duration_ns) * 1e-9);
   std::printf("Start:             %s\n", stamp(m.starting_time_ns).c_str());
   std::printf("End:               %s\n", stamp(m.starting_time_ns + m.duration_ns).c_str());
   std::printf("Messages:          %llu\n", static_cast<unsigned long long>(m.message_count));
@@ -43,23 +50,35 @@ void print_info(const BagReader& r) {
     std::printf("  Topic: %-28s | Type: %-38s | Count: %-7llu | Serialization Format: %s\n", t.topic.name.c_str(),
                 t.topic.type.c_str(), static_cast<unsigned long long>(t.message_count),
                 t.topic.serialization_format.c_str());
-  if (r.metadata() && r.metadata()->message_count != m.message_count)
-    std::printf("Note: metadata.yaml says %llu message(s), the .db3 holds %llu\n",
-                static_cast<unsigned long long>(r.metadata()->message_count),
-                static_cast<unsigned long long>(m.message_count));
+  if (r.metadata()) {
+    if (files.message_count != m.message_count)
+      std::printf("Note: metadata.yaml says %llu message(s), the files hold %llu\n",
+                  static_cast<unsigned long long>(m.message_count),
+                  static_cast<unsigned long long>(files.message_count));
+    for (const auto& t : m.topics) {
+      uint64_t n = 0;
+      for (const auto& f : files.topics)
+        if (f.topic.name == t.topic.name) n = f.message_count;
+      if (n != t.message_count)
+        std::printf("Note: %s: metadata.yaml says %llu, the files hold %llu\n", t.topic.name.c_str(),
+                    static_cast<unsigned long long>(t.message_count), static_cast<unsigned long long>(n));
+    }
+  }
+  for (const auto& f : r.incomplete_files())
+    std::printf("Note: %s (read up to its last complete chunk)\n", f.c_str());
 }
 
 int run_bag(int argc, char** argv) {
-  CLI::App app{"Inspect a rosbag2 bag, or re-run the drift filter on one", argv[0]};
+  CLI::App app{"Inspect a rosbag2 bag (sqlite3 or MCAP storage), or re-run the drift filter on one", argv[0]};
   app.require_subcommand(1);
   std::string bag_path, config;
   bool json = false;
   double tolerance = -1.0;
   auto* info = app.add_subcommand("info", "topics, counts, time range (like `ros2 bag info`)");
-  info->add_option("bag", bag_path, "bag folder or .db3 file")->required();
+  info->add_option("bag", bag_path, "bag folder, .db3 or .mcap file")->required();
   auto* replay = app.add_subcommand(
       "replay", "re-run the drift filter on /swarm/states and /swarm/detections; compare with /swarm/drift");
-  replay->add_option("bag", bag_path, "bag folder or .db3 file")->required();
+  replay->add_option("bag", bag_path, "bag folder, .db3 or .mcap file")->required();
   replay->add_option("--config", config,
                      "container config (its drift_estimator params) or a YAML map of drift_estimator params");
   replay->add_flag("--json", json, "print one JSON object instead of the table");

@@ -37,8 +37,8 @@ std::string progress(double t, const Recorder& r) {
 
 int run_record(int argc, char** argv) {
   CLI::App app{
-      "Record swarm topics into a rosbag2 bag (sqlite3 .db3 + metadata.yaml, CDR payloads as on the wire),\n"
-      "readable by `ros2 bag info/play`, Foxglove and `swarmsight bag`. Stops on SIGINT/SIGTERM or after\n"
+      "Record swarm topics into a rosbag2 bag (MCAP by default, or sqlite3; metadata.yaml; CDR payloads as\n"
+      "on the wire), readable by `ros2 bag info/play`, Foxglove and `swarmsight bag`. Stops on SIGINT/SIGTERM or after\n"
       "--duration and then writes metadata.yaml. Default topics: /swarm/states, /swarm/detections,\n"
       "/swarm/observation_tasks, /swarm/task_status, /swarm/drift, /swarm/leader, /drone_*/odometry.",
       argv[0]};
@@ -50,6 +50,11 @@ int run_record(int argc, char** argv) {
   uint32_t id = 0;
   bool quiet = false;
   app.add_option("-o,--out", out, "bag folder to create (must not exist or be empty)")->required();
+  std::string storage = kStorageMcap;
+  app.add_option("-s,--storage", storage,
+                 "mcap (default: zstd chunks with message definitions, metadata version 9, as Jazzy) or sqlite3 "
+                 "(schema 3, metadata version 5, as Humble)")
+      ->check(CLI::IsMember({kStorageMcap, kStorageSqlite3}));
   app.add_option("--topics", topics_raw,
                  "ROS topic names or globs, comma separated ('/swarm/*', '/drone_*/odometry', '*' = all); "
                  "replaces the default list");
@@ -76,6 +81,7 @@ int run_record(int argc, char** argv) {
 
   RecorderOptions opts;
   opts.out = out;
+  opts.storage = storage;
   opts.topics = split(topics_raw);
   opts.drones = drones;
   opts.id = id;
@@ -143,5 +149,5 @@ int run_record(int argc, char** argv) {
 }  // namespace
 }  // namespace swarmsight::bag
 
-SWARMSIGHT_REGISTER_COMMAND(record, "Record swarm topics into a rosbag2 bag (.db3 + metadata.yaml)",
+SWARMSIGHT_REGISTER_COMMAND(record, "Record swarm topics into a rosbag2 bag (MCAP or sqlite3 + metadata.yaml)",
                             swarmsight::bag::run_record);

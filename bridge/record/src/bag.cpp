@@ -1,5 +1,8 @@
 #include "swarmsight/bag/bag.hpp"
 
+#include "swarmsight/bag/mcap.hpp"
+#include "swarmsight/ros2/message_definitions.hpp"
+
 #include <sqlite3.h>
 #include <sys/stat.h>
 #include <yaml-cpp/yaml.h>
@@ -99,6 +102,51 @@ std::string offered_qos_yaml(const std::vector<QosProfile>& offers) {
 }
 
 namespace {
+// rmw enum -> the names rmw_qos_*_policy_to_str gives (metadata version 9).
+std::string enum_name(const YAML::Node& v, const std::vector<const char*>& names) {
+  try {
+    const int i = v.as<int>();
+    if (i >= 0 && i < static_cast<int>(names.size()) && names[i]) return names[i];
+    return "unknown";
+  } catch (const YAML::Exception&) {
+    return v.as<std::string>();  // already a name
+  }
+}
+
+YAML::Node qos_v9_node(const std::string& text) {
+  YAML::Node out(YAML::NodeType::Sequence);
+  if (text.empty()) return out;
+  const YAML::Node in = YAML::Load(text);
+  if (!in.IsSequence()) return out;
+  for (const auto& q : in) {
+    YAML::Node n;
+    n["history"] = enum_name(q["history"], {"system_default", "keep_last", "keep_all", "unknown"});
+    n["depth"] = q["depth"];
+    n["reliability"] =
+        enum_name(q["reliability"], {"system_default", "reliable", "best_effort", "unknown", "best_available"});
+    n["durability"] =
+        enum_name(q["durability"], {"system_default", "transient_local", "volatile", "unknown", "best_available"});
+    n["deadline"] = q["deadline"];
+    n["lifespan"] = q["lifespan"];
+    n["liveliness"] = enum_name(
+        q["liveliness"], {"system_default", "automatic", nullptr, "manual_by_topic", "unknown", "best_available"});
+    n["liveliness_lease_duration"] = q["liveliness_lease_duration"];
+    n["avoid_ros_namespace_conventions"] = q["avoid_ros_namespace_conventions"];
+    out.push_back(n);
+  }
+  return out;
+}
+}  // namespace
+
+std::string offered_qos_yaml_v9(const std::string& text) {
+  const YAML::Node n = qos_v9_node(text);
+  if (n.size() == 0) return "";
+  YAML::Emitter e;
+  e << n;
+  return e.c_str();
+}
+
+namespace {
 void emit_metadata_map(YAML::Emitter& e, const BagMetadata& m) {
   e << YAML::BeginMap;
   e << YAML::Key << "version" << YAML::Value << m.version;
@@ -114,7 +162,12 @@ void emit_metadata_map(YAML::Emitter& e, const BagMetadata& m) {
     e << YAML::Key << "name" << YAML::Value << t.topic.name;
     e << YAML::Key << "type" << YAML::Value << t.topic.type;
     e << YAML::Key << "serialization_format" << YAML::Value << t.topic.serialization_format;
-    e << YAML::Key << "offered_qos_profiles" << YAML::Value << YAML::DoubleQuoted << t.topic.offered_qos_profiles;
+    if (m.version >= 9)  // a YAML list since Jazzy
+      e << YAML::Key << "offered_qos_profiles" << YAML::Value << qos_v9_node(t.topic.offered_qos_profiles);
+    else
+      e << YAML::Key << "offered_qos_profiles" << YAML::Value << YAML::DoubleQuoted << t.topic.offered_qos_profiles;
+    if (m.version >= 7)
+      e << YAML::Key << "type_description_hash" << YAML::Value << YAML::DoubleQuoted << t.topic.type_description_hash;
     e << YAML::EndMap;
     e << YAML::Key << "message_count" << YAML::Value << t.message_count << YAML::EndMap;
   }
@@ -135,6 +188,8 @@ void emit_metadata_map(YAML::Emitter& e, const BagMetadata& m) {
     e << YAML::Key << "message_count" << YAML::Value << m.message_count << YAML::EndMap;
   }
   e << YAML::EndSeq;
+  if (m.version >= 6) e << YAML::Key << "custom_data" << YAML::Value << YAML::Null;  // rosbag2: an empty map
+  if (m.version >= 8) e << YAML::Key << "ros_distro" << YAML::Value << m.ros_distro;
   e << YAML::EndMap;
 }
 }  // namespace
@@ -178,11 +233,23 @@ BagMetadata BagMetadata::from_file_text(const std::string& text, const std::stri
     t.topic.name = required<std::string>(tm, "name", where);
     t.topic.type = required<std::string>(tm, "type", where);
     t.topic.serialization_format = required<std::string>(tm, "serialization_format", where);
-    if (m.version >= 4) t.topic.offered_qos_profiles = required<std::string>(tm, "offered_qos_profiles", where);
+    if (m.version >= 9) {
+      // A YAML list since version 9: kept as its YAML text.
+      const YAML::Node q = tm["offered_qos_profiles"];
+      if (!q) throw BagError(where + ": missing key 'offered_qos_profiles'");
+      YAML::Emitter qe;
+      qe << q;
+      t.topic.offered_qos_profiles = q.IsSequence() && q.size() == 0 ? "" : qe.c_str();
+    } else if (m.version >= 4) {
+      t.topic.offered_qos_profiles = required<std::string>(tm, "offered_qos_profiles", where);
+    }
+    if (m.version >= 7 && tm["type_description_hash"])
+      t.topic.type_description_hash = required<std::string>(tm, "type_description_hash", where);
     t.message_count = required<uint64_t>(topics[i], "message_count", where);
     m.topics.push_back(t);
   }
   m.relative_file_paths = required<std::vector<std::string>>(n, "relative_file_paths", source);
+  if (m.version >= 8 && n["ros_distro"]) m.ros_distro = required<std::string>(n, "ros_distro", source);
   return m;
 }
 
@@ -190,7 +257,9 @@ BagMetadata BagMetadata::from_file_text(const std::string& text, const std::stri
 // Writer
 // ---------------------------------------------------------------------------
 
-BagWriter::BagWriter(const std::string& dir) : dir_(dir) {
+BagWriter::BagWriter(const std::string& dir, const std::string& storage) : dir_(dir), storage_(storage) {
+  if (storage_ != kStorageSqlite3 && storage_ != kStorageMcap)
+    throw BagError(dir_ + ": storage '" + storage_ + "' is not one of sqlite3, mcap");
   std::error_code ec;
   if (fs::exists(dir_, ec)) {
     if (!fs::is_directory(dir_, ec)) throw BagError(dir_ + ": exists and is not a folder");
@@ -201,8 +270,16 @@ BagWriter::BagWriter(const std::string& dir) : dir_(dir) {
   std::string name = fs::path(dir_).lexically_normal().filename().string();
   if (name.empty()) name = fs::path(dir_).lexically_normal().parent_path().filename().string();
   if (name.empty() || name == "." || name == "..") name = "bag";
-  file_name_ = name + "_0.db3";
+  file_name_ = name + (storage_ == kStorageMcap ? "_0.mcap" : "_0.db3");
   db_path_ = (fs::path(dir_) / file_name_).string();
+  if (storage_ == kStorageMcap) {
+    try {
+      mcap_ = std::make_unique<mcap::Writer>(db_path_, mcap::WriterOptions{});
+    } catch (const mcap::McapError& e) {
+      throw BagError(e.what());
+    }
+    return;
+  }
   if (sqlite3_open_v2(db_path_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
     const std::string err = sqlite_error(db_, db_path_ + ": cannot create");
     sqlite3_close(db_);
@@ -240,6 +317,14 @@ BagWriter::~BagWriter() {
   sqlite3_close(db_);
 }
 
+namespace {
+std::map<std::string, std::string> channel_metadata(const TopicInfo& t) {
+  // As rosbag2_storage_mcap: QoS in the current (version 9) form, and the type hash.
+  return {{"offered_qos_profiles", offered_qos_yaml_v9(t.offered_qos_profiles)},
+          {"topic_type_hash", t.type_description_hash}};
+}
+}  // namespace
+
 void BagWriter::exec(const char* sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
@@ -263,6 +348,17 @@ int BagWriter::add_topic(const TopicInfo& t) {
       return id;
     }
   if (closed_) throw BagError(db_path_ + ": bag is closed");
+  if (mcap_) {
+    auto sit = mcap_schemas_.find(t.type);
+    if (sit == mcap_schemas_.end()) {
+      // A type this build does not know (recorded from discovery): no definition, named.
+      const auto def = ros2::full_message_definition(t.type);
+      sit = mcap_schemas_.emplace(t.type, mcap_->add_schema(t.type, def ? "ros2msg" : "", def.value_or(""))).first;
+    }
+    const int id = mcap_->add_channel(sit->second, t.name, t.serialization_format, channel_metadata(t));
+    topics_[id] = Topic{t, 0};
+    return id;
+  }
   Stmt st(db_, "INSERT INTO topics (name, type, serialization_format, offered_qos_profiles) VALUES (?, ?, ?, ?);",
           db_path_);
   sqlite3_bind_text(st.s, 1, t.name.c_str(), -1, SQLITE_TRANSIENT);
@@ -279,6 +375,13 @@ void BagWriter::set_offered_qos(int topic_id, const std::string& yaml) {
   auto it = topics_.find(topic_id);
   if (it == topics_.end()) throw BagError(db_path_ + ": unknown topic id " + std::to_string(topic_id));
   if (it->second.info.offered_qos_profiles == yaml) return;
+  if (mcap_) {
+    // Once the channel record is in the file it stays (all copies must be
+    // equal); metadata.yaml and the rosbag2 metadata record get the final offers.
+    it->second.info.offered_qos_profiles = yaml;
+    mcap_->set_channel_metadata(static_cast<uint16_t>(topic_id), channel_metadata(it->second.info));
+    return;
+  }
   Stmt st(db_, "UPDATE topics SET offered_qos_profiles = ? WHERE id = ?;", db_path_);
   sqlite3_bind_text(st.s, 1, yaml.c_str(), -1, SQLITE_TRANSIENT);
   sqlite3_bind_int(st.s, 2, topic_id);
@@ -290,13 +393,23 @@ void BagWriter::write(int topic_id, int64_t timestamp_ns, const uint8_t* data, s
   auto it = topics_.find(topic_id);
   if (it == topics_.end()) throw BagError(db_path_ + ": unknown topic id " + std::to_string(topic_id));
   if (closed_) throw BagError(db_path_ + ": bag is closed");
-  begin();
+  if (mcap_) {
+    // rosbag2 stores the receive time as log and publish time, sequence 0.
+    const auto t = static_cast<uint64_t>(std::max<int64_t>(timestamp_ns, 0));
+    try {
+      mcap_->write(static_cast<uint16_t>(topic_id), 0, t, t, data, size);
+    } catch (const mcap::McapError& e) {
+      throw BagError(e.what());
+    }
+  } else {
+    begin();
   sqlite3_bind_int64(insert_, 1, timestamp_ns);
   sqlite3_bind_int(insert_, 2, topic_id);
   sqlite3_bind_blob64(insert_, 3, data, static_cast<sqlite3_uint64>(size), SQLITE_TRANSIENT);
   const int rc = sqlite3_step(insert_);
   sqlite3_reset(insert_);
   if (rc != SQLITE_DONE) throw BagError(sqlite_error(db_, db_path_ + ": cannot write a message"));
+  }
   ++it->second.count;
   ++total_;
   t_min_ = std::min(t_min_, timestamp_ns);
@@ -304,6 +417,15 @@ void BagWriter::write(int topic_id, int64_t timestamp_ns, const uint8_t* data, s
 }
 
 void BagWriter::flush() {
+  if (mcap_) {
+    if (closed_) return;
+    try {
+      mcap_->flush();
+    } catch (const mcap::McapError& e) {
+      throw BagError(e.what());
+    }
+    return;
+  }
   if (!in_tx_) return;
   exec("COMMIT;");
   in_tx_ = false;
@@ -327,7 +449,21 @@ BagMetadata BagWriter::close() {
   m.starting_time_ns = total_ ? t_min_ : 0;
   m.duration_ns = total_ ? t_max_ - t_min_ : 0;
   m.relative_file_paths = {file_name_};
+  if (mcap_) {
+    m.version = kMcapMetadataVersion;
+    m.storage_identifier = kStorageMcap;
+    m.ros_distro = kMcapRosDistro;
+  }
   if (closed_) return m;
+  if (mcap_) {
+    try {
+      // rosbag2_storage_mcap's update_metadata(): the metadata YAML in the file too.
+      mcap_->add_metadata("rosbag2", {{"serialized_metadata", m.to_yaml_map() + "\n"}});
+      mcap_->close();
+    } catch (const mcap::McapError& e) {
+      throw BagError(e.what());
+    }
+  } else {
   flush();
   // rosbag2 (schema >= 3) also keeps the metadata in the db3, so a bag whose
   // metadata.yaml is lost still opens with its topics and QoS.
@@ -336,6 +472,7 @@ BagMetadata BagWriter::close() {
   sqlite3_bind_int(st.s, 1, m.version);
   sqlite3_bind_text(st.s, 2, map.c_str(), -1, SQLITE_TRANSIENT);
   if (sqlite3_step(st.s) != SQLITE_DONE) throw BagError(sqlite_error(db_, db_path_ + ": cannot write metadata"));
+  }
   const std::string yaml_path = (fs::path(dir_) / "metadata.yaml").string();
   std::ofstream f(yaml_path);
   f << m.to_file_text();
@@ -359,9 +496,10 @@ BagReader::BagReader(const std::string& path) {
       std::stringstream ss;
       ss << f.rdbuf();
       metadata_ = BagMetadata::from_file_text(ss.str(), yaml.string());
-      if (metadata_->storage_identifier != "sqlite3")
+      if (metadata_->storage_identifier != kStorageSqlite3 && metadata_->storage_identifier != kStorageMcap)
         throw BagError(yaml.string() + ": storage_identifier '" + metadata_->storage_identifier +
-                       "' is not sqlite3 (only sqlite3 bags are read here)");
+                       "' is not sqlite3 or mcap (the storages read here)");
+      storage_ = metadata_->storage_identifier;
       for (const auto& f : metadata_->relative_file_paths) {
         // rosbag2 before Foxy wrote paths including the bag folder; accept both.
         fs::path p = fs::path(path) / f;
@@ -370,13 +508,25 @@ BagReader::BagReader(const std::string& path) {
         files_.push_back(p.string());
       }
     } else {
-      for (const auto& e : fs::directory_iterator(path))
-        if (e.path().extension() == ".db3") files_.push_back(e.path().string());
+      // A folder without metadata.yaml (a killed recorder): its .db3 files, or else its .mcap files.
+      for (const char* ext : {".db3", ".mcap"}) {
+        for (const auto& e : fs::directory_iterator(path))
+          if (e.path().extension() == ext) files_.push_back(e.path().string());
+        if (!files_.empty()) {
+          storage_ = std::string(ext) == ".mcap" ? kStorageMcap : kStorageSqlite3;
+          break;
+        }
+      }
       std::sort(files_.begin(), files_.end());
     }
-    if (files_.empty()) throw BagError(path + ": bag folder without .db3 files");
+    if (files_.empty()) throw BagError(path + ": bag folder without .db3 or .mcap files");
   } else {
     files_.push_back(path);
+    if (fs::path(path).extension() == ".mcap") storage_ = kStorageMcap;
+  }
+  if (storage_ == kStorageMcap) {
+    open_mcap();
+    return;
   }
   std::map<std::string, size_t> index;
   for (const auto& f : files_) {
@@ -425,6 +575,56 @@ BagReader::BagReader(const std::string& path) {
   }
 }
 
+void BagReader::open_mcap() {
+  std::map<std::string, size_t> index;
+  for (const auto& f : files_) {
+    std::error_code ec;
+    if (!fs::exists(f, ec)) throw BagError(f + ": no such file (named by metadata.yaml)");
+    try {
+      mcap::Reader r(f);
+      // Counts and time range by scanning every record (the summary is not
+      // needed, so a file cut short is read up to its last complete chunk).
+      std::map<uint16_t, std::pair<uint64_t, std::pair<int64_t, int64_t>>> per_channel;
+      const auto res = r.scan([&](const mcap::Channel& ch, const mcap::Message& m) {
+        auto& c = per_channel.try_emplace(ch.id, 0, std::make_pair(INT64_MAX, INT64_MIN)).first->second;
+        ++c.first;
+        c.second.first = std::min(c.second.first, static_cast<int64_t>(m.log_time));
+        c.second.second = std::max(c.second.second, static_cast<int64_t>(m.log_time));
+        return true;
+      });
+      if (!res.complete) incomplete_.push_back(f + ": " + res.problem + "; read " + std::to_string(res.messages) +
+                                               " message(s) in " + std::to_string(res.chunks) +
+                                               " complete chunk(s), " + std::to_string(res.valid_bytes) + " bytes");
+      for (const auto& [id, ch] : r.channels()) {
+        TopicCount t;
+        t.topic.name = ch.topic;
+        const auto sit = r.schemas().find(ch.schema_id);
+        t.topic.type = sit == r.schemas().end() ? "" : sit->second.name;
+        t.topic.serialization_format = ch.message_encoding;
+        if (auto q = ch.metadata.find("offered_qos_profiles"); q != ch.metadata.end())
+          t.topic.offered_qos_profiles = q->second;
+        if (auto h = ch.metadata.find("topic_type_hash"); h != ch.metadata.end()) t.topic.type_description_hash = h->second;
+        const auto pc = per_channel.find(id);
+        t.message_count = pc == per_channel.end() ? 0 : pc->second.first;
+        auto it = index.find(t.topic.name);
+        if (it == index.end()) {
+          index[t.topic.name] = topics_.size();
+          topics_.push_back(t);
+        } else {
+          topics_[it->second].message_count += t.message_count;
+        }
+        if (t.message_count > 0) {
+          auto& tr = time_range_.try_emplace(t.topic.name, INT64_MAX, INT64_MIN).first->second;
+          tr.first = std::min(tr.first, pc->second.second.first);
+          tr.second = std::max(tr.second, pc->second.second.second);
+        }
+      }
+    } catch (const mcap::McapError& e) {
+      throw BagError(e.what());
+    }
+  }
+}
+
 BagReader::~BagReader() {
   for (auto* db : dbs_) sqlite3_close(db);
 }
@@ -441,11 +641,34 @@ BagMetadata BagReader::metadata_from_db() const {
   m.starting_time_ns = m.message_count ? lo : 0;
   m.duration_ns = m.message_count ? hi - lo : 0;
   for (const auto& f : files_) m.relative_file_paths.push_back(fs::path(f).filename().string());
+  m.storage_identifier = storage_;
   return m;
 }
 
 void BagReader::for_each(const std::vector<std::string>& topics,
                          const std::function<bool(const BagMessage&)>& fn) const {
+  if (storage_ == kStorageMcap) {
+    // The messages wanted, then rosbag2's order: by log time, ties in file order.
+    std::vector<BagMessage> msgs;
+    for (const auto& f : files_) {
+      std::optional<mcap::Reader> r;
+      try {
+        r.emplace(f);
+      } catch (const mcap::McapError& e) {
+        throw BagError(e.what());
+      }
+      r->scan([&](const mcap::Channel& ch, const mcap::Message& m) {
+        if (!topics.empty() && std::find(topics.begin(), topics.end(), ch.topic) == topics.end()) return true;
+        msgs.push_back(BagMessage{static_cast<int64_t>(m.log_time), ch.topic, {m.data, m.data + m.size}});
+        return true;
+      });
+    }
+    std::stable_sort(msgs.begin(), msgs.end(),
+                     [](const BagMessage& a, const BagMessage& b) { return a.timestamp_ns < b.timestamp_ns; });
+    for (const auto& m : msgs)
+      if (!fn(m)) return;
+    return;
+  }
   for (size_t k = 0; k < dbs_.size(); ++k) {
     std::string where;
     if (!topics.empty()) {

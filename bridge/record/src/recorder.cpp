@@ -173,7 +173,7 @@ std::vector<std::string> default_record_topics() {
 
 class Recorder::Impl : public dds::DomainParticipantListener {
  public:
-  explicit Impl(RecorderOptions o) : opts_(std::move(o)), writer_(opts_.out) {
+  explicit Impl(RecorderOptions o) : opts_(std::move(o)), writer_(opts_.out, opts_.storage) {
     patterns_ = opts_.topics.empty() ? default_record_topics() : opts_.topics;
     for (uint32_t id : opts_.drones) patterns_.push_back("/" + runtime::drone_ns(id) + "/odometry");
     participant_ = runtime::create_participant(opts_.dds, "swarmsight_record",
@@ -318,7 +318,9 @@ class Recorder::Impl : public dds::DomainParticipantListener {
     s->preset = preset;
     {
       std::lock_guard<std::mutex> l(bag_mu_);
-      s->topic_id = writer_.add_topic(TopicInfo{ros_name, ros_type, "cdr", ""});
+      // A fixed topic starts with the offer of the project's preset (what our
+      // writers offer); discovery replaces it with the writers' real offers.
+      s->topic_id = writer_.add_topic(TopicInfo{ros_name, ros_type, "cdr", preset ? offered_qos_yaml({offer_of(*preset)}) : ""});
     }
     s->topic = participant_->create_topic(runtime::dds_topic_name(ros_name), dds_type, dds::TOPIC_QOS_DEFAULT);
     if (!s->topic) throw std::runtime_error("record: cannot create topic " + ros_name + " (" + dds_type + ")");
@@ -349,6 +351,8 @@ class Recorder::Impl : public dds::DomainParticipantListener {
 namespace {
 // Bad options fail before the bag folder is created.
 RecorderOptions checked(RecorderOptions o) {
+  if (o.storage != kStorageMcap && o.storage != kStorageSqlite3)
+    throw params::ParamError("record: storage '" + o.storage + "' is not one of mcap, sqlite3");
   for (const auto& p : o.topics)
     if (p != "*" && (p.empty() || p[0] != '/'))
       throw params::ParamError("record: topic '" + p + "' must be a ROS name starting with '/' (or '*')");

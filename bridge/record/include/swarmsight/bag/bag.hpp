@@ -30,6 +30,9 @@ struct sqlite3;
 struct sqlite3_stmt;
 
 namespace swarmsight::bag {
+namespace mcap {
+class Writer;
+}
 
 /// A bag that cannot be written or read (names the file and the reason).
 class BagError : public std::runtime_error {
@@ -40,6 +43,12 @@ class BagError : public std::runtime_error {
 inline constexpr int kSchemaVersion = 3;             ///< db3 schema written (rosbag2 in ROS 2 Humble)
 inline constexpr int kMetadataVersion = 5;           ///< metadata.yaml version written (Humble)
 inline constexpr const char* kRosDistro = "humble";  ///< the release whose layout is written
+/// MCAP storage (mcap.hpp): metadata.yaml version 9 and the "rosbag2" metadata
+/// record as ROS 2 Jazzy's rosbag2_storage_mcap writes them.
+inline constexpr int kMcapMetadataVersion = 9;
+inline constexpr const char* kMcapRosDistro = "jazzy";
+inline constexpr const char* kStorageSqlite3 = "sqlite3";
+inline constexpr const char* kStorageMcap = "mcap";
 
 /// One QoS offer as rosbag2 stores it (rmw enum values; durations [ns], -1 = infinite).
 struct QosProfile {
@@ -55,12 +64,21 @@ struct QosProfile {
 /// The YAML text rosbag2 (metadata < 9) keeps in topics.offered_qos_profiles:
 /// a sequence of maps with history/depth/reliability/durability/deadline{sec,nsec}/...
 std::string offered_qos_yaml(const std::vector<QosProfile>& offers);
+/// The same offers as metadata version 9 writes them (in metadata.yaml and in an
+/// MCAP channel's "offered_qos_profiles"): enum names instead of numbers
+/// (history keep_last/keep_all/unknown, reliability reliable/best_effort,
+/// durability transient_local/volatile, liveliness automatic/manual_by_topic).
+/// Takes offered_qos_yaml() text (or version-9 text, returned as is).
+std::string offered_qos_yaml_v9(const std::string& offered_qos_yaml_text);
 
 struct TopicInfo {
   std::string name;  ///< ROS name, "/swarm/states"
   std::string type;  ///< ROS type, "swarmsight_msgs/msg/DroneState"
   std::string serialization_format = "cdr";
-  std::string offered_qos_profiles;  ///< offered_qos_yaml(...) ("" = unknown)
+  std::string offered_qos_profiles;  ///< offered_qos_yaml(...) ("" = unknown); as read: the file's text
+  /// RIHS01 type hash (metadata >= 7, MCAP channel "topic_type_hash"); "" until
+  /// swarmsight computes type hashes (docs/recording.md).
+  std::string type_description_hash;
 };
 
 struct TopicCount {
@@ -77,6 +95,7 @@ struct BagMetadata {
   uint64_t message_count = 0;
   std::vector<TopicCount> topics;
   std::vector<std::string> relative_file_paths;
+  std::string ros_distro;  ///< version >= 8 ("jazzy" in our MCAP bags)
 
   /// The rosbag2 YAML map (without the rosbag2_bagfile_information root key).
   std::string to_yaml_map() const;
@@ -93,8 +112,10 @@ struct BagMetadata {
 /// the caller serialises calls.
 class BagWriter {
  public:
-  /// Creates folder `dir` (it must not exist, or be empty) and <dir>/<name>_0.db3.
-  explicit BagWriter(const std::string& dir);
+  /// Creates folder `dir` (it must not exist, or be empty) and <dir>/<name>_0.db3
+  /// (storage "sqlite3") or <dir>/<name>_0.mcap (storage "mcap": zstd chunks,
+  /// message definitions of every known type, metadata version 9).
+  explicit BagWriter(const std::string& dir, const std::string& storage = kStorageSqlite3);
   ~BagWriter();
   BagWriter(const BagWriter&) = delete;
   BagWriter& operator=(const BagWriter&) = delete;
@@ -112,14 +133,18 @@ class BagWriter {
 
   uint64_t count(int topic_id) const;
   uint64_t total() const { return total_; }
+  /// The storage file (.db3 or .mcap).
   const std::string& db_path() const { return db_path_; }
   const std::string& dir() const { return dir_; }
+  const std::string& storage() const { return storage_; }
   std::vector<TopicCount> topics() const;
 
  private:
   void exec(const char* sql);
   void begin();
-  std::string dir_, db_path_, file_name_;
+  std::string dir_, db_path_, file_name_, storage_;
+  std::unique_ptr<mcap::Writer> mcap_;            // storage "mcap"
+  std::map<std::string, uint16_t> mcap_schemas_;  // ROS type -> schema id
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_ = nullptr;
   bool in_tx_ = false, closed_ = false;
@@ -139,13 +164,15 @@ struct BagMessage {
   std::vector<uint8_t> data;
 };
 
-/// Reads a rosbag2 sqlite3 bag (ours or one `ros2 bag record -s sqlite3` made:
-/// schemas 1-4 use the columns read here). Messages come in rosbag2's read
-/// order: by timestamp, then by row id.
+/// Reads a rosbag2 bag of either storage: sqlite3 (ours or one `ros2 bag record
+/// -s sqlite3` made: schemas 1-4 use the columns read here) or MCAP (ours or
+/// rosbag2_storage_mcap's; read by a linear scan, so a file cut by a killed
+/// recorder is read up to its last complete chunk). Messages come in rosbag2's
+/// read order: by timestamp, then by row id / position in the file.
 class BagReader {
  public:
-  /// `path`: the bag folder (metadata.yaml names the .db3 files; without one,
-  /// every *.db3 in it) or a single .db3 file.
+  /// `path`: the bag folder (metadata.yaml names the files; without one, every
+  /// *.db3, or else every *.mcap, in it) or a single .db3 / .mcap file.
   explicit BagReader(const std::string& path);
   ~BagReader();
   BagReader(const BagReader&) = delete;
@@ -156,15 +183,21 @@ class BagReader {
   const std::optional<BagMetadata>& metadata() const { return metadata_; }
   /// Metadata computed from the db3 files (counts, first/last timestamp).
   BagMetadata metadata_from_db() const;
-  int schema_version() const { return schema_version_; }
+  int schema_version() const { return schema_version_; }  ///< sqlite3 only
   const std::vector<std::string>& files() const { return files_; }
+  const std::string& storage_identifier() const { return storage_; }
+  /// MCAP: per file, why the scan stopped before the end ("" = the file is complete).
+  const std::vector<std::string>& incomplete_files() const { return incomplete_; }
 
   /// Calls `fn` for every message (in the order above) whose topic is in
   /// `topics` (empty = all); stops early when fn returns false.
   void for_each(const std::vector<std::string>& topics, const std::function<bool(const BagMessage&)>& fn) const;
 
  private:
+  void open_mcap();
   std::vector<std::string> files_;
+  std::string storage_ = kStorageSqlite3;
+  std::vector<std::string> incomplete_;
   std::vector<sqlite3*> dbs_;
   std::vector<TopicCount> topics_;
   std::optional<BagMetadata> metadata_;

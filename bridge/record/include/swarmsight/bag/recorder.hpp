@@ -1,6 +1,7 @@
 #pragma once
 // `swarmsight record`: subscribes to swarm topics and writes every sample's
-// serialized bytes, untouched, to a rosbag2 bag (bag.hpp, docs/recording.md).
+// serialized bytes, untouched, to a rosbag2 bag, MCAP or sqlite3 storage
+// (bag.hpp, mcap.hpp, docs/recording.md).
 //
 //   @tool record
 //   in: /swarm/states            swarmsight_msgs/DroneState        [state]
@@ -36,6 +37,9 @@ namespace swarmsight::bag {
 
 struct RecorderOptions {
   std::string out;  ///< bag folder (must not exist or be empty)
+  /// "mcap" (rosbag2's default since Iron: zstd chunks, message definitions,
+  /// metadata version 9) or "sqlite3" (Humble's schema 3, metadata version 5).
+  std::string storage = kStorageMcap;
   /// ROS topic names or globs ("/drone_*/odometry", "*" = every topic). Empty = the default set.
   std::vector<std::string> topics;
   std::vector<uint32_t> drones;  ///< adds /drone_<id>/odometry for each
@@ -56,7 +60,8 @@ class Recorder {
   Recorder& operator=(const Recorder&) = delete;
 
   /// Subscribes to topics discovered since the last call that match a glob,
-  /// refreshes offered QoS and commits the bag. Call about once a second.
+  /// refreshes offered QoS and commits the bag (sqlite3: a transaction; MCAP:
+  /// the open chunk is written whole). Call about once a second.
   void poll();
   /// Per topic: (ROS name, messages so far).
   std::vector<std::pair<std::string, uint64_t>> counts() const;
