@@ -49,7 +49,8 @@ function(swarmsight_add_gtest)
   if(NOT SWARMSIGHT_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(A "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  # PROPERTIES: more ctest properties of every discovered test (e.g. FIXTURES_REQUIRED x).
+  cmake_parse_arguments(A "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 120)
   endif()
@@ -69,7 +70,7 @@ function(swarmsight_add_gtest)
   gtest_discover_tests(${A_NAME}
     DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-    PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} ${lock})
+    PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT} ${lock} ${A_PROPERTIES})
 endfunction()
 
 # swarmsight_add_bench(SOURCES ... [LIBS ...]): sources for build/bin/swarmsight_bench.

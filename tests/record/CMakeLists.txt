@@ -4,11 +4,21 @@
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()
+if(SWARMSIGHT_BUILD_TESTS)
+  # The independent readers (npm, pinned): installed once into the build tree.
+  set(npm_dir ${CMAKE_BINARY_DIR}/npm_readers)
+  add_test(NAME record_npm_readers
+    COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DDEST=${npm_dir}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/npm_ci.cmake)
+  set_tests_properties(record_npm_readers PROPERTIES FIXTURES_SETUP record_npm_readers LABELS integration
+    TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIP:")
+endif()
 swarmsight_add_gtest(NAME record_test
   SOURCES record_test.cpp
   LIBS swarmsight_test_support swarmsight_recorder
   LABELS integration
-  TIMEOUT 180)
+  TIMEOUT 180
+  PROPERTIES FIXTURES_REQUIRED record_npm_readers)
 if(TARGET record_test)
   add_dependencies(record_test swarmsight swarmsight_component_drift_estimator)
 endif()

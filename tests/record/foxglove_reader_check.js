@@ -1,11 +1,12 @@
 // Opens a bag written by `swarmsight record` with Foxglove's own rosbag2
 // reader (@foxglove/rosbag2 + @foxglove/rosbag2-web, sql.js) and decodes its
 // messages with Foxglove's CDR decoder, as an independent check of the file
-// format (docs/recording.md, "Compatibility"). Not part of ctest: it needs the
-// npm packages, which the build does not install:
+// format (docs/recording.md, "Compatibility"), for the sqlite3 storage (MCAP
+// bags: mcap_reader_check.js). Not run by ctest; the packages are the pinned
+// ones of tests/record/package-lock.json, which the record_npm_readers ctest
+// fixture installs into build/npm_readers (`npm ci`):
 //
-//   mkdir -p /tmp/fox && cd /tmp/fox && npm install @foxglove/rosbag2-web@4.1.1
-//   NODE_PATH=/tmp/fox/node_modules node tests/record/foxglove_reader_check.js BAG_DIR
+//   NODE_PATH=build/npm_readers/node_modules node tests/record/foxglove_reader_check.js BAG_DIR
 //
 // Prints one JSON object: topics with types and counts as Foxglove sees them,
 // the first /drone_*/odometry message decoded with Foxglove's built-in

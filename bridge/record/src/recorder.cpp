@@ -106,6 +106,7 @@ std::optional<FixedTopic> fixed_topic(const std::string& name) {
       {t::kFilterSnapshot, {"swarmsight_msgs/msg/FilterSnapshot", QosPreset::kSnapshot}},
       {t::kStatus, {"swarmsight_msgs/msg/ComponentStatus", QosPreset::kStatus}},
       {t::kClock, {"rosgraph_msgs/msg/Clock", QosPreset::kClock}},
+      {t::kMarkers, {"visualization_msgs/msg/MarkerArray", QosPreset::kViz}},
   };
   if (auto it = fixed.find(name); it != fixed.end()) return it->second;
   static const std::regex odom(R"(^/drone_\d+/odometry$)"), vio(R"(^/drone_\d+/vio/odometry$)");

@@ -1,8 +1,11 @@
 #pragma once
-// rosbag2 bags (sqlite3 storage), written and read without ROS 2
-// (docs/recording.md).
+// rosbag2 bags, written and read without ROS 2 (docs/recording.md), in
+// either storage:
+//  * MCAP (rosbag2's default since Iron): <dir>/<name>_0.mcap, the format in
+//    mcap.hpp, with metadata.yaml version 9 (Jazzy's);
+//  * sqlite3 (Humble's), described here.
 //
-// A bag is a folder <dir>/ with
+// A sqlite3 bag is a folder <dir>/ with
 //   <name>_0.db3   sqlite3, the rosbag2 schema version 3 (ROS 2 Humble's):
 //                  schema(schema_version, ros_distro)
 //                  metadata(id, metadata_version, metadata)      the metadata YAML again
@@ -16,7 +19,7 @@
 // Newer rosbag2 releases (Iron, Jazzy) read schema 3 and metadata 5: they
 // branch on both versions when reading.
 //
-// Pure: sqlite3 and yaml-cpp only, no DDS; the caller hands in bytes.
+// Pure: sqlite3, the MCAP code and yaml-cpp only, no DDS; the caller hands in bytes.
 #include <cstdint>
 #include <functional>
 #include <map>
