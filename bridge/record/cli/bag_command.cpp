@@ -64,8 +64,7 @@ void print_info(const BagReader& r) {
                     static_cast<unsigned long long>(t.message_count), static_cast<unsigned long long>(n));
     }
   }
-  for (const auto& f : r.incomplete_files())
-    std::printf("Note: %s (read up to its last complete chunk)\n", f.c_str());
+  for (const auto& f : r.incomplete_files()) std::printf("Note: %s (read up to its last complete chunk)\n", f.c_str());
 }
 
 int run_bag(int argc, char** argv) {

@@ -38,7 +38,8 @@ std::string progress(double t, const Recorder& r) {
 int run_record(int argc, char** argv) {
   CLI::App app{
       "Record swarm topics into a rosbag2 bag (MCAP by default, or sqlite3; metadata.yaml; CDR payloads as\n"
-      "on the wire), readable by `ros2 bag info/play`, Foxglove and `swarmsight bag`. Stops on SIGINT/SIGTERM or after\n"
+      "on the wire), readable by `ros2 bag info/play`, Foxglove and `swarmsight bag`. Stops on SIGINT/SIGTERM or "
+      "after\n"
       "--duration and then writes metadata.yaml. Default topics: /swarm/states, /swarm/detections,\n"
       "/swarm/observation_tasks, /swarm/task_status, /swarm/drift, /swarm/leader, /drone_*/odometry.",
       argv[0]};

@@ -1,8 +1,5 @@
 #include "swarmsight/bag/bag.hpp"
 
-#include "swarmsight/bag/mcap.hpp"
-#include "swarmsight/ros2/message_definitions.hpp"
-
 #include <sqlite3.h>
 #include <sys/stat.h>
 #include <yaml-cpp/yaml.h>
@@ -14,6 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "swarmsight/bag/mcap.hpp"
+#include "swarmsight/ros2/message_definitions.hpp"
 
 namespace swarmsight::bag {
 
@@ -403,12 +403,12 @@ void BagWriter::write(int topic_id, int64_t timestamp_ns, const uint8_t* data, s
     }
   } else {
     begin();
-  sqlite3_bind_int64(insert_, 1, timestamp_ns);
-  sqlite3_bind_int(insert_, 2, topic_id);
-  sqlite3_bind_blob64(insert_, 3, data, static_cast<sqlite3_uint64>(size), SQLITE_TRANSIENT);
-  const int rc = sqlite3_step(insert_);
-  sqlite3_reset(insert_);
-  if (rc != SQLITE_DONE) throw BagError(sqlite_error(db_, db_path_ + ": cannot write a message"));
+    sqlite3_bind_int64(insert_, 1, timestamp_ns);
+    sqlite3_bind_int(insert_, 2, topic_id);
+    sqlite3_bind_blob64(insert_, 3, data, static_cast<sqlite3_uint64>(size), SQLITE_TRANSIENT);
+    const int rc = sqlite3_step(insert_);
+    sqlite3_reset(insert_);
+    if (rc != SQLITE_DONE) throw BagError(sqlite_error(db_, db_path_ + ": cannot write a message"));
   }
   ++it->second.count;
   ++total_;
@@ -464,14 +464,14 @@ BagMetadata BagWriter::close() {
       throw BagError(e.what());
     }
   } else {
-  flush();
-  // rosbag2 (schema >= 3) also keeps the metadata in the db3, so a bag whose
-  // metadata.yaml is lost still opens with its topics and QoS.
-  Stmt st(db_, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);", db_path_);
-  const std::string map = m.to_yaml_map();
-  sqlite3_bind_int(st.s, 1, m.version);
-  sqlite3_bind_text(st.s, 2, map.c_str(), -1, SQLITE_TRANSIENT);
-  if (sqlite3_step(st.s) != SQLITE_DONE) throw BagError(sqlite_error(db_, db_path_ + ": cannot write metadata"));
+    flush();
+    // rosbag2 (schema >= 3) also keeps the metadata in the db3, so a bag whose
+    // metadata.yaml is lost still opens with its topics and QoS.
+    Stmt st(db_, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);", db_path_);
+    const std::string map = m.to_yaml_map();
+    sqlite3_bind_int(st.s, 1, m.version);
+    sqlite3_bind_text(st.s, 2, map.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(st.s) != SQLITE_DONE) throw BagError(sqlite_error(db_, db_path_ + ": cannot write metadata"));
   }
   const std::string yaml_path = (fs::path(dir_) / "metadata.yaml").string();
   std::ofstream f(yaml_path);
@@ -592,9 +592,10 @@ void BagReader::open_mcap() {
         c.second.second = std::max(c.second.second, static_cast<int64_t>(m.log_time));
         return true;
       });
-      if (!res.complete) incomplete_.push_back(f + ": " + res.problem + "; read " + std::to_string(res.messages) +
-                                               " message(s) in " + std::to_string(res.chunks) +
-                                               " complete chunk(s), " + std::to_string(res.valid_bytes) + " bytes");
+      if (!res.complete)
+        incomplete_.push_back(f + ": " + res.problem + "; read " + std::to_string(res.messages) + " message(s) in " +
+                              std::to_string(res.chunks) + " complete chunk(s), " + std::to_string(res.valid_bytes) +
+                              " bytes");
       for (const auto& [id, ch] : r.channels()) {
         TopicCount t;
         t.topic.name = ch.topic;
@@ -603,7 +604,8 @@ void BagReader::open_mcap() {
         t.topic.serialization_format = ch.message_encoding;
         if (auto q = ch.metadata.find("offered_qos_profiles"); q != ch.metadata.end())
           t.topic.offered_qos_profiles = q->second;
-        if (auto h = ch.metadata.find("topic_type_hash"); h != ch.metadata.end()) t.topic.type_description_hash = h->second;
+        if (auto h = ch.metadata.find("topic_type_hash"); h != ch.metadata.end())
+          t.topic.type_description_hash = h->second;
         const auto pc = per_channel.find(id);
         t.message_count = pc == per_channel.end() ? 0 : pc->second.first;
         auto it = index.find(t.topic.name);

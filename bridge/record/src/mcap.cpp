@@ -280,7 +280,8 @@ void Writer::flush() {
   switch (opts_.compression) {
     case Compression::kZstd: {
       compressed.resize(ZSTD_compressBound(chunk_.size()));
-      const size_t n = ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(), chunk_.size(), opts_.zstd_level);
+      const size_t n =
+          ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(), chunk_.size(), opts_.zstd_level);
       if (ZSTD_isError(n)) throw McapError(path_ + ": zstd: " + ZSTD_getErrorName(n));
       compressed.resize(n);
       break;
@@ -307,8 +308,8 @@ void Writer::flush() {
   le<uint64_t>(c, compressed.size());
   c += compressed;
   std::string out = record(kChunk, c);
-  ChunkIndex ci{any ? chunk_start_ : 0, any ? chunk_end_ : 0, offset_, out.size(), 0, compressed.size(),
-                chunk_.size(), {}};
+  ChunkIndex ci{any ? chunk_start_ : 0, any ? chunk_end_ : 0, offset_, out.size(), 0,
+                compressed.size(),      chunk_.size(),        {}};
   for (const auto& [ch, entries] : chunk_index_) {
     std::string m;
     le<uint16_t>(m, ch);
@@ -604,8 +605,7 @@ ScanResult Reader::scan(const std::function<bool(const Channel&, const Message&)
         raw.resize(usize);
         LZ4F_dctx* ctx = nullptr;
         LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION);
-        std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> guard(ctx,
-                                                                                   &LZ4F_freeDecompressionContext);
+        std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> guard(ctx, &LZ4F_freeDecompressionContext);
         size_t out_n = usize, in_n = csize;
         const size_t rc = LZ4F_decompress(ctx, raw.data(), &out_n, c.p, &in_n, nullptr);
         if (LZ4F_isError(rc) || out_n != usize) {

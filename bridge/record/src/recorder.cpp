@@ -321,7 +321,8 @@ class Recorder::Impl : public dds::DomainParticipantListener {
       std::lock_guard<std::mutex> l(bag_mu_);
       // A fixed topic starts with the offer of the project's preset (what our
       // writers offer); discovery replaces it with the writers' real offers.
-      s->topic_id = writer_.add_topic(TopicInfo{ros_name, ros_type, "cdr", preset ? offered_qos_yaml({offer_of(*preset)}) : ""});
+      s->topic_id =
+          writer_.add_topic(TopicInfo{ros_name, ros_type, "cdr", preset ? offered_qos_yaml({offer_of(*preset)}) : ""});
     }
     s->topic = participant_->create_topic(runtime::dds_topic_name(ros_name), dds_type, dds::TOPIC_QOS_DEFAULT);
     if (!s->topic) throw std::runtime_error("record: cannot create topic " + ros_name + " (" + dds_type + ")");

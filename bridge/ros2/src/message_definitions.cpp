@@ -21,9 +21,9 @@ const std::regex& field_type_re() {
 }
 
 bool is_primitive(const std::string& t) {
-  static const std::unordered_set<std::string> prim{"bool",   "byte",   "char",  "float32", "float64",
-                                                    "int8",   "uint8",  "int16", "uint16",  "int32",
-                                                    "uint32", "int64",  "uint64", "string"};
+  static const std::unordered_set<std::string> prim{"bool",   "byte",  "char",   "float32", "float64",
+                                                    "int8",   "uint8", "int16",  "uint16",  "int32",
+                                                    "uint32", "int64", "uint64", "string"};
   return prim.count(t) > 0;
 }
 

@@ -51,10 +51,14 @@ TEST(MessageDefinitions, OdometryCarriesEveryDependencyOnceInRosbag2Order) {
   ASSERT_TRUE(d);
   EXPECT_THAT(*d, StartsWith(embedded_msg_texts().at("nav_msgs/msg/Odometry")));
   // Odometry's own dependencies sorted, each followed depth first by its own.
-  const std::vector<std::string> order = {"geometry_msgs/PoseWithCovariance", "geometry_msgs/Pose",
-                                          "geometry_msgs/Point", "geometry_msgs/Quaternion",
-                                          "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist",
-                                          "geometry_msgs/Vector3", "std_msgs/Header",
+  const std::vector<std::string> order = {"geometry_msgs/PoseWithCovariance",
+                                          "geometry_msgs/Pose",
+                                          "geometry_msgs/Point",
+                                          "geometry_msgs/Quaternion",
+                                          "geometry_msgs/TwistWithCovariance",
+                                          "geometry_msgs/Twist",
+                                          "geometry_msgs/Vector3",
+                                          "std_msgs/Header",
                                           "builtin_interfaces/Time"};
   size_t pos = 0;
   for (const auto& dep : order) {

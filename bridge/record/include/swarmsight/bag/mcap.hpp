@@ -61,8 +61,8 @@ struct Channel {
 
 struct WriterOptions {
   Compression compression = Compression::kZstd;
-  int zstd_level = 1;                  ///< zstd's fastest good level (recording must keep up)
-  uint64_t chunk_size = 768 * 1024;    ///< [bytes] uncompressed; a chunk closes when it reaches this (mcap's default)
+  int zstd_level = 1;                ///< zstd's fastest good level (recording must keep up)
+  uint64_t chunk_size = 768 * 1024;  ///< [bytes] uncompressed; a chunk closes when it reaches this (mcap's default)
   std::string profile = "ros2";
   std::string library = "swarmsight";
 };
@@ -166,9 +166,7 @@ class Reader {
 
   const std::map<uint16_t, Schema>& schemas() const { return schemas_; }
   const std::map<uint16_t, Channel>& channels() const { return channels_; }
-  const std::vector<std::pair<std::string, std::map<std::string, std::string>>>& metadata() const {
-    return metadata_;
-  }
+  const std::vector<std::pair<std::string, std::map<std::string, std::string>>>& metadata() const { return metadata_; }
 
  private:
   bool records(const uint8_t* p, size_t n, bool in_chunk, ScanResult& r,
