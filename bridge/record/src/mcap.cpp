@@ -446,16 +446,21 @@ void Writer::close() {
   le<uint32_t>(footer, crc32(reinterpret_cast<const uint8_t*>(crc_input.data()), crc_input.size()));
   put(summary + footer + std::string(kMagic, 8));
   closed_ = true;
-  if (::fsync(fd_) != 0 && errno != EINVAL) throw McapError(path_ + ": fsync: " + std::strerror(errno));
+  // No fsync: like rosbag2, the file is left to the page cache (a sync per bag
+  // close took seconds on a loaded disk).
 }
 
 // ---------------------------------------------------------------------------
 // Reader
 // ---------------------------------------------------------------------------
 
-Reader::Reader(const std::string& path) : path_(path) {
+Reader::Reader(const std::string& path, uint64_t length) : path_(path), length_(length) {
   std::ifstream f(path_, std::ios::binary);
   if (!f) throw McapError(path_ + ": cannot open");
+  f.seekg(0, std::ios::end);
+  length_ = std::min<uint64_t>(length_, static_cast<uint64_t>(f.tellg()));
+  f.seekg(0);
+  if (length_ < 8 + 9) throw McapError(path_ + ": not an MCAP file (too short)");
   char magic[8];
   if (!f.read(magic, 8) || std::memcmp(magic, kMagic, 8) != 0)
     throw McapError(path_ + ": not an MCAP file (no magic \\x89MCAP0\\r\\n)");
@@ -467,7 +472,8 @@ Reader::Reader(const std::string& path) : path_(path) {
   const uint64_t len = lc.get<uint64_t>();
   if (len > (1u << 20)) throw McapError(path_ + ": Header record of " + std::to_string(len) + " bytes");
   std::string body(len, '\0');
-  if (!f.read(body.data(), static_cast<std::streamsize>(len))) throw McapError(path_ + ": truncated Header");
+  if (17 + len > length_ || !f.read(body.data(), static_cast<std::streamsize>(len)))
+    throw McapError(path_ + ": truncated Header");
   Cursor c{reinterpret_cast<const uint8_t*>(body.data()), body.size()};
   profile_ = c.string();
   library_ = c.string();
@@ -541,7 +547,7 @@ ScanResult Reader::scan(const std::function<bool(const Channel&, const Message&)
     return r;
   }
   f.seekg(0, std::ios::end);
-  const uint64_t size = static_cast<uint64_t>(f.tellg());
+  const uint64_t size = std::min<uint64_t>(length_, static_cast<uint64_t>(f.tellg()));
   f.seekg(8);
   uint64_t pos = 8;
   bool stop = false;

@@ -132,11 +132,11 @@ TEST(Mcap, ZstdChunksAreSmallerThanTheRecords) {
   fs::remove(b);
 }
 
-TEST(Mcap, AFileCutAtAnyByteReadsExactlyItsCompleteChunks) {
+void check_every_cut(mcap::Compression c, size_t stride) {
   // A killed writer leaves a prefix of the file. Every prefix must read
   // without error, giving the messages of the chunks wholly inside it.
   const std::string path = fresh("cut") + ".mcap";
-  const auto sent = write_file(path, mcap::Compression::kZstd, 60, 300);
+  const auto sent = write_file(path, c, 60, 300);
   const std::string bytes = slurp(path);
   mcap::Reader full(path);
   mcap::ScanResult fr;
@@ -145,12 +145,12 @@ TEST(Mcap, AFileCutAtAnyByteReadsExactlyItsCompleteChunks) {
   const std::string cut = fresh("cut_prefix") + ".mcap";
   std::set<size_t> counts;
   size_t last = 0;
-  for (size_t n = 8 + 9 + 8 + 14; n < bytes.size(); ++n) {  // past magic + Header("ros2", "swarmsight")
-    {
+  for (size_t n = 8 + 9 + 8 + 14; n < bytes.size(); n += stride) {  // past magic + Header("ros2", "swarmsight")
+    if (n % 97 == 0) {  // now and then a real file of that length, not only the length limit
       std::ofstream f(cut, std::ios::binary | std::ios::trunc);
       f.write(bytes.data(), static_cast<std::streamsize>(n));
     }
-    mcap::Reader r(cut);
+    mcap::Reader r(n % 97 == 0 ? cut : path, n % 97 == 0 ? UINT64_MAX : n);
     mcap::ScanResult res;
     const auto got = read_all(r, &res);
     ASSERT_GE(got.size(), last) << "fewer messages from a longer prefix (" << n << " bytes)";
@@ -163,10 +163,16 @@ TEST(Mcap, AFileCutAtAnyByteReadsExactlyItsCompleteChunks) {
     }
   }
   // The counts seen are the chunk boundaries only: 0 and one per chunk.
-  EXPECT_EQ(counts.size(), fr.chunks + 1);
+  if (stride == 1) EXPECT_EQ(counts.size(), fr.chunks + 1);
+  EXPECT_LE(counts.size(), fr.chunks + 1);
   EXPECT_EQ(*counts.rbegin(), sent.size());
   fs::remove(path);
   fs::remove(cut);
+}
+
+TEST(Mcap, AFileCutAtAnyByteReadsExactlyItsCompleteChunks) {
+  check_every_cut(mcap::Compression::kNone, 1);
+  check_every_cut(mcap::Compression::kZstd, 1);  // zstd frames cut short too
 }
 
 TEST(Mcap, ADamagedChunkStopsTheScanWithTheReasonAfterTheGoodOnes) {

@@ -153,7 +153,9 @@ struct ScanResult {
 class Reader {
  public:
   /// Opens `path` and reads magic + Header; throws McapError naming the file.
-  explicit Reader(const std::string& path);
+  /// `length`: read the file as if it ended there (tests cut a file at every
+  /// byte this way without rewriting it); default: its real size.
+  explicit Reader(const std::string& path, uint64_t length = UINT64_MAX);
 
   const std::string& profile() const { return profile_; }
   const std::string& library() const { return library_; }
@@ -172,6 +174,7 @@ class Reader {
   bool records(const uint8_t* p, size_t n, bool in_chunk, ScanResult& r,
                const std::function<bool(const Channel&, const Message&)>& fn, bool& stop);
   std::string path_, profile_, library_;
+  uint64_t length_ = UINT64_MAX;
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, Channel> channels_;
   std::vector<std::pair<std::string, std::map<std::string, std::string>>> metadata_;
