@@ -30,6 +30,7 @@ swarmsight_add_command(NAME bag SOURCES cli/bag_command.cpp LIBS swarmsight_reco
 # test support: sqlite_rows.hpp and the synthetic flight (tests/support).
 swarmsight_add_gtest(NAME bag_test SOURCES test/bag_test.cpp LIBS swarmsight_recorder swarmsight_test_support)
 swarmsight_add_gtest(NAME mcap_test SOURCES test/mcap_test.cpp
-  LIBS swarmsight_recorder swarmsight_test_support swarmsight_msg_definitions)
+  LIBS swarmsight_recorder swarmsight_test_support swarmsight_msg_definitions
+  PROPERTIES FIXTURES_REQUIRED record_npm_readers)  # tests/record/CMakeLists.txt
 swarmsight_add_gtest(NAME bag_replay_test SOURCES test/bag_replay_test.cpp
   LIBS swarmsight_recorder swarmsight_test_support)

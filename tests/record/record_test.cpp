@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "container_test.hpp"
 #include "sqlite_rows.hpp"
@@ -452,22 +453,18 @@ TEST_F(Record, AnMcapBagOfASigkilledRecorderReadsUpToItsLastFlushedChunk) {
   ASSERT_TRUE(testing::wait_until([&] { return states.matched() >= 1; }, 20s)) << rec_log();
   const Flight f;
   std::map<std::pair<uint32_t, uint64_t>, std::vector<uint8_t>> sent;
-  // Publish over about two seconds (two flushes), then stop.
+  // Publish at 20 Hz for 2 s (a sensor's rate, not a synchronisation: a
+  // burst would overrun the recorder's keep-last reader), so the bag gets
+  // chunks from two or more flushes; then stop.
+  auto next = std::chrono::steady_clock::now();
   for (int k = 0; k < 40; ++k) {
     for (int i = 0; i < Flight::kN; ++i) {
       const DroneState s = f.state(i, f.t0 + k * f.dt, static_cast<uint64_t>(k));
       sent[{s.drone_id(), s.seq()}] = bag::encode_cdr(s);
       states.publish(s);
     }
-    const std::string before = rec_log();
-    const size_t lines = static_cast<size_t>(std::count(before.begin(), before.end(), '\n'));
-    if (k % 20 == 19)
-      ASSERT_TRUE(testing::wait_until(
-          [&] {
-            const std::string l = rec_log();
-            return static_cast<size_t>(std::count(l.begin(), l.end(), '\n')) > lines;
-          },
-          5s));
+    next += 50ms;
+    std::this_thread::sleep_until(next);
   }
   // Every message is in the file once two progress lines in a row show the
   // same total: each line follows a flush, and the total no longer grows.

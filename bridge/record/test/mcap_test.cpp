@@ -320,6 +320,33 @@ TEST(McapBag, WritesRosbag2JazzyLayoutWithDefinitionsAndReadsBack) {
   ASSERT_EQ(order.size(), 52u);
   EXPECT_EQ(order[26], "/drone_1/odometry") << "sorted by log time: after the state at 25 ms";
   EXPECT_EQ(order.back(), "/other");
+
+  // The same file through @mcap/core's indexed reader and Foxglove's decoder
+  // (the record_npm_readers fixture installs them; skipped without npm).
+  const std::string modules = std::string(SWARMSIGHT_BINARY_DIR) + "/npm_readers/node_modules";
+  if (access("/usr/bin/node", X_OK) != 0 || !fs::exists(modules + "/@mcap/core")) {
+    std::printf("[mcap_test] SKIP the @mcap/core check: node or %s/@mcap/core absent\n", modules.c_str());
+  } else {
+    const std::string out = dir + "/check.json";
+    const std::string cmd = "NODE_PATH='" + modules + "' /usr/bin/node '" + std::string(SWARMSIGHT_SOURCE_DIR) +
+                            "/tests/record/mcap_reader_check.js' '" + w.db_path() + "' /swarm/states > '" + out +
+                            "' 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out);
+    const YAML::Node j = YAML::Load(slurp(out));  // JSON is YAML
+    EXPECT_EQ(j["header"]["profile"].as<std::string>(), "ros2");
+    EXPECT_EQ(j["statistics"]["messageCount"].as<std::string>(), "52");
+    EXPECT_EQ(j["statistics"]["chunkCount"].as<int>(), j["chunkIndexes"].as<int>());
+    EXPECT_EQ(j["read"]["/swarm/states"].as<int>(), 50);
+    EXPECT_EQ(j["decoded"]["/swarm/states"].as<int>(), 50);
+    EXPECT_EQ(j["decoded"]["/drone_1/odometry"].as<int>(), 1);
+    EXPECT_FALSE(j["decoded"]["/other"]) << "no definition: not decoded";
+    EXPECT_EQ(j["read"]["/other"].as<int>(), 1);
+    EXPECT_EQ(j["outOfOrder"].as<int>(), 0);
+    EXPECT_EQ(j["decodeErrors"].size(), 0u) << slurp(out);
+    EXPECT_EQ(j["messages"]["/swarm/states"][7]["seq"].as<std::string>(), "7");
+    EXPECT_EQ(j["messages"]["/swarm/states"][7]["pose"]["position"]["x"].as<double>(), 8.0);
+    EXPECT_EQ(j["messages"]["/swarm/states"][7]["header"]["frame_id"].as<std::string>(), "drone_2/odom");
+  }
   fs::remove_all(fs::path(dir).parent_path());
 }
 
