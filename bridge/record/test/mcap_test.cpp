@@ -120,8 +120,11 @@ TEST_P(McapCompression, WrittenMessagesReadBackInOrderWithSchemasChannelsAndMeta
 }
 
 INSTANTIATE_TEST_SUITE_P(AllCompressions, McapCompression,
-                         ::testing::Values(mcap::Compression::kZstd, mcap::Compression::kLz4,
-                                           mcap::Compression::kNone));
+                         ::testing::Values(mcap::Compression::kZstd, mcap::Compression::kLz4, mcap::Compression::kNone),
+                         [](const ::testing::TestParamInfo<mcap::Compression>& i) {
+                           const std::string n = mcap::compression_name(i.param);
+                           return n.empty() ? std::string("none") : n;
+                         });
 
 TEST(Mcap, ZstdChunksAreSmallerThanTheRecords) {
   const std::string a = fresh("z") + ".mcap", b = fresh("n") + ".mcap";

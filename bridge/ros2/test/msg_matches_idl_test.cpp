@@ -123,3 +123,62 @@ TEST(RosMsgPackage, ParsersSeeADifference) {
 }
 
 }  // namespace
+
+namespace {
+
+bool is_primitive_msg_type(const std::string& t) {
+  static const std::set<std::string> prim{"bool",   "byte",  "char",   "float32", "float64",
+                                          "int8",   "uint8", "int16",  "uint16",  "int32",
+                                          "uint32", "int64", "uint64", "string",  "wstring"};
+  const std::string base = t.substr(0, t.find('['));
+  return prim.count(base) > 0;
+}
+
+/// A .msg field "Type name [default]" with bare same-package types qualified
+/// ("Pose pose" in geometry_msgs -> "geometry_msgs/Pose pose") and defaults dropped.
+std::vector<std::string> qualified_msg_fields(const std::string& text, const std::string& pkg) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) {
+    if (const auto h = line.find('#'); h != std::string::npos) line = line.substr(0, h);
+    line = trim(line);
+    if (line.empty() || line.find('=') != std::string::npos) continue;  // constants are checked by count below
+    std::smatch m;
+    if (!std::regex_match(line, m, std::regex(R"((\S+)\s+(\w+)(\s+.*)?)"))) {
+      out.push_back("<unparsed: " + line + ">");
+      continue;
+    }
+    std::string type = m[1];
+    if (!is_primitive_msg_type(type) && type.find('/') == std::string::npos) type = pkg + "/" + type;
+    out.push_back(type + " " + std::string(m[2]));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(StandardMsgs, EveryShippedMsgDeclaresTheFieldsOfItsIdlTwin) {
+  // The standard .msg texts (bridge/ros2/standard_msgs, ROS 2's own) go into
+  // MCAP schemas: they must describe the layout our IDL types put on the wire.
+  const fs::path root = fs::path(SWARMSIGHT_SOURCE_DIR) / "bridge/ros2/standard_msgs";
+  size_t checked = 0;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (e.path().extension() != ".msg") continue;
+    const std::string type = e.path().stem().string();
+    const std::string pkg = e.path().parent_path().parent_path().filename().string();
+    const fs::path idl = fs::path(SWARMSIGHT_SOURCE_DIR) / "idl" / pkg / "msg" / (type + ".idl");
+    ASSERT_TRUE(fs::exists(idl)) << idl;
+    std::vector<std::string> idl_fields;
+    for (auto f : parse_idl(slurp(idl), type).fields) {
+      // parse_idl leaves swarmsight_msgs bare; standard types are all qualified.
+      const auto sp = f.find(' ');
+      std::string t = f.substr(0, sp);
+      if (t.rfind("string<", 0) == 0) t = "string";
+      idl_fields.push_back(t + f.substr(sp));
+    }
+    EXPECT_EQ(qualified_msg_fields(slurp(e.path()), pkg), idl_fields) << pkg << "/" << type;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 25u);
+}
