@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -571,7 +572,9 @@ ScanResult Reader::scan(const std::function<bool(const Channel&, const Message&)
     const uint64_t len = hc.get<uint64_t>();
     if (len > size - pos - 9) {
       r.truncated = true;
-      r.problem = "the file ends inside a record (opcode 0x" + std::to_string(op) + ", " + std::to_string(len) +
+      char opcode[8];
+      std::snprintf(opcode, sizeof opcode, "0x%02X", op);
+      r.problem = std::string("the file ends inside a record (opcode ") + opcode + ", " + std::to_string(len) +
                   " bytes) at byte " + std::to_string(pos);
       return r;
     }
