@@ -1,7 +1,13 @@
-add_library(swarmsight_corrector STATIC corrector.cpp)
+add_library(swarmsight_corrector STATIC corrector.cpp tf_frames.cpp)
 target_include_directories(swarmsight_corrector PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(swarmsight_corrector PUBLIC Eigen3::Eigen)
-swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp LIBS swarmsight_corrector)
+# The camera mount (perception/camera_model.hpp, header only) for /tf_static,
+# without linking the detector's OpenCV code.
+target_include_directories(swarmsight_corrector PUBLIC
+  $<TARGET_PROPERTY:swarmsight_drone_detector,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(swarmsight_corrector PUBLIC swarmsight_common)
+swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp test/tf_frames_test.cpp
+  LIBS swarmsight_corrector)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()

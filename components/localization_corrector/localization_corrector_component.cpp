@@ -4,17 +4,30 @@
 //   in:  ~/vio/odometry  nav_msgs/Odometry              [sensor]
 //   in:  /swarm/drift    swarmsight_msgs/DriftEstimate  [reliable_state]
 //   out: ~/odometry      nav_msgs/Odometry              [viz]   corrected, with covariance
+//   out: /tf             tf2_msgs/TFMessage             [tf]    swarm/odom -> ~/odom (drift), ~/odom -> ~/base_link (VIO)
+//   out: /tf_static      tf2_msgs/TFMessage             [tf_static]  base_link -> camera_link -> camera_optical_frame
 //   @endcomponent
 //
 // Every VIO odometry is republished (decimated to `max_rate_hz`) with its
 // position corrected by the latest drift of this drone, p = p_vio − d̂, and the
 // drift covariance added to the pose covariance's xyz block. frame_id is
-// "drone_<id>/odom", child_frame_id "drone_<id>/base_link". Before the first
-// drift estimate the VIO is passed through (d̂ = 0) and counted.
+// "swarm/odom" (the corrected pose is in the swarm frame), child_frame_id
+// "drone_<id>/base_link". Before the first drift estimate the VIO is passed
+// through (d̂ = 0) and counted.
+//
+// The frame tree (tf_frames.hpp): the VIO pose as drone_<id>/odom -> base_link
+// (decimated to `tf_max_rate_hz`, stamped with the VIO stamp), the drift as
+// swarm/odom -> drone_<id>/odom = (I, −d̂) on the same stamps whenever the drift
+// used changes and at least every `tf_drift_period_s` (DriftTfSchedule), so a tf
+// lookup at a corrected odometry's stamp gives exactly that odometry; the camera
+// mount once on /tf_static (transient local: late joiners get it).
+#include <array>
 #include <cmath>
 
 #include "corrector.hpp"
+#include "swarmsight/perception/camera_model.hpp"
 #include "swarmsight/runtime/registry.hpp"
+#include "tf_frames.hpp"
 
 namespace swarmsight::components {
 
@@ -22,19 +35,61 @@ using namespace swarmsight::runtime;
 
 struct LocalizationCorrectorParams {
   double max_rate_hz = 50.0;  ///< [Hz] corrected odometry rate cap (0 = every VIO sample)
+  bool tf = true;             ///< publish /tf and /tf_static
+  double tf_max_rate_hz = 50.0;   ///< [Hz] odom -> base_link rate cap, (0, 50]
+  double tf_drift_period_s = 1.0; ///< [s] swarm/odom -> odom republished at least this often (VIO stamp time)
+  /// [m] camera optical centre in the body frame (FLU): the camera config's p_BC.
+  std::array<double, 3> p_BC = {0.08, 0.0, 0.02};
 
   template <class V>
   void visit(V& v) {
     v("max_rate_hz", max_rate_hz, "Hz", "corrected odometry rate cap (0 = every VIO sample)",
       params::range(0, 1000));
+    v("tf", tf, "", "publish the frame tree on /tf and /tf_static");
+    v("tf_max_rate_hz", tf_max_rate_hz, "Hz", "drone_<id>/odom -> base_link rate cap on /tf",
+      params::range(0.01, 50));
+    v("tf_drift_period_s", tf_drift_period_s, "s", "swarm/odom -> drone_<id>/odom republished at least this often",
+      params::range(0.01, 1.0));
+    v("p_BC", p_BC, "m", "camera optical centre in the body frame (FLU), as the camera config",
+      params::range(-1.0, 1.0));
   }
 };
+
+namespace {
+geometry_msgs::msg::TransformStamped to_msg(const correction::FrameTransform& x) {
+  geometry_msgs::msg::TransformStamped m;
+  m.header().stamp(to_msg_time(x.stamp));
+  m.header().frame_id(x.parent);
+  m.child_frame_id(x.child);
+  m.transform().translation().x(x.p_PC.x());
+  m.transform().translation().y(x.p_PC.y());
+  m.transform().translation().z(x.p_PC.z());
+  m.transform().rotation().x(x.q_PC.x());
+  m.transform().rotation().y(x.q_PC.y());
+  m.transform().rotation().z(x.q_PC.z());
+  m.transform().rotation().w(x.q_PC.w());
+  return m;
+}
+}  // namespace
 
 class LocalizationCorrector : public Component {
  public:
   explicit LocalizationCorrector(ComponentContext ctx) : Component(std::move(ctx)) {
     params_ = load_params<LocalizationCorrectorParams>();
+    tf_gate_ = correction::RateGate(params_.tf_max_rate_hz);
+    drift_schedule_ = correction::DriftTfSchedule(params_.tf_drift_period_s);
     out_ = create_publisher<nav_msgs::msg::Odometry>(topics::kOdometry, QosPreset::kViz);
+    if (params_.tf) {
+      tf_ = create_publisher<tf2_msgs::msg::TFMessage>(topics::kTf, QosPreset::kTf);
+      tf_static_ = create_publisher<tf2_msgs::msg::TFMessage>(topics::kTfStatic, QosPreset::kTfStatic);
+      // All static transforms of this writer in one message (keep last 1, as tf2_ros).
+      tf2_msgs::msg::TFMessage st;
+      const perception::CameraMount mount;
+      const Eigen::Vector3d p_BC(params_.p_BC[0], params_.p_BC[1], params_.p_BC[2]);
+      for (const auto& x : correction::camera_static_transforms(drone_id(), p_BC, mount.R_BC, now()))
+        st.transforms().push_back(to_msg(x));
+      tf_static_->publish(st);
+    }
     vio_ = create_subscription<nav_msgs::msg::Odometry>(
         topics::kVioOdometry, QosPreset::kSensor,
         [this](const nav_msgs::msg::Odometry& m, const MessageInfo&) { on_vio(m); });
@@ -49,7 +104,9 @@ class LocalizationCorrector : public Component {
            (corrector_.has_drift() ? "" : " (no drift estimate yet: VIO passed through)");
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
-    return {{"published", out_->published()}, {"drifts_accepted", drifts_accepted_}};
+    return {{"published", out_->published()},
+            {"drifts_accepted", drifts_accepted_},
+            {"tf_published", tf_ ? tf_->published() : 0}};
   }
 
  private:
@@ -79,10 +136,11 @@ class LocalizationCorrector : public Component {
     const Eigen::Vector3d p_vio(p.x(), p.y(), p.z());
     if (!p_vio.allFinite()) return drop("nan_odometry", "VIO position with NaN/Inf");
     const double t = from_msg_time(m.header().stamp());
+    if (tf_) publish_tf(m, p_vio, t);
     if (params_.max_rate_hz > 0.0 && have_last_ && t - last_out_t_ < 1.0 / params_.max_rate_hz - 1e-9) return;
     if (!corrector_.has_drift()) drop("no_drift_yet", "passing VIO through until the first drift estimate");
     nav_msgs::msg::Odometry out = m;
-    out.header().frame_id(drone_ns(drone_id()) + "/odom");
+    out.header().frame_id(correction::kSwarmFrame);
     out.child_frame_id(drone_ns(drone_id()) + "/base_link");
     const Eigen::Vector3d pc = corrector_.correct(p_vio);
     out.pose().pose().position().x(pc.x());
@@ -100,7 +158,40 @@ class LocalizationCorrector : public Component {
     last_out_t_ = t;
   }
 
+  /// Every VIO sample goes through the drift schedule (it must see each stamp the
+  /// corrected odometry may carry); odom -> base_link only through the rate gate.
+  void publish_tf(const nav_msgs::msg::Odometry& m, const Eigen::Vector3d& p_vio, double t) {
+    tf2_msgs::msg::TFMessage msg;
+    // Stamps are copied from the VIO messages, never rebuilt from doubles (a
+    // system-time stamp as a double has ~0.2 µs resolution): a tf lookup at the
+    // corrected odometry's stamp must hit these exactly.
+    const Eigen::Vector3d d = corrector_.has_drift() ? corrector_.current()->drift : Eigen::Vector3d::Zero();
+    for (const auto& e : drift_schedule_.on_sample(t, d)) {
+      auto x = to_msg(correction::swarm_to_odom(drone_id(), e.drift, e.stamp));
+      x.header().stamp(e.stamp == t ? m.header().stamp() : prev_stamp_);
+      msg.transforms().push_back(std::move(x));
+    }
+    prev_stamp_ = m.header().stamp();
+    if (tf_gate_.pass(t)) {
+      const auto& q = m.pose().pose().orientation();
+      const Eigen::Quaterniond q_WB(q.w(), q.x(), q.y(), q.z());
+      if (!q_WB.coeffs().allFinite() || q_WB.norm() < 1e-6) {
+        drop("bad_orientation_tf", "VIO orientation not a rotation: no odom -> base_link transform");
+      } else {
+        auto x = to_msg(correction::odom_to_base(drone_id(), p_vio, q_WB, t));
+        x.header().stamp(m.header().stamp());
+        msg.transforms().push_back(std::move(x));
+      }
+    }
+    if (!msg.transforms().empty()) tf_->publish(msg);
+  }
+
   LocalizationCorrectorParams params_;
+  correction::RateGate tf_gate_{params_.tf_max_rate_hz};
+  correction::DriftTfSchedule drift_schedule_{params_.tf_drift_period_s};
+  std::shared_ptr<Publisher<tf2_msgs::msg::TFMessage>> tf_;
+  std::shared_ptr<Publisher<tf2_msgs::msg::TFMessage>> tf_static_;
+  builtin_interfaces::msg::Time prev_stamp_;  ///< the previous VIO sample's stamp
   correction::Corrector corrector_;
   std::shared_ptr<Publisher<nav_msgs::msg::Odometry>> out_;
   std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> vio_;

@@ -4,6 +4,8 @@
 # It runs the world simulator and is the clock of the run: its own clock is the
 # system clock and it publishes /clock. See docs/simulation.md, "Multi-process launch".
 container:
+  node_namespace: /sim  # ROS 2 nodes /sim/world and /sim/world_container (unique in `ros2 node list`)
+  node_name: world_container
   log_level: info
   use_sim_time: false   # the simulator IS the clock
   leader: off           # no leader-only components here
@@ -41,3 +43,4 @@ components:
       result: out/launch/active/result.json
       progress_period_s: 10
       obstacle_range: 8   # = the drones' local_mapper max_range
+    name: world           # the ROS 2 node /sim/world

@@ -152,7 +152,7 @@ TEST(RosDiscoveryPublisher, RepublishesOnlyOnChange) {
   unique_domain();
   TestParticipant writer_side("discovery_writer");
   TestParticipant reader_side("discovery_reader");
-  runtime::RosDiscoveryPublisher pub(writer_side.publisher(), writer_side.topics());
+  runtime::RosDiscoveryPublisher pub(writer_side.publisher(), runtime::RosDiscoveryLayout::kJazzy);
   const auto p = writer_side.participant()->guid();
   rtps::GUID_t w = p;
   w.entityId = 0x00000103;
@@ -211,6 +211,84 @@ components:
   p->delete_topic(topic);
   p->delete_subscriber(sub);
   dds::DomainParticipantFactory::get_instance()->delete_participant(p);
+}
+
+// container.ros_discovery_layout: auto (the default). Before any ROS 2
+// participant is on the domain the container writes Jazzy's 16-byte GIDs; when
+// a participant that is not swarmsight's (no swarmsight USER_DATA, like every
+// rmw) publishes its own ros_discovery_info in Humble's 24-byte layout, the
+// container follows within its 1 s check and a Humble reader lists its nodes.
+TEST_F(RosDiscoveryDds, AutoLayoutFollowsTheRosParticipantsItDiscovers) {
+  const auto cfg = write_config("drone.yaml", R"(
+container: {leader: "off", status_period_s: 0}
+components:
+  - component: state_publisher
+    params: {source: hover, rate_hz: 20}
+)");
+  // A swarmsight participant that reads Jazzy's layout (it does not count as ROS 2).
+  TestParticipant jazzy_side("jazzy_graph_probe");
+  dds::TypeSupport jtype(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType());
+  InfoReader<> jazzy;
+  auto* jreader = jazzy_side.subscriber()->create_datareader(
+      jazzy_side.topics().get(runtime::kRosDiscoveryTopic, jtype), runtime::ros_discovery_reader_qos(), &jazzy);
+  start_drone(3, cfg);
+  auto names_of = [](const auto& info) {
+    std::set<std::string> names;
+    for (const auto& n : info.node_entities_info_seq()) names.insert(n.node_name().to_string());
+    return names;
+  };
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const auto v = jazzy.samples();
+        return !v.empty() && names_of(v.back()).count("state_publisher");
+      },
+      std::chrono::seconds(10)))
+      << log_of(3);
+
+  // "ROS 2 Humble": a plain participant, USER_DATA "enclave=/;" as rmw_fastrtps writes it.
+  runtime::DdsConfig dc;
+  auto q = runtime::participant_qos(dc, "ros2_humble_tool", {0, false, "tool"});
+  const std::string enclave = "enclave=/;";
+  q.user_data().data_vec(std::vector<rtps::octet>(enclave.begin(), enclave.end()));
+  auto* ros = dds::DomainParticipantFactory::get_instance()->create_participant(runtime::effective_domain_id(dc), q);
+  ASSERT_NE(ros, nullptr);
+  dds::TypeSupport htype(new rmw_dds_common_humble::msg::ParticipantEntitiesInfoPubSubType());
+  ASSERT_EQ(ros->register_type(htype, runtime::kRosDiscoveryType), ReturnCode_t::RETCODE_OK);
+  auto* htopic = ros->create_topic(runtime::kRosDiscoveryTopic, runtime::kRosDiscoveryType, dds::TOPIC_QOS_DEFAULT);
+  auto* hpub = ros->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  auto* hsub = ros->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  InfoReader<rmw_dds_common_humble::msg::ParticipantEntitiesInfo> humble;
+  auto* hreader = hsub->create_datareader(htopic, runtime::ros_discovery_reader_qos(), &humble);
+  auto* hwriter = hpub->create_datawriter(htopic, runtime::ros_discovery_writer_qos());
+  ASSERT_NE(hwriter, nullptr);
+  rtps::GUID_t listener_writer = ros->guid();
+  listener_writer.entityId = 0x00000103;
+  auto own = runtime::to_humble(
+      runtime::make_participant_entities_info(ros->guid(), {{"/", "listener", {}, {listener_writer}}}));
+  ASSERT_TRUE(hwriter->write(&own));
+
+  ASSERT_TRUE(wait_until(
+      [&] {
+        for (const auto& info : humble.samples())
+          if (names_of(info).count("state_publisher")) return true;
+        return false;
+      },
+      std::chrono::seconds(10)))
+      << log_of(3);
+  for (const auto& info : humble.samples()) {
+    if (!names_of(info).count("state_publisher")) continue;
+    for (int i = 16; i < 24; ++i) EXPECT_EQ(info.gid().data()[i], 0);
+    EXPECT_EQ(names_of(info), (std::set<std::string>{"container", "state_publisher"}));
+  }
+  EXPECT_NE(log_of(3).find("GID layout humble"), std::string::npos) << log_of(3);
+
+  hsub->delete_datareader(hreader);
+  hpub->delete_datawriter(hwriter);
+  ros->delete_subscriber(hsub);
+  ros->delete_publisher(hpub);
+  ros->delete_topic(htopic);
+  dds::DomainParticipantFactory::get_instance()->delete_participant(ros);
+  jazzy_side.subscriber()->delete_datareader(jreader);
 }
 
 }  // namespace

@@ -83,7 +83,47 @@ TEST(RosDiscovery, HumbleLayoutIsTheGuidPlusEightZeroBytes) {
   ASSERT_TRUE(ts.serialize(const_cast<rmw_dds_common::msg::ParticipantEntitiesInfo*>(&info), &b));
   EXPECT_EQ(a.length, b.length + 2 * 8);
   EXPECT_EQ(ros_discovery_layout_from_string("humble"), RosDiscoveryLayout::kHumble);
+  EXPECT_EQ(ros_discovery_layout_from_string("jazzy"), RosDiscoveryLayout::kJazzy);
+  EXPECT_EQ(ros_discovery_layout_from_string("iron"), RosDiscoveryLayout::kJazzy);  // alias: same layout
   EXPECT_THROW(ros_discovery_layout_from_string("foxy"), std::invalid_argument);
+}
+
+template <class Msg, class PubSub>
+std::vector<uint8_t> wire_bytes(const Msg& m) {
+  PubSub ts;
+  eprosima::fastrtps::rtps::SerializedPayload_t p(ts.getSerializedSizeProvider(const_cast<Msg*>(&m))());
+  EXPECT_TRUE(ts.serialize(const_cast<Msg*>(&m), &p));
+  return {p.data, p.data + p.length};
+}
+
+// Layout auto reads other participants' messages with no type of its own: the
+// bytes must tell the layout, for every shape of message (no node, nodes with
+// and without endpoints, names whose lengths need padding).
+TEST(RosDiscovery, GidLayoutIsDetectedFromTheBytes) {
+  const std::vector<std::vector<RosNodeEndpoints>> shapes{
+      {},
+      {{"/", "talker", {}, {guid(3, 0x103)}}},
+      {{"/drone_2", "container", {}, {guid(1, 0x100)}},
+       {"/drone_2", "drift_estimator", {guid(1, 0x204), guid(1, 0x304)}, {guid(1, 0x403)}},
+       {"/a/b", "xyz", {}, {}}},
+  };
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    const auto info = make_participant_entities_info(guid(9, 0x1c1), shapes[i]);
+    const auto j = wire_bytes<rmw_dds_common::msg::ParticipantEntitiesInfo,
+                              rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>(info);
+    const auto h = wire_bytes<rmw_dds_common_humble::msg::ParticipantEntitiesInfo,
+                              rmw_dds_common_humble::msg::ParticipantEntitiesInfoPubSubType>(to_humble(info));
+    EXPECT_EQ(detect_gid_layout(j.data(), j.size()), RosDiscoveryLayout::kJazzy) << "shape " << i;
+    EXPECT_EQ(detect_gid_layout(h.data(), h.size()), RosDiscoveryLayout::kHumble) << "shape " << i;
+    // Cut short or with bytes added, neither layout fits.
+    EXPECT_EQ(detect_gid_layout(j.data(), j.size() - 4), std::nullopt) << "shape " << i;
+    auto longer = h;
+    longer.insert(longer.end(), {1, 2, 3, 4, 5, 6, 7, 8});
+    EXPECT_EQ(detect_gid_layout(longer.data(), longer.size()), std::nullopt) << "shape " << i;
+  }
+  const std::vector<uint8_t> garbage{0x00, 0x01, 0x00, 0x00, 0xff, 0xff, 0xff, 0xff};
+  EXPECT_EQ(detect_gid_layout(garbage.data(), garbage.size()), std::nullopt);
+  EXPECT_EQ(detect_gid_layout(garbage.data(), 2), std::nullopt);
 }
 
 }  // namespace

@@ -16,7 +16,8 @@ set(cyclone_idls
   nav_msgs/msg/Odometry swarmsight_msgs/msg/DroneState
   std_msgs/msg/ColorRGBA builtin_interfaces/msg/Duration sensor_msgs/msg/CompressedImage
   visualization_msgs/msg/UVCoordinate visualization_msgs/msg/MeshFile visualization_msgs/msg/Marker
-  visualization_msgs/msg/MarkerArray)
+  visualization_msgs/msg/MarkerArray
+  geometry_msgs/msg/Transform geometry_msgs/msg/TransformStamped tf2_msgs/msg/TFMessage)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
 set(cyclone_sources)
 foreach(t ${cyclone_idls})
@@ -39,9 +40,9 @@ target_link_libraries(swarmsight_cyclone_types PUBLIC CycloneDDS::ddsc)
 target_compile_options(swarmsight_cyclone_types PRIVATE -w)
 
 set(cyclone_bin ${CMAKE_BINARY_DIR}/tests/interop_bin)
-foreach(prog cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub)
+foreach(prog cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub cyclone_tf_sub)
   add_executable(${prog} ${prog}.c)
-  target_link_libraries(${prog} PRIVATE swarmsight_cyclone_types)
+  target_link_libraries(${prog} PRIVATE swarmsight_cyclone_types m)
   set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${cyclone_bin})
 endforeach()
 
@@ -53,6 +54,6 @@ swarmsight_add_gtest(NAME cyclone_interop_test
 if(TARGET cyclone_interop_test)
   target_compile_definitions(cyclone_interop_test PRIVATE
     CYCLONE_BIN_DIR="${cyclone_bin}" CYCLONE_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclone_loopback.xml")
-  add_dependencies(cyclone_interop_test cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub swarmsight
+  add_dependencies(cyclone_interop_test cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub cyclone_tf_sub swarmsight
     swarmsight_component_localization_corrector swarmsight_component_viz_bridge)
 endif()

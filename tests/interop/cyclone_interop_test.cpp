@@ -4,9 +4,16 @@
 //      a Fast DDS reader of ours receives it field for field;
 //  (b) a swarmsight container (localization_corrector) publishes the corrected
 //      nav_msgs/Odometry on rt/drone_5/odometry; a Cyclone C program reads it;
+//  (c) two drone containers publish the frame tree on rt/tf and rt/tf_static; a
+//      Cyclone C program (tf2_ros' QoS, tf's conventions) checks every drone's
+//      swarm/odom -> ... -> camera_optical_frame chain against the corrected odometry;
 // and what breaks it: idlc's own type name, an XCDR2-only writer.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <sstream>
 
 #include "container_test.hpp"
 
@@ -156,7 +163,7 @@ components:
       std::chrono::seconds(20)));
   const std::string out = read_file(dir_ + "/sub.log");
   ASSERT_EQ(group_.children()[sub].exit_code, 0) << out;
-  EXPECT_THAT(out, HasSubstr("frame_id=drone_5/odom child_frame_id=drone_5/base_link"));
+  EXPECT_THAT(out, HasSubstr("frame_id=swarm/odom child_frame_id=drone_5/base_link"));
   EXPECT_THAT(out, HasSubstr("position=9.250000 2.000000 1.500000"));
   EXPECT_THAT(out, HasSubstr("orientation=0.000000 0.000000 0.000000 1.000000"));
   EXPECT_THAT(out, HasSubstr("pose_cov_diag=0.041000 0.090000 0.010000"));  // VIO 0.001 + drift 0.04 on x
@@ -205,6 +212,131 @@ components:
                              "scale=0.5591 1.1182 1.6773 lifetime=1.000000000"));
   EXPECT_THAT(out, HasSubstr("ns=swarmsight/label id=3 type=9"));
   EXPECT_THAT(out, HasSubstr("text=drone_3"));
+}
+
+// The frame tree as a ROS 2 tf listener on rmw_cyclonedds would build it: the
+// Cyclone peer joins after the containers run (so /tf_static must be transient
+// local), looks up swarm/odom -> drone_<id>/odom -> base_link at the stamp of every
+// corrected odometry sample it got, across a drift change, and composes the
+// camera chain. Every drone's chain must be complete and equal the corrected
+// odometry to 1e-6 m; the optical frame must sit at the camera mount (p_BC =
+// 0.08, 0, 0.02 m, the camera config's default) and look along the body x axis.
+TEST_F(CycloneInterop, CycloneSeesEveryDronesFrameTreeConsistentWithTheCorrectedOdometry) {
+  const auto cfg = write_config("drone.yaml", R"(
+container: {leader: "off", status_period_s: 0}
+components:
+  - component: localization_corrector
+    params: {max_rate_hz: 0, tf_max_rate_hz: 50}
+)");
+  const std::vector<uint32_t> ids{1, 2};
+  TestParticipant tp;
+  std::vector<std::unique_ptr<Injector<nav_msgs::msg::Odometry>>> vio;
+  for (uint32_t id : ids)
+    vio.push_back(std::make_unique<Injector<nav_msgs::msg::Odometry>>(
+        tp, "/drone_" + std::to_string(id) + "/vio/odometry", QosPreset::kSensor));
+  Injector<swarmsight_msgs::msg::DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  Probe<nav_msgs::msg::Odometry> odom1(tp, "/drone_1/odometry", QosPreset::kViz);
+  for (uint32_t id : ids) start_drone(id, cfg);
+  ASSERT_TRUE(wait_until([&] { return vio[0]->matched() == 1 && vio[1]->matched() == 1 && drift.matched() == 2; },
+                         std::chrono::seconds(15)))
+      << log_of(1) << log_of(2);
+  auto publish_drift = [&](uint64_t seq, double scale) {
+    swarmsight_msgs::msg::DriftEstimate d;
+    d.leader_term(1);
+    d.seq(seq);
+    for (uint32_t id : ids) {
+      swarmsight_msgs::msg::DroneDrift dd;
+      dd.drone_id(id);
+      dd.drift().x(scale * 0.5 * id);
+      dd.drift().y(-scale * 0.25);
+      dd.drift().z(scale * 0.125 * id);
+      d.drifts().push_back(dd);
+    }
+    drift.publish(d);
+  };
+  double t = 1.0;
+  // Both drones fly and turn: position and yaw change with the stamp.
+  auto publish_vio = [&] {
+    t += 0.01;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const double yaw = (k == 0 ? 0.3 : -1.0) + 0.5 * (t - 1.0);
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(0.05 * static_cast<double>(k + 1), Eigen::Vector3d::UnitX()));
+      nav_msgs::msg::Odometry o;
+      o.header().stamp(runtime::to_msg_time(t));
+      o.pose().pose().position().x(10.0 * static_cast<double>(k) + t);
+      o.pose().pose().position().y(2.0 - 0.5 * t);
+      o.pose().pose().position().z(1.5);
+      o.pose().pose().orientation().x(q.x());
+      o.pose().pose().orientation().y(q.y());
+      o.pose().pose().orientation().z(q.z());
+      o.pose().pose().orientation().w(q.w());
+      vio[k]->publish(o);
+    }
+  };
+  publish_drift(1, 1.0);
+  // Drift A in use on drone 1 (x corrected by 0.5 m).
+  ASSERT_TRUE(odom1.wait_for(
+      [&](const auto& v) {
+        publish_vio();
+        return !v.empty() && std::abs(v.back().pose().pose().position().x() - (t - 0.5)) < 1e-9;
+      },
+      std::chrono::seconds(10)))
+      << log_of(1);
+  const size_t peer = start_cyclone("cyclone_tf_sub", {std::to_string(unique_domain()), "25", "40", "2", "1", "2"},
+                                    "tf.log");
+  // The peer's readers exist and have seen drift A's transforms (republished every 1 s of stamp time).
+  ASSERT_TRUE(wait_until(
+      [&] {
+        publish_vio();
+        return read_file(dir_ + "/tf.log").find("readers on") != std::string::npos;
+      },
+      std::chrono::seconds(15)));
+  const double t_peer = t;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        publish_vio();
+        return t > t_peer + 2.5 || ended(peer);
+      },
+      std::chrono::seconds(20)));
+  publish_drift(2, -2.0);  // drift B
+  ASSERT_TRUE(wait_until(
+      [&] {
+        publish_vio();
+        return ended(peer);
+      },
+      std::chrono::seconds(30)));
+  const std::string out = read_file(dir_ + "/tf.log");
+  ASSERT_EQ(group_.children()[peer].exit_code, 0) << out << log_of(1) << log_of(2);
+  std::printf("%s", out.c_str());
+  for (uint32_t id : ids) {
+    const std::string head = "drone " + std::to_string(id) + ": checked=";
+    const auto at = out.find(head);
+    ASSERT_NE(at, std::string::npos) << out;
+    int checked = 0, offsets = 0;
+    double pos_err = 1.0, rot_err = 1.0;
+    ASSERT_EQ(std::sscanf(out.c_str() + at, "drone %*u: checked=%d offsets=%d static=11 tf_vio=%*d tf_drift=%*d odom=%*d "
+                                            "max_pos_err=%lf max_rot_err=%lf",
+                          &checked, &offsets, &pos_err, &rot_err),
+              4)
+        << out;
+    EXPECT_GE(checked, 40);
+    EXPECT_GE(offsets, 2);  // drift A and drift B both seen and both consistent
+    EXPECT_LE(pos_err, 1e-6);
+    EXPECT_LE(rot_err, 1e-6);
+    const auto at2 = out.find("drone " + std::to_string(id) + ": odom=");
+    ASSERT_NE(at2, std::string::npos) << out;
+    double o[7], opt[3], z[3];
+    ASSERT_EQ(std::sscanf(out.c_str() + at2, "drone %*u: odom=%lf %lf %lf %lf %lf %lf %lf optical=%lf %lf %lf zaxis=%lf %lf %lf",
+                          &o[0], &o[1], &o[2], &o[3], &o[4], &o[5], &o[6], &opt[0], &opt[1], &opt[2], &z[0], &z[1],
+                          &z[2]),
+              13)
+        << out;
+    const Eigen::Quaterniond q_SB(o[6], o[3], o[4], o[5]);
+    const Eigen::Vector3d p_SO = Eigen::Vector3d(o[0], o[1], o[2]) + q_SB * Eigen::Vector3d(0.08, 0.0, 0.02);
+    EXPECT_LT((p_SO - Eigen::Vector3d(opt[0], opt[1], opt[2])).norm(), 1e-6) << out;
+    EXPECT_LT((q_SB * Eigen::Vector3d::UnitX() - Eigen::Vector3d(z[0], z[1], z[2])).norm(), 1e-6) << out;
+  }
 }
 
 }  // namespace

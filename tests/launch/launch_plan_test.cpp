@@ -3,6 +3,8 @@
 // mode and the scenario's parameters) and the lossless mode-report JSON.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <fstream>
 
 #include "swarmsight/launch/launch_plan.hpp"
@@ -44,11 +46,39 @@ TEST(LaunchPlan, DroneComponentsDependOnTheMode) {
       YAML::Load(to_yaml_text(*cameras_container_config(s, "passive", r), "x")), "cameras.yaml", 0);
   EXPECT_TRUE(cams.settings.use_sim_time);  // renders at rate_hz of SIM time
   EXPECT_EQ(cams.components[3].params["drone"].as<int>(), 3);
-  EXPECT_EQ(cams.components[3].name, "camera_sim_3");
+  EXPECT_EQ(cams.components[3].name, "camera_3");
   for (const auto& c : drone_container_config(s, "active", r)["components"])
     if (c["component"].as<std::string>() == "local_mapper") EXPECT_EQ(c["params"]["input"].as<std::string>(), "depth");
   EXPECT_EQ(component_names(sim_container_config(s, "active", o, "x.json")), (Names{"world_sim"}));
   EXPECT_THROW(drone_container_config(s, "fast", o), std::invalid_argument);
+}
+
+// ros2 node list of a launched run: every node once (the sim, camera and viz
+// containers all run as drone 0, so without their own namespaces they would all
+// announce /drone_0/container).
+TEST(LaunchPlan, EveryContainerAnnouncesUniqueRosNodeNames) {
+  LaunchOptions o = line4_options();
+  o.perception = "rendered";
+  o.viz = true;
+  const sim::Scenario s = load_effective_scenario(o);
+  std::vector<runtime::ContainerConfig> cfgs;
+  cfgs.push_back(runtime::ContainerConfig::from_yaml(sim_container_config(s, "active", o, "x.json"), "sim.yaml", 0));
+  cfgs.push_back(runtime::ContainerConfig::from_yaml(*cameras_container_config(s, "active", o), "cameras.yaml", 0));
+  cfgs.push_back(runtime::ContainerConfig::from_yaml(*viz_container_config(s, "active", o), "viz.yaml", 0));
+  for (uint32_t i = 0; i < 4; ++i)
+    cfgs.push_back(runtime::ContainerConfig::from_yaml(drone_container_config(s, "active", o), "drone.yaml", i));
+  std::set<std::string> nodes;
+  size_t count = 0;
+  for (const auto& c : cfgs) {
+    nodes.insert(c.ros_namespace() + "/" + c.settings.node_name);
+    ++count;
+    for (const auto& comp : c.components) nodes.insert(c.ros_namespace() + "/" + comp.name), ++count;
+  }
+  EXPECT_EQ(nodes.size(), count);
+  for (const char* n : {"/sim/world", "/sim/camera_0", "/sim/camera_3", "/tools/viz", "/sim/world_container",
+                        "/sim/camera_container", "/tools/viz_container", "/drone_0/container",
+                        "/drone_3/drift_estimator"})
+    EXPECT_TRUE(nodes.count(n)) << n;
 }
 
 TEST(LaunchPlan, VizContainerOnlyWithTheFlag) {
@@ -185,16 +215,38 @@ TEST(LaunchPlan, CheckedInTemplatesAreTheGeneratorsOutput) {
 TEST(LaunchPlan, DefaultDomainFollowsTheEnvironment) {
   const char* old = std::getenv("SWARMSIGHT_DOMAIN_ID");
   const std::string saved = old ? old : "";
+  const char* old_ros = std::getenv("ROS_DOMAIN_ID");
+  const std::string saved_ros = old_ros ? old_ros : "";
+  unsetenv("ROS_DOMAIN_ID");
   setenv("SWARMSIGHT_DOMAIN_ID", "57", 1);
   EXPECT_EQ(default_domain(1234), 57);
+  EXPECT_EQ(default_domain_source(), "SWARMSIGHT_DOMAIN_ID");
   setenv("SWARMSIGHT_DOMAIN_ID", "junk", 1);
   EXPECT_EQ(default_domain(1234), 1 + 1234 % 232);
+  EXPECT_EQ(default_domain_source(), "pid");
   unsetenv("SWARMSIGHT_DOMAIN_ID");
   for (long pid : {1L, 231L, 232L, 99999L}) {
     EXPECT_GE(default_domain(pid), 1);
     EXPECT_LE(default_domain(pid), 232);
   }
+  // A ROS 2 user's domain is honoured; the tests' own variable wins over it.
+  setenv("ROS_DOMAIN_ID", "0", 1);
+  EXPECT_EQ(default_domain(1234), 0);
+  EXPECT_EQ(default_domain_source(), "ROS_DOMAIN_ID");
+  setenv("SWARMSIGHT_DOMAIN_ID", "57", 1);
+  EXPECT_EQ(default_domain(1234), 57);
+  unsetenv("SWARMSIGHT_DOMAIN_ID");
+  setenv("ROS_DOMAIN_ID", "233", 1);  // outside ROS 2's range: ignored
+  EXPECT_EQ(default_domain(1234), 1 + 1234 % 232);
+  unsetenv("ROS_DOMAIN_ID");
   if (old) setenv("SWARMSIGHT_DOMAIN_ID", saved.c_str(), 1);
+  if (old_ros) setenv("ROS_DOMAIN_ID", saved_ros.c_str(), 1);
+}
+
+TEST(LaunchPlan, WatchCommandIsTheRos2EchoOfTheCorrectedOdometry) {
+  EXPECT_EQ(watch_command(17, "active"), "ROS_DOMAIN_ID=17 ros2 topic echo /drone_0/odometry");
+  EXPECT_EQ(watch_command(0, "passive"), "ROS_DOMAIN_ID=0 ros2 topic echo /drone_0/odometry");
+  EXPECT_EQ(watch_command(3, "vio"), "ROS_DOMAIN_ID=3 ros2 topic echo /drone_0/vio/odometry");
 }
 
 TEST(ModeReportIo, RoundTripsExactly) {

@@ -94,11 +94,13 @@ class LaunchTest : public ::testing::Test {
     group_.stop_all(std::chrono::seconds(5));
     runtime::clean_stale_shm();
   }
-  size_t start_launch(std::vector<std::string> args) {
+  size_t start_launch(std::vector<std::string> args, bool explicit_domain = true,
+                      std::vector<std::string> env = {}) {
     std::vector<std::string> argv{swarmsight_binary(), "launch"};
     argv.insert(argv.end(), args.begin(), args.end());
-    argv.insert(argv.end(), {"--out", out_, "--domain", std::to_string(domain_)});
-    return group_.spawn("launch", argv, {}, dir_ + "/launch.log");
+    argv.insert(argv.end(), {"--out", out_});
+    if (explicit_domain) argv.insert(argv.end(), {"--domain", std::to_string(domain_)});
+    return group_.spawn("launch", argv, env, dir_ + "/launch.log");
   }
   /// Waits for the launcher to end; returns its exit code (-signal if killed).
   int wait_launch(size_t idx, std::chrono::seconds deadline) {
@@ -180,6 +182,53 @@ TEST_F(LaunchTest, CtrlCStopsEverythingAndCleansUp) {
   for (const auto& e : pids) EXPECT_FALSE(alive(e.pid)) << e.name << " " << e.pid;
   EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});
   EXPECT_TRUE(report()["launch"]["interrupted"].get<bool>());
+}
+
+// A ROS 2 user's shell: ROS_DOMAIN_ID set, no --domain (and the tests' own
+// SWARMSIGHT_DOMAIN_ID emptied, so it does not decide). The launcher runs on that
+// domain, says so with the command to watch it, and on that domain the corrected
+// odometry (what `ros2 topic echo /drone_0/odometry` prints) and every drone's
+// frame tree on /tf and /tf_static are there.
+TEST_F(LaunchTest, RosDomainIdChoosesTheDomainAndTheWatchCommandIsPrinted) {
+  TestParticipant tp;  // on domain_ = the ROS_DOMAIN_ID given to the launcher
+  Probe<nav_msgs::msg::Odometry> odom(tp, "/drone_0/odometry", runtime::QosPreset::kViz);
+  Probe<tf2_msgs::msg::TFMessage> tf(tp, runtime::topics::kTf, runtime::QosPreset::kTf);
+  Probe<tf2_msgs::msg::TFMessage> tf_static(tp, runtime::topics::kTfStatic, runtime::QosPreset::kTfStatic);
+  const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "passive", "--duration", "120",
+                                 "--speed", "1"},
+                                false, {"SWARMSIGHT_DOMAIN_ID=", "ROS_DOMAIN_ID=" + std::to_string(domain_)});
+  ASSERT_TRUE(wait_until([&] { return flying("passive", 5); }, 60s, 50ms)) << launch_log();
+  const std::string d = std::to_string(domain_);
+  EXPECT_NE(launch_log().find("DDS domain " + d + " (from ROS_DOMAIN_ID); watch the run with: ROS_DOMAIN_ID=" + d +
+                              " ros2 topic echo /drone_0/odometry"),
+            std::string::npos)
+      << launch_log();
+  EXPECT_TRUE(odom.wait_for(
+      [](const auto& v) { return !v.empty() && v.back().header().frame_id() == "swarm/odom"; }, 30s))
+      << read_file(out_ + "/passive/drone_0.log");
+  // Every drone's chain: swarm/odom -> odom -> base_link on /tf, the camera on /tf_static.
+  const auto edges = [](const std::vector<tf2_msgs::msg::TFMessage>& v) {
+    std::set<std::string> e;
+    for (const auto& m : v)
+      for (const auto& x : m.transforms()) e.insert(x.header().frame_id() + ">" + x.child_frame_id());
+    return e;
+  };
+  EXPECT_TRUE(wait_until(
+      [&] {
+        const auto e = edges(tf.samples());
+        const auto s = edges(tf_static.samples());
+        for (int i = 0; i < 4; ++i) {
+          const std::string n = "drone_" + std::to_string(i);
+          if (!e.count("swarm/odom>" + n + "/odom") || !e.count(n + "/odom>" + n + "/base_link") ||
+              !s.count(n + "/base_link>" + n + "/camera_link") ||
+              !s.count(n + "/camera_link>" + n + "/camera_optical_frame"))
+            return false;
+        }
+        return true;
+      },
+      30s));
+  group_.signal(l, SIGINT);
+  EXPECT_EQ(wait_launch(l, 30s), 130) << launch_log();
 }
 
 TEST_F(LaunchTest, BadScenarioKeyIsNamedAndNothingStarts) {

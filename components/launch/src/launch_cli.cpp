@@ -124,6 +124,7 @@ class Launcher {
     std::fprintf(stderr, "[launch] %s: sim%s%s + %d drone containers started (domain %d, %.0f%% DDS loss, logs in %s)\n",
                  mode.c_str(), cameras ? " + cameras" : "", viz ? " + viz" : "", s_.drones(), o_.domain,
                  o_.dds_loss_percent, dir.c_str());
+    std::fprintf(stderr, "[launch] %s: watch it with: %s\n", mode.c_str(), watch_command(o_.domain, mode).c_str());
     if (viz)
       std::fprintf(stderr, "[launch] %s: markers on /swarm/markers (frame swarm/odom), ROS_DOMAIN_ID=%d\n", mode.c_str(),
                    o_.domain);
@@ -234,7 +235,7 @@ int launch_main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "override duration_s [s of sim time]")->check(CLI::PositiveNumber);
   app.add_option("--distance", o.distance, "override flight.distance [m]")->check(CLI::PositiveNumber);
   app.add_option("--out", out_dir, "report directory");
-  app.add_option("--domain", domain, "DDS domain (default: $SWARMSIGHT_DOMAIN_ID, else from the pid)")
+  app.add_option("--domain", domain, "DDS domain (default: $SWARMSIGHT_DOMAIN_ID, else $ROS_DOMAIN_ID, else from the pid)")
       ->check(CLI::Range(0, 232));
   app.add_option("--perception", o.perception, "geometric (default) | rendered (camera_sim + drone_detector)")
       ->check(CLI::IsMember({"geometric", "rendered"}));
@@ -254,6 +255,7 @@ int launch_main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   o.domain = domain >= 0 ? domain : default_domain(static_cast<long>(getpid()));
+  const std::string domain_source = domain >= 0 ? "--domain" : default_domain_source();
 
   // Everything that can be wrong with the input is found before any process starts.
   sim::Scenario s;
@@ -300,6 +302,8 @@ int launch_main(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  std::fprintf(stderr, "[launch] DDS domain %d (from %s); watch the run with: %s\n", o.domain, domain_source.c_str(),
+               watch_command(o.domain, modes.front()).c_str());
   Launcher launcher(o, s, out_dir, signals);
   sim::ReportInput in;
   in.scenario = s.name();

@@ -26,9 +26,15 @@ YAML::Node dds_section(const LaunchOptions& o, int seed_offset = 0) {
 }
 
 /// A container that is not a drone (simulator, cameras, tools): never leads,
-/// publishes no status, has its own loss sequence (`seed_offset`).
-YAML::Node support_container(const LaunchOptions& o, bool use_sim_time, const char* role, int seed_offset) {
+/// publishes no status, has its own loss sequence (`seed_offset`). Its nodes
+/// live in their own ROS namespace (`ns`, the container node `node_name`), so
+/// `ros2 node list` shows /sim/world, /sim/camera_<i>, /tools/viz, ... and no
+/// two containers announce the same node (all of them run as "drone 0").
+YAML::Node support_container(const LaunchOptions& o, bool use_sim_time, const char* role, int seed_offset,
+                             const char* ns, const char* node_name) {
   YAML::Node root;
+  root["container"]["node_namespace"] = ns;
+  root["container"]["node_name"] = node_name;
   root["container"]["log_level"] = "info";
   root["container"]["use_sim_time"] = use_sim_time;
   root["container"]["leader"] = "off";
@@ -70,7 +76,8 @@ sim::Scenario load_effective_scenario(const LaunchOptions& o) {
 YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o,
                                 const std::string& result_path) {
   check_mode(mode);
-  YAML::Node root = support_container(o, false, "sim", kSimLossSeedOffset);  // system clock: the simulator is the clock
+  // System clock: the simulator is the clock.
+  YAML::Node root = support_container(o, false, "sim", kSimLossSeedOffset, "/sim", "world_container");
   YAML::Node p;
   p["scenario"] = o.scenario_path;
   p["seed"] = o.seed;
@@ -86,7 +93,9 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   // timeouts and drift_estimator's count for the report) may be dropped: a
   // longer drain gives each drone a few more.
   if (o.dds_loss_percent > 0.0) p["drain_s"] = 4.0;
-  root["components"].push_back(component("world_sim", p, s, true));
+  YAML::Node ws = component("world_sim", p, s, true);
+  ws["name"] = "world";  // node /sim/world
+  root["components"].push_back(ws);
   return root;
 }
 
@@ -96,7 +105,7 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
   // camera_sim renders at rate_hz of its container's clock: sim time, so the
   // frame rate in sim time does not depend on --speed (the world_sim
   // container cannot follow /clock: it publishes it).
-  YAML::Node root = support_container(o, true, "sim", 2 * kSimLossSeedOffset);
+  YAML::Node root = support_container(o, true, "sim", 2 * kSimLossSeedOffset, "/sim", "camera_container");
   for (int i = 0; i < s.drones(); ++i) {
     YAML::Node c;
     c["drone"] = i;
@@ -108,7 +117,7 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
     // at 1 m/s) beyond the ~0.5 m the depth map lags.
     c["max_depth"] = o.obstacle_range;
     YAML::Node spec = component("camera_sim", c, s);
-    spec["name"] = "camera_sim_" + std::to_string(i);
+    spec["name"] = "camera_" + std::to_string(i);  // node /sim/camera_<i>
     root["components"].push_back(spec);
   }
   return root;
@@ -118,8 +127,10 @@ std::optional<YAML::Node> viz_container_config(const sim::Scenario& s, const std
   check_mode(mode);
   if (!o.viz) return std::nullopt;
   // Sim time: viz_bridge ages the drones' states (stamped in sim time) on its clock.
-  YAML::Node root = support_container(o, true, "tool", 3 * kSimLossSeedOffset);
-  root["components"].push_back(component("viz_bridge", YAML::Node(YAML::NodeType::Map), s));
+  YAML::Node root = support_container(o, true, "tool", 3 * kSimLossSeedOffset, "/tools", "viz_container");
+  YAML::Node vb = component("viz_bridge", YAML::Node(YAML::NodeType::Map), s);
+  vb["name"] = "viz";  // node /tools/viz
+  root["components"].push_back(vb);
   return root;
 }
 
@@ -186,13 +197,32 @@ std::string to_yaml_text(const YAML::Node& node, const std::string& comment) {
   return s.str();
 }
 
+namespace {
+std::optional<int> env_domain(const char* name) {
+  const char* e = std::getenv(name);
+  if (!e) return std::nullopt;
+  char* end = nullptr;
+  const long d = std::strtol(e, &end, 10);
+  if (end != e && *end == '\0' && d >= 0 && d <= 232) return static_cast<int>(d);
+  return std::nullopt;
+}
+}  // namespace
+
 int default_domain(long pid) {
-  if (const char* e = std::getenv("SWARMSIGHT_DOMAIN_ID")) {
-    char* end = nullptr;
-    const long d = std::strtol(e, &end, 10);
-    if (end != e && *end == '\0' && d >= 0 && d <= 232) return static_cast<int>(d);
-  }
+  if (const auto d = env_domain("SWARMSIGHT_DOMAIN_ID")) return *d;
+  if (const auto d = env_domain("ROS_DOMAIN_ID")) return *d;
   return 1 + static_cast<int>(pid % 232);
+}
+
+std::string default_domain_source() {
+  if (env_domain("SWARMSIGHT_DOMAIN_ID")) return "SWARMSIGHT_DOMAIN_ID";
+  if (env_domain("ROS_DOMAIN_ID")) return "ROS_DOMAIN_ID";
+  return "pid";
+}
+
+std::string watch_command(int domain, const std::string& mode) {
+  return "ROS_DOMAIN_ID=" + std::to_string(domain) + " ros2 topic echo " +
+         (mode == "vio" ? "/drone_0/vio/odometry" : "/drone_0/odometry");
 }
 
 }  // namespace swarmsight::launch

@@ -75,7 +75,7 @@ TEST_F(LocalizationCorrectorComponent, SubtractsTheLatestDriftAndAddsItsCovarian
       10s));
   const auto last = out.samples().back();
   EXPECT_NEAR(last.pose().covariance()[0], 0.041, 1e-12);  // VIO 0.001 + drift 0.04
-  EXPECT_EQ(last.header().frame_id(), "drone_4/odom");
+  EXPECT_EQ(last.header().frame_id(), "swarm/odom");  // corrected: in the swarm frame
   EXPECT_EQ(last.child_frame_id(), "drone_4/base_link");
 
   // A deposed leader's late estimate (older term) must not undo the new one.

@@ -39,6 +39,21 @@ ContainerConfig ContainerConfig::from_yaml(const YAML::Node& root, const std::st
   if (!root || root.IsNull()) throw params::ParamError(source + ": empty container config");
   check_keys(root, {"container", "dds", "components", "remap"}, source);
   c.settings = params::load<ContainerSettings>(root["container"], source + ": container");
+  // ROS 2 naming rules now, not as nodes that ROS 2 tools silently drop later.
+  if (!c.settings.node_namespace.empty()) {
+    try {
+      check_node_namespace(c.settings.node_namespace);
+    } catch (const std::invalid_argument& e) {
+      throw params::ParamError(source + ": container: key 'node_namespace' = '" + c.settings.node_namespace +
+                               "' violates rule: " + e.what());
+    }
+  }
+  try {
+    check_node_name(c.settings.node_name);
+  } catch (const std::invalid_argument& e) {
+    throw params::ParamError(source + ": container: key 'node_name' = '" + c.settings.node_name +
+                             "' violates rule: " + e.what());
+  }
   c.dds = params::load<DdsConfig>(root["dds"], source + ": dds");
   // remap: {"~/vio/odometry": "/mavros/odometry/out", ...}: a real drone's VIO in and
   // yaw commands out, without a line of component code changing.
@@ -92,6 +107,14 @@ ContainerConfig ContainerConfig::from_yaml(const YAML::Node& root, const std::st
           throw params::ParamError(where + ": key 'dedicated_thread' has the wrong type: expected bool");
         }
       }
+      try {
+        check_node_name(s.name);  // the component is a ROS node of that name
+      } catch (const std::invalid_argument& e) {
+        throw params::ParamError(where + ": " + (n["name"] ? "key 'name'" : "component '" + s.component + "' (its default name)") +
+                                 " = '" + s.name + "' violates rule: " + e.what() + " (set 'name:' to a valid one)");
+      }
+      if (s.name == c.settings.node_name)
+        throw params::ParamError(where + ": component name '" + s.name + "' is the container's own node name (set 'name:')");
       if (n["params"]) s.params = n["params"];  // assigning a missing (invalid) node would throw
       if (!names.insert(s.name).second)
         throw params::ParamError(where + ": duplicate component name '" + s.name + "' (set 'name:' to tell them apart)");
@@ -99,6 +122,10 @@ ContainerConfig ContainerConfig::from_yaml(const YAML::Node& root, const std::st
     }
   }
   return c;
+}
+
+std::string ContainerConfig::ros_namespace() const {
+  return settings.node_namespace.empty() ? "/" + drone_ns(drone_id) : settings.node_namespace;
 }
 
 ContainerConfig ContainerConfig::from_file(const std::string& path, uint32_t drone_id) {
@@ -156,9 +183,15 @@ Container::Container(ContainerConfig cfg)
     auto* topic = topics_->get(dds_topic_name(topics::kStatus), type);
     status_writer_ = publisher_->create_datawriter(topic, writer_qos(QosPreset::kStatus, cfg_.dds.qos_tuning()));
   }
-  if (cfg_.settings.ros_discovery_info)
+  if (cfg_.settings.ros_discovery_info) {
+    const bool automatic = cfg_.settings.ros_discovery_layout == "auto";
+    // auto: jazzy until a ROS 2 participant's own message says otherwise;
+    // swarmsight participants (USER_DATA identity) do not count.
     ros_discovery_ = std::make_unique<RosDiscoveryPublisher>(
-        publisher_, *topics_, ros_discovery_layout_from_string(cfg_.settings.ros_discovery_layout));
+        publisher_,
+        automatic ? RosDiscoveryLayout::kJazzy : ros_discovery_layout_from_string(cfg_.settings.ros_discovery_layout),
+        automatic, [this](const std::string& prefix) { return discovery_.live_peers().count(prefix) > 0; });
+  }
 }
 
 Container::~Container() { shutdown(); }
@@ -268,15 +301,27 @@ void Container::publish_status() {
 }
 
 void Container::publish_ros_discovery() {
-  const std::string ns = "/" + drone_ns(cfg_.drone_id);
+  const std::string ns = cfg_.ros_namespace();
   std::vector<RosNodeEndpoints> nodes;
-  RosNodeEndpoints self{ns, "container", {}, {}};
+  RosNodeEndpoints self{ns, cfg_.settings.node_name, {}, {}};
   if (clock_reader_) self.readers.push_back(clock_reader_->guid());
   if (status_writer_) self.writers.push_back(status_writer_->guid());
   nodes.push_back(std::move(self));
   for (const auto& c : components_) nodes.push_back({ns, c->name(), c->reader_guids(), c->writer_guids()});
   try {
-    ros_discovery_->update(make_participant_entities_info(participant_->guid(), nodes));
+    const RosDiscoveryLayout before = ros_discovery_layout_;
+    if (ros_discovery_->update(make_participant_entities_info(participant_->guid(), nodes)) &&
+        ros_discovery_->layout() != before) {
+      ros_discovery_layout_ = ros_discovery_->layout();
+      logger_->info("ros_discovery_info: GID layout {} (the ROS 2 participants on the domain use it)",
+                    to_string(ros_discovery_layout_));
+    }
+    if (ros_discovery_->mixed() && !warned_mixed_layouts_) {
+      warned_mixed_layouts_ = true;
+      logger_->warn("ros_discovery_info: ROS 2 participants of both GID layouts (Humble and Jazzy) on this domain; "
+                    "serving {}: the others list no swarmsight nodes (set container.ros_discovery_layout)",
+                    to_string(ros_discovery_->layout()));
+    }
   } catch (const std::exception& e) {
     logger_->warn("ros_discovery_info not published: {}", e.what());
   }

@@ -31,6 +31,8 @@ Shape shape_of(QosPreset p, const QosTuning& t, bool reader) {
     case QosPreset::kViz: return {true, false, 10, 0.0};
     case QosPreset::kClock: return {false, false, 1, 0.0};
     case QosPreset::kStatus: return {false, false, 10, 0.0};
+    case QosPreset::kTf: return {true, false, 100, 0.0};
+    case QosPreset::kTfStatic: return {true, true, reader ? 100 : 1, 0.0};
   }
   throw std::logic_error("unhandled QoS preset");
 }
@@ -58,6 +60,8 @@ const char* to_string(QosPreset p) {
     case QosPreset::kViz: return "viz";
     case QosPreset::kClock: return "clock";
     case QosPreset::kStatus: return "status";
+    case QosPreset::kTf: return "tf";
+    case QosPreset::kTfStatic: return "tf_static";
   }
   return "?";
 }
@@ -65,7 +69,8 @@ const char* to_string(QosPreset p) {
 std::vector<QosPreset> all_presets() {
   return {QosPreset::kSensor, QosPreset::kState,  QosPreset::kReliableState,
           QosPreset::kSnapshot, QosPreset::kCommand, QosPreset::kEvent,
-          QosPreset::kViz,    QosPreset::kClock,  QosPreset::kStatus};
+          QosPreset::kViz,    QosPreset::kClock,  QosPreset::kStatus,
+          QosPreset::kTf,     QosPreset::kTfStatic};
 }
 
 QosPreset preset_from_string(const std::string& name) {

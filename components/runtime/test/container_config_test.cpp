@@ -53,6 +53,38 @@ TEST(ContainerConfig, MissingComponentName) {
   EXPECT_THAT(error_of("{components: [{name: a}]}"), HasSubstr("components[0]: missing key 'component'"));
 }
 
+// A component is a ROS 2 node of its instance name: ROS's rules apply at load.
+TEST(ContainerConfig, ComponentNamesFollowRosNodeNameRules) {
+  EXPECT_THAT(error_of("{components: [{component: a, name: cam-0}]}"),
+              HasSubstr("drone.yaml: components[0]: key 'name' = 'cam-0' violates rule: invalid ROS node name 'cam-0': "
+                        "only letters, digits and '_' are allowed"));
+  EXPECT_THAT(error_of("{components: [{component: 3d_mapper}]}"),
+              HasSubstr("components[0]: component '3d_mapper' (its default name) = '3d_mapper' violates rule: invalid ROS "
+                        "node name '3d_mapper': must not start with a digit (set 'name:' to a valid one)"));
+  EXPECT_THAT(error_of("{components: [{component: a, name: container}]}"),
+              HasSubstr("component name 'container' is the container's own node name"));
+  EXPECT_THAT(error_of("{container: {node_namespace: sim}, components: []}"),
+              HasSubstr("container: key 'node_namespace' = 'sim' violates rule: invalid ROS namespace 'sim': must start "
+                        "with '/'"));
+  EXPECT_THAT(error_of("{container: {node_namespace: /sim/}, components: []}"), HasSubstr("must not end with '/'"));
+  EXPECT_THAT(error_of("{container: {node_name: my.container}, components: []}"),
+              HasSubstr("container: key 'node_name' = 'my.container' violates rule"));
+  EXPECT_THAT(error_of("{container: {ros_discovery_layout: foxy}, components: []}"),
+              HasSubstr("one of {auto, jazzy, iron, humble}"));
+}
+
+TEST(ContainerConfig, RosNamespaceDefaultsToTheDronesAndLayoutToAuto) {
+  const auto c = ContainerConfig::from_yaml(YAML::Load("{components: []}"), "drone.yaml", 7);
+  EXPECT_EQ(c.ros_namespace(), "/drone_7");
+  EXPECT_EQ(c.settings.node_name, "container");
+  EXPECT_EQ(c.settings.ros_discovery_layout, "auto");
+  const auto s = ContainerConfig::from_yaml(YAML::Load("{container: {node_namespace: /sim, node_name: world_container}, "
+                                                       "components: [{component: world_sim, name: world}]}"),
+                                            "sim.yaml", 0);
+  EXPECT_EQ(s.ros_namespace(), "/sim");
+  EXPECT_EQ(s.components[0].name, "world");
+}
+
 TEST(ContainerConfig, DuplicateInstanceNames) {
   EXPECT_THAT(error_of("{components: [{component: a}, {component: a}]}"),
               HasSubstr("duplicate component name 'a'"));

@@ -66,6 +66,24 @@ TEST(QosPresets, VizWriterIsReliableSoBothRvizAndEchoDefaultsMatch) {
   EXPECT_EQ(w.durability().kind, dds::VOLATILE_DURABILITY_QOS);
 }
 
+// tf2_ros (geometry2 tf2_ros/include/tf2_ros/qos.hpp): DynamicBroadcasterQoS = QoS(100),
+// StaticBroadcasterQoS = QoS(1).transient_local(), StaticListenerQoS = QoS(100).transient_local().
+TEST(QosPresets, TfPresetsAreTheOnesTf2RosUses) {
+  const auto tf = writer_qos(QosPreset::kTf);
+  EXPECT_EQ(tf.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(tf.durability().kind, dds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(tf.history().depth, 100);
+  EXPECT_EQ(reader_qos(QosPreset::kTf).history().depth, 100);
+  const auto st = writer_qos(QosPreset::kTfStatic);
+  EXPECT_EQ(st.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(st.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(st.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(st.history().depth, 1);
+  const auto sr = reader_qos(QosPreset::kTfStatic);
+  EXPECT_EQ(sr.durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(sr.history().depth, 100);
+}
+
 TEST(QosPresets, NamesRoundTripAndUnknownNameListsValidOnes) {
   for (auto p : all_presets()) EXPECT_EQ(preset_from_string(to_string(p)), p);
   try {

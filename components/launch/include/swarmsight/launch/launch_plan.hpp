@@ -79,9 +79,17 @@ std::vector<std::string> component_names(const YAML::Node& container_config);
 /// YAML text of a config with a header comment.
 std::string to_yaml_text(const YAML::Node& node, const std::string& comment);
 
-/// Domain for a run: $SWARMSIGHT_DOMAIN_ID if set and valid, else one derived
-/// from `pid` in [1, 232] (parallel runs in one machine rarely collide;
-/// --domain chooses one explicitly).
+/// Domain for a run without --domain: $SWARMSIGHT_DOMAIN_ID if set and valid
+/// (tests give every run its own), else $ROS_DOMAIN_ID if set and valid (the
+/// domain the user's ROS 2 tools look at), else one derived from `pid` in
+/// [1, 232] (parallel runs in one machine rarely collide).
 int default_domain(long pid);
+/// Where default_domain(pid) took its value from: "SWARMSIGHT_DOMAIN_ID",
+/// "ROS_DOMAIN_ID" or "pid".
+std::string default_domain_source();
+/// The command a ROS 2 user runs to watch a run of `mode` on `domain`
+/// ("ROS_DOMAIN_ID=N ros2 topic echo /drone_0/odometry"; the VIO in mode vio,
+/// which has no corrected odometry).
+std::string watch_command(int domain, const std::string& mode);
 
 }  // namespace swarmsight::launch

@@ -15,6 +15,7 @@
 #include "swarmsight/runtime/component.hpp"
 #include "swarmsight/runtime/executor.hpp"
 #include "swarmsight/runtime/participant.hpp"
+#include "swarmsight/runtime/ros_discovery.hpp"
 
 namespace swarmsight::runtime {
 
@@ -33,8 +34,15 @@ struct ContainerSettings {
   /// Publish rmw_dds_common ParticipantEntitiesInfo on "ros_discovery_info" so the
   /// components show up in `ros2 node list` (see ros_discovery.hpp).
   bool ros_discovery_info = true;
-  /// GID layout of ros_discovery_info: iron (16 bytes: Iron, Jazzy and later) | humble (24 bytes).
-  std::string ros_discovery_layout = "iron";
+  /// GID layout of ros_discovery_info: auto (follow the ROS 2 participants seen;
+  /// jazzy until one is) | jazzy (16 bytes: Iron, Jazzy and later; "iron" is an
+  /// alias) | humble (24 bytes). See ros_discovery.hpp.
+  std::string ros_discovery_layout = "auto";
+  /// ROS namespace of the container's nodes; empty = "/drone_<id>". The launcher
+  /// gives its support containers "/sim" and "/tools", so node names never collide.
+  std::string node_namespace;
+  /// The container's own node (its /swarm/status writer, /clock reader).
+  std::string node_name = "container";
 
   template <class V>
   void visit(V& v) {
@@ -48,7 +56,9 @@ struct ContainerSettings {
     v("role", role, "", "participant role", params::one_of({"drone", "sim", "tool"}));
     v("ros_discovery_info", ros_discovery_info, "", "announce components as ROS 2 nodes");
     v("ros_discovery_layout", ros_discovery_layout, "", "GID layout of ros_discovery_info (ROS 2 generation)",
-      params::one_of({"iron", "humble"}));
+      params::one_of({"auto", "jazzy", "iron", "humble"}));
+    v("node_namespace", node_namespace, "", "ROS namespace of the container's nodes (empty: /drone_<id>)");
+    v("node_name", node_name, "", "ROS node name of the container itself");
   }
 };
 
@@ -69,6 +79,9 @@ struct ContainerConfig {
   /// `remap:` ROS-style topic remapping for every component of the container, "~"
   /// expanded on both sides (from -> to); both names validated as ROS topic names.
   std::map<std::string, std::string> remap;
+
+  /// The ROS namespace of this container's nodes ("/drone_<id>" unless set).
+  std::string ros_namespace() const;
 
   /// Parses and validates; throws params::ParamError naming file, key, value and rule.
   static ContainerConfig from_yaml(const YAML::Node& root, const std::string& source, uint32_t drone_id);
@@ -128,6 +141,8 @@ class Container {
   uint64_t status_timer_ = 0;
   std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
   uint64_t ros_discovery_timer_ = 0;
+  RosDiscoveryLayout ros_discovery_layout_ = RosDiscoveryLayout::kJazzy;  ///< last one logged
+  bool warned_mixed_layouts_ = false;
   bool leader_ = false;
   bool started_ = false;
   bool shut_down_ = false;

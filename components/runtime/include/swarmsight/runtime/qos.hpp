@@ -39,6 +39,13 @@ enum class QosPreset {
   kClock,
   /// Diagnostics (component status): best effort, keep last 10.
   kStatus,
+  /// /tf as tf2_ros does it (DynamicBroadcasterQoS / DynamicListenerQoS,
+  /// geometry2 tf2_ros/qos.hpp): reliable, volatile, keep last 100.
+  kTf,
+  /// /tf_static as tf2_ros (StaticBroadcasterQoS): reliable, transient local,
+  /// keep last 1 on the writer (each writer sends all its static transforms in one
+  /// message); readers keep last 100 (StaticListenerQoS), one per writer.
+  kTfStatic,
 };
 
 /// Tunables that the presets read; set from the container's `dds:` config.

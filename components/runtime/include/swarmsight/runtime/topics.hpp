@@ -13,6 +13,15 @@ namespace swarmsight::runtime {
 /// only [A-Za-z0-9_/]) so a typo fails at start-up, not silently on the wire.
 std::string dds_topic_name(const std::string& ros_name);
 
+/// ROS 2's node name rules (rmw_validate_node_name): 1..255 characters, only
+/// letters, digits and '_', not starting with a digit. Throws
+/// std::invalid_argument naming the name and the rule it breaks.
+void check_node_name(const std::string& name);
+/// ROS 2's namespace rules (rmw_validate_namespace): absolute ('/' first), no
+/// trailing '/' (except "/" itself), no "//", tokens of letters, digits and '_'
+/// not starting with a digit, at most 255 characters. Throws std::invalid_argument.
+void check_node_namespace(const std::string& ns);
+
 /// Expands "~" to this drone's namespace: "~/vio/odometry" -> "/drone_3/vio/odometry".
 std::string expand_topic(const std::string& name, uint32_t drone_id);
 
@@ -31,6 +40,8 @@ inline constexpr const char* kLeader = "/swarm/leader";
 inline constexpr const char* kMarkers = "/swarm/markers";
 inline constexpr const char* kStatus = "/swarm/status";
 inline constexpr const char* kClock = "/clock";
+inline constexpr const char* kTf = "/tf";               ///< tf2_msgs/TFMessage, dynamic transforms
+inline constexpr const char* kTfStatic = "/tf_static";  ///< tf2_msgs/TFMessage, static transforms (latched)
 // Simulation only: true poses of every drone (DroneState, pose in frame "world"),
 // published by the world simulator for the camera simulator and for viz.
 inline constexpr const char* kGroundTruth = "/sim/ground_truth";
