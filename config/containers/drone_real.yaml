@@ -12,7 +12,7 @@ container:
   can_lead: true
   status_period_s: 1.0
   ros_discovery_info: true   # components show up in `ros2 node list` as /drone_<id>/<name>
-  ros_discovery_layout: iron # GIDs for ROS 2 Iron/Jazzy and later; "humble" for Humble tools
+  ros_discovery_layout: auto # follow the ROS 2 tools seen (jazzy until one is); or jazzy (= iron) | humble
 dds:
   domain_id: 0          # = ROS_DOMAIN_ID of the flight stack and of the ROS 2 tools
   transport: udp
