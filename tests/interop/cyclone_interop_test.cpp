@@ -279,7 +279,9 @@ components:
   ASSERT_TRUE(odom1.wait_for(
       [&](const auto& v) {
         publish_vio();
-        return !v.empty() && std::abs(v.back().pose().pose().position().x() - (t - 0.5)) < 1e-9;
+        // x = stamp on drone 1's VIO: corrected x = stamp - 0.5.
+        return !v.empty() && std::abs(v.back().pose().pose().position().x() -
+                                      runtime::from_msg_time(v.back().header().stamp()) + 0.5) < 1e-6;
       },
       std::chrono::seconds(10)))
       << log_of(1);

@@ -157,6 +157,10 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   comps.push_back(component("drift_estimator", YAML::Node(YAML::NodeType::Map), s));
   YAML::Node lc;
   lc["max_rate_hz"] = 50.0;
+  // /tf_static's camera mount = the simulated camera's (a scenario may move it).
+  if (s.components && s.components.IsMap() && s.components["camera_sim"] && s.components["camera_sim"].IsMap() &&
+      s.components["camera_sim"]["p_BC"])
+    lc["p_BC"] = YAML::Clone(s.components["camera_sim"]["p_BC"]);
   comps.push_back(component("localization_corrector", lc, s));
   if (o.perception == "rendered") comps.push_back(component("drone_detector", YAML::Node(YAML::NodeType::Map), s));
   if (mode != "active") return root;
