@@ -81,6 +81,23 @@ TEST(LaunchPlan, EveryContainerAnnouncesUniqueRosNodeNames) {
     EXPECT_TRUE(nodes.count(n)) << n;
 }
 
+// /tf_static's camera mount is the simulated camera's: a scenario that moves
+// camera_sim's p_BC moves the corrector's too.
+TEST(LaunchPlan, CorrectorCameraMountFollowsTheScenariosCamera) {
+  const LaunchOptions o = line4_options();
+  sim::Scenario s = load_effective_scenario(o);
+  auto corrector_params = [&] {
+    for (const auto& c : drone_container_config(s, "passive", o)["components"])
+      if (c["component"].as<std::string>() == "localization_corrector") return YAML::Clone(c["params"]);
+    return YAML::Node();
+  };
+  EXPECT_FALSE(corrector_params()["p_BC"]);  // the default mount on both sides
+  s.components = YAML::Load("{camera_sim: {p_BC: [0.1, 0.0, -0.03]}}");
+  const YAML::Node p = corrector_params();
+  ASSERT_TRUE(p["p_BC"]) << YAML::Dump(p);
+  EXPECT_EQ(p["p_BC"].as<std::vector<double>>(), (std::vector<double>{0.1, 0.0, -0.03}));
+}
+
 TEST(LaunchPlan, VizContainerOnlyWithTheFlag) {
   LaunchOptions o = line4_options();
   const sim::Scenario s = load_effective_scenario(o);
