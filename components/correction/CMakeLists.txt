@@ -1,7 +1,14 @@
 # Localization correction (namespace swarmsight::correction): VIO + drift ->
-# corrected odometry, and the localization_corrector component.
-swarmsight_add_library(NAME swarmsight_corrector SOURCES src/corrector.cpp LIBS Eigen3::Eigen)
-swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp LIBS swarmsight_corrector)
+# corrected odometry and the frame tree (tf_frames), and the
+# localization_corrector component.
+swarmsight_add_library(NAME swarmsight_corrector SOURCES src/corrector.cpp src/tf_frames.cpp
+  LIBS Eigen3::Eigen swarmsight_common)
+# The camera mount (perception/camera_model.hpp, header only) for /tf_static,
+# without linking the detector's OpenCV code.
+target_include_directories(swarmsight_corrector PUBLIC
+  $<TARGET_PROPERTY:swarmsight_drone_detector,INTERFACE_INCLUDE_DIRECTORIES>)
+swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp test/tf_frames_test.cpp
+  LIBS swarmsight_corrector)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()

@@ -15,6 +15,8 @@ inline constexpr const char* kLeader = "/swarm/leader";
 inline constexpr const char* kMarkers = "/swarm/markers";
 inline constexpr const char* kStatus = "/swarm/status";
 inline constexpr const char* kClock = "/clock";
+inline constexpr const char* kTf = "/tf";               ///< tf2_msgs/TFMessage, dynamic transforms
+inline constexpr const char* kTfStatic = "/tf_static";  ///< tf2_msgs/TFMessage, static transforms (latched)
 // Simulation only: true poses of every drone (DroneState, pose in frame "world"),
 // published by the world simulator for the camera simulator and for viz.
 inline constexpr const char* kGroundTruth = "/sim/ground_truth";
