@@ -32,6 +32,12 @@ if(TARGET net_discovery_server_test)
   add_dependencies(net_discovery_server_test ${net_components} swarmsight_component_state_publisher)
 endif()
 net_test(net_load_test load_test.cpp)
+# Issue 18: 48 containers (stress: 100) discover each other completely.
+net_test(net_discovery_scale_test discovery_scale_test.cpp)
+if(TARGET net_discovery_scale_test)
+  add_dependencies(net_discovery_scale_test swarmsight_component_state_publisher)
+  add_dependencies(net_discovery_scale_test_stress swarmsight_component_state_publisher)
+endif()
 # Needs root (network namespaces, nftables); skipped otherwise.
 swarmsight_add_gtest(NAME net_partition_test SOURCES partition_test.cpp LIBS swarmsight_net_harness
   LABELS integration TIMEOUT 120)
@@ -42,4 +48,7 @@ endif()
 # Benchmarks: part of build/bin/swarmsight_bench (docs/benchmarks.md, "Swarm networking").
 if(SWARMSIGHT_BUILD_BENCH)
   swarmsight_add_bench(SOURCES networking_bench.cpp LIBS swarmsight_net_harness)
+  # The raw Fast DDS two-hop baseline's relay/reader processes (no components).
+  add_executable(swarmsight_dds_relay dds_relay.cpp)
+  target_link_libraries(swarmsight_dds_relay PRIVATE swarmsight_runtime)
 endif()

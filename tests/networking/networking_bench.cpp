@@ -13,11 +13,18 @@
 //    after 500 ms (counted as no_update: a detection the filter's chi^2 gate
 //    rejects changes no drift, about 0.1% of detections by design -- the
 //    leader's log names every such drop).
+//    In the same run, after the swarm is stopped, the floor: the same frames
+//    through raw Fast DDS (benchmark writer -> swarmsight_dds_relay "relay"
+//    process -> 8 readers: its own, 3 "reader" processes', 4 here), same
+//    participant settings, types and QoS presets, same number of processes,
+//    no components (dds_relay.cpp). Counters raw_* and p50/p99_over_raw.
 //  BM_StartToElectedLeader: from spawning 4 containers to the first
 //    /swarm/leader announcement received.
 //
 // Run: build/bin/swarmsight_bench --benchmark_filter='Detection|Leader'
+// (build targets swarmsight_bench and swarmsight_dds_relay)
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -81,8 +88,8 @@ struct DriftReader {
   std::mutex mu;
   std::vector<Clock::time_point> changes;
   std::vector<double> last;
-  DriftReader(const std::string& name, Waker& waker)
-      : tp(name), rec(tp, runtime::topics::kDrift, runtime::QosPreset::kReliableState) {
+  DriftReader(const std::string& name, Waker& waker, const std::string& topic = runtime::topics::kDrift)
+      : tp(name), rec(tp, topic, runtime::QosPreset::kReliableState) {
     rec.keep(false);
     rec.on_sample([this, &waker](Clock::time_point t, const DriftEstimate& m) {
       std::vector<double> x;
@@ -104,6 +111,51 @@ struct DriftReader {
     return *it;
   }
 };
+
+constexpr const char* kRawIn = "/bench/raw_detections";  // dds_relay.cpp's topics
+constexpr const char* kRawOut = "/bench/raw_drift";
+
+struct Latencies {
+  std::vector<double> all, first;  ///< [ms] per frame: the slowest / the fastest reader
+  int missed = 0;                  ///< frames whose result no reader (or not all) saw within 500 ms
+};
+
+/// One frame at a time: publish, wait (without spinning) until every reader
+/// has seen a changed drift after the publish, or 500 ms.
+template <class Next, class Publish>
+Latencies measure(int frames, Next next_frame, Publish publish, std::vector<std::unique_ptr<DriftReader>>& readers,
+                  Waker& waker) {
+  Latencies out;
+  for (int i = 0; i < frames; ++i) {
+    auto f = next_frame();
+    if (!f) continue;
+    const auto t0 = Clock::now();
+    publish(*f);
+    std::vector<double> per(readers.size(), NAN);
+    std::unique_lock<std::mutex> wl(waker.mu);
+    const bool ok = waker.cv.wait_until(wl, t0 + 500ms, [&] {
+      bool all = true;
+      for (size_t r = 0; r < readers.size(); ++r) {
+        if (!std::isnan(per[r])) continue;
+        if (auto t = readers[r]->first_change_after(t0))
+          per[r] = std::chrono::duration<double, std::milli>(*t - t0).count();
+        else
+          all = false;
+      }
+      return all;
+    });
+    wl.unlock();
+    if (!ok) {
+      ++out.missed;
+      continue;
+    }
+    out.all.push_back(*std::max_element(per.begin(), per.end()));
+    out.first.push_back(*std::min_element(per.begin(), per.end()));
+    // Space frames so each result is seen alone (and the filter is not saturated).
+    std::this_thread::sleep_for(20ms);
+  }
+  return out;
+}
 
 void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
@@ -150,48 +202,75 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
     return;
   }
 
-  std::vector<double> lat_all, lat_first;
-  int missed = 0;
   uint32_t obs = 1;
-  for (auto _ : state) {
-    for (int i = 0; i < frames; ++i) {
-      auto f = world.make_frame(obs, wall_now() - 0.1);
-      obs = obs % 4 + 1;
-      if (!f) continue;
-      const auto t0 = Clock::now();
-      world.publish_frame(*f);
-      std::vector<double> per(readers.size(), NAN);
-      std::unique_lock<std::mutex> wl(waker.mu);
-      const bool ok = waker.cv.wait_until(wl, t0 + 500ms, [&] {
-            bool all = true;
-            for (size_t r = 0; r < readers.size(); ++r) {
-              if (!std::isnan(per[r])) continue;
-              if (auto t = readers[r]->first_change_after(t0))
-                per[r] = std::chrono::duration<double, std::milli>(*t - t0).count();
-              else
-                all = false;
-            }
-            return all;
-          });
-      wl.unlock();
-      if (!ok) {
-        ++missed;
-        continue;
-      }
-      lat_all.push_back(*std::max_element(per.begin(), per.end()));
-      lat_first.push_back(*std::min_element(per.begin(), per.end()));
-      // Space frames so each result is seen alone (and the filter is not saturated).
-      std::this_thread::sleep_for(20ms);
-    }
-  }
+  auto next_frame = [&]() {
+    auto f = world.make_frame(obs, wall_now() - 0.1);
+    obs = obs % 4 + 1;
+    return f;
+  };
+  Latencies comp;
+  for (auto _ : state)
+    comp = measure(frames, next_frame, [&](const DetectionArray& f) { world.publish_frame(f); }, readers, waker);
   world.stop();
-  state.counters["p50_ms"] = percentile(lat_all, 0.5);
-  state.counters["p90_ms"] = percentile(lat_all, 0.90);
-  state.counters["p99_ms"] = percentile(lat_all, 0.99);
-  state.counters["max_ms"] = percentile(lat_all, 1.0);
-  state.counters["first_reader_p50_ms"] = percentile(lat_first, 0.5);
-  state.counters["frames"] = static_cast<double>(lat_all.size());
-  state.counters["no_update"] = missed;
+  state.counters["p50_ms"] = percentile(comp.all, 0.5);
+  state.counters["p90_ms"] = percentile(comp.all, 0.90);
+  state.counters["p99_ms"] = percentile(comp.all, 0.99);
+  state.counters["max_ms"] = percentile(comp.all, 1.0);
+  state.counters["first_reader_p50_ms"] = percentile(comp.first, 0.5);
+  state.counters["frames"] = static_cast<double>(comp.all.size());
+  state.counters["no_update"] = comp.missed;
+
+  // ---- the floor, same run: raw Fast DDS writer -> relay -> readers -------
+  // The same number of processes (this one + 4: one relay in the leader's
+  // place, 3 plain readers in the followers'), the same participant settings,
+  // types and QoS presets, 8 readers of the relayed topic (one per process of
+  // the 4, and 4 here), the same frames; no components, no executor, no
+  // filter: the relay writes from Fast DDS's listener thread (dds_relay.cpp).
+  swarm.group.stop_all(3s);
+  readers.clear();
+  Waker raw_waker;
+  std::vector<std::unique_ptr<DriftReader>> raw_readers;
+  for (int k = 0; k < 4; ++k)
+    raw_readers.push_back(std::make_unique<DriftReader>("raw_reader_" + std::to_string(k), raw_waker, kRawOut));
+  runtime::ProcessGroup raw;
+  const std::string relay_bin = testing::binary_dir() + "/bin/swarmsight_dds_relay";
+  if (access(relay_bin.c_str(), X_OK) != 0) {
+    state.SkipWithError("build target swarmsight_dds_relay (the raw baseline's processes)");
+    return;
+  }
+  raw.spawn("raw_relay", {relay_bin, "relay", "--drones", "4"}, {}, swarm.dir + "/raw_relay.log");
+  for (int k = 1; k < 4; ++k)
+    raw.spawn("raw_reader_" + std::to_string(k), {relay_bin, "reader"}, {},
+              swarm.dir + "/raw_reader_" + std::to_string(k) + ".log");
+  eprosima::fastdds::dds::TypeSupport det_type(new msgs::Traits<DetectionArray>::PubSubType());
+  auto* raw_topic = world_tp.topics().get(runtime::dds_topic_name(kRawIn), det_type);
+  auto* raw_writer = world_tp.publisher()->create_datawriter(raw_topic, runtime::writer_qos(runtime::QosPreset::kEvent));
+  auto raw_publish = [&](const DetectionArray& f) { raw_writer->write(const_cast<DetectionArray*>(&f)); };
+  // Ready: a warm-up frame reaches all 4 readers (relay and readers matched).
+  const bool raw_ready = testing::wait_until(
+      [&] {
+        if (auto f = next_frame()) measure(1, [&] { return f; }, raw_publish, raw_readers, raw_waker);
+        for (auto& r : raw_readers) {
+          std::lock_guard<std::mutex> l(r->mu);
+          if (r->changes.empty()) return false;
+        }
+        return true;
+      },
+      20s, 100ms);
+  if (!raw_ready) {
+    state.SkipWithError("raw relay baseline never reached all 4 readers (see raw_*.log)");
+    return;
+  }
+  const Latencies floor = measure(frames, next_frame, raw_publish, raw_readers, raw_waker);
+  world_tp.publisher()->delete_datawriter(raw_writer);
+  raw.stop_all(3s);
+  state.counters["raw_p50_ms"] = percentile(floor.all, 0.5);
+  state.counters["raw_p99_ms"] = percentile(floor.all, 0.99);
+  state.counters["raw_max_ms"] = percentile(floor.all, 1.0);
+  state.counters["raw_frames"] = static_cast<double>(floor.all.size());
+  state.counters["raw_missed"] = floor.missed;
+  state.counters["p50_over_raw"] = percentile(comp.all, 0.5) / percentile(floor.all, 0.5);
+  state.counters["p99_over_raw"] = percentile(comp.all, 0.99) / percentile(floor.all, 0.99);
 }
 BENCHMARK(BM_DetectionToDriftEveryDrone)->Arg(300)->Iterations(1)->Unit(benchmark::kSecond);
 

@@ -25,6 +25,7 @@
 #include "swarmsight/common/cli.hpp"
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/launch/launch_plan.hpp"
+#include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/sim/mode_report_io.hpp"
 #include "swarmsight/sim/report.hpp"
@@ -100,18 +101,24 @@ class Launcher {
     ProcessGroup group;
     const std::string exe = self_exe();
     const std::vector<std::string> env{"SWARMSIGHT_DOMAIN_ID=" + std::to_string(o_.domain)};
+    // Every container probes (and checks discovery of) the whole run.
+    const std::string swarm_size = std::to_string(launch_participants(s_, mode, o_));
     const auto t0 = std::chrono::steady_clock::now();
     try {
-      group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg}, env, (dir / "sim.log").string());
+      group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg, "--swarm-size", swarm_size}, env,
+                  (dir / "sim.log").string());
       if (cameras)
-        group.spawn("cameras", {exe, "container", "--drone-id", "0", "--config", cameras_cfg}, env,
+        group.spawn("cameras",
+                    {exe, "container", "--drone-id", "0", "--config", cameras_cfg, "--swarm-size", swarm_size}, env,
                     (dir / "cameras.log").string());
       if (viz)
-        group.spawn("viz", {exe, "container", "--drone-id", "0", "--config", viz_cfg}, env, (dir / "viz.log").string());
+        group.spawn("viz", {exe, "container", "--drone-id", "0", "--config", viz_cfg, "--swarm-size", swarm_size},
+                    env, (dir / "viz.log").string());
       for (int i = 0; i < s_.drones(); ++i)
         group.spawn("drone_" + std::to_string(i),
-                    {exe, "container", "--drone-id", std::to_string(i), "--config", drone_cfg}, env,
-                    (dir / ("drone_" + std::to_string(i) + ".log")).string());
+                    {exe, "container", "--drone-id", std::to_string(i), "--config", drone_cfg, "--swarm-size",
+                     swarm_size},
+                    env, (dir / ("drone_" + std::to_string(i) + ".log")).string());
     } catch (const std::exception& e) {
       failures_.push_back({{"mode", mode}, {"process", "launcher"}, {"end", e.what()}});
       group.stop_all(std::chrono::seconds(3));
@@ -266,6 +273,17 @@ int launch_main(int argc, char** argv) {
   std::vector<std::string> modes;
   if (mode == "all") modes = {"vio", "passive", "active"};
   else modes = {mode};
+  // Simple discovery on one host: the whole run must fit the domain's ports.
+  try {
+    for (const std::string& m : modes) {
+      runtime::DdsConfig dds;
+      dds.swarm_size = launch_participants(s, m, o);
+      runtime::initial_peers_range(dds, o.domain);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s: %d drones do not fit one host (--domain %d)\n", e.what(), s.drones(), o.domain);
+    return 2;
+  }
   if (!write_configs.empty()) {
     for (const std::string& m : modes) {
       const fs::path d = fs::path(write_configs) / m;

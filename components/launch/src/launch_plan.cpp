@@ -172,6 +172,10 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   return root;
 }
 
+int launch_participants(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
+  return s.drones() + 1 + (cameras_container_config(s, mode, o) ? 1 : 0) + (viz_container_config(s, mode, o) ? 1 : 0);
+}
+
 std::vector<std::string> component_names(const YAML::Node& cfg) {
   std::vector<std::string> out;
   for (const auto& c : cfg["components"]) out.push_back(c["component"].as<std::string>());

@@ -26,12 +26,16 @@ int run_container(int argc, char** argv) {
   double duration = 0.0;
   int domain = -1;
   bool list_ports = false;
+  int swarm_size = -1;
   app.add_option("--drone-id", drone_id, "this drone's id (also in the participant's USER_DATA)")->required();
   app.add_option("--config", config, "container config YAML (see docs/architecture.md)")->required();
   app.add_option("--duration", duration, "stop after this many seconds of wall time (0 = run until a signal)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--domain", domain, "DDS domain id (overrides the config and SWARMSIGHT_DOMAIN_ID)")
       ->check(CLI::Range(0, 232));
+  app.add_option("--swarm-size", swarm_size,
+                 "participants of the whole swarm, every role (overrides dds.swarm_size; launchers set it)")
+      ->check(CLI::Range(0, 100000));
   app.add_flag("--list-ports", list_ports, "print every component's ports after loading, then run");
   try {
     app.parse(argc, argv);
@@ -55,6 +59,8 @@ int run_container(int argc, char** argv) {
   try {
     cfg = ContainerConfig::from_file(config, drone_id);
     if (domain >= 0) cfg.dds.domain_id = domain, setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+    if (swarm_size >= 0) cfg.dds.swarm_size = swarm_size;
+    initial_peers_range(cfg.dds, effective_domain_id(cfg.dds));  // a swarm that cannot fit is a config error (exit 2)
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarmsight container: %s\n", e.what());
     return 2;

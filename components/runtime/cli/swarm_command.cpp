@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "swarmsight/common/cli.hpp"
+#include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 
 namespace swarmsight::runtime {
@@ -36,7 +37,10 @@ int run_swarm(int argc, char** argv) {
   double duration = 5.0;
   std::string log_dir;
   app.add_option("--config", config, "container config YAML")->required()->check(CLI::ExistingFile);
-  app.add_option("--drones", drones, "number of drones")->check(CLI::Range(1, 250));
+  // One host: Fast DDS's well-known ports of a domain hold 120 participant
+  // ids (participant.hpp); kSpareParticipantIds stay free for tools.
+  app.add_option("--drones", drones, "number of drones (one host: at most 112)")
+      ->check(CLI::Range(1, kIdsPerDomainBlock - kSpareParticipantIds));
   app.add_option("--first-id", first_id, "id of the first drone")->check(CLI::Range(0, 100000));
   app.add_option("--duration", duration, "seconds to run")->check(CLI::PositiveNumber);
   app.add_option("--log-dir", log_dir, "where each container's log goes (default: a temporary folder)");
@@ -59,7 +63,9 @@ int run_swarm(int argc, char** argv) {
   for (int i = 0; i < drones; ++i) {
     const int id = first_id + i;
     group.spawn("drone_" + std::to_string(id),
-                {exe, "container", "--drone-id", std::to_string(id), "--config", config}, {},
+                {exe, "container", "--drone-id", std::to_string(id), "--config", config, "--swarm-size",
+                 std::to_string(drones)},
+                {},
                 log_dir + "/drone_" + std::to_string(id) + ".log");
   }
   std::fprintf(stderr, "[swarm] %d containers started (logs in %s)\n", drones, log_dir.c_str());
@@ -91,7 +97,7 @@ int run_swarm(int argc, char** argv) {
   const int cleaned = clean_stale_shm();
   if (cleaned) std::fprintf(stderr, "[swarm] removed %d stale shared-memory files\n", cleaned);
 
-  int failures = 0;
+  int failures = 0, incomplete = 0;
   std::printf("\nWhat each drone saw:\n");
   for (const auto& c : group.children()) {
     std::ifstream f(c.log_path);
@@ -101,6 +107,8 @@ int run_swarm(int argc, char** argv) {
       if (line.rfind("summary ", 0) == 0) {
         std::printf("  %s\n", line.substr(8).c_str());
         any = true;
+        if (line.find(" container: discovery ") != std::string::npos && line.find("INCOMPLETE") != std::string::npos)
+          ++incomplete;
       }
     const bool ok = c.term_signal == 0 && c.exit_code == 0;
     if (!ok || !any) {
@@ -109,6 +117,11 @@ int run_swarm(int argc, char** argv) {
                   c.log_path.c_str());
     }
   }
+  if (incomplete)
+    std::printf("\nWARNING: %d of %d containers did not discover every peer of the swarm (see above)\n", incomplete,
+                drones);
+  else
+    std::printf("\nDiscovery: every container that reported knew all %d peers\n", drones - 1);
   std::fflush(stdout);
   if (died || failures) return 1;
   return 0;

@@ -1,5 +1,6 @@
 #include "swarmsight/runtime/container.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -227,6 +228,22 @@ void Container::start() {
     ros_discovery_timer_ = main_executor_->add_timer(1.0, [this] { publish_ros_discovery(); });
   }
   if (cfg_.settings.leader == "on") set_leader(true, 1);
+  if (cfg_.dds.swarm_size > 0) {
+    discovery_check_ = DiscoveryCheck(cfg_.dds.swarm_size, cfg_.dds.discovery_grace_s);
+    discovery_thread_ = std::thread([this] { watch_discovery(); });
+  }
+}
+
+void Container::watch_discovery() {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_lock<std::mutex> lock(discovery_mu_);
+  while (!discovery_stop_) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto v = discovery_check_.update(t, discovery_.live_peers().size());
+    if (v.level == DiscoveryCheck::Verdict::Level::kWarn) logger_->warn("{}", v.message);
+    if (v.level == DiscoveryCheck::Verdict::Level::kInfo) logger_->info("{}", v.message);
+    discovery_cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return discovery_stop_; });
+  }
 }
 
 void Container::set_leader(bool leader, uint64_t term) {
@@ -243,6 +260,36 @@ Component* Container::find(const std::string& name) const {
 }
 
 void Container::publish_status() {
+  if (cfg_.dds.swarm_size > 0) {
+    // The container's own line: what its participant knows of the swarm
+    // (the operator's `ros2 topic echo /swarm/status` shows an incomplete
+    // discovery without reading logs).
+    swarmsight_msgs::msg::ComponentStatus s;
+    s.header().stamp(to_msg_time(clock_.now()));
+    s.header().frame_id(drone_ns(cfg_.drone_id));
+    s.drone_id(cfg_.drone_id);
+    s.component_name("container");
+    s.active(true);
+    size_t known = 0, expected = 0;
+    bool incomplete = false;
+    {
+      std::lock_guard<std::mutex> l(discovery_mu_);
+      known = discovery_.live_peers().size();
+      expected = discovery_check_.expected_peers();
+      incomplete = discovery_check_.incomplete();
+    }
+    const std::pair<const char*, uint64_t> counters[] = {{"peers_known", known},
+                                                         {"peers_expected", expected},
+                                                         {"swarm_size", static_cast<uint64_t>(cfg_.dds.swarm_size)},
+                                                         {"discovery_incomplete", incomplete ? 1u : 0u}};
+    for (const auto& [k, v] : counters) {
+      s.counter_names().push_back(k);
+      s.counter_values().push_back(v);
+    }
+    s.summary("knows " + std::to_string(known) + " of " + std::to_string(expected) + " peers" +
+              (incomplete ? " (discovery incomplete)" : ""));
+    status_writer_->write(&s);
+  }
   for (auto& c : components_) {
     swarmsight_msgs::msg::ComponentStatus s;
     s.header().stamp(to_msg_time(clock_.now()));
@@ -285,6 +332,14 @@ void Container::publish_ros_discovery() {
 void Container::shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
+  if (discovery_thread_.joinable()) {
+    {
+      std::lock_guard<std::mutex> l(discovery_mu_);
+      discovery_stop_ = true;
+    }
+    discovery_cv_.notify_all();
+    discovery_thread_.join();
+  }
   // Final words on the executors that own the components, so on_shutdown never
   // races a callback; then stop everything.
   if (started_) {
@@ -312,6 +367,11 @@ void Container::shutdown() {
   main_executor_->stop();
   for (auto& e : dedicated_executors_) e->stop();
   // What each component saw, on stdout for people and launchers ("summary <drone> <component>: ...").
+  if (cfg_.dds.swarm_size > 0) {
+    const size_t known = discovery_.live_peers().size(), expected = discovery_check_.expected_peers();
+    std::printf("summary drone_%u container: discovery knows %zu of %zu peers%s\n", cfg_.drone_id, known, expected,
+                known < expected ? " (INCOMPLETE)" : "");
+  }
   for (auto& c : components_) {
     const std::string s = c->summary();
     if (!s.empty()) std::printf("summary drone_%u %s: %s\n", cfg_.drone_id, c->name().c_str(), s.c_str());

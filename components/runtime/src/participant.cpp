@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cstdlib>
@@ -92,6 +93,56 @@ QosTuning DdsConfig::qos_tuning() const {
   return t;
 }
 
+int host_participant_capacity(int domain) {
+  // The user unicast port of id k: kFirstUnicastPort + 1 + 250·domain + 2k <= 65535.
+  const int below_65536 = (65535 - (kFirstUnicastPort + 1) - kPortsPerDomain * domain) / 2 + 1;
+  return std::max(0, std::min(kIdsPerDomainBlock, below_65536));
+}
+
+int initial_peers_range(const DdsConfig& cfg, int domain) {
+  int range = cfg.max_initial_peers_range;
+  if (cfg.swarm_size <= 0) return range;
+  bool on_this_host = false;
+  for (const auto& a : cfg.initial_peers) on_this_host |= a.rfind("127.", 0) == 0;
+  if (!on_this_host) return range;  // a radio: one drone per address, its few ids are probed already
+  const int capacity = host_participant_capacity(domain);
+  if (cfg.swarm_size > capacity)
+    throw params::ParamError(
+        "dds: parameter 'swarm_size' = " + std::to_string(cfg.swarm_size) + " violates rule: at most " +
+        std::to_string(capacity) + " participants on one host on domain " + std::to_string(domain) +
+        " (Fast DDS's well-known ports of a domain hold 120 participant ids, and none may pass 65535; "
+        "run a larger swarm on several hosts or domains)");
+  return std::max(range, std::min(capacity, cfg.swarm_size + kSpareParticipantIds));
+}
+
+DiscoveryCheck::Verdict DiscoveryCheck::update(double t_s, size_t peers_known) {
+  Verdict v;
+  known_ = peers_known;
+  if (!enabled() || t_s < grace_s_) return v;
+  if (known_ >= expected_) {
+    if (incomplete_ && warned_) {
+      v.level = Verdict::Level::kInfo;
+      v.message = "discovery complete: knows all " + std::to_string(expected_) + " peers of the swarm of " +
+                  std::to_string(expected_ + 1) + " (after " + std::to_string(static_cast<int>(t_s)) + " s)";
+    }
+    incomplete_ = false;
+    return v;
+  }
+  incomplete_ = true;
+  if (!warned_ || known_ != warned_count_ || t_s - last_warn_s_ >= repeat_s_) {
+    warned_ = true;
+    warned_count_ = known_;
+    last_warn_s_ = t_s;
+    v.level = Verdict::Level::kWarn;
+    v.message = "discovery incomplete: knows " + std::to_string(known_) + " of " + std::to_string(expected_) +
+                " peers of the swarm of " + std::to_string(expected_ + 1) + " (dds.swarm_size) after " +
+                std::to_string(static_cast<int>(t_s)) +
+                " s; missing peers are not probed (dds.swarm_size / max_initial_peers_range too small?), "
+                "not started, or their datagrams are lost";
+  }
+  return v;
+}
+
 std::vector<uint8_t> encode_user_data(const ParticipantIdentity& id) {
   // "enclave=/;" first: ROS 2 tools read the enclave from USER_DATA.
   const std::string s = "enclave=/;swarmsight.role=" + id.role + ";swarmsight.drone_id=" +
@@ -177,7 +228,7 @@ dds::DomainParticipantQos participant_qos(const DdsConfig& cfg, const std::strin
     } else {
       udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     }
-    udp->maxInitialPeersRange = static_cast<uint32_t>(cfg.max_initial_peers_range);
+    udp->maxInitialPeersRange = static_cast<uint32_t>(initial_peers_range(cfg, effective_domain_id(cfg)));
     if (cfg.socket_buffer_bytes > 0) {
       udp->sendBufferSize = static_cast<uint32_t>(cfg.socket_buffer_bytes);
       udp->receiveBufferSize = static_cast<uint32_t>(cfg.socket_buffer_bytes);
@@ -192,6 +243,10 @@ dds::DomainParticipantQos participant_qos(const DdsConfig& cfg, const std::strin
   // Announce quickly at start so start-up discovery takes ~100 ms, not a period.
   b.discovery_config.initial_announcements.count = 10;
   b.discovery_config.initial_announcements.period = seconds(0.05);
+  // A busy port moves the participant to the next id (port + 2), at most
+  // mutation_tries times (default 100: the 102nd participant of a host
+  // would fail); allow every id of the domain's block.
+  b.mutation_tries = static_cast<uint32_t>(kIdsPerDomainBlock);
 
   if (want_udp) {
     if (!cfg.multicast_discovery) {

@@ -79,5 +79,88 @@ TEST(DdsConfig, AnnouncementMustFitTheLease) {
   }
 }
 
+// ---- discovery on one host (issue 18) -------------------------------------
+
+TEST(InitialPeersRange, WithoutSwarmSizeIsTheConfiguredRange) {
+  DdsConfig cfg;
+  EXPECT_EQ(initial_peers_range(cfg, 0), 32);
+  cfg.max_initial_peers_range = 4;
+  EXPECT_EQ(initial_peers_range(cfg, 0), 4);
+}
+
+TEST(InitialPeersRange, CoversTheWholeSwarmOnLoopbackPlusSpareIds) {
+  DdsConfig cfg;
+  cfg.swarm_size = 48;  // the issue's `swarmsight swarm --drones 48`: 32 ids left 16 monitors half-blind
+  EXPECT_EQ(initial_peers_range(cfg, 7), 48 + kSpareParticipantIds);
+  cfg.swarm_size = 10;  // never below the configured range
+  EXPECT_EQ(initial_peers_range(cfg, 7), 32);
+  cfg.swarm_size = 112;
+  EXPECT_EQ(initial_peers_range(cfg, 7), 120);  // capped at the domain's block
+}
+
+TEST(InitialPeersRange, ParticipantQosProbesTheSizedRange) {
+  DdsConfig cfg;
+  cfg.swarm_size = 60;
+  const auto q = participant_qos(cfg, "drone_1", {1, true, "drone"});
+  auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+      q.transport().user_transports.at(0));
+  ASSERT_TRUE(udp);
+  EXPECT_EQ(udp->maxInitialPeersRange, 68u);
+  EXPECT_GE(q.wire_protocol().builtin.mutation_tries, 119u) << "every id of the block must be reachable by mutation";
+}
+
+TEST(InitialPeersRange, RadioPeersKeepTheConfiguredRange) {
+  DdsConfig cfg;
+  cfg.initial_peers = {"10.0.0.2", "10.0.0.3"};  // one drone per address: its few ids are already probed
+  cfg.swarm_size = 100;
+  EXPECT_EQ(initial_peers_range(cfg, 0), 32);
+}
+
+TEST(InitialPeersRange, ASwarmThatCannotFitOneHostIsAConfigError) {
+  EXPECT_EQ(host_participant_capacity(0), 120);
+  EXPECT_EQ(host_participant_capacity(231), 120);
+  EXPECT_EQ(host_participant_capacity(232), 63);  // 7411 + 250·232 + 2·62 = 65535
+  DdsConfig cfg;
+  cfg.swarm_size = 121;
+  try {
+    initial_peers_range(cfg, 0);
+    FAIL();
+  } catch (const params::ParamError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'swarm_size' = 121 violates rule: at most 120 participants on one host"));
+  }
+  cfg.swarm_size = 64;
+  EXPECT_THROW(initial_peers_range(cfg, 232), params::ParamError);
+  cfg.swarm_size = 63;
+  EXPECT_EQ(initial_peers_range(cfg, 232), 63);
+}
+
+TEST(DiscoveryCheck, QuietDuringTheGraceTime) {
+  DiscoveryCheck sut(48, 5.0);
+  EXPECT_EQ(sut.update(1.0, 3).level, DiscoveryCheck::Verdict::Level::kNone);
+  EXPECT_FALSE(sut.incomplete());
+}
+
+TEST(DiscoveryCheck, WarnsWhenShortAfterTheGraceAndSaysWhenComplete) {
+  DiscoveryCheck sut(48, 5.0, 10.0);
+  auto v = sut.update(5.0, 32);
+  EXPECT_EQ(v.level, DiscoveryCheck::Verdict::Level::kWarn);
+  EXPECT_THAT(v.message, HasSubstr("knows 32 of 47 peers of the swarm of 48"));
+  EXPECT_TRUE(sut.incomplete());
+  EXPECT_EQ(sut.update(5.5, 32).level, DiscoveryCheck::Verdict::Level::kNone);  // rate-limited
+  EXPECT_EQ(sut.update(6.0, 40).level, DiscoveryCheck::Verdict::Level::kWarn);  // the count changed
+  EXPECT_EQ(sut.update(16.0, 40).level, DiscoveryCheck::Verdict::Level::kWarn); // repeated after repeat_s
+  v = sut.update(17.0, 47);
+  EXPECT_EQ(v.level, DiscoveryCheck::Verdict::Level::kInfo);
+  EXPECT_THAT(v.message, HasSubstr("discovery complete: knows all 47 peers"));
+  EXPECT_FALSE(sut.incomplete());
+  EXPECT_EQ(sut.update(18.0, 48).level, DiscoveryCheck::Verdict::Level::kNone);  // extra tools are fine
+}
+
+TEST(DiscoveryCheck, OffWithoutASwarmSize) {
+  DiscoveryCheck sut(0, 1.0);
+  EXPECT_FALSE(sut.enabled());
+  EXPECT_EQ(sut.update(100.0, 0).level, DiscoveryCheck::Verdict::Level::kNone);
+}
+
 }  // namespace
 }  // namespace swarmsight::runtime

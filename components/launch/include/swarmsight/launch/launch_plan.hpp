@@ -73,6 +73,11 @@ std::optional<YAML::Node> viz_container_config(const sim::Scenario& scenario, co
 YAML::Node drone_container_config(const sim::Scenario& scenario, const std::string& mode,
                                   const LaunchOptions& options);
 
+/// Participants of one mode's run (every container: sim, cameras, viz, one
+/// per drone): what each container gets as `--swarm-size` (dds.swarm_size),
+/// which sizes its unicast discovery probing and its discovery check.
+int launch_participants(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options);
+
 /// Registered component names of a container config, in order.
 std::vector<std::string> component_names(const YAML::Node& container_config);
 

@@ -3,8 +3,11 @@
 // components listed in its config loaded into it, executor thread(s), and an
 // orderly shutdown. See docs/architecture.md ("Container config") for the file
 // format; every key is validated and an unknown key is an error naming it.
+#include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <string>
 #include <vector>
@@ -106,6 +109,9 @@ class Container {
  private:
   class ClockListener;
   void publish_status();
+  /// Wall-time loop (its own thread: sim time may not run yet): compares the
+  /// live swarmsight peers with dds.swarm_size and warns (DiscoveryCheck).
+  void watch_discovery();
   /// ros_discovery_info: one node per component; republished only when it changed.
   void publish_ros_discovery();
 
@@ -128,6 +134,11 @@ class Container {
   uint64_t status_timer_ = 0;
   std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
   uint64_t ros_discovery_timer_ = 0;
+  DiscoveryCheck discovery_check_{0, 0.0};
+  std::mutex discovery_mu_;  ///< guards discovery_check_ and discovery_stop_
+  std::condition_variable discovery_cv_;
+  bool discovery_stop_ = false;
+  std::thread discovery_thread_;
   bool leader_ = false;
   bool started_ = false;
   bool shut_down_ = false;

@@ -104,8 +104,19 @@ struct DdsConfig {
   /// participants find each other; on a radio, the peers' addresses.
   std::vector<std::string> initial_peers{"127.0.0.1"};
   /// Participant ids probed per initial peer (Fast DDS default 4 is too few
-  /// for a swarm on one host).
+  /// for a swarm on one host). A lower bound: with a loopback initial peer
+  /// and `swarm_size` set, the range grows to cover the whole swarm
+  /// (initial_peers_range()).
   int max_initial_peers_range = 32;
+  /// Participants of the whole swarm on this domain, every role counted
+  /// (drones, simulator, cameras, tools); 0 = not known. `swarmsight swarm`
+  /// and `swarmsight launch` set it (`swarmsight container --swarm-size`).
+  /// It sizes the unicast probing on one host and is what the container's
+  /// discovery check compares its known peers with.
+  int swarm_size = 0;
+  /// [s] after start, a container that knows fewer swarmsight peers than
+  /// swarm_size - 1 warns on the console and on /swarm/status.
+  double discovery_grace_s = 5.0;
   /// Multicast discovery (SPDP); off on loopback, on for a radio that supports it.
   bool multicast_discovery = false;
   double lease_duration_s = 2.0;      ///< a dead peer is noticed after this [s] (Fast DDS default 20 s)
@@ -138,6 +149,10 @@ struct DdsConfig {
     v("initial_peers", initial_peers, "", "unicast discovery peers (IPv4 addresses)");
     v("max_initial_peers_range", max_initial_peers_range, "", "participant ids probed per peer",
       params::range(1, 250));
+    v("swarm_size", swarm_size, "", "participants of the swarm, all roles (0 = unknown)",
+      params::range(0, 100000));
+    v("discovery_grace_s", discovery_grace_s, "s", "time to discover the swarm before warning",
+      params::range(0.1, 3600));
     v("multicast_discovery", multicast_discovery, "", "use SPDP multicast");
     v("lease_duration_s", lease_duration_s, "s", "participant lease", params::range(0.2, 600));
     v("announcement_period_s", announcement_period_s, "s", "participant announcement period",
@@ -163,6 +178,63 @@ struct DdsConfig {
   }
 
   QosTuning qos_tuning() const;
+};
+
+/// Simple discovery on one host (docs/networking.md, "Discovery at scale").
+/// Fast DDS gives the k-th participant of a domain on a host the unicast
+/// ports 7410 + 250·domain + 2k (metatraffic) and +1 (user data): the first
+/// free ones, found by trying k = 0, 1, ... Unicast discovery reaches a peer
+/// only if its k is probed, so the probing range must cover every participant
+/// id in use on the host. Ids past 119 leave the domain's block of 250 ports
+/// (they would take the next domain's ports and be probed by its
+/// participants), and no port may pass 65535.
+inline constexpr int kFirstUnicastPort = 7410;        ///< Fast DDS PB + d1 (metatraffic unicast, id 0, domain 0)
+inline constexpr int kPortsPerDomain = 250;           ///< Fast DDS DG
+inline constexpr int kIdsPerDomainBlock = 120;        ///< ids 0..119: user port 7411 + 2·119 = 7649 < 7650
+/// Participant ids probed beyond swarm_size: tools that join a launched swarm
+/// (record, ros2 topic echo, test observers, a second launcher's probe).
+inline constexpr int kSpareParticipantIds = 8;
+
+/// How many participants one host can hold on `domain` with well-known
+/// ports: min(120, ids whose user port stays <= 65535).
+int host_participant_capacity(int domain);
+
+/// The participant-id probing range for `cfg` on `domain`: at least
+/// max_initial_peers_range; with swarm_size > 0 and a loopback initial peer
+/// (the swarm shares this host), swarm_size + kSpareParticipantIds, capped at
+/// host_participant_capacity(domain). Throws params::ParamError naming
+/// dds.swarm_size when the swarm cannot fit on one host on that domain.
+int initial_peers_range(const DdsConfig& cfg, int domain);
+
+/// Watches discovery against the configured swarm size (pure; time passed
+/// in). After `grace_s` a participant that knows fewer than swarm_size - 1
+/// swarmsight peers is incomplete: update() returns a warning the first time,
+/// whenever the count changes while incomplete, and every `repeat_s`; and one
+/// line when it becomes complete again.
+class DiscoveryCheck {
+ public:
+  DiscoveryCheck(int swarm_size, double grace_s, double repeat_s = 10.0)
+      : expected_(swarm_size > 0 ? swarm_size - 1 : 0), grace_s_(grace_s), repeat_s_(repeat_s) {}
+  struct Verdict {
+    enum class Level { kNone, kWarn, kInfo } level = Level::kNone;
+    std::string message;
+  };
+  /// t_s: seconds since start; peers_known: live swarmsight peers.
+  Verdict update(double t_s, size_t peers_known);
+  bool enabled() const { return expected_ > 0; }
+  size_t expected_peers() const { return expected_; }
+  size_t peers_known() const { return known_; }
+  /// Past the grace time and short of the expected peers.
+  bool incomplete() const { return incomplete_; }
+
+ private:
+  size_t expected_;
+  double grace_s_, repeat_s_;
+  size_t known_ = 0;
+  bool incomplete_ = false;
+  bool warned_ = false;
+  size_t warned_count_ = 0;
+  double last_warn_s_ = 0.0;
 };
 
 /// What a participant announces in USER_DATA, read back by leader election
