@@ -20,7 +20,8 @@ submessage to a topic and a sending participant:
 Two totals per topic: `bytes` = every datagram as sent (loopback unicast:
 one copy per remote reader locator, probes to unused ports included), and
 `unique` = each DATA/DATA_FRAG sample, HEARTBEAT and GAP counted once however
-many readers it was sent to, every ACKNACK (what one broadcast/multicast
+many readers it was sent to (copies within 50 ms of the first are one send; a
+periodic re-announcement or a repair later is a new one), every ACKNACK (what one broadcast/multicast
 transmission per sample on a shared radio would carry, headers included). Radio MAC/PHY overhead is not modelled.
 
 Usage (root):
@@ -89,7 +90,7 @@ class Attribution:
         self.bytes = defaultdict(float)   # (label, topic) -> bytes as sent
         self.unique = defaultdict(float)  # (label, topic) -> bytes counted once per sample (fragment)
         self.samples = defaultdict(int)   # (label, topic) -> distinct samples (DATA) seen
-        self.seen = set()
+        self.seen = {}
         self.unknown = defaultdict(float)
         self.datagrams = 0
         self.states_first = None
@@ -211,8 +212,11 @@ class Attribution:
                 if topic == "rt/swarm/states" and who.startswith("drone_"):
                     self.states_first = t if self.states_first is None else min(self.states_first, t)
                     self.states_last = t if self.states_last is None else max(self.states_last, t)
-                if ukey is not None and ukey not in self.seen:
-                    self.seen.add(ukey)
+                # A copy within 50 ms of the first copy of the same key belongs to the
+                # same send (one per reader locator); later = a new transmission
+                # (periodic SPDP announcement, reliable repair).
+                if ukey is not None and (ukey not in self.seen or t - self.seen[ukey] > 0.05):
+                    self.seen[ukey] = t
                     self.unique[(who, topic)] += n
                     if ukey[0] == "data" and ukey[4] in (0, 1):
                         self.samples[(who, topic)] += 1

@@ -182,6 +182,17 @@ TEST(LaunchPlan, CheckedInTemplatesAreTheGeneratorsOutput) {
             canon(sim_container_config(s, "active", o, "out/launch/active/result.json")));
 }
 
+TEST(LaunchPlan, SwarmSizeCountsEveryContainerOfTheRun) {
+  LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  EXPECT_EQ(launch_participants(s, "active", o), 4 + 1);  // drones + sim
+  o.perception = "rendered";
+  EXPECT_EQ(launch_participants(s, "active", o), 4 + 2);  // + cameras
+  EXPECT_EQ(launch_participants(s, "vio", o), 4 + 1);     // no cameras without detections
+  o.viz = true;
+  EXPECT_EQ(launch_participants(s, "passive", o), 4 + 3);
+}
+
 TEST(LaunchPlan, DefaultDomainFollowsTheEnvironment) {
   const char* old = std::getenv("SWARMSIGHT_DOMAIN_ID");
   const std::string saved = old ? old : "";

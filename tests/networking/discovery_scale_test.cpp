@@ -21,7 +21,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
-using ::testing::Not;
 
 #ifdef NET_STRESS
 constexpr int kDrones = 100;
@@ -93,8 +92,8 @@ TEST_F(DiscoveryScale, EveryContainerOfALargeSwarmDiscoversAndHearsEveryOther) {
   for (uint32_t id = 1; id <= kDrones; ++id) {
     EXPECT_EQ(group_.children()[id - 1].exit_code, 0) << log_of(id);
     // The shutdown summary that `swarmsight swarm` prints: complete, no INCOMPLETE mark.
-    EXPECT_THAT(log_of(id), HasSubstr("container: discovery knows")) << "drone " << id;
-    EXPECT_THAT(log_of(id), Not(HasSubstr("(INCOMPLETE)"))) << "drone " << id;
+    EXPECT_THAT(log_of(id), HasSubstr("container: discovery knew all " + std::to_string(kDrones) + " peers"))
+        << "drone " << id;
   }
 }
 

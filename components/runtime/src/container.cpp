@@ -1,5 +1,6 @@
 #include "swarmsight/runtime/container.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -112,6 +113,16 @@ ContainerConfig ContainerConfig::from_file(const std::string& path, uint32_t dro
     throw params::ParamError(path + ": invalid YAML: " + e.what());
   }
   return from_yaml(root, path, drone_id);
+}
+
+std::string discovery_summary(size_t max_known, size_t expected, double complete_at_s) {
+  if (complete_at_s >= 0.0) {
+    char t[32];
+    std::snprintf(t, sizeof(t), "%.1f", complete_at_s);
+    return "discovery knew all " + std::to_string(expected) + " peers (" + t + " s after start)";
+  }
+  return "discovery knew at most " + std::to_string(max_known) + " of " + std::to_string(expected) +
+         " peers (INCOMPLETE)";
 }
 
 // ---------------------------------------------------------------------------
@@ -239,7 +250,10 @@ void Container::watch_discovery() {
   std::unique_lock<std::mutex> lock(discovery_mu_);
   while (!discovery_stop_) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto v = discovery_check_.update(t, discovery_.live_peers().size());
+    const size_t known = discovery_.live_peers().size();
+    discovery_max_known_ = std::max(discovery_max_known_, known);
+    if (known >= discovery_check_.expected_peers() && discovery_complete_at_s_ < 0.0) discovery_complete_at_s_ = t;
+    const auto v = discovery_check_.update(t, known);
     if (v.level == DiscoveryCheck::Verdict::Level::kWarn) logger_->warn("{}", v.message);
     if (v.level == DiscoveryCheck::Verdict::Level::kInfo) logger_->info("{}", v.message);
     discovery_cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return discovery_stop_; });
@@ -367,11 +381,10 @@ void Container::shutdown() {
   main_executor_->stop();
   for (auto& e : dedicated_executors_) e->stop();
   // What each component saw, on stdout for people and launchers ("summary <drone> <component>: ...").
-  if (cfg_.dds.swarm_size > 0) {
-    const size_t known = discovery_.live_peers().size(), expected = discovery_check_.expected_peers();
-    std::printf("summary drone_%u container: discovery knows %zu of %zu peers%s\n", cfg_.drone_id, known, expected,
-                known < expected ? " (INCOMPLETE)" : "");
-  }
+  if (cfg_.dds.swarm_size > 0)  // the watch thread has been joined above
+    std::printf("summary drone_%u container: %s\n", cfg_.drone_id,
+                discovery_summary(discovery_max_known_, discovery_check_.expected_peers(), discovery_complete_at_s_)
+                    .c_str());
   for (auto& c : components_) {
     const std::string s = c->summary();
     if (!s.empty()) std::printf("summary drone_%u %s: %s\n", cfg_.drone_id, c->name().c_str(), s.c_str());

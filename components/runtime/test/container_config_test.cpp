@@ -77,5 +77,10 @@ TEST(ContainerConfig, MissingFileIsAClearError) {
   }
 }
 
+TEST(DiscoverySummary, ReportsTheBestSeenNotTheCountAtShutdown) {
+  EXPECT_EQ(discovery_summary(16, 47, -1.0), "discovery knew at most 16 of 47 peers (INCOMPLETE)");
+  EXPECT_EQ(discovery_summary(47, 47, 3.14), "discovery knew all 47 peers (3.1 s after start)");
+}
+
 }  // namespace
 }  // namespace swarmsight::runtime

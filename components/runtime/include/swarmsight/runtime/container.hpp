@@ -23,6 +23,12 @@ namespace swarmsight::runtime {
 
 class RosDiscoveryPublisher;
 
+/// The container's shutdown line about discovery. Peers leave first at
+/// shutdown, so it reports the best seen, not the count at the end:
+/// "discovery knew all 47 peers (3.1 s after start)" when all were known at
+/// once (complete_at_s >= 0), else "discovery knew at most 16 of 47 peers (INCOMPLETE)".
+std::string discovery_summary(size_t max_known, size_t expected, double complete_at_s);
+
 struct ContainerSettings {
   std::string on_load_error = "exit";  ///< exit: a failed component stops the container; continue: run without it
   std::string log_level = "info";      ///< default for components without their own
@@ -135,6 +141,8 @@ class Container {
   std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
   uint64_t ros_discovery_timer_ = 0;
   DiscoveryCheck discovery_check_{0, 0.0};
+  size_t discovery_max_known_ = 0;      ///< guarded by discovery_mu_
+  double discovery_complete_at_s_ = -1; ///< [s] after start all peers were first known; guarded by discovery_mu_
   std::mutex discovery_mu_;  ///< guards discovery_check_ and discovery_stop_
   std::condition_variable discovery_cv_;
   bool discovery_stop_ = false;
