@@ -250,11 +250,19 @@ void Container::watch_discovery() {
   std::unique_lock<std::mutex> lock(discovery_mu_);
   while (!discovery_stop_) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const size_t known = discovery_.live_peers().size();
+    const auto peers = discovery_.live_peers();
+    const size_t known = peers.size();
     discovery_max_known_ = std::max(discovery_max_known_, known);
     if (known >= discovery_check_.expected_peers() && discovery_complete_at_s_ < 0.0) discovery_complete_at_s_ = t;
     const auto v = discovery_check_.update(t, known);
-    if (v.level == DiscoveryCheck::Verdict::Level::kWarn) logger_->warn("{}", v.message);
+    if (v.level == DiscoveryCheck::Verdict::Level::kWarn) {
+      // Who is known, by role, so the missing ones can be told apart (a tool, the simulator, drones).
+      std::map<std::string, int> roles;
+      for (const auto& [guid, id] : peers) ++roles[id.role];
+      std::string known_roles;
+      for (const auto& [role, n] : roles) known_roles += (known_roles.empty() ? "" : ", ") + std::to_string(n) + " " + role;
+      logger_->warn("{} (known: {})", v.message, known_roles.empty() ? "none" : known_roles);
+    }
     if (v.level == DiscoveryCheck::Verdict::Level::kInfo) logger_->info("{}", v.message);
     discovery_cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return discovery_stop_; });
   }
