@@ -31,7 +31,7 @@ constexpr int kDrones = 48;
 class DiscoveryScale : public ContainerTest {
  protected:
   std::string config(double grace_s) const {
-    return "container: {leader: \"off\", status_period_s: 1.0, ros_discovery_info: false}\n"
+    return "container: {leader: \"off\", status_period_s: 1.0, ros_discovery_info: false, log_level: debug}\n"
            "dds: {discovery_grace_s: " + std::to_string(grace_s) + "}\n"
            "components:\n"
            "  - component: state_publisher\n"

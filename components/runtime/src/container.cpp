@@ -240,6 +240,14 @@ void Container::start() {
   }
   if (cfg_.settings.leader == "on") set_leader(true, 1);
   if (cfg_.dds.swarm_size > 0) {
+    // Every participant event at debug level: which peer is missing, and whether it came and went.
+    discovery_.subscribe([this](const PeerEvent& e) {
+      const char* kind = e.kind == PeerEvent::Kind::kDiscovered ? "discovered"
+                         : e.kind == PeerEvent::Kind::kRemoved  ? "removed"
+                                                                : "dropped (lease expired)";
+      logger_->debug("participant {}: {} ({} {})", kind, e.name, e.identity ? e.identity->role : "foreign",
+                     e.identity ? std::to_string(e.identity->drone_id) : "-");
+    });
     discovery_check_ = DiscoveryCheck(cfg_.dds.swarm_size, cfg_.dds.discovery_grace_s);
     discovery_thread_ = std::thread([this] { watch_discovery(); });
   }

@@ -1,5 +1,8 @@
 #include "swarmsight/runtime/discovery.hpp"
 
+#include <chrono>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -7,6 +10,13 @@
 namespace swarmsight::runtime {
 
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+
+namespace {
+// When each peer was last (re)discovered, per hub (kept here, not in the
+// header every component includes). See the DROPPED case below.
+std::mutex g_seen_mu;
+std::map<const DiscoveryHub*, std::map<std::string, std::chrono::steady_clock::time_point>> g_discovered_at;
+}  // namespace
 
 void DiscoveryHub::subscribe(Callback cb) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -25,25 +35,55 @@ std::map<std::string, ParticipantIdentity> DiscoveryHub::live_peers() const {
 void DiscoveryHub::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                             ParticipantDiscoveryInfo&& info) {
   PeerEvent e;
+  bool refresh = false;
   switch (info.status) {
     case ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT: e.kind = PeerEvent::Kind::kDiscovered; break;
     case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT: e.kind = PeerEvent::Kind::kRemoved; break;
     case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT: e.kind = PeerEvent::Kind::kDropped; break;
-    default: return;  // QoS changes and ignored participants carry no liveness news
+    // Fast DDS reports each later announcement of a known participant as a
+    // QoS change. It is proof of life: a peer whose lease expired while its
+    // process was starved (2 s lease, a loaded host) and that announced again
+    // at once can get its DROPPED callback (lease thread) after the new
+    // DISCOVERED one (receive thread); the next announcement repairs it.
+    case ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT:
+      e.kind = PeerEvent::Kind::kDiscovered;
+      refresh = true;
+      break;
+    default: return;  // ignored participants carry no liveness news
   }
   std::ostringstream ss;
   ss << info.info.m_guid.guidPrefix;
   e.guid_prefix = ss.str();
   e.name = info.info.m_participantName.to_string();
+  {
+    // A genuine lease expiry needs a whole lease of silence after the message
+    // that discovered the peer. A DROPPED sooner than that after its
+    // DISCOVERED belongs to the previous incarnation: on a loaded host Fast DDS
+    // 2.9 can deliver the lease thread's DROPPED after the receive thread's
+    // new DISCOVERED (both for the same GUID), which would erase a live peer
+    // for good (seen with 48 containers at load ~30). Ignore it.
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(g_seen_mu);
+    auto& seen = g_discovered_at[this];
+    if (e.kind == PeerEvent::Kind::kDiscovered && !refresh) seen[e.guid_prefix] = now;
+    if (e.kind == PeerEvent::Kind::kDropped) {
+      const auto& lease = info.info.m_leaseDuration;  // the peer's own lease, as it announced it
+      const auto lease_d = std::chrono::duration<double>(lease.seconds + lease.nanosec * 1e-9);
+      const auto it = seen.find(e.guid_prefix);
+      if (it != seen.end() && now - it->second < lease_d) return;
+    }
+  }
   const auto& ud = info.info.m_userData;
   e.identity = decode_user_data(std::vector<uint8_t>(ud.begin(), ud.end()));
   std::vector<Callback> cbs;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    const bool known = live_.count(e.guid_prefix) > 0;
     if (e.kind == PeerEvent::Kind::kDiscovered)
       live_[e.guid_prefix] = e;
     else
       live_.erase(e.guid_prefix);
+    if (refresh && known) return;  // nothing new for the subscribers
     cbs = callbacks_;
   }
   for (auto& cb : cbs) cb(e);
