@@ -97,7 +97,7 @@ int run_swarm(int argc, char** argv) {
   const int cleaned = clean_stale_shm();
   if (cleaned) std::fprintf(stderr, "[swarm] removed %d stale shared-memory files\n", cleaned);
 
-  int failures = 0, incomplete = 0;
+  int failures = 0, incomplete = 0, reported = 0;
   std::printf("\nWhat each drone saw:\n");
   for (const auto& c : group.children()) {
     std::ifstream f(c.log_path);
@@ -107,8 +107,10 @@ int run_swarm(int argc, char** argv) {
       if (line.rfind("summary ", 0) == 0) {
         std::printf("  %s\n", line.substr(8).c_str());
         any = true;
-        if (line.find(" container: discovery ") != std::string::npos && line.find("INCOMPLETE") != std::string::npos)
-          ++incomplete;
+        if (line.find(" container: discovery ") != std::string::npos) {
+          ++reported;
+          if (line.find("INCOMPLETE") != std::string::npos) ++incomplete;
+        }
       }
     const bool ok = c.term_signal == 0 && c.exit_code == 0;
     if (!ok || !any) {
@@ -121,7 +123,7 @@ int run_swarm(int argc, char** argv) {
     std::printf("\nWARNING: %d of %d containers did not discover every peer of the swarm (see above)\n", incomplete,
                 drones);
   else
-    std::printf("\nDiscovery: every container that reported knew all %d peers\n", drones - 1);
+    std::printf("\nDiscovery: %d of %d containers reported, each knew all %d peers\n", reported, drones, drones - 1);
   std::fflush(stdout);
   if (died || failures) return 1;
   return 0;
