@@ -16,6 +16,7 @@
 #include "swarmsight/apps/cli.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/runtime/container.hpp"
+#include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::runtime {
@@ -93,6 +94,7 @@ int run_container(int argc, char** argv) {
   std::string config;
   double duration = 0.0;
   int domain = -1;
+  int swarm_size = -1;
   std::vector<std::string> list_names;
   std::string list_format = "text";
   app.add_option("--drone-id", drone_id, "this drone's id (also in the participant's USER_DATA); 0 with --list-ports NAME");
@@ -101,6 +103,9 @@ int run_container(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--domain", domain, "DDS domain id (overrides the config and SWARMSIGHT_DOMAIN_ID)")
       ->check(CLI::Range(0, 232));
+  app.add_option("--swarm-size", swarm_size,
+                 "participants of the whole swarm, every role (overrides dds.swarm_size; launchers set it)")
+      ->check(CLI::Range(0, 100000));
   auto* list_opt = app.add_option("--list-ports", list_names,
                                   "print the ports (topic, type, QoS preset, direction) and blackboard objects of every "
                                   "component after loading, then run; with component NAMEs and no --config: load only "
@@ -141,6 +146,8 @@ int run_container(int argc, char** argv) {
     cfg = list_only ? ContainerConfig::from_yaml(listing_config(list_names), "--list-ports", drone_id)
                     : ContainerConfig::from_file(config, drone_id);
     if (domain >= 0) cfg.dds.domain_id = domain, setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+    if (swarm_size >= 0) cfg.dds.swarm_size = swarm_size;
+    initial_peers_range(cfg.dds, effective_domain_id(cfg.dds));  // a swarm that cannot fit is a config error (exit 2)
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarmsight container: %s\n", e.what());
     return 2;

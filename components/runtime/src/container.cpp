@@ -1,5 +1,7 @@
 #include "swarmsight/runtime/container.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -140,6 +142,16 @@ ContainerConfig ContainerConfig::from_file(const std::string& path, uint32_t dro
   return from_yaml(root, path, drone_id);
 }
 
+std::string discovery_summary(size_t max_known, size_t expected, double complete_at_s) {
+  if (complete_at_s >= 0.0) {
+    char t[32];
+    std::snprintf(t, sizeof(t), "%.1f", complete_at_s);
+    return "discovery knew all " + std::to_string(expected) + " peers (" + t + " s after start)";
+  }
+  return "discovery knew at most " + std::to_string(max_known) + " of " + std::to_string(expected) +
+         " peers (INCOMPLETE)";
+}
+
 // ---------------------------------------------------------------------------
 // Container
 // ---------------------------------------------------------------------------
@@ -260,6 +272,41 @@ void Container::start() {
     ros_discovery_timer_ = main_executor_->add_timer(1.0, [this] { publish_ros_discovery(); });
   }
   if (cfg_.settings.leader == "on") set_leader(true, 1);
+  if (cfg_.dds.swarm_size > 0) {
+    // Every participant event at debug level: which peer is missing, and whether it came and went.
+    discovery_.subscribe([this](const PeerEvent& e) {
+      const char* kind = e.kind == PeerEvent::Kind::kDiscovered ? "discovered"
+                         : e.kind == PeerEvent::Kind::kRemoved  ? "removed"
+                                                                : "dropped (lease expired)";
+      logger_->debug("participant {}: {} ({} {})", kind, e.name, e.identity ? e.identity->role : "foreign",
+                     e.identity ? std::to_string(e.identity->drone_id) : "-");
+    });
+    discovery_check_ = DiscoveryCheck(cfg_.dds.swarm_size, cfg_.dds.discovery_grace_s);
+    discovery_thread_ = std::thread([this] { watch_discovery(); });
+  }
+}
+
+void Container::watch_discovery() {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_lock<std::mutex> lock(discovery_mu_);
+  while (!discovery_stop_) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto peers = discovery_.live_peers();
+    const size_t known = peers.size();
+    discovery_max_known_ = std::max(discovery_max_known_, known);
+    if (known >= discovery_check_.expected_peers() && discovery_complete_at_s_ < 0.0) discovery_complete_at_s_ = t;
+    const auto v = discovery_check_.update(t, known);
+    if (v.level == DiscoveryCheck::Verdict::Level::kWarn) {
+      // Who is known, by role, so the missing ones can be told apart (a tool, the simulator, drones).
+      std::map<std::string, int> roles;
+      for (const auto& [guid, id] : peers) ++roles[id.role];
+      std::string known_roles;
+      for (const auto& [role, n] : roles) known_roles += (known_roles.empty() ? "" : ", ") + std::to_string(n) + " " + role;
+      logger_->warn("{} (known: {})", v.message, known_roles.empty() ? "none" : known_roles);
+    }
+    if (v.level == DiscoveryCheck::Verdict::Level::kInfo) logger_->info("{}", v.message);
+    discovery_cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return discovery_stop_; });
+  }
 }
 
 void Container::set_leader(bool leader, uint64_t term) {
@@ -276,6 +323,36 @@ Component* Container::find(const std::string& name) const {
 }
 
 void Container::publish_status() {
+  if (cfg_.dds.swarm_size > 0) {
+    // The container's own line: what its participant knows of the swarm
+    // (the operator's `ros2 topic echo /swarm/status` shows an incomplete
+    // discovery without reading logs).
+    swarmsight_msgs::msg::ComponentStatus s;
+    s.header().stamp(to_msg_time(clock_.now()));
+    s.header().frame_id(drone_ns(cfg_.drone_id));
+    s.drone_id(cfg_.drone_id);
+    s.component_name("container");
+    s.active(true);
+    size_t known = 0, expected = 0;
+    bool incomplete = false;
+    {
+      std::lock_guard<std::mutex> l(discovery_mu_);
+      known = discovery_.live_peers().size();
+      expected = discovery_check_.expected_peers();
+      incomplete = discovery_check_.incomplete();
+    }
+    const std::pair<const char*, uint64_t> counters[] = {{"peers_known", known},
+                                                         {"peers_expected", expected},
+                                                         {"swarm_size", static_cast<uint64_t>(cfg_.dds.swarm_size)},
+                                                         {"discovery_incomplete", incomplete ? 1u : 0u}};
+    for (const auto& [k, v] : counters) {
+      s.counter_names().push_back(k);
+      s.counter_values().push_back(v);
+    }
+    s.summary("knows " + std::to_string(known) + " of " + std::to_string(expected) + " peers" +
+              (incomplete ? " (discovery incomplete)" : ""));
+    status_writer_->write(&s);
+  }
   for (auto& c : components_) {
     swarmsight_msgs::msg::ComponentStatus s;
     s.header().stamp(to_msg_time(clock_.now()));
@@ -330,6 +407,14 @@ void Container::publish_ros_discovery() {
 void Container::shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
+  if (discovery_thread_.joinable()) {
+    {
+      std::lock_guard<std::mutex> l(discovery_mu_);
+      discovery_stop_ = true;
+    }
+    discovery_cv_.notify_all();
+    discovery_thread_.join();
+  }
   // Final words on the executors that own the components, so on_shutdown never
   // races a callback; then stop everything.
   if (started_) {
@@ -357,6 +442,10 @@ void Container::shutdown() {
   main_executor_->stop();
   for (auto& e : dedicated_executors_) e->stop();
   // What each component saw, on stdout for people and launchers ("summary <drone> <component>: ...").
+  if (cfg_.dds.swarm_size > 0)  // the watch thread has been joined above
+    std::printf("summary drone_%u container: %s\n", cfg_.drone_id,
+                discovery_summary(discovery_max_known_, discovery_check_.expected_peers(), discovery_complete_at_s_)
+                    .c_str());
   for (auto& c : components_) {
     const std::string s = c->summary();
     if (!s.empty()) std::printf("summary drone_%u %s: %s\n", cfg_.drone_id, c->name().c_str(), s.c_str());

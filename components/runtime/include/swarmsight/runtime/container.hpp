@@ -3,8 +3,11 @@
 // components listed in its config loaded into it, executor thread(s), and an
 // orderly shutdown. See docs/architecture.md ("Container config") for the file
 // format; every key is validated and an unknown key is an error naming it.
+#include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,6 +23,12 @@
 namespace swarmsight::runtime {
 
 class RosDiscoveryPublisher;
+
+/// The container's shutdown line about discovery. Peers leave first at
+/// shutdown, so it reports the best seen, not the count at the end:
+/// "discovery knew all 47 peers (3.1 s after start)" when all were known at
+/// once (complete_at_s >= 0), else "discovery knew at most 16 of 47 peers (INCOMPLETE)".
+std::string discovery_summary(size_t max_known, size_t expected, double complete_at_s);
 
 struct ContainerSettings {
   std::string on_load_error = "exit";  ///< exit: a failed component stops the container; continue: run without it
@@ -119,6 +128,9 @@ class Container {
  private:
   class ClockListener;
   void publish_status();
+  /// Wall-time loop (its own thread: sim time may not run yet): compares the
+  /// live swarmsight peers with dds.swarm_size and warns (DiscoveryCheck).
+  void watch_discovery();
   /// ros_discovery_info: one node per component; republished only when it changed.
   void publish_ros_discovery();
 
@@ -143,6 +155,13 @@ class Container {
   uint64_t ros_discovery_timer_ = 0;
   RosDiscoveryLayout ros_discovery_layout_ = RosDiscoveryLayout::kJazzy;  ///< last one logged
   bool warned_mixed_layouts_ = false;
+  DiscoveryCheck discovery_check_{0, 0.0};
+  size_t discovery_max_known_ = 0;      ///< guarded by discovery_mu_
+  double discovery_complete_at_s_ = -1; ///< [s] after start all peers were first known; guarded by discovery_mu_
+  std::mutex discovery_mu_;  ///< guards discovery_check_ and discovery_stop_
+  std::condition_variable discovery_cv_;
+  bool discovery_stop_ = false;
+  std::thread discovery_thread_;
   bool leader_ = false;
   bool started_ = false;
   bool shut_down_ = false;
