@@ -13,11 +13,14 @@ add_library(swarmsight_runtime SHARED
   src/discovery.cpp
   src/executor.cpp
   src/logging.cpp
+  src/parameter_server.cpp
+  src/parameters.cpp
   src/participant.cpp
   src/process_group.cpp
   src/qos.cpp
   src/registry.cpp
   src/ros_discovery.cpp
+  src/rosout.cpp
   src/topics.cpp)
 target_include_directories(swarmsight_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(swarmsight_runtime PUBLIC swarmsight_msgs swarmsight_common fastrtps fastcdr
@@ -31,5 +34,5 @@ swarmsight_add_command(NAME clean_shm SOURCES cli/clean_shm_command.cpp LIBS swa
 
 swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp
-          test/container_config_test.cpp
+          test/container_config_test.cpp test/parameters_test.cpp
   LIBS swarmsight_runtime)

@@ -53,6 +53,14 @@ class YawPlannerComponent : public Component {
         topics::kTaskStatus, QosPreset::kEvent,
         [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo&) { on_status(m); });
     create_timer(params_.glue.period_s, [this] { cycle(); });
+    // `ros2 param set /drone_<id>/yaw_planner threshold 0.5`: validated like the YAML, then
+    // applied here between two cycles. Every other field sizes state built at load (grids,
+    // chi2 scale, timers) and stays read-only.
+    allow_runtime_change<YawPlannerComponentParams>({"threshold"}, [this](const YawPlannerComponentParams& p) {
+      planner_.set_threshold(p.planner.threshold);
+      params_.planner.threshold = p.planner.threshold;
+      log()->info("threshold set to {} m^2", p.planner.threshold);
+    });
   }
 
   bool leader_only() const override { return true; }

@@ -27,10 +27,10 @@ Msg round_trip(const Msg& in, size_t* bytes = nullptr) {
   return out;
 }
 
-/// "geometry_msgs/msg/Point" -> "geometry_msgs::msg::dds_::Point_"
+/// "geometry_msgs/msg/Point" -> "geometry_msgs::msg::dds_::Point_" (srv likewise)
 std::string expected_wire_name(const std::string& ros) {
   const auto a = ros.find('/'), b = ros.rfind('/');
-  return ros.substr(0, a) + "::msg::dds_::" + ros.substr(b + 1) + "_";
+  return ros.substr(0, a) + "::" + ros.substr(a + 1, b - a - 1) + "::dds_::" + ros.substr(b + 1) + "_";
 }
 
 TEST(Msgs, EveryTypeHasTheRos2WireNameAndRoundTrips) {

@@ -49,9 +49,10 @@ MessageInfo SubscriptionBase::make_info(const dds::SampleInfo& si) const {
   return info;
 }
 
-Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)) {
+Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(std::make_shared<NodeParameters>()) {
   if (!ctx_.participant || !ctx_.clock || !ctx_.executor || !ctx_.topics || !ctx_.logger || !ctx_.blackboard)
     throw std::logic_error("component '" + ctx_.instance_name + "' constructed without a full context");
+  parameters_->add(make_builtin_parameters(ctx_.logger, ctx_.clock->is_sim()));
 }
 
 Component::~Component() {
@@ -136,7 +137,9 @@ eprosima::fastrtps::rtps::GuidPrefix_t Component::self_prefix() const {
 dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset preset, dds::TypeSupport type,
                                         const std::string& ros_type) {
   dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
-  dds::DataWriter* w = ctx_.publisher->create_datawriter(topic, writer_qos(preset, ctx_.qos));
+  auto qos = writer_qos(preset, ctx_.qos);
+  announce_type_hash(qos, msgs::type_hash(ros_type.c_str()));
+  dds::DataWriter* w = ctx_.publisher->create_datawriter(topic, qos);
   if (!w) throw std::runtime_error("cannot create writer on '" + ros_topic + "' with QoS " + to_string(preset));
   writers_.push_back(w);
   writer_topics_.push_back(ros_topic);
@@ -147,7 +150,9 @@ dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset 
 dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset preset, dds::TypeSupport type,
                                         const std::string& ros_type, std::shared_ptr<SubscriptionBase> listener) {
   dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
-  dds::DataReader* r = ctx_.subscriber->create_datareader(topic, reader_qos(preset, ctx_.qos), listener.get(),
+  auto qos = reader_qos(preset, ctx_.qos);
+  announce_type_hash(qos, msgs::type_hash(ros_type.c_str()));
+  dds::DataReader* r = ctx_.subscriber->create_datareader(topic, qos, listener.get(),
                                                           dds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create reader on '" + ros_topic + "' with QoS " + to_string(preset));
   readers_.emplace_back(r, listener);

@@ -6,8 +6,10 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
+#include "swarmsight/runtime/parameter_server.hpp"
 #include "swarmsight/runtime/registry.hpp"
 #include "swarmsight/runtime/ros_discovery.hpp"
+#include "swarmsight/runtime/rosout.hpp"
 
 namespace swarmsight::runtime {
 
@@ -142,19 +144,28 @@ Container::Container(ContainerConfig cfg)
   topics_ = std::make_unique<TopicCache>(participant_);
   main_executor_ = std::make_unique<Executor>(drone_ns(cfg_.drone_id) + ".main", clock_);
   main_executor_->on_callback_error([this](const std::string& e) { logger_->error("callback threw: {}", e); });
+  if (cfg_.settings.rosout) {
+    rosout_ = std::make_unique<RosoutPublisher>(publisher_, *topics_, cfg_.dds.qos_tuning());
+    rosout_->attach(logger_, ros_logger_name(node_namespace(), "container"));
+  }
+  if (cfg_.settings.parameter_services)
+    parameter_events_ = std::make_unique<ParameterEventPublisher>(publisher_, *topics_, cfg_.dds.qos_tuning(), clock_);
 
   if (clock_.is_sim()) {
     dds::TypeSupport type(new msgs::Traits<rosgraph_msgs::msg::Clock>::PubSubType());
     auto* topic = topics_->get(dds_topic_name(topics::kClock), type);
     clock_listener_ = std::make_unique<ClockListener>(clock_);
-    clock_reader_ = subscriber_->create_datareader(topic, reader_qos(QosPreset::kClock, cfg_.dds.qos_tuning()),
-                                                   clock_listener_.get(), dds::StatusMask::data_available());
+    auto qos = reader_qos(QosPreset::kClock, cfg_.dds.qos_tuning());
+    announce_type_hash(qos, msgs::Traits<rosgraph_msgs::msg::Clock>::type_hash());
+    clock_reader_ = subscriber_->create_datareader(topic, qos, clock_listener_.get(), dds::StatusMask::data_available());
     if (!clock_reader_) throw std::runtime_error("cannot subscribe to /clock");
   }
   if (cfg_.settings.status_period_s > 0.0) {
     dds::TypeSupport type(new msgs::Traits<swarmsight_msgs::msg::ComponentStatus>::PubSubType());
     auto* topic = topics_->get(dds_topic_name(topics::kStatus), type);
-    status_writer_ = publisher_->create_datawriter(topic, writer_qos(QosPreset::kStatus, cfg_.dds.qos_tuning()));
+    auto qos = writer_qos(QosPreset::kStatus, cfg_.dds.qos_tuning());
+    announce_type_hash(qos, msgs::Traits<swarmsight_msgs::msg::ComponentStatus>::type_hash());
+    status_writer_ = publisher_->create_datawriter(topic, qos);
   }
   if (cfg_.settings.ros_discovery_info)
     ros_discovery_ = std::make_unique<RosDiscoveryPublisher>(
@@ -183,6 +194,8 @@ void Container::load() {
       ctx.params_owner = "component '" + spec.name + "' (" + cfg_.source + ")";
       ctx.logger = make_logger(drone_ns(cfg_.drone_id) + "." + spec.name,
                                spec.log_level.empty() ? cfg_.settings.log_level : spec.log_level);
+      // Before the constructor runs, so what it logs reaches /rosout too.
+      if (rosout_) rosout_->attach(ctx.logger, ros_logger_name(node_namespace(), spec.name));
       ctx.can_lead = cfg_.settings.can_lead;
       ctx.blackboard = &blackboard_;
       ctx.discovery = &discovery_;
@@ -213,6 +226,24 @@ void Container::load() {
       failures_.push_back(msg);
     }
   }
+  if (cfg_.settings.parameter_services) start_parameter_services();
+}
+
+std::string Container::node_namespace() const { return "/" + drone_ns(cfg_.drone_id); }
+
+void Container::start_parameter_services() {
+  if (!parameter_servers_.empty()) return;
+  const auto tuning = cfg_.dds.qos_tuning();
+  container_parameters_ = std::make_shared<NodeParameters>();
+  container_parameters_->add(make_builtin_parameters(logger_, clock_.is_sim()));
+  parameter_servers_.push_back(std::make_unique<ParameterServer>(publisher_, subscriber_, *topics_, *main_executor_,
+                                                                 tuning, node_namespace(), "container",
+                                                                 container_parameters_, parameter_events_.get()));
+  for (const auto& c : components_)
+    parameter_servers_.push_back(std::make_unique<ParameterServer>(publisher_, subscriber_, *topics_,
+                                                                   *main_executor_, tuning, node_namespace(),
+                                                                   c->name(), c->parameters(),
+                                                                   parameter_events_.get()));
 }
 
 void Container::start() {
@@ -268,13 +299,20 @@ void Container::publish_status() {
 }
 
 void Container::publish_ros_discovery() {
-  const std::string ns = "/" + drone_ns(cfg_.drone_id);
+  const std::string ns = node_namespace();
   std::vector<RosNodeEndpoints> nodes;
   RosNodeEndpoints self{ns, "container", {}, {}};
   if (clock_reader_) self.readers.push_back(clock_reader_->guid());
   if (status_writer_) self.writers.push_back(status_writer_->guid());
+  if (rosout_) self.writers.push_back(rosout_->writer_guid());
+  if (parameter_events_) self.writers.push_back(parameter_events_->writer_guid());
   nodes.push_back(std::move(self));
   for (const auto& c : components_) nodes.push_back({ns, c->name(), c->reader_guids(), c->writer_guids()});
+  // Service endpoints belong to their node (rmw lists a service's request reader and reply writer so).
+  for (size_t k = 0; k < parameter_servers_.size() && k < nodes.size(); ++k) {
+    for (const auto& g : parameter_servers_[k]->reader_guids()) nodes[k].readers.push_back(g);
+    for (const auto& g : parameter_servers_[k]->writer_guids()) nodes[k].writers.push_back(g);
+  }
   try {
     ros_discovery_->update(make_participant_entities_info(participant_->guid(), nodes));
   } catch (const std::exception& e) {
@@ -311,6 +349,7 @@ void Container::shutdown() {
   for (auto& c : components_) c->close_ports();
   main_executor_->stop();
   for (auto& e : dedicated_executors_) e->stop();
+  parameter_servers_.clear();
   // What each component saw, on stdout for people and launchers ("summary <drone> <component>: ...").
   for (auto& c : components_) {
     const std::string s = c->summary();
@@ -323,6 +362,7 @@ void Container::shutdown() {
     }
   }
   std::fflush(stdout);
+  if (rosout_) rosout_->detach_all();
   components_.clear();
   if (clock_reader_) {
     clock_reader_->set_listener(nullptr);
@@ -330,6 +370,8 @@ void Container::shutdown() {
   }
   if (status_writer_) publisher_->delete_datawriter(status_writer_);
   ros_discovery_.reset();
+  rosout_.reset();
+  parameter_events_.reset();
   topics_.reset();
   if (participant_) {
     participant_->delete_publisher(publisher_);

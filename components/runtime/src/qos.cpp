@@ -31,6 +31,9 @@ Shape shape_of(QosPreset p, const QosTuning& t, bool reader) {
     case QosPreset::kViz: return {true, false, 10, 0.0};
     case QosPreset::kClock: return {false, false, 1, 0.0};
     case QosPreset::kStatus: return {false, false, 10, 0.0};
+    case QosPreset::kRosout: return {true, true, 1000, 10.0};
+    case QosPreset::kParameterEvents: return {true, false, 1000, 0.0};
+    case QosPreset::kService: return {true, false, 10, 0.0};
   }
   throw std::logic_error("unhandled QoS preset");
 }
@@ -58,6 +61,9 @@ const char* to_string(QosPreset p) {
     case QosPreset::kViz: return "viz";
     case QosPreset::kClock: return "clock";
     case QosPreset::kStatus: return "status";
+    case QosPreset::kRosout: return "rosout";
+    case QosPreset::kParameterEvents: return "parameter_events";
+    case QosPreset::kService: return "service";
   }
   return "?";
 }
@@ -65,7 +71,8 @@ const char* to_string(QosPreset p) {
 std::vector<QosPreset> all_presets() {
   return {QosPreset::kSensor, QosPreset::kState,  QosPreset::kReliableState,
           QosPreset::kSnapshot, QosPreset::kCommand, QosPreset::kEvent,
-          QosPreset::kViz,    QosPreset::kClock,  QosPreset::kStatus};
+          QosPreset::kViz,    QosPreset::kClock,  QosPreset::kStatus,
+          QosPreset::kRosout, QosPreset::kParameterEvents, QosPreset::kService};
 }
 
 QosPreset preset_from_string(const std::string& name) {
@@ -97,5 +104,20 @@ dds::DataReaderQos reader_qos(QosPreset p, const QosTuning& t) {
   apply_common(q, shape_of(p, t, true));
   return q;
 }
+
+std::string type_hash_user_data(const char* rihs01) {
+  if (!rihs01 || !*rihs01) return "";
+  return "typehash=" + std::string(rihs01) + ";";
+}
+
+namespace {
+std::vector<eprosima::fastrtps::rtps::octet> user_data_bytes(const char* rihs01) {
+  const std::string s = type_hash_user_data(rihs01);
+  return {s.begin(), s.end()};
+}
+}  // namespace
+
+void announce_type_hash(dds::DataWriterQos& q, const char* rihs01) { q.user_data().data_vec(user_data_bytes(rihs01)); }
+void announce_type_hash(dds::DataReaderQos& q, const char* rihs01) { q.user_data().data_vec(user_data_bytes(rihs01)); }
 
 }  // namespace swarmsight::runtime

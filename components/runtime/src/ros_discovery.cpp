@@ -110,7 +110,11 @@ RosDiscoveryPublisher::RosDiscoveryPublisher(dds::Publisher* pub, TopicCache& to
     topic = own_topic_ = participant->create_topic(kRosDiscoveryTopic, kRosDiscoveryType, dds::TOPIC_QOS_DEFAULT);
   }
   if (!topic) throw std::runtime_error("cannot create the ros_discovery_info topic");
-  writer_ = pub_->create_datawriter(topic, ros_discovery_writer_qos());
+  auto qos = ros_discovery_writer_qos();
+  // Iron and later announce the type hash; Humble has none (and its 24-byte Gid is another type).
+  if (layout_ == RosDiscoveryLayout::kIron)
+    announce_type_hash(qos, msgs::Traits<rmw_dds_common::msg::ParticipantEntitiesInfo>::type_hash());
+  writer_ = pub_->create_datawriter(topic, qos);
   if (!writer_) throw std::runtime_error("cannot create the ros_discovery_info writer");
 }
 

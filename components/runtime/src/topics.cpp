@@ -26,3 +26,16 @@ std::string expand_topic(const std::string& name, uint32_t drone_id) {
 }
 
 }  // namespace swarmsight::runtime
+
+namespace swarmsight::runtime {
+
+// Same rules as a topic name (rmw validates service names alike); "rt" + name -> "rq"/"rr".
+std::string dds_request_topic(const std::string& ros_service) {
+  return "rq" + dds_topic_name(ros_service).substr(2) + "Request";
+}
+
+std::string dds_reply_topic(const std::string& ros_service) {
+  return "rr" + dds_topic_name(ros_service).substr(2) + "Reply";
+}
+
+}  // namespace swarmsight::runtime

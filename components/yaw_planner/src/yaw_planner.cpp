@@ -59,6 +59,13 @@ YawPlanner::YawPlanner(const PlannerParams& params, DroneId leader_id, std::uint
   cell_ = params_.sensing_range + params_.range_margin_max;
 }
 
+void YawPlanner::set_threshold(double threshold_m2) {
+  PlannerParams next = params_;
+  next.threshold = threshold_m2;
+  params::validate(next, "yaw_planner");
+  params_ = next;
+}
+
 void YawPlanner::set_leader(DroneId leader_id, std::uint64_t leader_term) {
   leader_id_ = leader_id;
   if (leader_term != term_) {

@@ -49,6 +49,7 @@
 #include "swarmsight/runtime/drop_counter.hpp"
 #include "swarmsight/runtime/executor.hpp"
 #include "swarmsight/runtime/logging.hpp"
+#include "swarmsight/runtime/parameters.hpp"
 #include "swarmsight/runtime/qos.hpp"
 #include "swarmsight/runtime/topics.hpp"
 
@@ -247,6 +248,9 @@ class Component {
   /// lossy link one side of a pair can match long before the other.
   std::vector<std::pair<std::string, uint64_t>> matched_counts() const;
   const ComponentContext& context() const { return ctx_; }
+  /// This node's ROS 2 parameters: every field of the structs loaded with load_params, plus
+  /// log_level and use_sim_time (served by the container's ParameterServer).
+  const std::shared_ptr<NodeParameters>& parameters() const { return parameters_; }
 
  protected:
   template <class Msg>
@@ -261,10 +265,27 @@ class Component {
   uint64_t create_timer(double period_s, std::function<void()> cb);
   void cancel_timer(uint64_t id);
 
-  /// Loads and validates this component's parameters (throws params::ParamError).
+  /// Loads and validates this component's parameters (throws params::ParamError) and
+  /// makes every field a (read-only) ROS 2 parameter of this node.
   template <class P>
-  P load_params() const {
-    return params::load<P>(ctx_.params, ctx_.params_owner);
+  P load_params() {
+    P p = params::load<P>(ctx_.params, ctx_.params_owner);
+    parameters_->add(std::make_shared<StructParameters<P>>(p, ctx_.params_owner));
+    return p;
+  }
+
+  /// Lets `names` of the struct P (loaded before with load_params<P>) change at run time
+  /// (`ros2 param set`). A change is validated as loading validates (field rules and P's
+  /// check()); once accepted, `on_change` gets the whole new struct on this component's
+  /// executor, between two callbacks. Only for fields nothing was derived from at load.
+  template <class P>
+  void allow_runtime_change(std::set<std::string> names, std::function<void(const P&)> on_change) {
+    auto s = parameters_->find<StructParameters<P>>();
+    if (!s) throw std::logic_error("allow_runtime_change<P>() before load_params<P>()");
+    Executor* ex = ctx_.executor;
+    s->allow_runtime_change(std::move(names), [ex, cb = std::move(on_change)](const P& p) {
+      ex->post([cb, p] { cb(p); });
+    });
   }
 
   /// Counts a dropped input by reason and logs it, rate-limited per reason.
@@ -296,6 +317,7 @@ class Component {
   RateLimiter drop_log_limiter_;
   std::atomic<bool> active_{false};
   std::atomic<uint64_t> leader_term_{0};
+  std::shared_ptr<NodeParameters> parameters_;
 };
 
 template <class Msg>

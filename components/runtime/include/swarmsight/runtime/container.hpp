@@ -19,6 +19,9 @@
 namespace swarmsight::runtime {
 
 class RosDiscoveryPublisher;
+class RosoutPublisher;
+class ParameterEventPublisher;
+class ParameterServer;
 
 struct ContainerSettings {
   std::string on_load_error = "exit";  ///< exit: a failed component stops the container; continue: run without it
@@ -35,6 +38,11 @@ struct ContainerSettings {
   bool ros_discovery_info = true;
   /// GID layout of ros_discovery_info: iron (16 bytes: Iron, Jazzy and later) | humble (24 bytes).
   std::string ros_discovery_layout = "iron";
+  /// Every log line of the components on /rosout as rcl_interfaces/msg/Log (rosout.hpp).
+  bool rosout = true;
+  /// ROS 2 parameter services on every node and /parameter_events (parameter_server.hpp):
+  /// 12 endpoints per node, which every other participant discovers.
+  bool parameter_services = true;
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +57,8 @@ struct ContainerSettings {
     v("ros_discovery_info", ros_discovery_info, "", "announce components as ROS 2 nodes");
     v("ros_discovery_layout", ros_discovery_layout, "", "GID layout of ros_discovery_info (ROS 2 generation)",
       params::one_of({"iron", "humble"}));
+    v("rosout", rosout, "", "publish log lines on /rosout");
+    v("parameter_services", parameter_services, "", "serve ROS 2 parameter services and /parameter_events");
   }
 };
 
@@ -108,6 +118,9 @@ class Container {
   void publish_status();
   /// ros_discovery_info: one node per component; republished only when it changed.
   void publish_ros_discovery();
+  /// ROS namespace of this container's nodes ("/drone_3").
+  std::string node_namespace() const;
+  void start_parameter_services();
 
   ContainerConfig cfg_;
   Clock clock_;
@@ -127,6 +140,10 @@ class Container {
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
   uint64_t status_timer_ = 0;
   std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
+  std::unique_ptr<RosoutPublisher> rosout_;
+  std::unique_ptr<ParameterEventPublisher> parameter_events_;
+  std::shared_ptr<NodeParameters> container_parameters_;  ///< the container node's own (log_level, use_sim_time)
+  std::vector<std::unique_ptr<ParameterServer>> parameter_servers_;  ///< [0] = container node, then components
   uint64_t ros_discovery_timer_ = 0;
   bool leader_ = false;
   bool started_ = false;

@@ -39,6 +39,13 @@ enum class QosPreset {
   kClock,
   /// Diagnostics (component status): best effort, keep last 10.
   kStatus,
+  /// /rosout: rcl's RosoutQoS: reliable, transient local, keep last 1000, lifespan 10 s.
+  kRosout,
+  /// /parameter_events: rclcpp's ParameterEventsQoS: reliable, volatile, keep last 1000.
+  kParameterEvents,
+  /// Service request/reply topics (rq/.../rr/...): rmw_qos_profile_services_default:
+  /// reliable, volatile, keep last 10.
+  kService,
 };
 
 /// Tunables that the presets read; set from the container's `dds:` config.
@@ -64,5 +71,13 @@ std::vector<QosPreset> all_presets();
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosPreset p, const QosTuning& t = {});
 eprosima::fastdds::dds::DataReaderQos reader_qos(QosPreset p, const QosTuning& t = {});
+
+/// "typehash=RIHS01_<hex>;": what rmw_dds_common's encode_type_hash_for_user_data_qos puts in
+/// an endpoint's USER_DATA (Iron and later), so `ros2 topic info -v` shows the type hash and
+/// rosbag2 stores it. Empty for a null hash (a type without one, as rmw does for version 0).
+std::string type_hash_user_data(const char* rihs01);
+/// Sets that USER_DATA on a writer's / reader's QoS.
+void announce_type_hash(eprosima::fastdds::dds::DataWriterQos& q, const char* rihs01);
+void announce_type_hash(eprosima::fastdds::dds::DataReaderQos& q, const char* rihs01);
 
 }  // namespace swarmsight::runtime

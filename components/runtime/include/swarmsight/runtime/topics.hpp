@@ -43,6 +43,15 @@ inline constexpr const char* kGrayImage = "~/camera/gray/image_raw";
 inline constexpr const char* kCameraInfo = "~/camera/depth/camera_info";
 inline constexpr const char* kPlannedPath = "~/planned_path";  ///< nav_msgs/Path, the flight controller's plan (VIO frame)
 inline constexpr const char* kObstacles = "~/obstacles";       ///< sensor_msgs/PointCloud2, obstacle points (simulator / depth)
+// What every ROS 2 node has (rcl / rclcpp): log lines and parameter changes.
+inline constexpr const char* kRosout = "/rosout";                    ///< rcl_interfaces/msg/Log
+inline constexpr const char* kParameterEvents = "/parameter_events";  ///< rcl_interfaces/msg/ParameterEvent
 }  // namespace topics
+
+/// rmw_fastrtps's DDS topics of a ROS 2 service: "/drone_3/yaw_planner/get_parameters" ->
+/// "rq/drone_3/yaw_planner/get_parametersRequest" (requests) and
+/// "rr/drone_3/yaw_planner/get_parametersReply" (replies).
+std::string dds_request_topic(const std::string& ros_service);
+std::string dds_reply_topic(const std::string& ros_service);
 
 }  // namespace swarmsight::runtime

@@ -104,6 +104,9 @@ class YawPlanner {
   const PlannerCounters& counters() const { return counters_; }
   const CycleStats& last_cycle() const { return stats_; }
   const PlannerParams& params() const { return params_; }
+  /// Changes the pair threshold [m²] between cycles (a run-time parameter: nothing is
+  /// derived from it). Throws params::ParamError unless it is > 0.
+  void set_threshold(double threshold_m2);
 
  private:
   struct Candidate {
