@@ -125,19 +125,44 @@ components:
     wait_until([&] { return !(t = recorder.reader_topic(runtime::from_gid(g))).empty(); }, std::chrono::seconds(5));
     return t;
   };
+  // Topic endpoints of a node, and how many parameter-service endpoints (rq/ readers, rr/
+  // writers: six services per node) it lists besides.
+  auto split = [](const std::vector<std::string>& topics, const char* service_prefix, size_t* services) {
+    std::set<std::string> rest;
+    *services = 0;
+    for (const auto& t : topics) {
+      if (t.rfind(service_prefix, 0) == 0) ++*services;
+      else rest.insert(t);
+    }
+    return rest;
+  };
+  auto writer_topics = [&](const rmw_dds_common::msg::NodeEntitiesInfo& n) {
+    std::vector<std::string> out;
+    for (const auto& g : n.writer_gid_seq()) {
+      EXPECT_EQ(runtime::from_gid(g).guidPrefix, participant.guidPrefix);
+      out.push_back(writer_topic(g));
+    }
+    return out;
+  };
+  auto reader_topics = [&](const rmw_dds_common::msg::NodeEntitiesInfo& n) {
+    std::vector<std::string> out;
+    for (const auto& g : n.reader_gid_seq()) out.push_back(reader_topic(g));
+    return out;
+  };
+  size_t services = 0;
   const auto& sp = nodes["state_publisher"];
-  ASSERT_EQ(sp.writer_gid_seq().size(), 1u);
-  EXPECT_TRUE(sp.reader_gid_seq().empty());  // source hover: no VIO reader
-  EXPECT_EQ(writer_topic(sp.writer_gid_seq()[0]), "rt/swarm/states");
-  EXPECT_EQ(runtime::from_gid(sp.writer_gid_seq()[0]).guidPrefix, participant.guidPrefix);
+  EXPECT_EQ(split(writer_topics(sp), "rr/drone_4/state_publisher/", &services), std::set<std::string>{"rt/swarm/states"});
+  EXPECT_EQ(services, 6u);
+  EXPECT_TRUE(split(reader_topics(sp), "rq/drone_4/state_publisher/", &services).empty());  // source hover: no VIO reader
+  EXPECT_EQ(services, 6u);
   const auto& mon = nodes["monitor"];
-  ASSERT_GE(mon.reader_gid_seq().size(), 1u);
-  std::set<std::string> mon_topics;
-  for (const auto& g : mon.reader_gid_seq()) mon_topics.insert(reader_topic(g));
+  const auto mon_topics = split(reader_topics(mon), "rq/drone_4/monitor/", &services);
   EXPECT_TRUE(mon_topics.count("rt/swarm/states"));
+  EXPECT_EQ(services, 6u);
   const auto& ct = nodes["container"];
-  ASSERT_EQ(ct.writer_gid_seq().size(), 1u);
-  EXPECT_EQ(writer_topic(ct.writer_gid_seq()[0]), "rt/swarm/status");
+  EXPECT_EQ(split(writer_topics(ct), "rr/drone_4/container/", &services),
+            (std::set<std::string>{"rt/swarm/status", "rt/rosout", "rt/parameter_events"}));
+  EXPECT_EQ(services, 6u);
   // Published once: nothing changed after start-up.
   EXPECT_EQ(listener.samples().size(), 1u);
 
