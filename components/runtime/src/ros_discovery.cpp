@@ -240,6 +240,10 @@ RosDiscoveryPublisher::RosDiscoveryPublisher(dds::Publisher* pub, RosDiscoveryLa
   if (!topic_) throw std::runtime_error("cannot create the ros_discovery_info topic");
   auto wq = ros_discovery_writer_qos();
   wq.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Iron and later announce the type hash (of the 16-byte-Gid type, the jazzy
+  // layout); Humble has none and ignores it.
+  if (layout_ != RosDiscoveryLayout::kHumble)
+    announce_type_hash(wq, msgs::Traits<rmw_dds_common::msg::ParticipantEntitiesInfo>::type_hash());
   writer_ = pub_->create_datawriter(topic_, wq);
   if (!writer_) throw std::runtime_error("cannot create the ros_discovery_info writer");
   if (automatic_) {

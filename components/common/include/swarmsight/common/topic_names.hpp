@@ -29,4 +29,7 @@ inline constexpr const char* kGrayImage = "~/camera/gray/image_raw";
 inline constexpr const char* kCameraInfo = "~/camera/depth/camera_info";
 inline constexpr const char* kPlannedPath = "~/planned_path";  ///< nav_msgs/Path, the flight controller's plan (VIO frame)
 inline constexpr const char* kObstacles = "~/obstacles";       ///< sensor_msgs/PointCloud2, obstacle points (simulator / depth)
+// What every ROS 2 node has (rcl / rclcpp): log lines and parameter changes.
+inline constexpr const char* kRosout = "/rosout";                    ///< rcl_interfaces/msg/Log
+inline constexpr const char* kParameterEvents = "/parameter_events";  ///< rcl_interfaces/msg/ParameterEvent
 }  // namespace swarmsight::topics

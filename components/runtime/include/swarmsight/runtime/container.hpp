@@ -23,6 +23,9 @@
 namespace swarmsight::runtime {
 
 class RosDiscoveryPublisher;
+class RosoutPublisher;
+class ParameterEventPublisher;
+class ParameterServer;
 
 /// The container's shutdown line about discovery. Peers leave first at
 /// shutdown, so it reports the best seen, not the count at the end:
@@ -52,6 +55,11 @@ struct ContainerSettings {
   std::string node_namespace;
   /// The container's own node (its /swarm/status writer, /clock reader).
   std::string node_name = "container";
+  /// Every log line of the components on /rosout as rcl_interfaces/msg/Log (rosout.hpp).
+  bool rosout = true;
+  /// ROS 2 parameter services on every node and /parameter_events (parameter_server.hpp):
+  /// 12 endpoints per node, which every other participant discovers.
+  bool parameter_services = true;
 
   template <class V>
   void visit(V& v) {
@@ -68,6 +76,8 @@ struct ContainerSettings {
       params::one_of({"auto", "jazzy", "iron", "humble"}));
     v("node_namespace", node_namespace, "", "ROS namespace of the container's nodes (empty: /drone_<id>)");
     v("node_name", node_name, "", "ROS node name of the container itself");
+    v("rosout", rosout, "", "publish log lines on /rosout");
+    v("parameter_services", parameter_services, "", "serve ROS 2 parameter services and /parameter_events");
   }
 };
 
@@ -133,6 +143,9 @@ class Container {
   void watch_discovery();
   /// ros_discovery_info: one node per component; republished only when it changed.
   void publish_ros_discovery();
+  /// ROS namespace of this container's nodes ("/drone_3").
+  std::string node_namespace() const;
+  void start_parameter_services();
 
   ContainerConfig cfg_;
   Clock clock_;
@@ -152,6 +165,10 @@ class Container {
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
   uint64_t status_timer_ = 0;
   std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
+  std::unique_ptr<RosoutPublisher> rosout_;
+  std::unique_ptr<ParameterEventPublisher> parameter_events_;
+  std::shared_ptr<NodeParameters> container_parameters_;  ///< the container node's own (log_level, use_sim_time)
+  std::vector<std::unique_ptr<ParameterServer>> parameter_servers_;  ///< [0] = container node, then components
   uint64_t ros_discovery_timer_ = 0;
   RosDiscoveryLayout ros_discovery_layout_ = RosDiscoveryLayout::kJazzy;  ///< last one logged
   bool warned_mixed_layouts_ = false;

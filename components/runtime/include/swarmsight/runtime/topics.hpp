@@ -35,4 +35,10 @@ inline std::string drone_ns(uint32_t drone_id) { return "drone_" + std::to_strin
 // runtime::topics::kStates.
 namespace topics = ::swarmsight::topics;
 
+/// rmw_fastrtps's DDS topics of a ROS 2 service: "/drone_3/yaw_planner/get_parameters" ->
+/// "rq/drone_3/yaw_planner/get_parametersRequest" (requests) and
+/// "rr/drone_3/yaw_planner/get_parametersReply" (replies).
+std::string dds_request_topic(const std::string& ros_service);
+std::string dds_reply_topic(const std::string& ros_service);
+
 }  // namespace swarmsight::runtime
