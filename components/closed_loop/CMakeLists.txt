@@ -10,7 +10,7 @@ swarmsight_add_command(NAME simulate SOURCES src/simulate_command.cpp LIBS swarm
 swarmsight_add_gtest(NAME closed_loop_runner_test
   SOURCES test/closed_loop_runner_test.cpp
   LIBS swarmsight_closed_loop
-  TIMEOUT 60)
+  TIMEOUT 240)
 if(TARGET closed_loop_runner_test)
   target_compile_definitions(closed_loop_runner_test PRIVATE SWARMSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -9,6 +9,8 @@ swarmsight_add_library(NAME swarmsight_world_sim
     src/kinematics.cpp
     src/formation_controller.cpp
     src/sim_world.cpp
+    src/realistic_detector.cpp
+    src/depth_scan.cpp
     src/metrics.cpp
     src/report.cpp
     src/flight_runner.cpp
@@ -32,6 +34,8 @@ swarmsight_add_gtest(NAME world_sim_test
     test/flight_runner_test.cpp
     test/scenario_cli_test.cpp
     test/closed_loop_test.cpp
+    test/realistic_detector_test.cpp
+    test/depth_scan_test.cpp
   LIBS swarmsight_world_sim swarmsight_world_sim_cli opencv_core opencv_imgcodecs
   TIMEOUT 120)
 

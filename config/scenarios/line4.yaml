@@ -10,6 +10,7 @@ seed: 1
 duration_s: 0            # 0 = until the formation has covered flight.distance
 metrics_rate_hz: 10
 modes: [vio, passive, active]
+fidelity: realistic      # ideal = the earlier model (true ids, white noise, true map); see docs/simulation.md
 
 formation:
   shape: line
@@ -52,3 +53,23 @@ detection:
   fov_vertical: 1.0471975511965976     # rad = 60 deg
   rate_hz: 15
   occlusion: true
+
+# Realistic fidelity (issue 14); ignored with fidelity: ideal. Sources: docs/simulation.md.
+realism:
+  sigma_depth_at_ref: 0.30     # m, depth std at reference_range (authors: ~0.3 m at 3 m), grows with range^2
+  sigma_lateral_at_ref: 0.10   # m, across the line of sight, grows with range
+  reference_range: 3.0         # m
+  sigma_min: 0.03              # m, floor at short range
+  noise_time_constant: 0.5     # s, AR(1) correlation of one pair's detection noise
+  surface_bias_fraction: 0.67  # of the target radius along the view: the detector sees the near surface
+  target_semi_axes: [0.15, 0.15, 0.05]  # m
+  miss_probability: 0.05       # random miss per detectable target and frame
+  edge_margin: 0.02            # rad: cut silhouettes at the image edge are missed
+  false_positive_rate: 0.01    # per visible trunk and frame
+  drone_occlusion_radius: 0.15 # m
+  delay_mean: 0.08             # s, image -> leader
+  delay_jitter: 0.03           # s
+  vio_turn_drift: 0.01         # m/rad
+  map_rate_hz: 2.0             # Hz, own-camera map insertion
+  map_range: 5.0               # m, depth camera range
+  map_self_free_radius: 0.5    # m

@@ -1,28 +1,40 @@
 // In-process closed loop with the real filter, planner and executor
 // (closed_loop.hpp). Frames: the filter and the planner work in the common
-// VIO frame as on the drones. The executor's safety/visibility checks need a
-// known map; here it is built once from the simulator's trunks (the corridor
-// box free, each trunk's bounding box occupied), i.e. in the TRUE frame, so
-// the executor is given the observer's true state and true planned
-// trajectory, and the task's target at its VIO-frame offset from the observer
-// (what the observer's own map, built from its drifting VIO, would give
-// locally: the drift changes by ~1 cm per metre, the map is used within a few
-// metres). Detections are geometric (FoV, range, trunk occlusion, Gaussian
-// noise sigma per axis), like the world_sim closed-loop test.
+// VIO frame as on the drones.
+//
+// fidelity ideal (the earlier model, kept byte for byte): the executor's known
+// map is built once from the simulator's trunks (the corridor box free, each
+// trunk's bounding box occupied), i.e. in the TRUE frame, so the executor is
+// given the observer's true state and true planned trajectory, and the task's
+// target at its VIO-frame offset from the observer. Detections carry the true
+// id, Gaussian noise sigma per axis, no latency.
+//
+// fidelity realistic (issue 14): detections from sim::RealisticDetector
+// (range-dependent AR(1) noise, surface bias, misses, false positives on
+// trunks, drone occlusion), anonymous, delivered after a jittered latency and
+// stamped at the image time, fused by estimation::LeaderFusion (pose history
+// interpolation + association, the drift_estimator component's code). Each
+// active drone builds its own known map from its own camera (sim::depth_scan
+// into mapping::KnownMap at realism.map_rate_hz, in its estimated frame), and
+// its executor judges safety on its estimated state and trajectory.
 #include "swarmsight/closed_loop/closed_loop.hpp"
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <stdexcept>
 
 #include <Eigen/Dense>
 
 #include "swarmsight/common/angles.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/execution/observation_executor.hpp"
 #include "swarmsight/mapping/known_map.hpp"
 #include "swarmsight/planning/yaw_planner.hpp"
+#include "swarmsight/sim/depth_scan.hpp"
 #include "swarmsight/sim/flight_runner.hpp"
+#include "swarmsight/sim/realistic_detector.hpp"
 #include "swarmsight/sim/rng.hpp"
 
 namespace swarmsight::closed_loop {
@@ -32,6 +44,7 @@ const char* to_string(Mode m) {
     case Mode::kVio: return "vio";
     case Mode::kPassive: return "passive";
     case Mode::kActive: return "active";
+    case Mode::kOmni: return "omni";
   }
   return "?";
 }
@@ -40,7 +53,8 @@ Mode mode_from_string(const std::string& s) {
   if (s == "vio") return Mode::kVio;
   if (s == "passive") return Mode::kPassive;
   if (s == "active") return Mode::kActive;
-  throw std::invalid_argument("unknown mode '" + s + "' (vio|passive|active|all)");
+  if (s == "omni") return Mode::kOmni;
+  throw std::invalid_argument("unknown mode '" + s + "' (vio|passive|active|omni|all)");
 }
 
 namespace {
@@ -90,12 +104,66 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   mapping::KnownMapParams mp;
   mp.resolution = 0.3;
   mapping::KnownMap map(mp);
+  // Realistic: each drone's own map, in its own estimated frame, from its own camera.
+  const bool own_maps = mode == Mode::kActive && !s.header.ideal();
+  std::vector<mapping::KnownMap> maps;
   if (mode == Mode::kActive) {
     for (int i = 0; i < n; ++i) executors.emplace_back(ep, static_cast<planning::DroneId>(i));
-    fill_known_map(map, s, world.forest());
+    if (own_maps) {
+      mapping::KnownMapParams own = mp;
+      own.max_range = s.realism.map_range;
+      for (int i = 0; i < n; ++i) maps.emplace_back(own);
+    } else {
+      fill_known_map(map, s, world.forest());
+    }
   }
+  sim::DepthScanParams scan;
+  scan.fov_horizontal = det.fov_horizontal;
+  scan.fov_vertical = det.fov_vertical;
+  scan.max_depth = s.realism.map_range;
+  double next_map = 0.0;
+  std::int64_t map_inserts = 0;
 
   sim::Rng noise(s.seed() * 7919u + 99u);
+  sim::DetectionParams omni_det = det;  // ideal omni: the ideal model without the horizontal FoV limit
+  omni_det.fov_horizontal = 2.0 * kPi;
+
+  // Realistic fidelity (issue 14): the detector model, latency and the leader's association.
+  const bool realistic = !s.header.ideal();
+  sim::RealisticDetector detector(det, s.realism, sim::derive_seed(s.seed(), 5000));
+  estimation::LeaderFusion fusion;
+  estimation::FusionReport fusion_report;
+  struct InFlight {
+    double deliver_at = 0.0;
+    estimation::FusionFrame frame;
+  };
+  std::vector<InFlight> in_flight;
+  std::map<std::uint64_t, std::vector<int>> truth_by_seq;
+  std::uint64_t frame_seq = 0;
+  AssociationScore score;
+  std::size_t scored = 0;
+  auto score_new_associations = [&]() {
+    for (; scored < fusion_report.associations.size(); ++scored) {
+      const estimation::FusionAssociation& a = fusion_report.associations[scored];
+      if (!a.applied) continue;
+      ++score.applied;
+      const auto it = truth_by_seq.find(a.seq);
+      const int truth = (it != truth_by_seq.end() && a.index < it->second.size()) ? it->second[a.index] : -2;
+      if (truth == -1) ++score.false_positive_applied;
+      if (truth != static_cast<int>(a.target)) ++score.wrong;
+    }
+  };
+  auto deliver_due_frames = [&](double now) {
+    // Arrival order, not image order: the jitter may swap frames, as DDS would deliver them.
+    std::stable_sort(in_flight.begin(), in_flight.end(),
+                     [](const InFlight& a, const InFlight& b) { return a.deliver_at < b.deliver_at; });
+    std::size_t k = 0;
+    for (; k < in_flight.size() && in_flight[k].deliver_at <= now + 1e-9; ++k)
+      fusion.on_detections(std::move(in_flight[k].frame), now, filter, fusion_report);
+    in_flight.erase(in_flight.begin(), in_flight.begin() + static_cast<std::ptrdiff_t>(k));
+    fusion.process_pending(now, filter, fusion_report);
+    score_new_associations();
+  };
   sim::TaskCounts tasks;
   std::int64_t used = 0;
   double next_frame = 0.0, next_plan = 0.0, next_exec = 0.0, next_progress = 0.0;
@@ -114,16 +182,52 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   loop.on_step = [&](sim::SimWorld& w) {
     report_progress(w);
     if (mode == Mode::kVio) return;
-    for (const sim::VioSample& v : w.vio_samples())
-      filter.propagate(static_cast<estimation::DroneId>(v.drone), v.t, v.p_W);
     const double t = w.time();
-    if (t + 1e-9 >= next_frame) {
+    if (realistic) {
+      // The leader's real path: states into the pose history + propagation,
+      // anonymous frames (after their latency) through association.
+      for (const sim::VioSample& v : w.vio_samples()) {
+        estimation::FusionState st;
+        st.id = static_cast<estimation::DroneId>(v.drone);
+        st.t = v.t;
+        st.p_WB = v.p_W;
+        st.q_WB = v.q_WB;
+        st.v_WB = v.v_W;
+        st.yaw = w.truth(static_cast<std::size_t>(v.drone)).yaw;
+        fusion.on_state(st, &filter, fusion_report);
+      }
+      deliver_due_frames(t);
+    } else {
+      for (const sim::VioSample& v : w.vio_samples())
+        filter.propagate(static_cast<estimation::DroneId>(v.drone), v.t, v.p_W);
+    }
+    if (realistic && t + 1e-9 >= next_frame) {
+      next_frame += 1.0 / det.rate_hz;
+      for (int i = 0; i < n; ++i) {
+        const std::vector<sim::SimDetection> dets = detector.detect(w.camera_truth(i), mode == Mode::kOmni);
+        if (dets.empty()) continue;
+        InFlight f;
+        f.deliver_at = t + detector.draw_delay();
+        f.frame.observer = static_cast<estimation::DroneId>(i);
+        f.frame.seq = ++frame_seq;
+        f.frame.t = t;  // stamped at the image time
+        std::vector<int> truth;
+        for (const sim::SimDetection& d : dets) {
+          f.frame.detections.push_back({-1, d.p_OT_O, d.N_O});
+          truth.push_back(d.truth_id);
+        }
+        truth_by_seq[f.frame.seq] = std::move(truth);
+        in_flight.push_back(std::move(f));
+      }
+      deliver_due_frames(t);  // a zero latency arrives at once
+    }
+    if (!realistic && t + 1e-9 >= next_frame) {
       next_frame += 1.0 / det.rate_hz;
       for (int i = 0; i < n; ++i) {
         const sim::CameraTruth view = w.camera_truth(i);
         const sim::VioSample& vio_i = w.latest_vio(static_cast<std::size_t>(i));
         for (const sim::DronePose& o : view.others) {
-          const auto z = sim::geometric_detection(view, o, det, noise);
+          const auto z = sim::geometric_detection(view, o, mode == Mode::kOmni ? omni_det : det, noise);
           if (!z) continue;
           estimation::RelativeMeasurement m;
           m.observer = static_cast<estimation::DroneId>(i);
@@ -135,6 +239,25 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
           m.N_O = det.sigma * det.sigma * Eigen::Matrix3d::Identity();
           if (filter.update(m).outcome == estimation::UpdateOutcome::kApplied) ++used;
         }
+      }
+    }
+    if (own_maps && t + 1e-9 >= next_map) {
+      next_map += 1.0 / s.realism.map_rate_hz;
+      for (int i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const sim::DroneTruth& tr = w.truth(k);
+        // Seen from the true pose, stored where the drone believes it is.
+        const Eigen::Vector3d p_hat = w.estimated_position(k);
+        const Eigen::Vector3d shift = p_hat - tr.p_WB;
+        sim::DepthScan d = sim::depth_scan(w.forest(), tr.p_WB, tr.yaw, scan);
+        std::vector<Eigen::Vector3d> pts;
+        pts.reserve(d.hits_W.size() + d.no_return_W.size());
+        for (const auto& q : d.no_return_W) pts.push_back(q + shift);
+        for (const auto& q : d.hits_W) pts.push_back(q + shift);
+        maps[k].insert_point_cloud(pts, p_hat);
+        const Eigen::Vector3d half = Eigen::Vector3d::Constant(s.realism.map_self_free_radius);
+        if (s.realism.map_self_free_radius > 0.0) maps[k].free_unknown_box(p_hat - half, p_hat + half);
+        ++map_inserts;
       }
     }
     if (mode == Mode::kActive && t + 1e-9 >= next_plan) {
@@ -155,7 +278,8 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
         // offset from the observer.
         planning::ObservationTask local = task;
         const auto o = static_cast<std::size_t>(task.observer_id);
-        local.target_position = w.truth(o).p_WB + (task.target_position - w.latest_vio(o).p_W);
+        // Realistic: the observer's map is in its corrected estimate frame, where the planner's target is.
+        if (!own_maps) local.target_position = w.truth(o).p_WB + (task.target_position - w.latest_vio(o).p_W);
         executors[task.observer_id].receive(local);
         received[task.observer_id] = true;
       }
@@ -167,19 +291,20 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
         auto& ex = executors[k];
         const sim::DroneTruth& tr = w.truth(k);
         execution::DroneState st;
-        st.p_W = tr.p_WB;
-        st.v_W = tr.v_W;
-        st.yaw = tr.yaw;
+        st.p_W = own_maps ? w.estimated_position(k) : tr.p_WB;  // realistic: judged on the estimate
+        st.v_W = own_maps ? w.latest_vio(k).v_W : tr.v_W;
+        st.yaw = tr.yaw;  // VIO yaw = true yaw (no yaw drift in the model)
         st.flight_yaw = w.flight_heading();
         execution::Trajectory traj;
         const bool checking = received[k] || ex.phase() == execution::Phase::kTurning ||
                               ex.phase() == execution::Phase::kHolding;
         if (checking) {
-          for (const sim::TrajectorySample& p : w.planned_trajectory(i, 10.0, 0.2, sim::PlanFrame::kTrue))
+          const sim::PlanFrame frame = own_maps ? sim::PlanFrame::kEstimated : sim::PlanFrame::kTrue;
+          for (const sim::TrajectorySample& p : w.planned_trajectory(i, 10.0, 0.2, frame))
             traj.push_back({p.t, p.p_W, p.v_W});
         }
         received[k] = false;
-        const execution::TickOutput out = ex.tick(t, st, map, traj);
+        const execution::TickOutput out = ex.tick(t, st, own_maps ? maps[k] : map, traj);
         for (const planning::TaskStatus& status : out.statuses) {
           switch (status.status) {
             case planning::TaskState::kAccepted: ++tasks.accepted; break;
@@ -200,6 +325,26 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
       w.set_drift_estimate(i, *filter.drift(static_cast<estimation::DroneId>(i)));
   };
   sim::ModeReport r = sim::run_flight(world, to_string(mode), loop);
+  if (realistic && mode != Mode::kVio) {
+    used = static_cast<std::int64_t>(fusion_report.updates_applied);
+    std::map<std::string, std::int64_t> drops;
+    for (const auto& d : fusion_report.drops) ++drops[d.reason];
+    score.unassociated = drops["unassociated"];
+    const auto& dc = detector.counters();
+    r.extra["association"] = {{"applied", score.applied},
+                              {"wrong", score.wrong},
+                              {"false_positives_applied", score.false_positive_applied},
+                              {"unassociated", score.unassociated},
+                              {"error_rate", score.rate()}};
+    r.extra["fusion_drops"] = drops;
+    r.extra["detector"] = {{"detected", dc.detected},
+                           {"missed_random", dc.missed_random},
+                           {"missed_edge", dc.missed_edge},
+                           {"occluded_by_tree", dc.occluded_by_tree},
+                           {"occluded_by_drone", dc.occluded_by_drone},
+                           {"false_positives", dc.false_positives}};
+  }
+  r.extra["fidelity"] = s.header.fidelity;
   if (mode != Mode::kVio) {
     r.detections_used = used;
     const auto& c = filter.counters();
@@ -208,6 +353,7 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   }
   if (mode == Mode::kActive) {
     r.tasks = tasks;
+    if (own_maps) r.extra["map_inserts"] = map_inserts;
     r.extra["planner_tasks_created"] = planner.counters().tasks_created;
   }
   char line[200];

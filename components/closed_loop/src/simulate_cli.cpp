@@ -11,11 +11,14 @@ namespace swarmsight::closed_loop {
 
 int simulate_main(int argc, char** argv) {
   CLI::App app{"Fly a scenario in process with the real filter, planner and executor and write the report"};
-  std::string file, mode = "all", out_dir = "out/simulate";
+  std::string file, mode = "all", out_dir = "out/simulate", fidelity;
   long long seed = -1;
   double distance = 0.0;
   app.add_option("file", file, "scenario YAML file")->required();
-  app.add_option("--mode", mode, "active|passive|vio|all")->check(CLI::IsMember({"active", "passive", "vio", "all"}));
+  app.add_option("--mode", mode, "active|passive|vio|omni|all (all = the four)")
+      ->check(CLI::IsMember({"active", "passive", "vio", "omni", "all"}));
+  app.add_option("--fidelity", fidelity, "override the scenario's fidelity (realistic|ideal)")
+      ->check(CLI::IsMember({"realistic", "ideal"}));
   app.add_option("--seed", seed, "override the scenario seed");
   app.add_option("--distance", distance, "override flight.distance [m]");
   app.add_option("--out", out_dir, "report directory");
@@ -28,8 +31,9 @@ int simulate_main(int argc, char** argv) {
     sim::Scenario s = sim::load_scenario_file(file);
     if (seed >= 0) s.header.seed = seed;
     if (distance > 0.0) s.flight.distance = distance;
+    if (!fidelity.empty()) s.header.fidelity = fidelity;
     std::vector<Mode> modes;
-    if (mode == "all") modes = {Mode::kVio, Mode::kPassive, Mode::kActive};
+    if (mode == "all") modes = {Mode::kVio, Mode::kPassive, Mode::kActive, Mode::kOmni};
     else modes = {mode_from_string(mode)};
     const SimulateResult r = simulate(s, modes, out_dir);
     for (const auto& w : r.files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -2,6 +2,7 @@
 // short line4 flight in the three modes, same seed.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -56,7 +57,62 @@ TEST(ClosedLoopRunner, ActiveBeatsVioAndPassiveIsNoWorseOnShortLine4) {
   }
 }
 
+// Issue 14: `fidelity: ideal` keeps the earlier model. The file was written by
+// `swarmsight simulate config/scenarios/line4.yaml --seed 3` built from
+// 6880c9f (before the fidelity switch existed).
+TEST(ClosedLoopRunner, IdealFidelityReproducesTheEarlierRpeCsvByteForByte) {
+  sim::Scenario s = sim::load_scenario_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml");
+  s.header.seed = 3;
+  s.header.fidelity = "ideal";
+  const fs::path dir = fs::temp_directory_path() / "swarmsight_closed_loop_ideal_test";
+  fs::remove_all(dir);
+  RunOptions opt;
+  opt.progress = [](const std::string&) {};
+  simulate(s, {Mode::kVio, Mode::kPassive, Mode::kActive}, dir.string(), opt);
+  auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before =
+      read(fs::path(SWARMSIGHT_SOURCE_DIR) / "components/closed_loop/test/data/line4_seed3_ideal_rpe.csv");
+  ASSERT_GT(before.size(), 1000u);
+  EXPECT_TRUE(read(dir / "rpe.csv") == before) << "rpe.csv of fidelity ideal differs from the earlier build's";
+  fs::remove_all(dir);
+}
+
+// The realistic default: anonymous detections through the leader's
+// association, scored against the truth; own maps; omni as the upper bound.
+TEST(ClosedLoopRunner, RealisticFidelityAssociatesAnonymousDetectionsAndReportsTheScore) {
+  sim::Scenario s = short_line4();
+  ASSERT_EQ(s.header.fidelity, "realistic");
+  RunOptions opt;
+  opt.progress = [](const std::string&) {};
+  const sim::ModeReport active = run_mode(s, Mode::kActive, opt);
+  const sim::ModeReport omni = run_mode(s, Mode::kOmni, opt);
+  for (const sim::ModeReport* m : {&active, &omni}) {
+    ASSERT_TRUE(m->extra.contains("association")) << m->mode;
+    const auto& a = m->extra["association"];
+    EXPECT_GT(a["applied"].get<std::int64_t>(), 0) << m->mode;
+    EXPECT_EQ(a["applied"].get<std::int64_t>(), *m->detections_used) << m->mode;
+    EXPECT_GE(a["wrong"].get<std::int64_t>(), a["false_positives_applied"].get<std::int64_t>());
+    EXPECT_NEAR(a["error_rate"].get<double>(),
+                static_cast<double>(a["wrong"].get<std::int64_t>()) / a["applied"].get<double>(), 1e-12);
+    EXPECT_GT(m->extra["detector"]["detected"].get<std::int64_t>(), 0);
+    EXPECT_EQ(m->extra["fidelity"], "realistic");
+    EXPECT_EQ(m->summary.collisions(), 0) << m->mode;
+  }
+  EXPECT_GT(active.extra["map_inserts"].get<std::int64_t>(), 0);
+  ASSERT_TRUE(active.tasks.has_value());
+  EXPECT_GT(active.tasks->sent, 0);
+  EXPECT_FALSE(omni.tasks.has_value());
+  // omni sees every pair in range whatever the yaw: more detections than the active flight.
+  EXPECT_GT(*omni.detections_used, *active.detections_used);
+  // Deterministic for the seed.
+  EXPECT_EQ(run_mode(s, Mode::kActive, opt).summary.rpe_paper_final, active.summary.rpe_paper_final);
+}
+
 TEST(ClosedLoopRunner, UnknownModeNameIsAnError) {
+  EXPECT_EQ(mode_from_string("omni"), Mode::kOmni);
   EXPECT_EQ(mode_from_string("active"), Mode::kActive);
   EXPECT_THROW(mode_from_string("fast"), std::invalid_argument);
 }

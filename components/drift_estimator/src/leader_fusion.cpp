@@ -120,7 +120,9 @@ void LeaderFusion::process(const FusionFrame& f, DriftFilter& filter, FusionRepo
   const DroneId observer = f.observer;
   const std::string frame = "frame of drone " + std::to_string(observer) + " seq " + std::to_string(f.seq);
   std::vector<AnonymousDetection> anonymous;
-  for (const auto& d : f.detections) {
+  std::vector<std::size_t> anonymous_index;  // position in f.detections
+  for (std::size_t k = 0; k < f.detections.size(); ++k) {
+    const auto& d = f.detections[k];
     AnonymousDetection z;
     z.p_OT_O = d.p_OT_O;
     z.N_O = d.N_O;
@@ -130,6 +132,7 @@ void LeaderFusion::process(const FusionFrame& f, DriftFilter& filter, FusionRepo
     }
     if (d.target_id == -1) {
       anonymous.push_back(z);
+      anonymous_index.push_back(k);
       continue;
     }
     const DroneId target = static_cast<DroneId>(d.target_id);
@@ -145,11 +148,12 @@ void LeaderFusion::process(const FusionFrame& f, DriftFilter& filter, FusionRepo
     }
     apply(b.measurement, frame, filter, r);
   }
-  if (!anonymous.empty()) associate_and_apply(f, anonymous, frame, filter, r);
+  if (!anonymous.empty()) associate_and_apply(f, anonymous, anonymous_index, frame, filter, r);
 }
 
 void LeaderFusion::associate_and_apply(const FusionFrame& f, const std::vector<AnonymousDetection>& dets,
-                                       const std::string& frame, DriftFilter& filter, FusionReport& r) {
+                                       const std::vector<std::size_t>& index, const std::string& frame,
+                                       DriftFilter& filter, FusionReport& r) {
   const auto o = poses_.pose_at(f.observer, f.t);
   if (o.outcome != PoseLookupOutcome::kOk) {
     for (std::size_t k = 0; k < dets.size(); ++k)
@@ -172,21 +176,23 @@ void LeaderFusion::associate_and_apply(const FusionFrame& f, const std::vector<A
       if (c.id == rm.target) rm.p_WT_vio = c.p_WT_vio;
     rm.p_OT_O = dets[k].p_OT_O;
     rm.N_O = dets[k].N_O;
-    apply(rm, frame, filter, r);
+    const bool applied = apply(rm, frame, filter, r);
+    r.associations.push_back({f.observer, f.seq, index[k], rm.target, applied});
   }
 }
 
-void LeaderFusion::apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter,
+bool LeaderFusion::apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter,
                          FusionReport& r) {
   const UpdateResult u = filter.update(rm);
   if (u.outcome == UpdateOutcome::kApplied) {
     ++r.updates_applied;
-    return;
+    return true;
   }
   std::ostringstream why;
   why << frame << ": " << rm.observer << " -> " << rm.target << ": " << to_string(u.outcome);
   if (u.outcome == UpdateOutcome::kGated) why << " (Mahalanobis^2 " << u.mahalanobis_sq << ")";
   drop(r, drop_reason(u.outcome), why.str());
+  return false;
 }
 
 }  // namespace swarmsight::estimation

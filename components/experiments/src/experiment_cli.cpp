@@ -51,14 +51,19 @@ int experiment_main(int argc, char** argv) {
   sca->add_option("--min-time", so.min_time_s, "seconds spent per measurement")->check(CLI::PositiveNumber);
   sca->add_option("--out", out_dir, "output folder (default out/experiments/scalability)");
 
-  auto* see = app.add_subcommand("seeds", "vio / passive / active over many seeds (issue 6 targets)");
+  auto* see = app.add_subcommand("seeds", "vio / passive / active / omni over many seeds (issues 6 and 14)");
   double threshold = 0.0;
   bool no_passive = false;
   see->add_option("--scenario", scenario_file, "scenario YAML")->check(CLI::ExistingFile);
   see->add_option("--first-seed", first_seed, "first seed");
   see->add_option("--seeds", seeds, "number of seeds")->check(CLI::Range(1, 10000));
   see->add_option("--threshold", threshold, "planner tr_ij threshold [m^2] (default: the planner's)");
-  see->add_flag("--no-passive", no_passive, "skip the passive flights");
+  see->add_flag("--no-passive", no_passive, "skip the passive and omni flights");
+  std::string fidelity;
+  for (auto* sub : {rob, see}) {
+    sub->add_option("--fidelity", fidelity, "override the scenario's fidelity (realistic|ideal)")
+        ->check(CLI::IsMember({"realistic", "ideal"}));
+  }
   see->add_option("--distance", distance, "override flight distance [m]");
   see->add_option("--out", out_dir, "output folder (default out/experiments/seeds)");
 
@@ -85,7 +90,8 @@ int experiment_main(int argc, char** argv) {
                   out_dir.c_str());
       return 0;
     }
-    const sim::Scenario base = sim::load_scenario_file(scenario_file);
+    sim::Scenario base = sim::load_scenario_file(scenario_file);
+    if (!fidelity.empty()) base.header.fidelity = fidelity;
     if (rob->parsed()) {
       if (out_dir.empty()) out_dir = "out/experiments/robustness";
       ro.seeds = seed_range(first_seed, seeds);

@@ -150,6 +150,10 @@ RobustnessResult run_robustness(const sim::Scenario& base, const RobustnessOptio
         sim::Scenario s = with_seed(base, seed, opt.distance);
         s.vio.position_noise = {sv, sv, sv};
         s.detection.sigma = sd;
+        // Realistic fidelity: sigma_d is the depth std at the reference range; the lateral one keeps its ratio.
+        if (base.realism.sigma_depth_at_ref > 0.0)
+          s.realism.sigma_lateral_at_ref = base.realism.sigma_lateral_at_ref * sd / base.realism.sigma_depth_at_ref;
+        s.realism.sigma_depth_at_ref = sd;
         const sim::ModeReport m = closed_loop::run_mode(s, closed_loop::Mode::kActive, quiet());
         c.rpe_active.push_back(m.summary.rpe_paper_final);
         c.collisions += m.summary.collisions();
@@ -268,7 +272,37 @@ double SeedStudy::mean_rpe_active() const {
   return mean(v);
 }
 
+ModeStats SeedStudy::stats(const std::string& mode, bool over_flight) const {
+  std::vector<double> v;
+  for (const auto& r : runs) {
+    double x = std::numeric_limits<double>::quiet_NaN();
+    if (mode == "vio") x = over_flight ? r.mean_rpe_vio : r.rpe_vio;
+    else if (mode == "passive") x = over_flight ? r.mean_rpe_passive : r.rpe_passive;
+    else if (mode == "active") x = over_flight ? r.mean_rpe_active : r.rpe_active;
+    else if (mode == "omni") x = over_flight ? r.mean_rpe_omni : r.rpe_omni;
+    if (std::isfinite(x)) v.push_back(x);
+  }
+  ModeStats st;
+  if (v.empty()) {
+    st.mean = st.worst = st.spread = std::numeric_limits<double>::quiet_NaN();
+    return st;
+  }
+  st.mean = mean(v);
+  st.worst = *std::max_element(v.begin(), v.end());
+  double ss = 0.0;
+  for (double x : v) ss += (x - st.mean) * (x - st.mean);
+  st.spread = std::sqrt(ss / static_cast<double>(v.size()));
+  return st;
+}
+
 namespace {
+
+std::vector<double> series_of(const sim::ModeReport& m) {
+  std::vector<double> v;
+  v.reserve(m.rpe.size());
+  for (const auto& p : m.rpe) v.push_back(p.rpe_paper);
+  return v;
+}
 
 SeedRun fly_seed(const sim::Scenario& base, std::int64_t seed, double threshold, bool with_passive, double distance,
                  const SeedRun* shared_baselines) {
@@ -276,36 +310,56 @@ SeedRun fly_seed(const sim::Scenario& base, std::int64_t seed, double threshold,
   SeedRun run;
   run.seed = seed;
   if (shared_baselines) {
-    run.rpe_vio = shared_baselines->rpe_vio;
-    run.rmse_vio = shared_baselines->rmse_vio;
-    run.rpe_passive = shared_baselines->rpe_passive;
+    run = *shared_baselines;
+    run.seed = seed;
   } else {
     const sim::ModeReport vio = closed_loop::run_mode(s, closed_loop::Mode::kVio, quiet());
     run.rpe_vio = vio.summary.rpe_paper_final;
+    run.mean_rpe_vio = vio.summary.rpe_paper_mean;
     run.rmse_vio = vio.summary.rmse_m;
-    run.rpe_passive = with_passive
-                          ? closed_loop::run_mode(s, closed_loop::Mode::kPassive, quiet()).summary.rpe_paper_final
-                          : std::numeric_limits<double>::quiet_NaN();
+    run.series_vio = series_of(vio);
+    for (const auto& p : vio.rpe) run.t_s.push_back(p.t);
+    run.rpe_passive = std::numeric_limits<double>::quiet_NaN();
+    if (with_passive) {
+      const sim::ModeReport pas = closed_loop::run_mode(s, closed_loop::Mode::kPassive, quiet());
+      run.rpe_passive = pas.summary.rpe_paper_final;
+      run.mean_rpe_passive = pas.summary.rpe_paper_mean;
+      run.series_passive = series_of(pas);
+      const sim::ModeReport omni = closed_loop::run_mode(s, closed_loop::Mode::kOmni, quiet());
+      run.rpe_omni = omni.summary.rpe_paper_final;
+      run.mean_rpe_omni = omni.summary.rpe_paper_mean;
+      run.series_omni = series_of(omni);
+    }
   }
   const sim::ModeReport act = closed_loop::run_mode(s, closed_loop::Mode::kActive, quiet(threshold));
   run.rpe_active = act.summary.rpe_paper_final;
+  run.mean_rpe_active = act.summary.rpe_paper_mean;
   run.rmse_active = act.summary.rmse_m;
+  run.series_active = series_of(act);
   run.collisions_active = act.summary.collisions();
+  run.detections_active = act.detections_used.value_or(0);
+  if (act.extra.contains("association")) run.association_error_active = act.extra["association"]["error_rate"];
   if (act.tasks) {
     run.tasks_sent = act.tasks->sent;
     run.tasks_completed = act.tasks->completed;
+    run.tasks_rejected_safety = act.tasks->rejected_safety;
+    run.tasks_rejected_visibility = act.tasks->rejected_visibility;
+    run.tasks_aborted = act.tasks->aborted;
   }
   return run;
 }
 
 std::string seed_line(const SeedRun& r) {
-  char line[240];
+  char line[320];
   std::snprintf(line, sizeof line,
-                "seed %3lld: vio %.3f  passive %s  active %.3f m  (%.0f%% lower than vio, %d drones better, %lld/%lld "
-                "tasks done, %d collisions)",
+                "seed %3lld: vio %.3f  passive %s  active %.3f  omni %s m  (active %.0f%% lower than vio, %d drones "
+                "better, tasks %lld done / %lld safety / %lld visibility / %lld aborted of %lld, wrong assoc "
+                "%.2f%%, %d collisions)",
                 static_cast<long long>(r.seed), r.rpe_vio, fmt(r.rpe_passive).c_str(), r.rpe_active,
-                100.0 * r.reduction(), r.drones_improved(), static_cast<long long>(r.tasks_completed),
-                static_cast<long long>(r.tasks_sent), r.collisions_active);
+                fmt(r.rpe_omni).c_str(), 100.0 * r.reduction(), r.drones_improved(),
+                static_cast<long long>(r.tasks_completed), static_cast<long long>(r.tasks_rejected_safety),
+                static_cast<long long>(r.tasks_rejected_visibility), static_cast<long long>(r.tasks_aborted),
+                static_cast<long long>(r.tasks_sent), 100.0 * r.association_error_active, r.collisions_active);
   return line;
 }
 
@@ -316,6 +370,7 @@ SeedStudy run_seeds(const sim::Scenario& base, const std::vector<std::int64_t>& 
   if (seeds.empty()) throw std::invalid_argument("seeds: no seeds");
   SeedStudy st;
   st.scenario = base.name();
+  st.fidelity = base.header.fidelity;
   st.planner_threshold = threshold;
   for (std::size_t k = 0; k < seeds.size(); ++k) {
     st.runs.push_back(fly_seed(base, seeds[k], threshold, with_passive, distance, nullptr));
@@ -328,22 +383,43 @@ SeedStudy run_seeds(const sim::Scenario& base, const std::vector<std::int64_t>& 
 nlohmann::json to_json(const SeedStudy& s) {
   nlohmann::json j;
   j["scenario"] = s.scenario;
+  j["fidelity"] = s.fidelity;
   j["planner_threshold_m2"] = s.planner_threshold;
   j["mean_reduction"] = s.mean_reduction();
   j["min_reduction"] = s.min_reduction();
+  for (const char* m : {"vio", "passive", "active", "omni"}) {
+    const ModeStats f = s.stats(m), o = s.stats(m, true);
+    if (std::isfinite(f.mean))
+      j["modes"][m] = {{"final_mean", f.mean}, {"final_worst", f.worst}, {"final_spread", f.spread},
+                       {"over_flight_mean", o.mean}, {"over_flight_worst", o.worst}, {"over_flight_spread", o.spread}};
+  }
   j["runs"] = nlohmann::json::array();
   for (const auto& r : s.runs) {
     nlohmann::json rj{{"seed", r.seed},
                       {"rpe_paper_final_vio", r.rpe_vio},
                       {"rpe_paper_final_active", r.rpe_active},
+                      {"rpe_paper_mean_vio", r.mean_rpe_vio},
+                      {"rpe_paper_mean_active", r.mean_rpe_active},
                       {"reduction", r.reduction()},
                       {"rmse_m_vio", r.rmse_vio},
                       {"rmse_m_active", r.rmse_active},
                       {"drones_improved", r.drones_improved()},
                       {"collisions_active", r.collisions_active},
                       {"tasks_sent", r.tasks_sent},
-                      {"tasks_completed", r.tasks_completed}};
-    if (std::isfinite(r.rpe_passive)) rj["rpe_paper_final_passive"] = r.rpe_passive;
+                      {"tasks_completed", r.tasks_completed},
+                      {"tasks_rejected_safety", r.tasks_rejected_safety},
+                      {"tasks_rejected_visibility", r.tasks_rejected_visibility},
+                      {"tasks_aborted", r.tasks_aborted},
+                      {"detections_used_active", r.detections_active},
+                      {"association_error_rate_active", r.association_error_active}};
+    if (std::isfinite(r.rpe_passive)) {
+      rj["rpe_paper_final_passive"] = r.rpe_passive;
+      rj["rpe_paper_mean_passive"] = r.mean_rpe_passive;
+    }
+    if (std::isfinite(r.rpe_omni)) {
+      rj["rpe_paper_final_omni"] = r.rpe_omni;
+      rj["rpe_paper_mean_omni"] = r.mean_rpe_omni;
+    }
     j["runs"].push_back(rj);
   }
   return j;
@@ -351,13 +427,25 @@ nlohmann::json to_json(const SeedStudy& s) {
 
 std::string seeds_markdown(const SeedStudy& s) {
   std::ostringstream o;
-  o << "# Seeds: final paper-RPE [m], scenario `" << s.scenario << "`\n\n"
-    << "| seed | vio | passive | active | active vs vio | drones with lower RMSE | tasks done/sent | collisions |\n"
-    << "|---|---|---|---|---|---|---|---|\n";
+  o << "# Seeds: final paper-RPE [m], scenario `" << s.scenario << "`, fidelity " << s.fidelity << "\n\n"
+    << "| seed | vio | passive | active | omni | active vs vio | active / omni (flight mean) | drones with lower "
+       "RMSE | tasks done/safety/visibility/aborted of sent | wrong assoc. | collisions |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : s.runs)
     o << "| " << r.seed << " | " << fmt(r.rpe_vio) << " | " << fmt(r.rpe_passive) << " | " << fmt(r.rpe_active)
-      << " | −" << fmt(100.0 * r.reduction(), 0) << "% | " << r.drones_improved() << "/" << r.rmse_active.size()
-      << " | " << r.tasks_completed << "/" << r.tasks_sent << " | " << r.collisions_active << " |\n";
+      << " | " << fmt(r.rpe_omni) << " | −" << fmt(100.0 * r.reduction(), 0) << "% | "
+      << fmt(r.mean_rpe_active / r.mean_rpe_omni, 2) << " | " << r.drones_improved() << "/" << r.rmse_active.size()
+      << " | " << r.tasks_completed << "/" << r.tasks_rejected_safety << "/" << r.tasks_rejected_visibility << "/"
+      << r.tasks_aborted << " of " << r.tasks_sent << " | " << fmt(100.0 * r.association_error_active, 2) << "% | "
+      << r.collisions_active << " |\n";
+  o << "\n| mode | final mean | final worst | final spread | flight-mean mean | flight-mean worst | flight-mean spread |\n"
+    << "|---|---|---|---|---|---|---|\n";
+  for (const char* m : {"vio", "passive", "active", "omni"}) {
+    const ModeStats f = s.stats(m), v = s.stats(m, true);
+    if (!std::isfinite(f.mean)) continue;
+    o << "| " << m << " | " << fmt(f.mean) << " | " << fmt(f.worst) << " | " << fmt(f.spread) << " | " << fmt(v.mean)
+      << " | " << fmt(v.worst) << " | " << fmt(v.spread) << " |\n";
+  }
   o << "\nMean over " << s.runs.size() << " seeds: active " << fmt(100.0 * s.mean_reduction(), 1)
     << "% lower than vio (1 − mean active / mean vio); worst seed " << fmt(100.0 * s.min_reduction(), 1) << "%.\n";
   return o.str();
@@ -368,20 +456,56 @@ std::vector<std::string> write_seeds(const std::string& dir, const SeedStudy& s)
   write_text(d / "seeds.json", to_json(s).dump(2) + "\n");
   write_text(d / "seeds.md", seeds_markdown(s));
   std::ostringstream dat;
-  dat << std::setprecision(9) << "# seed vio passive active\n";
+  dat << std::setprecision(9) << "# seed vio passive active omni\n";
+  auto or_missing = [](double v) { return std::isfinite(v) ? v : -1.0; };
   for (const auto& r : s.runs)
-    dat << r.seed << ' ' << r.rpe_vio << ' ' << (std::isfinite(r.rpe_passive) ? r.rpe_passive : -1.0) << ' '
-        << r.rpe_active << '\n';
+    dat << r.seed << ' ' << r.rpe_vio << ' ' << or_missing(r.rpe_passive) << ' ' << r.rpe_active << ' '
+        << or_missing(r.rpe_omni) << '\n';
   write_text(d / "seeds.dat", dat.str());
   write_text(d / "seeds.gp",
              "set terminal pngcairo size 900,500 enhanced font 'Sans,11'\nset output 'seeds.png'\n"
              "set title 'Final RPE (paper) per seed, " + s.scenario + "'\nset xlabel 'seed'\nset ylabel 'RPE [m]'\n"
              "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
              "set key top left\nset yrange [0:*]\nset datafile missing '-1'\n"
-             "plot 'seeds.dat' using 2:xtic(1) title 'vio', '' using 3 title 'passive', '' using 4 title 'active'\n");
+             "plot 'seeds.dat' using 2:xtic(1) title 'vio', '' using 3 title 'passive', '' using 4 title 'active', "
+             "'' using 5 title 'omni'\n");
+  // RPE over time: the mean over seeds at each common sample (runs end within a sample of each other).
+  std::size_t len = std::numeric_limits<std::size_t>::max();
+  for (const auto& r : s.runs) {
+    len = std::min({len, r.t_s.size(), r.series_vio.size(), r.series_active.size()});
+    if (!r.series_passive.empty()) len = std::min(len, r.series_passive.size());
+    if (!r.series_omni.empty()) len = std::min(len, r.series_omni.size());
+  }
+  if (s.runs.empty()) len = 0;
+  std::ostringstream ts;
+  ts << std::setprecision(9) << "# t_s vio passive active omni (mean paper-RPE over " << s.runs.size()
+     << " seeds [m]; -1 = not flown)\n";
+  for (std::size_t k = 0; k < len; ++k) {
+    double v = 0, p = 0, a = 0, o = 0;
+    bool hp = true, ho = true;
+    for (const auto& r : s.runs) {
+      v += r.series_vio[k];
+      a += r.series_active[k];
+      if (r.series_passive.empty()) hp = false; else p += r.series_passive[k];
+      if (r.series_omni.empty()) ho = false; else o += r.series_omni[k];
+    }
+    const double n = static_cast<double>(s.runs.size());
+    ts << s.runs[0].t_s[k] << ' ' << v / n << ' ' << (hp ? p / n : -1.0) << ' ' << a / n << ' ' << (ho ? o / n : -1.0)
+       << '\n';
+  }
+  write_text(d / "rpe_over_time.dat", ts.str());
+  write_text(d / "rpe_over_time.gp",
+             "set terminal pngcairo size 900,500 enhanced font 'Sans,11'\nset output 'rpe_over_time.png'\n"
+             "set title 'RPE (paper) over the flight, mean over " + std::to_string(s.runs.size()) + " seeds, " +
+                 s.scenario + " (" + s.fidelity + ")'\nset xlabel 't [s]'\nset ylabel 'RPE [m]'\n"
+             "set key top left\nset yrange [0:*]\nset datafile missing '-1'\nset grid\n"
+             "plot 'rpe_over_time.dat' using 1:2 with lines lw 2 title 'vio', '' using 1:3 with lines lw 2 title "
+             "'passive', '' using 1:4 with lines lw 2 title 'active', '' using 1:5 with lines lw 2 title 'omni'\n");
   std::vector<std::string> warnings;
-  const std::string err = run_gnuplot(d, "seeds.gp");
-  if (!err.empty()) warnings.push_back(err);
+  for (const char* gp : {"seeds.gp", "rpe_over_time.gp"}) {
+    const std::string err = run_gnuplot(d, gp);
+    if (!err.empty()) warnings.push_back(err);
+  }
   return warnings;
 }
 
@@ -402,6 +526,7 @@ ThresholdStudy run_threshold(const sim::Scenario& base, const std::vector<double
     SeedRun b;
     b.rpe_vio = vio.summary.rpe_paper_final;
     b.rmse_vio = vio.summary.rmse_m;
+    b.mean_rpe_vio = vio.summary.rpe_paper_mean;
     b.rpe_passive = std::numeric_limits<double>::quiet_NaN();
     baselines.push_back(b);
   }
@@ -409,6 +534,7 @@ ThresholdStudy run_threshold(const sim::Scenario& base, const std::vector<double
   for (double th : thresholds) {
     SeedStudy st;
     st.scenario = base.name();
+    st.fidelity = base.header.fidelity;
     st.planner_threshold = th;
     for (std::size_t k = 0; k < seeds.size(); ++k) {
       st.runs.push_back(fly_seed(base, seeds[k], th, false, distance, &baselines[k]));

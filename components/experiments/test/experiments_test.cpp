@@ -89,6 +89,10 @@ TEST(Seeds, ReductionAndFiles) {
   for (const auto& r : s.runs) {
     EXPECT_GT(r.rpe_vio, 0.0);
     EXPECT_TRUE(std::isfinite(r.rpe_passive));
+    EXPECT_TRUE(std::isfinite(r.rpe_omni));
+    EXPECT_GT(r.mean_rpe_omni, 0.0);
+    EXPECT_GT(r.detections_active, 0);
+    EXPECT_EQ(r.series_omni.size(), r.t_s.size());
     EXPECT_EQ(r.rmse_active.size(), 4u);
     EXPECT_NEAR(r.reduction(), 1.0 - r.rpe_active / r.rpe_vio, 1e-12);
   }
@@ -99,6 +103,14 @@ TEST(Seeds, ReductionAndFiles) {
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["runs"].size(), 2u);
   EXPECT_NEAR(j["mean_reduction"].get<double>(), s.mean_reduction(), 1e-12);
+  const ModeStats omni = s.stats("omni");
+  EXPECT_NEAR(omni.mean, 0.5 * (s.runs[0].rpe_omni + s.runs[1].rpe_omni), 1e-12);
+  EXPECT_NEAR(omni.worst, std::max(s.runs[0].rpe_omni, s.runs[1].rpe_omni), 1e-12);
+  EXPECT_NEAR(omni.spread, 0.5 * std::abs(s.runs[0].rpe_omni - s.runs[1].rpe_omni), 1e-12);
+  EXPECT_NEAR(j["modes"]["omni"]["final_mean"].get<double>(), omni.mean, 1e-12);
+  EXPECT_TRUE(j["runs"][0].contains("association_error_rate_active"));
+  EXPECT_TRUE(fs::exists(d / "rpe_over_time.dat"));
+  if (sim::gnuplot_available()) EXPECT_GT(fs::file_size(d / "rpe_over_time.png"), 1000u);
   fs::remove_all(d);
 }
 

@@ -11,9 +11,12 @@
 
 using namespace swarmsight;
 
-TEST(Line4Targets, ActiveMethodOnSixSeeds) {
-  const sim::Scenario s =
-      sim::load_scenario_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml");
+// The issue 6 targets were set and met for the ideal sensor model; this test
+// keeps guarding that model. The realistic default (issue 14) is measured
+// against the issue 14 targets in docs/experiments.md, met or not.
+TEST(Line4Targets, ActiveMethodOnSixSeedsWithTheIdealModel) {
+  sim::Scenario s = sim::load_scenario_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml");
+  s.header.fidelity = "ideal";
   ASSERT_EQ(s.flight.distance, 100.0);
   const experiments::SeedStudy st =
       experiments::run_seeds(s, {1, 2, 3, 4, 5, 6}, 0.0, true, 0.0, [](const std::string&) {});

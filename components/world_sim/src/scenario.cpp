@@ -7,7 +7,7 @@
 namespace swarmsight::sim {
 namespace {
 
-const char* const kSections[] = {"formation", "flight", "forest", "vio", "detection", "components"};
+const char* const kSections[] = {"formation", "flight", "forest", "vio", "detection", "realism", "components"};
 
 template <class P>
 P load_section(const YAML::Node& root, const char* section, const std::string& source) {
@@ -34,6 +34,7 @@ Scenario load_scenario(const YAML::Node& root, const std::string& source) {
   s.forest = load_section<ForestParams>(root, "forest", source);
   s.vio = load_section<VioParams>(root, "vio", source);
   s.detection = load_section<DetectionParams>(root, "detection", source);
+  s.realism = load_section<RealismParams>(root, "realism", source);
   if (root["components"]) s.components = YAML::Clone(root["components"]);
 
   // Cross-section rules.
@@ -103,6 +104,7 @@ std::string scenario_parameter_tables() {
   out += "### `forest`\n\n" + params::markdown_table<ForestParams>() + "\n";
   out += "### `vio`\n\n" + params::markdown_table<VioParams>() + "\n";
   out += "### `detection`\n\n" + params::markdown_table<DetectionParams>() + "\n";
+  out += "### `realism`\n\n" + params::markdown_table<RealismParams>() + "\n";
   return out;
 }
 

@@ -23,7 +23,8 @@ SimWorld::SimWorld(const Scenario& scenario)
       forest_(make_forest(scenario, &forest_stats_)),
       controller_(scenario.flight, formation_offsets(scenario.formation, scenario.drones()), forest_.get()),
       limits_(VehicleLimits::from(scenario.flight)),
-      tick_(1.0 / scenario.vio.rate_hz) {
+      tick_(1.0 / scenario.vio.rate_hz),
+      turn_drift_(scenario.header.ideal() ? 0.0 : scenario.realism.vio_turn_drift) {
   const std::size_t n = static_cast<std::size_t>(scenario.drones());
   drones_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -69,8 +70,10 @@ void SimWorld::step(double dt) {
       const Eigen::Vector3d p_hat = estimated_position(i);
       const Eigen::Vector3d v_cmd = controller_.velocity_command(i, ref_, p_hat, d.truth.p_WB);
       const double s_before = d.truth.path_length;
+      const double yaw_before = d.truth.yaw;
       step_vehicle(d.truth, v_cmd, d.yaw_setpoint, limits_, tick_);
       d.drift.advance(d.truth.path_length - s_before, tick_);
+      if (turn_drift_ > 0.0) d.drift.add_turn_drift(turn_drift_ * std::abs(angle_diff(d.truth.yaw, yaw_before)));
       make_vio_sample(i);
       samples_.push_back(d.vio);
     }

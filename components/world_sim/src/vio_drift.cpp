@@ -7,6 +7,9 @@ namespace swarmsight::sim {
 VioDrift::VioDrift(const VioParams& params, std::uint64_t seed) : params_(params), rng_(seed) {
   for (int a = 0; a < 3; ++a) r_[a] = params_.drift_rate_sigma[a] * rng_.normal();
   yaw_rate_ = params_.yaw_drift_rate_sigma * rng_.normal();
+  Rng turn(derive_seed(seed, 0x7475726EULL));  // "turn": independent of rng_
+  const double a = 2.0 * 3.14159265358979323846 * turn.uniform();
+  turn_dir_ = Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
 }
 
 void VioDrift::advance(double ds, double dt) {

@@ -77,7 +77,7 @@ TEST(Scenario, ValueBreakingItsRuleNamesKeyValueAndRule) {
 TEST(Scenario, UnknownModeIsRejected) {
   const auto msg = error_of("{modes: [vio, magic]}");
   EXPECT_THAT(msg, HasSubstr("'modes'"));
-  EXPECT_THAT(msg, HasSubstr("one of {vio, passive, active}"));
+  EXPECT_THAT(msg, HasSubstr("one of {vio, passive, active, omni}"));
 }
 
 TEST(Scenario, SectionThatIsNotAMapIsRejected) {

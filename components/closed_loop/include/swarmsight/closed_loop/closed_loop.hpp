@@ -6,8 +6,16 @@
 //            happen at the flight heading
 //   active   the filter + planning::YawPlanner + one execution::ObservationExecutor
 //            per drone turning the camera (yaw set-points into the SimWorld)
+//   omni     the filter fed with every pair within range and line of sight
+//            whatever the yaw, same noise: an omnidirectional camera, the
+//            upper bound of any yaw policy (issue 14)
+// The scenario's `fidelity` picks the sensor model: ideal (true ids, white
+// sigma noise, no latency) or realistic (sim::RealisticDetector, latency,
+// anonymous detections associated by estimation::LeaderFusion as on the
+// leader; the wrong-association rate is scored against the truth).
 // and the report of issue 6 (sim::write_report). See docs/simulation.md,
 // "In-process closed loop: swarmsight simulate".
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -17,10 +25,19 @@
 
 namespace swarmsight::closed_loop {
 
-enum class Mode { kVio, kPassive, kActive };
+enum class Mode { kVio, kPassive, kActive, kOmni };
 const char* to_string(Mode m);
-/// "vio" | "passive" | "active"; throws std::invalid_argument otherwise.
+/// "vio" | "passive" | "active" | "omni"; throws std::invalid_argument otherwise.
 Mode mode_from_string(const std::string& s);
+
+/// Applied anonymous detections scored against the simulator's truth.
+struct AssociationScore {
+  std::int64_t applied = 0;  ///< anonymous detections whose update was applied
+  std::int64_t wrong = 0;    ///< ... associated with a drone that was not the one seen (incl. false positives)
+  std::int64_t false_positive_applied = 0;  ///< ... that were a trunk
+  std::int64_t unassociated = 0;            ///< detections the association left unassigned
+  double rate() const { return applied > 0 ? static_cast<double>(wrong) / static_cast<double>(applied) : 0.0; }
+};
 
 struct RunOptions {
   double step_dt = 0.02;        ///< [s] harness step
@@ -47,7 +64,7 @@ struct SimulateResult {
 SimulateResult simulate(const sim::Scenario& scenario, const std::vector<Mode>& modes, const std::string& out_dir,
                         const RunOptions& options = {});
 
-/// `swarmsight simulate FILE [--mode active|passive|vio|all] [--seed N] [--distance M] [--out DIR]`.
+/// `swarmsight simulate FILE [--mode active|passive|vio|omni|all] [--fidelity realistic|ideal] [--seed N] [--distance M] [--out DIR]`.
 int simulate_main(int argc, char** argv);
 
 }  // namespace swarmsight::closed_loop

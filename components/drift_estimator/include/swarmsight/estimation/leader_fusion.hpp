@@ -98,9 +98,21 @@ struct FusionDrop {
   std::string detail;  ///< for the log
 };
 
+/// Where one anonymous detection went (for scoring associations against a
+/// simulator's truth; the component ignores it).
+struct FusionAssociation {
+  DroneId observer = 0;
+  std::uint64_t seq = 0;     ///< the frame's seq
+  std::size_t index = 0;     ///< the detection's index in the frame
+  DroneId target = 0;        ///< the drone it was associated with
+  bool applied = false;      ///< the filter update was applied (not gated/invalid)
+};
+
 /// What one call did. Calls append (one report may collect several calls).
 struct FusionReport {
   std::size_t updates_applied = 0;
+  /// Every associated anonymous detection, in fusion order.
+  std::vector<FusionAssociation> associations;
   /// Drones added to the filter, with the filter's size right after.
   std::vector<std::pair<DroneId, std::size_t>> joined;
   std::vector<FusionDrop> drops;
@@ -148,8 +160,10 @@ class LeaderFusion {
   bool ready(const FusionFrame& f, const DriftFilter& filter) const;
   void process(const FusionFrame& f, DriftFilter& filter, FusionReport& r);
   void associate_and_apply(const FusionFrame& f, const std::vector<AnonymousDetection>& dets,
-                           const std::string& frame, DriftFilter& filter, FusionReport& r);
-  void apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter, FusionReport& r);
+                           const std::vector<std::size_t>& index, const std::string& frame, DriftFilter& filter,
+                           FusionReport& r);
+  /// True if applied.
+  bool apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter, FusionReport& r);
 
   LeaderFusionParams params_;
   SwarmPoseHistory poses_;

@@ -16,6 +16,7 @@
 // a folder. docs/experiments.md says how each figure is reproduced.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -69,29 +70,49 @@ std::vector<std::string> write_robustness(const std::string& dir, const Robustne
 struct SeedRun {
   std::int64_t seed = 0;
   double rpe_vio = 0.0, rpe_passive = 0.0, rpe_active = 0.0;  ///< final paper-RPE [m]
+  double rpe_omni = std::numeric_limits<double>::quiet_NaN();  ///< final paper-RPE of omni [m] (NaN: not flown)
+  /// Mean paper-RPE over the flight [m] (NaN: not flown).
+  double mean_rpe_vio = 0.0, mean_rpe_passive = std::numeric_limits<double>::quiet_NaN(), mean_rpe_active = 0.0,
+         mean_rpe_omni = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> rmse_vio, rmse_active;                   ///< per drone [m]
   int collisions_active = 0;
   std::int64_t tasks_sent = 0, tasks_completed = 0;
+  std::int64_t tasks_rejected_safety = 0, tasks_rejected_visibility = 0, tasks_aborted = 0;
+  std::int64_t detections_active = 0;
+  /// Wrong associations / applied anonymous detections of the active flight (0 with fidelity ideal).
+  double association_error_active = 0.0;
+  /// paper-RPE over time [m] per mode, sampled at the scenario's metrics rate (for the time plot).
+  std::vector<double> t_s, series_vio, series_passive, series_active, series_omni;
   /// 1 - active / vio (0.8 = 80% lower than vio).
   double reduction() const { return rpe_vio > 0.0 ? 1.0 - rpe_active / rpe_vio : 0.0; }
   /// Drones whose active RMSE is below their vio RMSE.
   int drones_improved() const;
 };
 
+/// Mean, worst (largest) and spread (population std) of one mode's final RPE over the seeds.
+struct ModeStats {
+  double mean = 0.0, worst = 0.0, spread = 0.0;
+};
+
 struct SeedStudy {
   std::string scenario;
+  std::string fidelity;            ///< as flown
   double planner_threshold = 0.0;  ///< [m²] as flown (0 = planner default)
   std::vector<SeedRun> runs;
   double mean_reduction() const;   ///< 1 - mean(active) / mean(vio)
   double min_reduction() const;    ///< worst seed
   double mean_rpe_active() const;
+  /// "vio" | "passive" | "active" | "omni"; `over_flight`: the mean-over-flight RPE instead of the final one.
+  ModeStats stats(const std::string& mode, bool over_flight = false) const;
 };
 
-/// Flies vio, passive and active (passive skipped when with_passive = false) per seed.
+/// Flies vio, passive, omni and active per seed (passive and omni skipped when with_passive = false).
 SeedStudy run_seeds(const sim::Scenario& base, const std::vector<std::int64_t>& seeds, double planner_threshold,
                     bool with_passive, double distance, const ProgressFn& progress = {});
 nlohmann::json to_json(const SeedStudy& s);
 std::string seeds_markdown(const SeedStudy& s);
+/// seeds.{json,md,dat}, seeds.png (final RPE per seed and mode) and rpe_over_time.png (mean over seeds of
+/// the RPE over time, one line per mode).
 std::vector<std::string> write_seeds(const std::string& dir, const SeedStudy& s);
 
 struct ThresholdStudy {

@@ -6,7 +6,7 @@
 //   seed: 1
 //   modes: [vio, passive, active]
 //   formation: {shape: line, spacing: 2.0}
-//   flight: {...}   forest: {...}   vio: {...}   detection: {...}
+//   flight: {...}   forest: {...}   vio: {...}   detection: {...}   realism: {...}
 //   components: {...}          # passed through untouched (each component validates its own)
 //
 // Every section is loaded with params::load, so an unknown or mistyped key is
@@ -28,6 +28,7 @@ struct Scenario {
   ForestParams forest;
   VioParams vio;
   DetectionParams detection;
+  RealismParams realism;  ///< used unless header.fidelity == "ideal"
   /// Configuration of the other components (drift_estimator, yaw_planner, ...),
   /// not interpreted here; null if absent.
   YAML::Node components;

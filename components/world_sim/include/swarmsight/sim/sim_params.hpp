@@ -176,6 +176,66 @@ struct DetectionParams {
   }
 };
 
+/// Section `realism`: what the realistic fidelity (the default; issue 14)
+/// charges the method for. Ignored with `fidelity: ideal`. Sources and reasons
+/// of every default: docs/simulation.md, "Realistic fidelity".
+struct RealismParams {
+  // Detector noise (camera frame of the line of sight: depth along it, lateral across it).
+  double sigma_depth_at_ref = 0.30;    ///< [m] depth std at reference_range (authors: ~0.3 m at 3 m)
+  double sigma_lateral_at_ref = 0.10;  ///< [m] lateral std at reference_range
+  double reference_range = 3.0;        ///< [m] range of the two sigmas above
+  double sigma_min = 0.03;             ///< [m] floor of both stds at short range
+  double noise_time_constant = 0.5;    ///< [s] AR(1) correlation time of the noise of one observer-target pair
+  double surface_bias_fraction = 0.67;  ///< [1] detection pulled toward the camera by this share of the target's
+                                        ///< radius along the line of sight (mean depth of a sphere's visible side)
+  std::array<double, 3> target_semi_axes{0.15, 0.15, 0.05};  ///< [m] drone ellipsoid, body x, y, z
+  // Misses and false positives.
+  double miss_probability = 0.05;      ///< [1] random miss per detectable target and frame
+  double edge_margin = 0.02;           ///< [rad] a silhouette closer than this to the image edge is missed
+  double false_positive_rate = 0.01;   ///< [1] per visible trunk and frame: a trunk detected as a drone
+  double drone_occlusion_radius = 0.15;  ///< [m] another drone within this of the line of sight hides the target
+  // Latency: image time -> detection at the leader.
+  double delay_mean = 0.08;            ///< [s] mean latency (stamped at the image time)
+  double delay_jitter = 0.03;          ///< [s] std of the latency (truncated at 0)
+  // VIO and map.
+  double vio_turn_drift = 0.01;        ///< [m/rad] extra VIO drift per radian of yaw turned
+  double map_rate_hz = 2.0;            ///< [Hz] each drone inserts what its camera sees into its own known map
+  double map_range = 5.0;              ///< [m] depth range of that camera (camera_sim max_depth)
+  double map_self_free_radius = 0.5;   ///< [m] the unseen box around the drone's own body marked free
+
+  template <class V>
+  void visit(V& v) {
+    v("sigma_depth_at_ref", sigma_depth_at_ref, "m",
+      "detection depth std at reference_range, growing with range^2 (authors: ~0.3 m at 3 m)", params::non_negative());
+    v("sigma_lateral_at_ref", sigma_lateral_at_ref, "m",
+      "detection std across the line of sight at reference_range, growing with range", params::non_negative());
+    v("reference_range", reference_range, "m", "range at which the two stds above hold", params::positive());
+    v("sigma_min", sigma_min, "m", "floor of the detection stds at short range", params::non_negative());
+    v("noise_time_constant", noise_time_constant, "s",
+      "AR(1) correlation time of one observer-target pair's detection noise (0 = white)", params::non_negative());
+    v("surface_bias_fraction", surface_bias_fraction, "1",
+      "bias toward the camera as a share of the target's radius along the viewing direction", params::range(0.0, 1.0));
+    v("target_semi_axes", target_semi_axes, "m", "the drone as an ellipsoid (body x, y, z)", params::positive());
+    v("miss_probability", miss_probability, "1", "random miss per detectable target and frame",
+      params::range(0.0, 1.0));
+    v("edge_margin", edge_margin, "rad", "silhouettes closer than this to the image edge are missed",
+      params::non_negative());
+    v("false_positive_rate", false_positive_rate, "1", "probability per visible trunk and frame of a false detection",
+      params::range(0.0, 1.0));
+    v("drone_occlusion_radius", drone_occlusion_radius, "m",
+      "another drone within this distance of the line of sight hides the target (0 = never)", params::non_negative());
+    v("delay_mean", delay_mean, "s", "mean image-to-leader latency of a detection frame", params::non_negative());
+    v("delay_jitter", delay_jitter, "s", "std of that latency (truncated at 0)", params::non_negative());
+    v("vio_turn_drift", vio_turn_drift, "m/rad", "extra VIO drift per radian of yaw turned", params::non_negative());
+    v("map_rate_hz", map_rate_hz, "Hz", "rate at which each drone inserts its camera's view into its known map",
+      params::positive());
+    v("map_range", map_range, "m", "depth range of the mapping camera (camera_sim max_depth)", params::positive());
+    v("map_self_free_radius", map_self_free_radius, "m",
+      "half size of the box around the drone's body marked free if unknown (local_mapper self_free_radius)",
+      params::non_negative());
+  }
+};
+
 /// The scalar top-level keys of a scenario file.
 struct ScenarioHeader {
   std::string name = "unnamed";
@@ -185,6 +245,12 @@ struct ScenarioHeader {
   double duration_s = 0.0;       ///< [s] 0 = until the reference has covered flight.distance
   double metrics_rate_hz = 10.0; ///< [Hz] rate at which metrics are sampled
   std::vector<std::string> modes{"vio", "passive", "active"};
+  /// realistic: the detector, map and VIO costs of section `realism` (issue 14);
+  /// ideal: the earlier model (true ids, white sigma noise, true-trunk map, no
+  /// delay, no turning cost), kept so earlier numbers can be reproduced.
+  std::string fidelity = "realistic";
+
+  bool ideal() const { return fidelity == "ideal"; }
 
   template <class V>
   void visit(V& v) {
@@ -195,7 +261,10 @@ struct ScenarioHeader {
     v("duration_s", duration_s, "s", "flight duration limit (0 = until flight.distance is covered)",
       params::non_negative());
     v("metrics_rate_hz", metrics_rate_hz, "Hz", "rate at which metrics are sampled", params::positive());
-    v("modes", modes, "", "modes to fly with the same seed", params::one_of({"vio", "passive", "active"}));
+    v("modes", modes, "", "modes to fly with the same seed", params::one_of({"vio", "passive", "active", "omni"}));
+    v("fidelity", fidelity, "",
+      "realistic: section `realism` applies (docs/simulation.md); ideal: true ids, white noise, true map",
+      params::one_of({"realistic", "ideal"}));
   }
   void check(params::Validator& v) const {
     if (modes.empty()) v.fail_rule("modes", "[]", "at least one mode");

@@ -165,6 +165,7 @@ class SimWorld {
   std::vector<Drone> drones_;
   std::vector<VioSample> samples_;
   double tick_ = 0.005;
+  double turn_drift_ = 0.0;  ///< [m/rad] realism.vio_turn_drift, 0 with fidelity ideal
   std::int64_t ticks_ = 0;
   double requested_time_ = 0.0;
   InputCounters counters_;

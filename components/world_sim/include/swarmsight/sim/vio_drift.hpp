@@ -31,6 +31,12 @@ class VioDrift {
   const Eigen::Vector3d& drift() const { return d_; }   ///< [m] p_vio - p_true
   const Eigen::Vector3d& rate() const { return r_; }    ///< [m/m]
   double yaw_drift() const { return yaw_; }             ///< [rad] yaw_vio - yaw_true
+  /// Turning penalty (realistic fidelity): adds `meters` of drift along this
+  /// drone's fixed horizontal turn-error direction (drawn once from its own
+  /// stream, so the other draws are unchanged). A real VIO loses accuracy when
+  /// it turns (features leave the view, rotation-translation coupling).
+  void add_turn_drift(double meters) { d_ += meters * turn_dir_; }
+  const Eigen::Vector3d& turn_direction() const { return turn_dir_; }
   /// Draws white position noise of one sample (not accumulated).
   Eigen::Vector3d sample_noise();
 
@@ -44,6 +50,7 @@ class VioDrift {
   Eigen::Vector3d d_ = Eigen::Vector3d::Zero();
   double yaw_rate_ = 0.0;
   double yaw_ = 0.0;
+  Eigen::Vector3d turn_dir_ = Eigen::Vector3d::UnitX();
 };
 
 }  // namespace swarmsight::sim

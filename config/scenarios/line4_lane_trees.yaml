@@ -1,0 +1,75 @@
+# line4_lane_trees: line4 with trunks in the lane (issue 14).
+# 4 drones abreast (a line across the corridor) 2 m apart at 1 m/s through a
+# ~100 m forest corridor. The spacing sits well inside the 3 m detection range:
+# with 3 m spacing and a 3 m range every error that pushes a pair apart makes
+# the pair unobservable (see line4_wide).
+name: line4_lane_trees
+description: line4 with 15 trunks inside the formation lane (safety rejections, issue 14)
+drones: 4
+seed: 1
+duration_s: 0            # 0 = until the formation has covered flight.distance
+metrics_rate_hz: 10
+modes: [vio, passive, active]
+fidelity: realistic      # ideal = the earlier model (true ids, white noise, true map); see docs/simulation.md
+
+formation:
+  shape: line
+  spacing: 2.0           # m
+
+flight:
+  speed: 1.0             # m/s
+  max_speed: 2.0         # m/s
+  max_accel: 1.5         # m/s^2
+  max_yaw_rate: 1.0471975511965976   # rad/s = pi/3 (paper)
+  altitude: 1.5          # m
+  distance: 100.0        # m
+  start_x: -2.0          # m (the forest starts at x = 0)
+  safety_radius: 0.5     # m
+
+forest:
+  trees: 75              # authors: ~75 trees in 100 x 25 m
+  x_min: 0.0
+  length: 100.0
+  width: 25.0
+  radius_min: 0.15
+  radius_max: 0.30
+  lane_half_width: 4.5   # m: the formation spans |y| <= 3 m; the lane keeps trunks 1.5 m away
+  lane_trees: 15         # trunks inside the lane: the safety check must reject some tasks
+
+vio:
+  rate_hz: 200
+  drift_rate_sigma: [0.01, 0.01, 0.005]       # m/m: ~1% of distance in xy, 0.5% in z
+  drift_rate_correlation_length: 200.0        # m
+  random_walk_distance: [0.01, 0.01, 0.005]   # m/sqrt(m)
+  random_walk_time: [0.0, 0.0, 0.0]           # m/sqrt(s)
+  yaw_drift_rate_sigma: 0.0                   # rad/m (the filter estimates position drift only)
+
+detection:
+  mode: geometric
+  sigma: 0.2             # m per axis
+  range: 3.0             # m
+  min_range: 0.3         # m
+  fov_horizontal: 1.3962634015954636   # rad = 80 deg
+  fov_vertical: 1.0471975511965976     # rad = 60 deg
+  rate_hz: 15
+  occlusion: true
+
+# Realistic fidelity (issue 14); ignored with fidelity: ideal. Sources: docs/simulation.md.
+realism:
+  sigma_depth_at_ref: 0.30     # m, depth std at reference_range (authors: ~0.3 m at 3 m), grows with range^2
+  sigma_lateral_at_ref: 0.10   # m, across the line of sight, grows with range
+  reference_range: 3.0         # m
+  sigma_min: 0.03              # m, floor at short range
+  noise_time_constant: 0.5     # s, AR(1) correlation of one pair's detection noise
+  surface_bias_fraction: 0.67  # of the target radius along the view: the detector sees the near surface
+  target_semi_axes: [0.15, 0.15, 0.05]  # m
+  miss_probability: 0.05       # random miss per detectable target and frame
+  edge_margin: 0.02            # rad: cut silhouettes at the image edge are missed
+  false_positive_rate: 0.01    # per visible trunk and frame
+  drone_occlusion_radius: 0.15 # m
+  delay_mean: 0.08             # s, image -> leader
+  delay_jitter: 0.03           # s
+  vio_turn_drift: 0.01         # m/rad
+  map_rate_hz: 2.0             # Hz, own-camera map insertion
+  map_range: 5.0               # m, depth camera range
+  map_self_free_radius: 0.5    # m
