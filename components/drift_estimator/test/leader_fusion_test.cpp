@@ -192,6 +192,24 @@ TEST_F(LeaderFusionTest, AnonymousDetectionsAreAssociatedOrCountedUnassociated) 
   EXPECT_EQ(count(r, "unknown_drone"), 1u);
 }
 
+TEST_F(LeaderFusionTest, ReportsWhereEachAnonymousDetectionWent) {
+  two_drones();
+  FusionFrame f = frame(1, 7, 0.5, 2, kZ12);  // a named one first: not an association
+  FusionDetection nobody;
+  nobody.p_OT_O = Eigen::Vector3d(30, -30, 5);
+  nobody.N_O = 0.01 * Eigen::Matrix3d::Identity();
+  f.detections.push_back(nobody);                   // index 1: unassociated, not listed
+  f.detections.push_back(frame(1, 7, 0.5, -1, kZ12).detections[0]);  // index 2: drone 2
+  sut.on_detections(f, 5.0, filter, r);
+  ASSERT_EQ(r.associations.size(), 1u);
+  EXPECT_EQ(r.associations[0].observer, 1u);
+  EXPECT_EQ(r.associations[0].seq, 7u);
+  EXPECT_EQ(r.associations[0].index, 2u);
+  EXPECT_EQ(r.associations[0].target, 2u);
+  EXPECT_TRUE(r.associations[0].applied);
+  EXPECT_EQ(r.updates_applied, 2u);
+}
+
 TEST_F(LeaderFusionTest, AnonymousFrameWaitsForEveryDroneOfTheFilter) {
   two_drones();
   ASSERT_TRUE(sut.on_state(state(1, 2.0), &filter, r));  // drone 2 still at 1.0

@@ -18,7 +18,9 @@ struct DepthScanParams {
   double fov_horizontal = 1.3962634015954636;  ///< [rad]
   double fov_vertical = 1.0471975511965976;    ///< [rad]
   double max_depth = 5.0;                      ///< [m] range of a valid depth (camera_sim max_depth)
-  double step = 0.035;                         ///< [rad] angle between neighbouring rays (2 deg)
+  /// [rad] angle between neighbouring rays: 0.06 rad = 0.3 m at 5 m, one
+  /// 0.3 m map voxel at the camera's range (finer only costs octomap time).
+  double step = 0.06;
 };
 
 struct DepthScan {
