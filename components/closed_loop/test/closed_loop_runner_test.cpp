@@ -58,8 +58,9 @@ TEST(ClosedLoopRunner, ActiveBeatsVioAndPassiveIsNoWorseOnShortLine4) {
 }
 
 // Issue 14: `fidelity: ideal` keeps the earlier model. The file was written by
-// `swarmsight simulate config/scenarios/line4.yaml --seed 3` built from
-// 6880c9f (before the fidelity switch existed).
+// `simulate config/scenarios/line4.yaml --seed 3` (closed_loop::simulate_main)
+// built from 6880c9f, before the fidelity switch existed (vio 22.882 m,
+// passive 22.882 m, active 1.957 m final paper-RPE).
 TEST(ClosedLoopRunner, IdealFidelityReproducesTheEarlierRpeCsvByteForByte) {
   sim::Scenario s = sim::load_scenario_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml");
   s.header.seed = 3;
