@@ -433,7 +433,8 @@ std::string seeds_markdown(const SeedStudy& s) {
     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : s.runs)
     o << "| " << r.seed << " | " << fmt(r.rpe_vio) << " | " << fmt(r.rpe_passive) << " | " << fmt(r.rpe_active)
-      << " | " << fmt(r.rpe_omni) << " | −" << fmt(100.0 * r.reduction(), 0) << "% | "
+      << " | " << fmt(r.rpe_omni) << " | " << (r.reduction() >= 0.0 ? "−" : "+") << fmt(100.0 * std::abs(r.reduction()), 0)
+      << "% | "
       << fmt(r.mean_rpe_active / r.mean_rpe_omni, 2) << " | " << r.drones_improved() << "/" << r.rmse_active.size()
       << " | " << r.tasks_completed << "/" << r.tasks_rejected_safety << "/" << r.tasks_rejected_visibility << "/"
       << r.tasks_aborted << " of " << r.tasks_sent << " | " << fmt(100.0 * r.association_error_active, 2) << "% | "
