@@ -37,6 +37,8 @@ int experiment_main(int argc, char** argv) {
   rob->add_option("--scenario", scenario_file, "4-drone scenario YAML")->check(CLI::ExistingFile);
   rob->add_option("--sigma-v", ro.sigma_v, "VIO white position noise values [m]")->delimiter(',');
   rob->add_option("--sigma-d", ro.sigma_d, "detection noise values [m]")->delimiter(',');
+  rob->add_option("--turn-drift", ro.turn_drift, "also sweep realism.vio_turn_drift over these values [m/rad]")
+      ->delimiter(',');
   rob->add_option("--first-seed", first_seed, "first seed");
   rob->add_option("--seeds", seeds, "seeds per cell")->check(CLI::Range(1, 1000));
   rob->add_option("--distance", distance, "override flight distance [m]");

@@ -126,6 +126,8 @@ RobustnessResult run_robustness(const sim::Scenario& base, const RobustnessOptio
     if (!(v >= 0.0) || !std::isfinite(v)) throw std::invalid_argument("robustness: sigma_v must be >= 0");
   for (double v : opt.sigma_d)
     if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument("robustness: sigma_d must be > 0");
+  for (double v : opt.turn_drift)
+    if (!(v >= 0.0) || !std::isfinite(v)) throw std::invalid_argument("robustness: turn_drift must be >= 0");
   RobustnessResult r;
   r.scenario = base.name();
   r.drones = base.drones();
@@ -167,8 +169,27 @@ RobustnessResult run_robustness(const sim::Scenario& base, const RobustnessOptio
       r.cells.push_back(std::move(c));
     }
   }
+  // Turning drift (realism.vio_turn_drift) at the scenario's own noise: vio never turns, so only active is flown.
+  for (double td : opt.turn_drift) {
+    TurnDriftCell c;
+    c.turn_drift = td;
+    for (std::int64_t seed : opt.seeds) {
+      sim::Scenario s = with_seed(base, seed, opt.distance);
+      s.realism.vio_turn_drift = td;
+      const sim::ModeReport m = closed_loop::run_mode(s, closed_loop::Mode::kActive, quiet());
+      c.rpe_active.push_back(m.summary.rpe_paper_final);
+      c.collisions += m.summary.collisions();
+      char line[200];
+      std::snprintf(line, sizeof line, "[robustness] turn drift %.3f m/rad  seed %lld: RPE %.3f m", td,
+                    static_cast<long long>(seed), m.summary.rpe_paper_final);
+      say(progress, line);
+    }
+    r.turn_sweep.push_back(std::move(c));
+  }
   return r;
 }
+
+double TurnDriftCell::mean_active() const { return mean(rpe_active); }
 
 nlohmann::json to_json(const RobustnessResult& r) {
   nlohmann::json j;
@@ -188,6 +209,12 @@ nlohmann::json to_json(const RobustnessResult& r) {
       cj["mean_vio"] = c.mean_vio();
     }
     j["cells"].push_back(cj);
+  }
+  if (!r.turn_sweep.empty()) {
+    j["turn_drift"] = nlohmann::json::array();
+    for (const auto& c : r.turn_sweep)
+      j["turn_drift"].push_back({{"turn_drift_m_per_rad", c.turn_drift}, {"rpe_paper_final_active", c.rpe_active},
+                                 {"mean_active", c.mean_active()}, {"collisions_active", c.collisions}});
   }
   return j;
 }
@@ -211,6 +238,13 @@ std::string robustness_markdown(const RobustnessResult& r) {
     for (std::size_t id = 0; id < r.options.sigma_d.size(); ++id) o << ' ' << fmt(r.cell(iv, id).mean_active()) << " |";
     if (r.options.with_vio_baseline) o << ' ' << fmt(r.cell(iv, 0).mean_vio()) << " |";
     o << '\n';
+  }
+  if (!r.turn_sweep.empty()) {
+    o << "\nTurning drift (realism.vio_turn_drift; scenario's own noise), active final paper-RPE [m]:\n\n"
+      << "| turn drift | active | collisions |\n|---|---|---|\n";
+    for (const auto& c : r.turn_sweep)
+      o << "| " << fmt(100.0 * c.turn_drift, 1) << " cm/rad | " << fmt(c.mean_active()) << " | " << c.collisions
+        << " |\n";
   }
   return o.str();
 }

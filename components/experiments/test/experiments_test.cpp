@@ -68,6 +68,25 @@ TEST(Robustness, GridIsRowMajorDeterministicAndWritten) {
   fs::remove_all(d);
 }
 
+TEST(Robustness, SweepsTheTurningDriftOfTheActiveFlight) {
+  RobustnessOptions o;
+  o.sigma_v = {0.0};
+  o.sigma_d = {0.3};
+  o.seeds = {1};
+  o.with_vio_baseline = false;
+  o.turn_drift = {0.0, 0.2};
+  const RobustnessResult r = run_robustness(short_line4(), o, no_progress);
+  ASSERT_EQ(r.turn_sweep.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.turn_sweep[1].turn_drift, 0.2);
+  ASSERT_EQ(r.turn_sweep[0].rpe_active.size(), 1u);
+  // The active drones turn, so 20 cm/rad changes their drift and the RPE.
+  EXPECT_NE(r.turn_sweep[0].rpe_active[0], r.turn_sweep[1].rpe_active[0]);
+  EXPECT_EQ(to_json(r)["turn_drift"].size(), 2u);
+  EXPECT_NE(robustness_markdown(r).find("| 20.0 cm/rad |"), std::string::npos);
+  o.turn_drift = {-0.1};
+  EXPECT_THROW(run_robustness(short_line4(), o, no_progress), std::invalid_argument);
+}
+
 TEST(Robustness, RejectsBadGrids) {
   RobustnessOptions o;
   o.sigma_d = {};

@@ -36,6 +36,16 @@ struct RobustnessOptions {
   std::vector<std::int64_t> seeds{1, 2, 3};                 ///< every cell is the mean over these
   double distance = 0.0;                                    ///< [m] flight distance override (<= 0: scenario's)
   bool with_vio_baseline = true;                            ///< also fly vio per (sigma_v, seed)
+  /// [m/rad] realism.vio_turn_drift values swept at the scenario's own noise (issue 14); empty: no sweep.
+  std::vector<double> turn_drift;
+};
+
+/// One value of the turning-drift sweep: active final paper-RPE per seed.
+struct TurnDriftCell {
+  double turn_drift = 0.0;          ///< [m/rad]
+  std::vector<double> rpe_active;   ///< [m] per seed
+  double mean_active() const;
+  int collisions = 0;
 };
 
 struct RobustnessCell {
@@ -53,6 +63,7 @@ struct RobustnessResult {
   double distance_m = 0.0;
   RobustnessOptions options;
   std::vector<RobustnessCell> cells;  ///< row-major: sigma_v outer, sigma_d inner
+  std::vector<TurnDriftCell> turn_sweep;  ///< one per options.turn_drift value
   const RobustnessCell& cell(std::size_t iv, std::size_t id) const {
     return cells[iv * options.sigma_d.size() + id];
   }
