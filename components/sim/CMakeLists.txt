@@ -10,6 +10,8 @@ swarmsight_add_library(NAME swarmsight_world_sim
     src/kinematics.cpp
     src/formation_controller.cpp
     src/sim_world.cpp
+    src/realistic_detector.cpp
+    src/depth_scan.cpp
     src/metrics.cpp
     src/report.cpp
     src/flight_runner.cpp
@@ -34,6 +36,8 @@ swarmsight_add_gtest(NAME world_sim_test
     test/task_ledger_test.cpp
     test/obstacle_rays_test.cpp
     test/sim_pacer_test.cpp
+    test/realistic_detector_test.cpp
+    test/depth_scan_test.cpp
   LIBS swarmsight_world_sim opencv_core opencv_imgcodecs
   TIMEOUT 120)
 
