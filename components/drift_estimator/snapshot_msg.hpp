@@ -4,8 +4,14 @@
 //
 // Encoding (FilterSnapshot.idl): drone_ids, drift (3n), covariance_upper as in
 // DriftFilterSnapshot; last_time (n) with NaN for a drone that has no odometry
-// yet (LastOdometry::valid == false); last_position (3n); counters in the
-// order of kSnapshotCounterNames.
+// yet (LastOdometry::valid == false); last_position 9 per drone: the raw VIO
+// position, the low-passed position and the distance anchor of the
+// travelled-distance estimate (LastOdometry; docs/algorithms_drift_filter.md),
+// 3 each — a message with 3 per drone (the format before the distance model)
+// is accepted with smoothed = anchor = raw, which forgets at most
+// distance_step plus the smoothing lag of distance; counters in the order of
+// kSnapshotCounterNames. The IDL comment still says "3 each": the sequence is
+// unbounded, so no type change was needed.
 #include <array>
 #include <cmath>
 #include <limits>
@@ -37,10 +43,11 @@ inline void to_msg(const estimation::DriftFilterSnapshot& s, swarmsight_msgs::ms
   m.covariance_upper(s.covariance_upper);
   std::vector<double> t, p;
   t.reserve(s.last_odometry.size());
-  p.reserve(3 * s.last_odometry.size());
+  p.reserve(9 * s.last_odometry.size());
   for (const auto& o : s.last_odometry) {
     t.push_back(o.valid ? o.t : std::numeric_limits<double>::quiet_NaN());
-    for (int k = 0; k < 3; ++k) p.push_back(o.valid ? o.p_WB_vio[k] : 0.0);
+    for (const Eigen::Vector3d* v : {&o.p_WB_vio, &o.p_smoothed, &o.p_anchor})
+      for (int k = 0; k < 3; ++k) p.push_back(o.valid ? (*v)[k] : 0.0);
   }
   m.last_time(std::move(t));
   m.last_position(std::move(p));
@@ -55,9 +62,11 @@ inline void to_msg(const estimation::DriftFilterSnapshot& s, swarmsight_msgs::ms
 inline std::optional<estimation::DriftFilterSnapshot> from_msg(const swarmsight_msgs::msg::FilterSnapshot& m,
                                                                 std::string& error) {
   const std::size_t n = m.drone_ids().size();
-  if (m.last_time().size() != n || m.last_position().size() != 3 * n) {
+  const std::size_t per_drone = n == 0 ? 9 : m.last_position().size() / n;
+  if (m.last_time().size() != n || (per_drone != 9 && per_drone != 3) || m.last_position().size() != per_drone * n) {
     error = "last_time/last_position have " + std::to_string(m.last_time().size()) + "/" +
-            std::to_string(m.last_position().size()) + " numbers for " + std::to_string(n) + " drones";
+            std::to_string(m.last_position().size()) + " numbers for " + std::to_string(n) +
+            " drones (expected n and 9n, or 3n before the distance model)";
     return std::nullopt;
   }
   if (m.counters().size() != kSnapshotCounterNames.size()) {
@@ -75,7 +84,10 @@ inline std::optional<estimation::DriftFilterSnapshot> from_msg(const swarmsight_
     o.valid = !std::isnan(m.last_time()[i]);
     if (!o.valid) continue;
     o.t = m.last_time()[i];
-    o.p_WB_vio = Eigen::Vector3d(m.last_position()[3 * i], m.last_position()[3 * i + 1], m.last_position()[3 * i + 2]);
+    const double* q = m.last_position().data() + per_drone * i;
+    o.p_WB_vio = Eigen::Vector3d(q[0], q[1], q[2]);
+    o.p_smoothed = per_drone == 9 ? Eigen::Vector3d(q[3], q[4], q[5]) : o.p_WB_vio;
+    o.p_anchor = per_drone == 9 ? Eigen::Vector3d(q[6], q[7], q[8]) : o.p_WB_vio;
   }
   auto fields = counter_fields(s.counters);
   for (std::size_t k = 0; k < fields.size(); ++k) *fields[k] = m.counters()[k];

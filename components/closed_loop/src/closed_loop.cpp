@@ -71,7 +71,13 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   const auto& det = s.detection;
   const auto nz = static_cast<std::size_t>(n);
 
-  estimation::DriftFilter filter;  // default params: q_distance 0.004/0.004/0.001 m²/m
+  // Default filter params (q_distance 0.004/0.004/0.001 m²/m, distance on the
+  // low-passed VIO path), told the simulated VIO's white position noise as it
+  // is told the detection noise; the simulated attitude has no white noise.
+  estimation::DriftFilterParams fp;
+  fp.vio_position_noise = s.vio.position_noise;
+  fp.vio_attitude_noise = 0.0;
+  estimation::DriftFilter filter(fp);
   filter.reserve(nz);
   for (int i = 0; i < n; ++i) filter.add_drone(static_cast<estimation::DroneId>(i));
 

@@ -135,7 +135,7 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   }
   LastOdometry& last = last_[it->second];
   if (!last.valid) {
-    last = LastOdometry{true, t, p_WB_vio};
+    last = LastOdometry{true, t, p_WB_vio, p_WB_vio, p_WB_vio};
     ++counters_.propagations_first;
     return PropagateOutcome::kFirstOdometry;
   }
@@ -143,13 +143,43 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
     ++counters_.propagations_non_increasing_time;
     return PropagateOutcome::kNonIncreasingTime;
   }
-  // Q_i = diag(q_distance)·|Δp| + diag(q_time)·Δt: a random walk per metre
-  // and per second, so the drift model does not depend on the odometry rate
-  // (the authors' per-step σ·|Δp| did).
-  const double dp = (p_WB_vio - last.p_WB_vio).norm();
+  // Q_i = diag(q_distance)·Δs + diag(q_time)·Δt: a random walk per metre and
+  // per second. Δs must be the distance actually travelled: Σ|Δp| over raw
+  // samples also sums the VIO's per-sample noise, ~2.5σ per sample whatever
+  // the motion (at 200 Hz with σ = 2 cm, 100 m counts as ~900 m), so Q would
+  // depend on the VIO rate and noise again. Two steps remove it
+  // (docs/algorithms_drift_filter.md, "Propagation"):
   const double dt = t - last.t;
+  // 1. Low-pass s of the VIO position, ṡ = (p − s)/τ, discretised exactly for
+  //    a position linear between samples (first-order hold), so the smoothed
+  //    path of a straight flight does not depend on the sample rate; white
+  //    noise is averaged over ~τ·rate samples.
+  const double tau = params_.distance_smoothing_s;
+  if (tau > 0.0) {
+    // Exact solution over [t_prev, t] for p linear from p_prev to p:
+    //   s ← φ s + (g − φ) p_prev + (1 − g) p,  φ = e^{−x}, g = (1 − e^{−x})/x, x = Δt/τ.
+    // φ ≤ g ≤ 1, so this is a convex combination (no cancellation at tiny Δt).
+    const double x = dt / tau;
+    const double phi = std::exp(-x);
+    const double g = -std::expm1(-x) / x;
+    last.p_smoothed = phi * last.p_smoothed + (g - phi) * last.p_WB_vio + (1.0 - g) * p_WB_vio;
+  } else {
+    last.p_smoothed = p_WB_vio;
+  }
+  // 2. Count the smoothed path in chords of at least distance_step from an
+  //    anchor: the residual noise of s (a few cm even at σ = 0.2 m) never
+  //    leaves a ball of that radius at hover, so hover adds q_time only,
+  //    while along a flight the chords telescope to the path length (a turn
+  //    cuts a corner of at most distance_step). With τ = 0 and step 0 this is
+  //    exactly the old per-sample |Δp|.
+  const double chord = (last.p_smoothed - last.p_anchor).norm();
+  double ds = 0.0;
+  if (chord >= params_.distance_step) {
+    ds = chord;
+    last.p_anchor = last.p_smoothed;
+  }
   const Index b = static_cast<Index>(3 * it->second);
-  for (Index k = 0; k < 3; ++k) P_(b + k, b + k) += params_.q_distance[k] * dp + params_.q_time[k] * dt;
+  for (Index k = 0; k < 3; ++k) P_(b + k, b + k) += params_.q_distance[k] * ds + params_.q_time[k] * dt;
   last.t = t;
   last.p_WB_vio = p_WB_vio;
   ++counters_.propagations_applied;
@@ -170,11 +200,27 @@ std::optional<DriftFilter::Innovation> DriftFilter::innovation(const RelativeMea
   Innovation inn;
   const Eigen::Vector3d y = (m.p_WT_vio - m.p_WO_vio) - R * m.p_OT_O;
   inn.r = y - (x_.segment<3>(b) - x_.segment<3>(a));
-  const Eigen::Matrix3d N = R * m.N_O * R.transpose();
+  const Eigen::Matrix3d N = measurement_noise_W(m, R);
   inn.S = block_at(ia->second, ia->second) + block_at(ib->second, ib->second) -
           block_at(ia->second, ib->second) - block_at(ib->second, ia->second) + N;
   inn.S = 0.5 * (inn.S + inn.S.transpose()).eval();
   return inn;
+}
+
+Eigen::Matrix3d DriftFilter::measurement_noise_W(const RelativeMeasurement& m, const Eigen::Matrix3d& R) const {
+  // y = (p_vio_j − p_vio_i) − R z_B: besides the detector's N_B, y carries
+  // the white error of both VIO positions at the image time (independent,
+  // so their covariances add) and of the observer's attitude: with
+  // R = R̄ Exp(δθ), R z_B ≈ R̄ z_B + R̄ (δθ × z_B), whose covariance for
+  // isotropic δθ ~ N(0, σ²I) is σ² (|z|² I − z̃ z̃ᵀ), z̃ = R z_B.
+  Eigen::Matrix3d N = R * m.N_O * R.transpose();
+  for (Index k = 0; k < 3; ++k) N(k, k) += 2.0 * params_.vio_position_noise[k] * params_.vio_position_noise[k];
+  const double s2 = params_.vio_attitude_noise * params_.vio_attitude_noise;
+  if (s2 > 0.0) {
+    const Eigen::Vector3d z_W = R * m.p_OT_O;
+    N += s2 * (z_W.squaredNorm() * Eigen::Matrix3d::Identity() - z_W * z_W.transpose());
+  }
+  return N;
 }
 
 UpdateOutcome DriftFilter::check(const RelativeMeasurement& m) const {
@@ -209,7 +255,7 @@ UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
   const Eigen::Matrix3d R = m.q_WO_vio.normalized().toRotationMatrix();
   const Eigen::Vector3d y = (m.p_WT_vio - m.p_WO_vio) - R * m.p_OT_O;
   const Eigen::Vector3d r = y - (x_.segment<3>(b) - x_.segment<3>(a));
-  const Eigen::Matrix3d N = R * m.N_O * R.transpose();
+  const Eigen::Matrix3d N = measurement_noise_W(m, R);
 
   // G = P Hᵀ = P_:,j − P_:,i (3n×3), read from the upper triangle: rows
   // 0..c of column c are stored in the column, rows below it in row c.
@@ -222,7 +268,7 @@ UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
     g.head(ci + 1) -= P_.col(ci).head(ci + 1);
     g.tail(n3 - ci - 1) -= P_.row(ci).segment(ci + 1, n3 - ci - 1).transpose();
   }
-  // S = H P Hᵀ + N = G_j − G_i + N.
+  // S = H P Hᵀ + N_W = G_j − G_i + N_W.
   Eigen::Matrix3d S = G_.middleRows<3>(b) - G_.middleRows<3>(a) + N;
   S = 0.5 * (S + S.transpose()).eval();
   const Eigen::LLT<Eigen::Matrix3d> llt(S);
@@ -379,7 +425,8 @@ Status DriftFilter::import_snapshot(const DriftFilterSnapshot& s) {
       return fail("covariance_upper[" + std::to_string(k) + "] is not finite");
   for (std::size_t k = 0; k < n; ++k) {
     const LastOdometry& o = s.last_odometry[k];
-    if (o.valid && (!std::isfinite(o.t) || !o.p_WB_vio.allFinite()))
+    if (o.valid && (!std::isfinite(o.t) || !o.p_WB_vio.allFinite() || !o.p_smoothed.allFinite() ||
+                    !o.p_anchor.allFinite()))
       return fail("last_odometry of drone " + std::to_string(s.drone_ids[k]) + " is not finite");
   }
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(static_cast<Index>(n3), static_cast<Index>(n3));

@@ -5,10 +5,14 @@
 // The flight (testing::SyntheticFlight): three drones on straight lines at
 // constant, different velocities, with a drift that grows linearly with the
 // distance travelled (a VIO scale/heading error). On straight lines the VIO
-// path is straight too, so the propagated variance q·Σ|Δp| and the
-// interpolated image-time poses do not depend on which states a best-effort
-// link happened to drop: a DriftFilter fed the same data in the test is an
-// exact reference, step by step.
+// path is straight too, so the propagated variance and the interpolated
+// image-time poses do not depend on which states a best-effort link happened
+// to drop: a DriftFilter fed the same data in the test is an exact reference,
+// step by step. (The distance low-pass is exact for a path linear between
+// samples, so it is loss-independent on straight lines; its 0.5 m chords are
+// not — where a chord closes depends on which sample arrived — so this test
+// counts every sample's chord: distance_step 0, in the container and in the
+// reference.)
 //
 // Synchronisation: before each detection frame the test waits until the
 // component's published covariance shows it propagated through the last state
@@ -68,6 +72,13 @@ Diff compare(const DriftEstimate& m, const DriftFilter& ref) {
 
 class DriftEstimatorComponent : public ::testing::Test {
  protected:
+  /// The container's filter parameters (see start_container).
+  DriftFilterParams ref_params() const {
+    DriftFilterParams p = flight_.filter_params();
+    p.distance_step = 0.0;
+    return p;
+  }
+
   void SetUp() override {
     testing::unique_domain();
     dir_ = testing::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -82,7 +93,7 @@ class DriftEstimatorComponent : public ::testing::Test {
     std::ofstream(path) << "container: {leader: \"" << leader << "\", status_period_s: 0.2}\n"
                         << "components:\n  - component: drift_estimator\n"
                         << "    params: {q_distance: [0.004, 0.004, 0.001], q_time: [1.0e-5, 1.0e-5, 1.0e-6], "
-                        << "drift_rate_hz: 50, snapshot_rate_hz: 5" << extra_params << "}\n";
+                        << "distance_step: 0, drift_rate_hz: 50, snapshot_rate_hz: 5" << extra_params << "}\n";
     group_.spawn("estimator",
                  {testing::swarmsight_binary(), "container", "--drone-id", std::to_string(kLeaderId), "--config", path},
                  {}, log_path());
@@ -201,7 +212,7 @@ TEST_F(DriftEstimatorComponent, NamedDetectionsConvergeAndEqualAReferenceFilterF
   ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
       << log();
 
-  DriftFilter ref(flight_.filter_params());
+  DriftFilter ref(ref_params());
   const int steps = 400;  // 20 s of flight, 40 frames of 2 detections
   fly(drift, ref, steps, /*anonymous=*/false);
   if (HasFatalFailure()) return;
@@ -238,7 +249,7 @@ TEST_F(DriftEstimatorComponent, AnonymousDetectionsAreAssociatedToTheRightDrones
       << log();
   // The reference is told the true identities: the component, seeing only
   // anonymous detections, must reach the same numbers.
-  DriftFilter ref(flight_.filter_params());
+  DriftFilter ref(ref_params());
   const int steps = 300;
   fly(drift, ref, steps, /*anonymous=*/true);
   if (HasFatalFailure()) return;
@@ -286,7 +297,7 @@ TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {
 
 TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromItsLastOdometry) {
   // A previous leader's filter: 3 drones, 100 steps with frames.
-  DriftFilter ref(flight_.filter_params());
+  DriftFilter ref(ref_params());
   std::mt19937 rng(11);
   const int steps = 100;
   for (int k = 0; k <= steps; ++k) {

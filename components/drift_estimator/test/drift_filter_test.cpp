@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -179,7 +182,10 @@ TEST(DriftFilter, RejectsObservationOfItself) {
 }
 
 TEST(DriftFilter, RejectsUpdateWhenInnovationCovarianceIsSingular) {
-  DriftFilter sut(default_params());
+  DriftFilterParams p;
+  p.vio_position_noise = {0.0, 0.0, 0.0};  // else the VIO pose noise alone makes S > 0
+  p.vio_attitude_noise = 0.0;
+  DriftFilter sut(p);
   sut.add_drone(0, 0.0);
   sut.add_drone(1, 0.0);
   RelativeMeasurement m = measurement(0, 1, sut);
@@ -194,10 +200,14 @@ TEST(DriftFilter, FirstOdometryAddsNoProcessNoise) {
   EXPECT_EQ(sut.drift_covariance(5)->norm(), 0.0);
 }
 
-TEST(DriftFilter, PropagationAddsDistanceAndTimeVariance) {
+TEST(DriftFilter, PropagationWithRawSamplesAddsDistanceAndTimeVariance) {
+  // distance_smoothing_s = 0 and distance_step = 0: the per-sample |Δp| rule
+  // of issue 3 (what the shared replay oracle implements).
   DriftFilterParams p;
   p.q_distance = {0.004, 0.003, 0.001};
   p.q_time = {1e-3, 2e-3, 3e-3};
+  p.distance_smoothing_s = 0.0;
+  p.distance_step = 0.0;
   DriftFilter sut(p);
   sut.add_drone(5, 0.0);
   sut.propagate(5, 10.0, Eigen::Vector3d(0, 0, 0));
@@ -208,6 +218,243 @@ TEST(DriftFilter, PropagationAddsDistanceAndTimeVariance) {
   const Eigen::Matrix3d expected = Eigen::Vector3d(0.004 * 5 + 1e-3 * 2, 0.003 * 5 + 2e-3 * 2,
                                                    0.001 * 5 + 3e-3 * 2).asDiagonal();
   EXPECT_LT(max_abs_diff(*sut.drift_covariance(5), expected), 1e-15);
+}
+
+// ---- travelled distance: robust to VIO rate and per-sample noise ----------
+
+// A 100 m flight at 1 m/s, 1 m up: 30 m along +x, a left quarter circle of
+// radius 3 m, along +y, a right quarter circle, then +x to 100 m in total.
+Eigen::Vector3d flight_path(double s) {
+  const double r = 3.0, arc = 0.5 * M_PI * r, leg = 30.0;
+  if (s <= leg) return {s, 0.0, 1.0};
+  s -= leg;
+  if (s <= arc) return {leg + r * std::sin(s / r), r - r * std::cos(s / r), 1.0};
+  s -= arc;
+  const Eigen::Vector3d c1(leg + r, r, 1.0);  // end of the first turn
+  if (s <= leg) return c1 + Eigen::Vector3d(0.0, s, 0.0);
+  s -= leg;
+  const Eigen::Vector3d c2 = c1 + Eigen::Vector3d(0.0, leg, 0.0);
+  if (s <= arc) return c2 + Eigen::Vector3d(r - r * std::cos(s / r), r * std::sin(s / r), 0.0);
+  s -= arc;
+  return c2 + Eigen::Vector3d(r + s, r, 0.0);
+}
+
+// Params with q_time = 0 and q_distance = 1 m²/m on x, so P_xx is the
+// distance counted [m].
+DriftFilterParams distance_params() {
+  DriftFilterParams p;
+  p.q_distance = {1.0, 1.0, 1.0};
+  p.q_time = {0.0, 0.0, 0.0};
+  return p;
+}
+
+// Flies `path(v t)` for `duration` s, sampled at `rate_hz` with white noise
+// `sigma` [m] per axis per sample (seeded); returns the distance counted [m].
+template <class Path>
+double counted_distance(const DriftFilterParams& p, Path path, double duration, double rate_hz, double sigma,
+                        std::uint32_t seed) {
+  DriftFilter sut(p);
+  sut.add_drone(0, 0.0);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, sigma > 0.0 ? sigma : 1.0);
+  const int samples = static_cast<int>(std::lround(duration * rate_hz));
+  for (int k = 0; k <= samples; ++k) {
+    const double t = k / rate_hz;
+    Eigen::Vector3d p_vio = path(t);
+    if (sigma > 0.0) p_vio += Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
+    sut.propagate(0, t, p_vio);
+  }
+  return (*sut.drift_covariance(0))(0, 0) / p.q_distance[0];
+}
+
+TEST(DriftFilter, DistanceOverHundredMetresDoesNotDependOnVioRate) {
+  const auto path = [](double t) { return flight_path(1.0 * t); };
+  const double d50 = counted_distance(distance_params(), path, 100.0, 50.0, 0.0, 1);
+  const double d200 = counted_distance(distance_params(), path, 100.0, 200.0, 0.0, 1);
+  RecordProperty("distance_50Hz_m", std::to_string(d50));
+  RecordProperty("distance_200Hz_m", std::to_string(d200));
+  EXPECT_NEAR(d50 / d200, 1.0, 0.05) << d50 << " m at 50 Hz, " << d200 << " m at 200 Hz";
+  // And it is the distance flown (lag of the low-pass + the open chord at the
+  // end + the corners cut: < 1 m).
+  EXPECT_NEAR(d50, 100.0, 1.0);
+  EXPECT_NEAR(d200, 100.0, 1.0);
+}
+
+TEST(DriftFilter, DistanceOverHundredMetresDoesNotDependOnVioSampleNoise) {
+  const auto path = [](double t) { return flight_path(1.0 * t); };
+  for (double rate : {50.0, 200.0}) {
+    const double clean = counted_distance(distance_params(), path, 100.0, rate, 0.0, 1);
+    const double noisy = counted_distance(distance_params(), path, 100.0, rate, 0.2, 2024);
+    RecordProperty("distance_sigma0.2_" + std::to_string(static_cast<int>(rate)) + "Hz_m", std::to_string(noisy));
+    EXPECT_NEAR(noisy / clean, 1.0, 0.05) << rate << " Hz: " << noisy << " m with 0.2 m noise, " << clean
+                                          << " m without";
+  }
+}
+
+TEST(DriftFilter, RawSampleRuleCountsVioNoiseAsDistance) {
+  // The rule this replaced (τ = 0, step 0): Σ|Δp| over raw samples. At 200 Hz
+  // with 2 cm noise, 100 m count as ~900 m (issue 14); the default does not.
+  DriftFilterParams raw = distance_params();
+  raw.distance_smoothing_s = 0.0;
+  raw.distance_step = 0.0;
+  const auto path = [](double t) { return flight_path(1.0 * t); };
+  const double old_rule = counted_distance(raw, path, 100.0, 200.0, 0.02, 7);
+  const double new_rule = counted_distance(distance_params(), path, 100.0, 200.0, 0.02, 7);
+  RecordProperty("old_rule_200Hz_sigma0.02_m", std::to_string(old_rule));
+  RecordProperty("new_rule_200Hz_sigma0.02_m", std::to_string(new_rule));
+  EXPECT_GT(old_rule, 800.0);
+  EXPECT_NEAR(new_rule, 100.0, 1.0);
+}
+
+TEST(DriftFilter, HoverWithNoisyVioCountsNoDistance) {
+  const auto hover = [](double) { return Eigen::Vector3d(3.0, -2.0, 1.0); };
+  for (double rate : {50.0, 200.0})
+    for (double sigma : {0.02, 0.2})
+      EXPECT_EQ(counted_distance(distance_params(), hover, 100.0, rate, sigma, 11), 0.0)
+          << rate << " Hz, sigma " << sigma << " m";
+  // q_time still grows the variance at hover.
+  DriftFilterParams p;
+  DriftFilter sut(p);
+  sut.add_drone(0, 0.0);
+  sut.propagate(0, 0.0, hover(0.0));
+  sut.propagate(0, 10.0, hover(10.0) + Eigen::Vector3d(0.01, 0.0, 0.0));
+  EXPECT_NEAR((*sut.drift_covariance(0))(0, 0), p.q_time[0] * 10.0, 1e-15);
+}
+
+TEST(DriftFilter, SlowCreepAtHoverIsCountedOnceItLeavesTheStep) {
+  // 2 cm/s for 100 s with 2 cm noise: 2 m travelled, counted in 0.5 m chords.
+  const auto creep = [](double t) { return Eigen::Vector3d(0.02 * t, 0.0, 1.0); };
+  const double d = counted_distance(distance_params(), creep, 100.0, 200.0, 0.02, 3);
+  RecordProperty("creep_m", std::to_string(d));
+  EXPECT_GE(d, 1.4);
+  EXPECT_LE(d, 2.1);
+}
+
+TEST(DriftFilter, CountsChordOnlyWhenItReachesTheStep) {
+  DriftFilterParams p = distance_params();
+  p.distance_smoothing_s = 0.0;  // raw positions, chords of 0.5 m
+  p.distance_step = 0.5;
+  DriftFilter sut(p);
+  sut.add_drone(0, 0.0);
+  sut.propagate(0, 0.0, Eigen::Vector3d::Zero());
+  sut.propagate(0, 1.0, Eigen::Vector3d(0.3, 0.0, 0.0));
+  EXPECT_EQ((*sut.drift_covariance(0))(0, 0), 0.0);  // 0.3 m from the anchor
+  sut.propagate(0, 2.0, Eigen::Vector3d(0.0, 0.0, 0.0));
+  EXPECT_EQ((*sut.drift_covariance(0))(0, 0), 0.0);  // back: a round trip inside the step is no travel
+  sut.propagate(0, 3.0, Eigen::Vector3d(0.0, 0.6, 0.0));
+  EXPECT_NEAR((*sut.drift_covariance(0))(0, 0), 0.6, 1e-15);
+  EXPECT_EQ(sut.last_odometry(0)->p_anchor, Eigen::Vector3d(0.0, 0.6, 0.0));
+}
+
+TEST(DriftFilter, SmoothedPositionOfStraightFlightDoesNotDependOnRate) {
+  // The low-pass is discretised exactly for a position linear between
+  // samples: 50 Hz, 200 Hz and irregular samples end at the same s.
+  const auto line = [](double t) { return Eigen::Vector3d(1.5 * t, -0.5 * t, 1.0 + 0.1 * t); };
+  std::vector<Eigen::Vector3d> ends;
+  for (const std::vector<double>& dts : {std::vector<double>{0.02}, std::vector<double>{0.005},
+                                         std::vector<double>{0.003, 0.05, 0.011, 0.2}}) {
+    DriftFilter sut(DriftFilterParams{});
+    sut.add_drone(0, 0.0);
+    double t = 0.0;
+    sut.propagate(0, t, line(t));
+    for (std::size_t k = 0; t < 10.0; ++k) {
+      t = std::min(10.0, t + dts[k % dts.size()]);
+      sut.propagate(0, t, line(t));
+    }
+    ends.push_back(sut.last_odometry(0)->p_smoothed);
+  }
+  // At 10 s the low-pass lags the position by v τ (1 − e^{−t/τ}) ≈ v τ.
+  const Eigen::Vector3d lag = line(10.0) - ends[0];
+  EXPECT_NEAR(lag.norm(), Eigen::Vector3d(1.5, -0.5, 0.1).norm() * 0.3, 1e-6);
+  EXPECT_LT((ends[1] - ends[0]).norm(), 1e-9);
+  EXPECT_LT((ends[2] - ends[0]).norm(), 1e-9);
+}
+
+// ---- VIO pose noise in the innovation covariance --------------------------
+
+TEST(DriftFilter, InnovationCovarianceIncludesVioPositionAndAttitudeNoise) {
+  DriftFilterParams p;
+  p.vio_position_noise = {0.02, 0.03, 0.04};
+  p.vio_attitude_noise = 0.01;
+  DriftFilter sut(p);
+  sut.add_drone(0, 0.0);  // P = 0: S is the measurement noise alone
+  sut.add_drone(1, 0.0);
+  RelativeMeasurement m = measurement(0, 1, sut);
+  m.q_WO_vio = yaw_quaternion(0.5 * M_PI);
+  m.p_OT_O = Eigen::Vector3d(2.0, 0.0, 0.0);  // z̃ = R z_B = (0, 2, 0)
+  m.N_O = Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal();
+
+  const auto inn = sut.innovation(m);
+
+  ASSERT_TRUE(inn.has_value());
+  // R N_B Rᵀ (yaw 90°: x ↔ y) + 2 σ_p² + σ_θ² (|z̃|² I − z̃ z̃ᵀ) = + 1e-4·diag(4, 0, 4).
+  const Eigen::Matrix3d expected =
+      Eigen::Vector3d(0.02 + 2 * 0.0004 + 4e-4, 0.01 + 2 * 0.0009, 0.03 + 2 * 0.0016 + 4e-4).asDiagonal();
+  EXPECT_LT(max_abs_diff(inn->S, expected), 1e-15) << inn->S;
+}
+
+TEST(DriftFilter, VioPositionNoiseWidensTheGate) {
+  // A 0.6 m residual on x: with N = 0.01 m² alone it is 6σ (gated); with
+  // 0.2 m VIO noise on both drones S_xx = 0.09 m², i.e. 2σ (applied).
+  for (double sigma_p : {0.0, 0.2}) {
+    DriftFilterParams p;
+    p.vio_position_noise = {sigma_p, sigma_p, sigma_p};
+    p.vio_attitude_noise = 0.0;
+    DriftFilter sut(p);
+    sut.add_drone(0, 0.0);
+    sut.add_drone(1, 0.0);
+    RelativeMeasurement m = measurement(0, 1, sut);
+    m.p_OT_O += Eigen::Vector3d(0.6, 0.0, 0.0);
+    const UpdateResult res = sut.update(m);
+    EXPECT_EQ(res.outcome, sigma_p > 0.0 ? UpdateOutcome::kApplied : UpdateOutcome::kGated) << sigma_p;
+    EXPECT_NEAR(res.mahalanobis_sq, sigma_p > 0.0 ? 4.0 : 36.0, 1e-9);
+  }
+}
+
+TEST(DriftFilter, InnovationIsConsistentWhenVioPosesAreNoisy) {
+  // Monte Carlo (seeded): true relative position seen with detector noise N
+  // from VIO poses carrying white position noise σ_p and attitude noise σ_θ.
+  // With the VIO terms in S the mean normalised innovation squared is 3
+  // (χ²(3)); without them it is far above.
+  const double sigma_p = 0.1, sigma_th = 0.03, sigma_d = 0.05;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto noise = [&](double s) { return Eigen::Vector3d(s * gauss(rng), s * gauss(rng), s * gauss(rng)); };
+  double nis_with = 0.0, nis_without = 0.0;
+  const int trials = 4000;
+  for (int k = 0; k < trials; ++k) {
+    DriftFilterParams with;
+    with.vio_position_noise = {sigma_p, sigma_p, sigma_p};
+    with.vio_attitude_noise = sigma_th;
+    DriftFilterParams without = with;
+    without.vio_position_noise = {0.0, 0.0, 0.0};
+    without.vio_attitude_noise = 0.0;
+    const Eigen::Vector3d p_i(0.0, 0.0, 1.0), p_j(2.0, 1.5, 1.2);
+    const double yaw = 0.4;
+    const Eigen::Vector3d th = noise(sigma_th);
+    RelativeMeasurement m;
+    m.observer = 0;
+    m.target = 1;
+    m.p_WO_vio = p_i + noise(sigma_p);
+    m.p_WT_vio = p_j + noise(sigma_p);
+    // The detector measures in the TRUE body frame; the filter rotates with the noisy VIO attitude.
+    const Eigen::Quaterniond q_true = yaw_quaternion(yaw);
+    m.q_WO_vio = q_true * Eigen::Quaterniond(Eigen::AngleAxisd(th.norm(), th.normalized()));
+    m.p_OT_O = q_true.conjugate() * (p_j - p_i) + noise(sigma_d);
+    m.N_O = sigma_d * sigma_d * Eigen::Matrix3d::Identity();
+    for (auto* pr : {&with, &without}) {
+      DriftFilter f(*pr);
+      f.add_drone(0, 0.0);
+      f.add_drone(1, 0.0);
+      const auto inn = f.innovation(m);
+      ASSERT_TRUE(inn.has_value());
+      (pr == &with ? nis_with : nis_without) += inn->r.dot(inn->S.ldlt().solve(inn->r)) / trials;
+    }
+  }
+  RecordProperty("nis_with", std::to_string(nis_with));
+  RecordProperty("nis_without", std::to_string(nis_without));
+  EXPECT_NEAR(nis_with, 3.0, 0.25);
+  EXPECT_GT(nis_without, 6.0);
 }
 
 TEST(DriftFilter, RejectsNonIncreasingOdometryTime) {

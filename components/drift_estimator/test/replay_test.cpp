@@ -31,13 +31,20 @@ const std::string kOdo0 =
 const std::string kOdo1 =
     R"({"type":"odometry","t":0.0,"drone":1,"position":[2,0,1],"orientation":[1,0,0,0]})";
 
+// The shared oracle implements issue 3's model: Σ|Δp| over raw samples, no
+// VIO pose noise in S. This file sets exactly that (the default changed in
+// issue 14; docs/algorithms_drift_filter.md, "Replay").
+const std::filesystem::path kPerSampleConfig =
+    std::filesystem::path(SWARMSIGHT_SOURCE_DIR) / "components" / "drift_estimator" / "test" / "data" /
+    "per_sample_propagation.yaml";
+
 TEST(Replay, AgreesWithIndependentDenseFilterOnSampleTrace) {
   const auto trace_path = kSampleDir / "sample_trace.jsonl";
   const auto expected_path = kSampleDir / "expected_output.json";
   if (!std::filesystem::exists(trace_path) || !std::filesystem::exists(expected_path))
     GTEST_SKIP() << "sample trace not found at " << kSampleDir << " (shared data not mounted)";
   std::ifstream trace(trace_path);
-  const ReplayResult r = replay(trace);
+  const ReplayResult r = replay(trace, YAML::LoadFile(kPerSampleConfig.string()), "per_sample_propagation.yaml");
   ASSERT_FALSE(r.error) << r.error->to_string();
   const json got = r.output->to_json();
   std::ifstream ef(expected_path);
@@ -53,6 +60,34 @@ TEST(Replay, AgreesWithIndependentDenseFilterOnSampleTrace) {
   ASSERT_EQ(got["covariance"].size(), expected["covariance"].size());
   for (std::size_t k = 0; k < got["covariance"].size(); ++k)
     EXPECT_NEAR(got["covariance"][k].get<double>(), expected["covariance"][k].get<double>(), 1e-9) << k;
+}
+
+TEST(Replay, DefaultModelOnSampleTraceKeepsTrueRelativeDriftsWithinThreeSigma) {
+  // The default (smoothed distance, VIO pose noise in S) has no oracle; it
+  // must still be consistent with the simulated truth of the sample.
+  const auto trace_path = kSampleDir / "sample_trace.jsonl";
+  const auto truth_path = kSampleDir / "true_drift.json";
+  if (!std::filesystem::exists(trace_path) || !std::filesystem::exists(truth_path))
+    GTEST_SKIP() << "sample trace not found at " << kSampleDir << " (shared data not mounted)";
+  std::ifstream trace(trace_path);
+  const ReplayResult r = replay(trace);
+  ASSERT_FALSE(r.error) << r.error->to_string();
+  std::ifstream tf(truth_path);
+  const json truth = json::parse(tf)["true_drift_at_end"];
+  const ReplayOutput& o = *r.output;
+  ASSERT_EQ(o.drones, (std::vector<DroneId>{0, 1, 2, 3}));
+  EXPECT_EQ(o.rejected_gate, 2u);  // the two gross outliers
+  EXPECT_EQ(o.rejected_unknown_drone, 1u);
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) {
+      const Eigen::Matrix3d C = o.covariance.block<3, 3>(3 * i, 3 * i) + o.covariance.block<3, 3>(3 * j, 3 * j) -
+                                o.covariance.block<3, 3>(3 * i, 3 * j) - o.covariance.block<3, 3>(3 * j, 3 * i);
+      for (int k = 0; k < 3; ++k) {
+        const double est = o.drift[3 * j + k] - o.drift[3 * i + k];
+        const double tru = truth[j][k].get<double>() - truth[i][k].get<double>();
+        EXPECT_LE(std::abs(est - tru), 3.0 * std::sqrt(C(k, k))) << "pair " << i << "-" << j << " axis " << k;
+      }
+    }
 }
 
 // A generated 4-drone flight with known drifts (random walk per metre, as the

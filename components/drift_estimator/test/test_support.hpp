@@ -23,9 +23,14 @@ inline Eigen::Quaterniond yaw_quaternion(double yaw) {
 }
 
 inline DenseReferenceFilter make_reference(const DriftFilterParams& p) {
+  DenseReferenceFilter::Extras e;
+  e.smoothing_s = p.distance_smoothing_s;
+  e.step = p.distance_step;
+  e.vio_position_noise = Eigen::Vector3d(p.vio_position_noise[0], p.vio_position_noise[1], p.vio_position_noise[2]);
+  e.vio_attitude_noise = p.vio_attitude_noise;
   return DenseReferenceFilter(Eigen::Vector3d(p.q_distance[0], p.q_distance[1], p.q_distance[2]),
                               Eigen::Vector3d(p.q_time[0], p.q_time[1], p.q_time[2]),
-                              chi2_quantile(p.gate_probability, 3));
+                              chi2_quantile(p.gate_probability, 3), e);
 }
 
 /// Drives a DriftFilter and a DenseReferenceFilter with the same random

@@ -7,6 +7,12 @@
 // It is the test oracle for DriftFilter (independent code path: no triangle
 // storage, no structure of H exploited) and the benchmark baseline (the
 // authors' code does the update this way: O(n³) because of K·H·P).
+//
+// Distance model and VIO noise (docs/algorithms_drift_filter.md), written
+// from the continuous equations, not the filter's convex-combination form:
+//   s(t) = u(t) − τu̇ + (s₀ − u₀ + τu̇)e^{−t/τ} for u linear between samples;
+//   Δs = |s − a| once it reaches `step` (then a = s);
+//   N_W = R N_B Rᵀ + Σ_p,i + Σ_p,j + J σ_θ² Jᵀ with J = ∂(R Exp(δθ) z)/∂δθ = −R [z]×.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -18,11 +24,23 @@
 
 namespace swarmsight::estimation {
 
+/// Distance model and VIO pose noise of DenseReferenceFilter; the defaults
+/// are the old per-sample Σ|Δp| rule with no VIO noise.
+struct DenseReferenceExtras {
+  double smoothing_s = 0.0;                                      ///< [s] τ
+  double step = 0.0;                                             ///< [m]
+  Eigen::Vector3d vio_position_noise = Eigen::Vector3d::Zero();  ///< [m] std per axis
+  double vio_attitude_noise = 0.0;                               ///< [rad] std
+};
+
 class DenseReferenceFilter {
  public:
+  using Extras = DenseReferenceExtras;
+
   /// q_distance [m²/m], q_time [m²/s], gate = χ²(3) threshold on rᵀS⁻¹r.
-  DenseReferenceFilter(const Eigen::Vector3d& q_distance, const Eigen::Vector3d& q_time, double gate)
-      : q_distance_(q_distance), q_time_(q_time), gate_(gate) {}
+  DenseReferenceFilter(const Eigen::Vector3d& q_distance, const Eigen::Vector3d& q_time, double gate,
+                       const Extras& extras = Extras())
+      : q_distance_(q_distance), q_time_(q_time), gate_(gate), extras_(extras) {}
 
   void add_drone(std::uint32_t id, double initial_variance) {
     const Eigen::Index n3 = x_.size();
@@ -37,6 +55,8 @@ class DenseReferenceFilter {
     has_last_.push_back(false);
     last_t_.push_back(0.0);
     last_p_.push_back(Eigen::Vector3d::Zero());
+    smooth_.push_back(Eigen::Vector3d::Zero());
+    anchor_.push_back(Eigen::Vector3d::Zero());
   }
 
   void remove_drone(std::uint32_t id) {
@@ -52,6 +72,8 @@ class DenseReferenceFilter {
     has_last_.erase(has_last_.begin() + k);
     last_t_.erase(last_t_.begin() + k);
     last_p_.erase(last_p_.begin() + k);
+    smooth_.erase(smooth_.begin() + k);
+    anchor_.erase(anchor_.begin() + k);
   }
 
   /// Returns false when not applied (first odometry, or t not increasing).
@@ -61,11 +83,24 @@ class DenseReferenceFilter {
       has_last_[k] = true;
       last_t_[k] = t;
       last_p_[k] = p;
+      smooth_[k] = p;
+      anchor_[k] = p;
       return false;
     }
     if (!(t > last_t_[k])) return false;
-    const double dp = (p - last_p_[k]).norm();
     const double dt = t - last_t_[k];
+    const double tau = extras_.smoothing_s;
+    if (tau > 0.0) {
+      const Eigen::Vector3d u_dot = (p - last_p_[k]) / dt;
+      smooth_[k] = p - tau * u_dot + (smooth_[k] - last_p_[k] + tau * u_dot) * std::exp(-dt / tau);
+    } else {
+      smooth_[k] = p;
+    }
+    double dp = 0.0;
+    if ((smooth_[k] - anchor_[k]).norm() >= extras_.step) {
+      dp = (smooth_[k] - anchor_[k]).norm();
+      anchor_[k] = smooth_[k];
+    }
     const Eigen::Vector3d q = q_distance_ * dp + q_time_ * dt;
     P_.block<3, 3>(3 * k, 3 * k) += q.asDiagonal();
     last_t_[k] = t;
@@ -86,7 +121,13 @@ class DenseReferenceFilter {
     const Eigen::Matrix3d R = q_vio_i.normalized().toRotationMatrix();
     const Eigen::Vector3d y = (p_vio_j - p_vio_i) - R * z_B;
     const Eigen::Vector3d r = y - H * x_;
-    const Eigen::Matrix3d S = H * P_ * H.transpose() + R * N_B * R.transpose();
+    Eigen::Matrix3d skew;
+    skew << 0, -z_B.z(), z_B.y(), z_B.z(), 0, -z_B.x(), -z_B.y(), z_B.x(), 0;
+    const Eigen::Matrix3d J = -R * skew;
+    const Eigen::Matrix3d Sigma_p = extras_.vio_position_noise.cwiseAbs2().asDiagonal();
+    const Eigen::Matrix3d N_W = R * N_B * R.transpose() + Sigma_p + Sigma_p +
+                                J * (extras_.vio_attitude_noise * extras_.vio_attitude_noise) * J.transpose();
+    const Eigen::Matrix3d S = H * P_ * H.transpose() + N_W;
     const Eigen::Matrix3d S_inv = S.inverse();
     if (r.dot(S_inv * r) > gate_) return false;
     const Eigen::MatrixXd K = P_ * H.transpose() * S_inv;
@@ -108,10 +149,13 @@ class DenseReferenceFilter {
   }
   Eigen::Vector3d q_distance_, q_time_;
   double gate_;
+  Extras extras_;
   std::vector<std::uint32_t> ids_;
   std::vector<bool> has_last_;
   std::vector<double> last_t_;
   std::vector<Eigen::Vector3d> last_p_;
+  std::vector<Eigen::Vector3d> smooth_;
+  std::vector<Eigen::Vector3d> anchor_;
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
 };

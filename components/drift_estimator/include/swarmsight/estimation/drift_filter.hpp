@@ -42,6 +42,24 @@ struct DriftFilterParams {
   double gate_probability = 0.999;
   /// [m²] variance of each axis of a drone's drift when it joins (drift 0).
   double initial_variance = 0.0;
+  /// [s] time constant τ of the low-pass on the VIO position whose path
+  /// length drives q_distance (docs/algorithms_drift_filter.md,
+  /// "Propagation"). Averages per-sample VIO noise away before it can count
+  /// as distance. 0 = raw samples.
+  double distance_smoothing_s = 0.3;
+  /// [m] distance is counted in chords of at least this length on the
+  /// smoothed path (anchor → current once |Δ| ≥ distance_step), so residual
+  /// noise at hover counts as nothing. 0 with distance_smoothing_s = 0 is the
+  /// old per-sample Σ|Δp| rule (kept to reproduce issue-3 oracles).
+  double distance_step = 0.5;
+  /// [m] per-axis std (x, y, z of W) of the white, non-drift error of one VIO
+  /// position at the image time (sample jitter, interpolation and
+  /// camera–VIO stamp error). Enters S twice (observer and target).
+  std::array<double, 3> vio_position_noise{0.01, 0.01, 0.01};
+  /// [rad] per-axis std of the white error of the observer's VIO attitude
+  /// R_WB_i at the image time; rotates z_B, so it enters S as
+  /// σ²·(|z|² I − z̃ z̃ᵀ) (z̃ = R z_B, small-angle).
+  double vio_attitude_noise = 0.005;
 
   template <class V>
   void visit(V& v) {
@@ -53,6 +71,18 @@ struct DriftFilterParams {
       "probability inside the chi2(3) Mahalanobis gate of an update", params::open_range(0.0, 1.0));
     v("initial_variance", initial_variance, "m^2",
       "per-axis drift variance of a drone when it joins the filter", params::non_negative());
+    v("distance_smoothing_s", distance_smoothing_s, "s",
+      "low-pass time constant on the VIO position before its path length drives q_distance (0 = raw)",
+      params::range(0.0, 100.0));
+    v("distance_step", distance_step, "m",
+      "path length is counted in chords of at least this length of the smoothed VIO path (0 = every sample)",
+      params::range(0.0, 100.0));
+    v("vio_position_noise", vio_position_noise, "m",
+      "white (non-drift) std of one VIO position at the image time, per axis; added to S for observer and target",
+      params::non_negative());
+    v("vio_attitude_noise", vio_attitude_noise, "rad",
+      "white std of the observer's VIO attitude at the image time; added to S through R z_B",
+      params::range(0.0, 1.0));
   }
 };
 
@@ -108,11 +138,15 @@ struct DriftFilterCounters {
   bool operator==(const DriftFilterCounters& o) const;
 };
 
-/// Last odometry used for propagation of one drone.
+/// Last odometry used for propagation of one drone, and the state of the
+/// travelled-distance estimate (docs/algorithms_drift_filter.md).
 struct LastOdometry {
   bool valid = false;  ///< false until the drone's first odometry
   double t = 0.0;      ///< [s]
-  Eigen::Vector3d p_WB_vio = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Vector3d p_WB_vio = Eigen::Vector3d::Zero();  ///< [m] raw VIO position
+  Eigen::Vector3d p_smoothed = Eigen::Vector3d::Zero();  ///< [m] low-passed VIO position s
+  /// [m] anchor a: the smoothed position at which distance was last counted.
+  Eigen::Vector3d p_anchor = Eigen::Vector3d::Zero();
 };
 
 /// Everything needed for a new leader to resume exactly (failover).
@@ -154,15 +188,17 @@ class DriftFilter {
   bool remove_drone(DroneId id);
 
   /// Propagation on a VIO odometry of drone `id` at time t [s] with VIO
-  /// position p_WB_vio [m]: P_ii += Q_i, Q_i = diag(q_distance)·|Δp| +
-  /// diag(q_time)·Δt (rate-independent random walk). O(1).
+  /// position p_WB_vio [m]: P_ii += Q_i, Q_i = diag(q_distance)·Δs +
+  /// diag(q_time)·Δt, Δs the distance travelled, measured on the low-passed
+  /// VIO path in chords of at least distance_step (so neither the VIO rate
+  /// nor its per-sample noise changes Q; docs/algorithms_drift_filter.md). O(1).
   PropagateOutcome propagate(DroneId id, double t, const Eigen::Vector3d& p_WB_vio);
 
   /// Kalman update with one relative measurement (paper eq. of the update
   /// step), exploiting H = [−I at i, +I at j]: O(n²), H never formed.
   UpdateResult update(const RelativeMeasurement& m);
 
-  /// Residual r = y − (d̂_j − d̂_i) and S = H P Hᵀ + N of a measurement
+  /// Residual r = y − (d̂_j − d̂_i) and S = H P Hᵀ + N_W of a measurement
   /// without applying it (association costs). nullopt if ids unknown/equal or
   /// the data is invalid.
   struct Innovation {
@@ -208,6 +244,9 @@ class DriftFilter {
  private:
   // kApplied if m may be applied, else the rejection reason (not counted).
   UpdateOutcome check(const RelativeMeasurement& m) const;
+  // N_W = R N_B Rᵀ + the VIO pose noise (observer and target position,
+  // observer attitude) in W: everything in S but H P Hᵀ.
+  Eigen::Matrix3d measurement_noise_W(const RelativeMeasurement& m, const Eigen::Matrix3d& R_WO) const;
   // P(r, c) for any r, c, reading the stored upper triangle.
   double p_at(Eigen::Index r, Eigen::Index c) const { return r <= c ? P_(r, c) : P_(c, r); }
   Eigen::Matrix3d block_at(std::size_t a, std::size_t b) const;
