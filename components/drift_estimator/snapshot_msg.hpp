@@ -9,7 +9,9 @@
 // travelled-distance estimate (LastOdometry; docs/algorithms_drift_filter.md),
 // 3 each — a message with 3 per drone (the format before the distance model)
 // is accepted with smoothed = anchor = raw, which forgets at most
-// distance_step plus the smoothing lag of distance; counters in the order of
+// distance_step plus the smoothing lag of distance. LastOdometry::t_first is
+// not sent (it only matters for 3τ after a drone's first odometry): a
+// resumed filter takes it as −∞. Counters in the order of
 // kSnapshotCounterNames. The IDL comment still says "3 each": the sequence is
 // unbounded, so no type change was needed.
 #include <array>

@@ -135,7 +135,7 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   }
   LastOdometry& last = last_[it->second];
   if (!last.valid) {
-    last = LastOdometry{true, t, p_WB_vio, p_WB_vio, p_WB_vio};
+    last = LastOdometry{true, t, p_WB_vio, p_WB_vio, p_WB_vio, t};
     ++counters_.propagations_first;
     return PropagateOutcome::kFirstOdometry;
   }
@@ -172,9 +172,15 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   //    while along a flight the chords telescope to the path length (a turn
   //    cuts a corner of at most distance_step). With τ = 0 and step 0 this is
   //    exactly the old per-sample |Δp|.
+  //    For 3τ after the first odometry s still holds e^{−t/τ} of that single
+  //    raw sample (≥ 5%), so an anchor there could be a whole σ off the mean
+  //    and close one false chord at hover: until then the anchor follows s
+  //    and nothing is counted (≤ 3τ·v of distance at a join in flight).
   const double chord = (last.p_smoothed - last.p_anchor).norm();
   double ds = 0.0;
-  if (chord >= params_.distance_step) {
+  if (t - last.t_first < 3.0 * tau) {
+    last.p_anchor = last.p_smoothed;
+  } else if (chord >= params_.distance_step) {
     ds = chord;
     last.p_anchor = last.p_smoothed;
   }
@@ -426,7 +432,7 @@ Status DriftFilter::import_snapshot(const DriftFilterSnapshot& s) {
   for (std::size_t k = 0; k < n; ++k) {
     const LastOdometry& o = s.last_odometry[k];
     if (o.valid && (!std::isfinite(o.t) || !o.p_WB_vio.allFinite() || !o.p_smoothed.allFinite() ||
-                    !o.p_anchor.allFinite()))
+                    !o.p_anchor.allFinite() || std::isnan(o.t_first) || o.t_first > o.t))
       return fail("last_odometry of drone " + std::to_string(s.drone_ids[k]) + " is not finite");
   }
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(static_cast<Index>(n3), static_cast<Index>(n3));

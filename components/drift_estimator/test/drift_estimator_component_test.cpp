@@ -9,7 +9,7 @@
 // image-time poses do not depend on which states a best-effort link happened
 // to drop: a DriftFilter fed the same data in the test is an exact reference,
 // step by step. (The distance low-pass is exact for a path linear between
-// samples, so it is loss-independent on straight lines; its 0.5 m chords are
+// samples, so it is loss-independent on straight lines; its chords are
 // not — where a chord closes depends on which sample arrived — so this test
 // counts every sample's chord: distance_step 0, in the container and in the
 // reference.)

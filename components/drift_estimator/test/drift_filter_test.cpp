@@ -1,5 +1,6 @@
 #include "swarmsight/estimation/drift_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -224,6 +225,8 @@ TEST(DriftFilter, PropagationWithRawSamplesAddsDistanceAndTimeVariance) {
 
 // A 100 m flight at 1 m/s, 1 m up: 30 m along +x, a left quarter circle of
 // radius 3 m, along +y, a right quarter circle, then +x to 100 m in total.
+// The tests hover 2 s at the start (the filter's warm-up of 3τ = 0.9 s after
+// the first odometry counts no distance) and then fly it in 100 s.
 Eigen::Vector3d flight_path(double s) {
   const double r = 3.0, arc = 0.5 * M_PI * r, leg = 30.0;
   if (s <= leg) return {s, 0.0, 1.0};
@@ -268,9 +271,9 @@ double counted_distance(const DriftFilterParams& p, Path path, double duration, 
 }
 
 TEST(DriftFilter, DistanceOverHundredMetresDoesNotDependOnVioRate) {
-  const auto path = [](double t) { return flight_path(1.0 * t); };
-  const double d50 = counted_distance(distance_params(), path, 100.0, 50.0, 0.0, 1);
-  const double d200 = counted_distance(distance_params(), path, 100.0, 200.0, 0.0, 1);
+  const auto path = [](double t) { return flight_path(std::max(0.0, t - 2.0)); };
+  const double d50 = counted_distance(distance_params(), path, 102.0, 50.0, 0.0, 1);
+  const double d200 = counted_distance(distance_params(), path, 102.0, 200.0, 0.0, 1);
   RecordProperty("distance_50Hz_m", std::to_string(d50));
   RecordProperty("distance_200Hz_m", std::to_string(d200));
   EXPECT_NEAR(d50 / d200, 1.0, 0.05) << d50 << " m at 50 Hz, " << d200 << " m at 200 Hz";
@@ -281,10 +284,10 @@ TEST(DriftFilter, DistanceOverHundredMetresDoesNotDependOnVioRate) {
 }
 
 TEST(DriftFilter, DistanceOverHundredMetresDoesNotDependOnVioSampleNoise) {
-  const auto path = [](double t) { return flight_path(1.0 * t); };
+  const auto path = [](double t) { return flight_path(std::max(0.0, t - 2.0)); };
   for (double rate : {50.0, 200.0}) {
-    const double clean = counted_distance(distance_params(), path, 100.0, rate, 0.0, 1);
-    const double noisy = counted_distance(distance_params(), path, 100.0, rate, 0.2, 2024);
+    const double clean = counted_distance(distance_params(), path, 102.0, rate, 0.0, 1);
+    const double noisy = counted_distance(distance_params(), path, 102.0, rate, 0.2, 2024);
     RecordProperty("distance_sigma0.2_" + std::to_string(static_cast<int>(rate)) + "Hz_m", std::to_string(noisy));
     EXPECT_NEAR(noisy / clean, 1.0, 0.05) << rate << " Hz: " << noisy << " m with 0.2 m noise, " << clean
                                           << " m without";
@@ -297,9 +300,9 @@ TEST(DriftFilter, RawSampleRuleCountsVioNoiseAsDistance) {
   DriftFilterParams raw = distance_params();
   raw.distance_smoothing_s = 0.0;
   raw.distance_step = 0.0;
-  const auto path = [](double t) { return flight_path(1.0 * t); };
-  const double old_rule = counted_distance(raw, path, 100.0, 200.0, 0.02, 7);
-  const double new_rule = counted_distance(distance_params(), path, 100.0, 200.0, 0.02, 7);
+  const auto path = [](double t) { return flight_path(std::max(0.0, t - 2.0)); };
+  const double old_rule = counted_distance(raw, path, 102.0, 200.0, 0.02, 7);
+  const double new_rule = counted_distance(distance_params(), path, 102.0, 200.0, 0.02, 7);
   RecordProperty("old_rule_200Hz_sigma0.02_m", std::to_string(old_rule));
   RecordProperty("new_rule_200Hz_sigma0.02_m", std::to_string(new_rule));
   EXPECT_GT(old_rule, 800.0);
@@ -310,8 +313,9 @@ TEST(DriftFilter, HoverWithNoisyVioCountsNoDistance) {
   const auto hover = [](double) { return Eigen::Vector3d(3.0, -2.0, 1.0); };
   for (double rate : {50.0, 200.0})
     for (double sigma : {0.02, 0.2})
-      EXPECT_EQ(counted_distance(distance_params(), hover, 100.0, rate, sigma, 11), 0.0)
-          << rate << " Hz, sigma " << sigma << " m";
+      for (std::uint32_t seed : {11u, 12u, 13u})
+        EXPECT_EQ(counted_distance(distance_params(), hover, 100.0, rate, sigma, seed), 0.0)
+            << rate << " Hz, sigma " << sigma << " m, seed " << seed;
   // q_time still grows the variance at hover.
   DriftFilterParams p;
   DriftFilter sut(p);
@@ -322,7 +326,7 @@ TEST(DriftFilter, HoverWithNoisyVioCountsNoDistance) {
 }
 
 TEST(DriftFilter, SlowCreepAtHoverIsCountedOnceItLeavesTheStep) {
-  // 2 cm/s for 100 s with 2 cm noise: 2 m travelled, counted in 0.5 m chords.
+  // 2 cm/s for 100 s with 2 cm noise: 2 m travelled, counted in 0.3 m chords.
   const auto creep = [](double t) { return Eigen::Vector3d(0.02 * t, 0.0, 1.0); };
   const double d = counted_distance(distance_params(), creep, 100.0, 200.0, 0.02, 3);
   RecordProperty("creep_m", std::to_string(d));
@@ -333,7 +337,7 @@ TEST(DriftFilter, SlowCreepAtHoverIsCountedOnceItLeavesTheStep) {
 TEST(DriftFilter, CountsChordOnlyWhenItReachesTheStep) {
   DriftFilterParams p = distance_params();
   p.distance_smoothing_s = 0.0;  // raw positions, chords of 0.5 m
-  p.distance_step = 0.5;
+  p.distance_step = 0.5;  // (not the default 0.3 m, to test the rule itself)
   DriftFilter sut(p);
   sut.add_drone(0, 0.0);
   sut.propagate(0, 0.0, Eigen::Vector3d::Zero());

@@ -1,6 +1,7 @@
 #include "swarmsight/estimation/replay.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -13,8 +14,12 @@ namespace {
 
 using nlohmann::json;
 
+// The shared data sits beside the source tree (../shared); a git worktree
+// elsewhere can point at it with SWARMSIGHT_SHARED_DIR.
 const std::filesystem::path kSampleDir =
-    std::filesystem::path(SWARMSIGHT_SOURCE_DIR) / ".." / "shared" / "data" / "replay";
+    (std::getenv("SWARMSIGHT_SHARED_DIR") ? std::filesystem::path(std::getenv("SWARMSIGHT_SHARED_DIR"))
+                                          : std::filesystem::path(SWARMSIGHT_SOURCE_DIR) / ".." / "shared") /
+    "data" / "replay";
 
 ReplayResult run(const std::string& text, const YAML::Node& config = YAML::Node()) {
   std::istringstream in(text);

@@ -11,7 +11,8 @@
 // Distance model and VIO noise (docs/algorithms_drift_filter.md), written
 // from the continuous equations, not the filter's convex-combination form:
 //   s(t) = u(t) − τu̇ + (s₀ − u₀ + τu̇)e^{−t/τ} for u linear between samples;
-//   Δs = |s − a| once it reaches `step` (then a = s);
+//   Δs = |s − a| once it reaches `step` (then a = s), none for 3τ after the
+//   first odometry (a follows s);
 //   N_W = R N_B Rᵀ + Σ_p,i + Σ_p,j + J σ_θ² Jᵀ with J = ∂(R Exp(δθ) z)/∂δθ = −R [z]×.
 #include <cmath>
 #include <cstdint>
@@ -57,6 +58,7 @@ class DenseReferenceFilter {
     last_p_.push_back(Eigen::Vector3d::Zero());
     smooth_.push_back(Eigen::Vector3d::Zero());
     anchor_.push_back(Eigen::Vector3d::Zero());
+    first_t_.push_back(0.0);
   }
 
   void remove_drone(std::uint32_t id) {
@@ -74,6 +76,7 @@ class DenseReferenceFilter {
     last_p_.erase(last_p_.begin() + k);
     smooth_.erase(smooth_.begin() + k);
     anchor_.erase(anchor_.begin() + k);
+    first_t_.erase(first_t_.begin() + k);
   }
 
   /// Returns false when not applied (first odometry, or t not increasing).
@@ -85,6 +88,7 @@ class DenseReferenceFilter {
       last_p_[k] = p;
       smooth_[k] = p;
       anchor_[k] = p;
+      first_t_[k] = t;
       return false;
     }
     if (!(t > last_t_[k])) return false;
@@ -97,7 +101,9 @@ class DenseReferenceFilter {
       smooth_[k] = p;
     }
     double dp = 0.0;
-    if ((smooth_[k] - anchor_[k]).norm() >= extras_.step) {
+    if (t < first_t_[k] + 3.0 * tau) {
+      anchor_[k] = smooth_[k];  // warm-up: no distance
+    } else if ((smooth_[k] - anchor_[k]).norm() >= extras_.step) {
       dp = (smooth_[k] - anchor_[k]).norm();
       anchor_[k] = smooth_[k];
     }
@@ -156,6 +162,7 @@ class DenseReferenceFilter {
   std::vector<Eigen::Vector3d> last_p_;
   std::vector<Eigen::Vector3d> smooth_;
   std::vector<Eigen::Vector3d> anchor_;
+  std::vector<double> first_t_;
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
 };

@@ -51,7 +51,7 @@ struct DriftFilterParams {
   /// smoothed path (anchor → current once |Δ| ≥ distance_step), so residual
   /// noise at hover counts as nothing. 0 with distance_smoothing_s = 0 is the
   /// old per-sample Σ|Δp| rule (kept to reproduce issue-3 oracles).
-  double distance_step = 0.5;
+  double distance_step = 0.3;
   /// [m] per-axis std (x, y, z of W) of the white, non-drift error of one VIO
   /// position at the image time (sample jitter, interpolation and
   /// camera–VIO stamp error). Enters S twice (observer and target).
@@ -147,6 +147,10 @@ struct LastOdometry {
   Eigen::Vector3d p_smoothed = Eigen::Vector3d::Zero();  ///< [m] low-passed VIO position s
   /// [m] anchor a: the smoothed position at which distance was last counted.
   Eigen::Vector3d p_anchor = Eigen::Vector3d::Zero();
+  /// [s] time of the drone's first odometry: for 3τ after it the low-pass
+  /// still carries that single raw sample, so the anchor follows s and no
+  /// distance is counted. −∞ when unknown (a snapshot message).
+  double t_first = -std::numeric_limits<double>::infinity();
 };
 
 /// Everything needed for a new leader to resume exactly (failover).
