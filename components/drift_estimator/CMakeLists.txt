@@ -43,7 +43,12 @@ if(SWARMSIGHT_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swarmsight>
             -DTRACE=${CMAKE_CURRENT_SOURCE_DIR}/test/data/malformed_trace.jsonl -DRC=2
             "-DEXPECT=line 2: odometry: missing 'drone'" -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_replay_cli.cmake)
-  set_tests_properties(replay_cli_sample_trace replay_cli_malformed_line_exits_2 PROPERTIES
+  add_test(NAME replay_cli_deeply_nested_line_exits_2
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swarmsight> -DTRACE=${CMAKE_CURRENT_BINARY_DIR}/deep_trace.jsonl
+            -DDEEP=300000 -DRC=2 "-DEXPECT=line 2: JSON nested deeper than 32 levels"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_replay_cli.cmake)
+  set_tests_properties(replay_cli_sample_trace replay_cli_malformed_line_exits_2
+    replay_cli_deeply_nested_line_exits_2 PROPERTIES
     LABELS unit TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP:")
 endif()
 

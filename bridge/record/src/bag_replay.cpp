@@ -193,6 +193,7 @@ BagReplayParams load_replay_params(const std::string& path) {
   BagReplayParams out;
   out.filter = p.filter;
   out.history = p.history;
+  out.vio_reset = p.vio_reset;
   out.detection_wait_s = p.detection_wait_s;
   out.max_pending_frames = p.max_pending_frames;
   return out;

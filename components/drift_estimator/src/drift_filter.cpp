@@ -119,6 +119,24 @@ bool DriftFilter::remove_drone(DroneId id) {
   return true;
 }
 
+bool DriftFilter::reset_drone(DroneId id, const Eigen::Vector3d& d, double variance, double t,
+                              const Eigen::Vector3d& p_WB_vio) {
+  const auto it = index_.find(id);
+  if (it == index_.end() || !d.allFinite() || !(variance >= 0.0) || !std::isfinite(variance) ||
+      !std::isfinite(t) || !p_WB_vio.allFinite())
+    return false;
+  const Index n3 = static_cast<Index>(3 * ids_.size());
+  const Index b = static_cast<Index>(3 * it->second);
+  // The stored upper triangle: the block's column above it, its rows right of it.
+  P_.block(0, b, b, 3).setZero();
+  P_.block(b, b + 3, 3, n3 - b - 3).setZero();
+  P_.block<3, 3>(b, b).setZero();
+  P_.block<3, 3>(b, b).diagonal().setConstant(variance);
+  x_.segment<3>(b) = d;
+  last_[it->second] = LastOdometry{true, t, p_WB_vio};
+  return true;
+}
+
 // ---------------------------------------------------------------------------
 // Propagation
 // ---------------------------------------------------------------------------

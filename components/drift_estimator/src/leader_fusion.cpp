@@ -32,6 +32,24 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
     drop(r, "invalid_state", who + " with NaN/Inf");
     return false;
   }
+  const auto reset = reset_at_.find(s.id);
+  if (reset != reset_at_.end() && s.t < reset->second) {
+    // From the old VIO frame: interpolating with it would fuse across the jump.
+    drop(r, "pre_reset_state", who + " stamped before its VIO reset");
+    return false;
+  }
+  // A VIO reset: forget the old frame's poses, re-initialise the drift.
+  std::optional<Eigen::Vector3d> jump;
+  const auto prev = newest_.find(s.id);
+  if (prev != newest_.end() && s.t > prev->second.t) jump = reset_jump(prev->second, s);
+  if (jump) {
+    std::ostringstream why;
+    why << who << ": VIO reset at t = " << s.t << " s: jump of " << jump->norm() << " m in "
+        << s.t - prev->second.t << " s";
+    drop(r, "vio_reset", why.str());
+    poses_.remove(s.id);
+    reset_at_[s.id] = s.t;
+  }
   PoseSample p;
   p.t = s.t;
   p.p_WB = s.p_WB;
@@ -42,10 +60,15 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
     case PoseInsertOutcome::kInserted:
     case PoseInsertOutcome::kReplaced: break;
   }
+  if (prev == newest_.end() || s.t > prev->second.t) newest_[s.id] = Newest{s.t, s.p_WB, s.v_WB};
   if (!filter) return true;
   if (!filter->has_drone(s.id)) {
     filter->add_drone(s.id);
     r.joined.emplace_back(s.id, filter->size());
+  } else if (jump) {
+    // d = p_vio − p_true: the jump moved the VIO, so it moved the drift.
+    filter->reset_drone(s.id, *filter->drift(s.id) + *jump, params_.vio_reset.variance, s.t, s.p_WB);
+    return true;
   }
   const PropagateOutcome prop = filter->propagate(s.id, s.t, s.p_WB);
   if (prop == PropagateOutcome::kNonIncreasingTime)
@@ -53,6 +76,16 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
   else if (prop == PropagateOutcome::kInvalid)
     drop(r, "invalid_state", who);
   return true;
+}
+
+std::optional<Eigen::Vector3d> LeaderFusion::reset_jump(const Newest& prev, const FusionState& s) const {
+  const VioResetParams& q = params_.vio_reset;
+  if (!(q.jump_m > 0.0)) return std::nullopt;
+  const double dt = s.t - prev.t;
+  // Constant acceleration between the two: the mean velocity is exact.
+  const Eigen::Vector3d jump = s.p_WB - (prev.p_WB + 0.5 * (prev.v_WB + s.v_WB) * dt);
+  if (jump.norm() <= q.jump_m + 0.5 * q.accel * dt * dt) return std::nullopt;
+  return jump;
 }
 
 void LeaderFusion::on_detections(FusionFrame frame, double now, DriftFilter& filter, FusionReport& r) {

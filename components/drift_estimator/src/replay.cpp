@@ -21,6 +21,14 @@ struct LineError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A value for an error message: at most ~80 characters of its JSON text (a
+// line may be megabytes long).
+std::string brief(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 80) s = s.substr(0, 77) + "...";
+  return s;
+}
+
 const json& field(const json& j, const char* key, const std::string& what) {
   const auto it = j.find(key);
   if (it == j.end()) throw LineError(what + ": missing '" + key + "'");
@@ -29,7 +37,7 @@ const json& field(const json& j, const char* key, const std::string& what) {
 
 double number(const json& j, const char* key, const std::string& what) {
   const json& v = field(j, key, what);
-  if (!v.is_number()) throw LineError(what + ": '" + key + "' must be a number, got " + v.dump());
+  if (!v.is_number()) throw LineError(what + ": '" + key + "' must be a number, got " + brief(v));
   const double x = v.get<double>();
   if (!std::isfinite(x)) throw LineError(what + ": '" + key + "' is not finite");
   return x;
@@ -38,7 +46,7 @@ double number(const json& j, const char* key, const std::string& what) {
 DroneId drone_id(const json& v, const char* key, const std::string& what) {
   if (!v.is_number_integer() || v.get<std::int64_t>() < 0 ||
       v.get<std::int64_t>() > static_cast<std::int64_t>(std::numeric_limits<DroneId>::max()))
-    throw LineError(what + ": '" + key + "' must be a drone id (integer >= 0), got " + v.dump());
+    throw LineError(what + ": '" + key + "' must be a drone id (integer >= 0), got " + brief(v));
   return static_cast<DroneId>(v.get<std::int64_t>());
 }
 
@@ -47,12 +55,12 @@ Eigen::Matrix<double, N, 1> numbers(const json& j, const char* key, const std::s
   const json& v = field(j, key, what);
   if (!v.is_array() || v.size() != N)
     throw LineError(what + ": '" + key + "' must be an array of " + std::to_string(N) + " numbers, got " +
-                    v.dump());
+                    brief(v));
   Eigen::Matrix<double, N, 1> out;
   for (int k = 0; k < N; ++k) {
     if (!v[static_cast<std::size_t>(k)].is_number())
       throw LineError(what + ": '" + key + "'[" + std::to_string(k) + "] must be a number, got " +
-                      v[static_cast<std::size_t>(k)].dump());
+                      brief(v[static_cast<std::size_t>(k)]));
     out[k] = v[static_cast<std::size_t>(k)].get<double>();
   }
   return out;
@@ -69,6 +77,50 @@ YAML::Node to_yaml(const json& v, const std::string& key) {
   if (v.is_object()) throw LineError("config: '" + key + "' must not be an object");
   if (v.is_string()) return YAML::Node(v.get<std::string>());
   return YAML::Node(v.dump());  // numbers keep their round-trip text; true/false
+}
+
+// A trace line nests 2 levels deep (the object, its arrays). nlohmann's
+// parser is iterative, but copying, comparing and dump()ing a value recurse
+// once per level: a line of 100k '[' overflowed the stack (SIGSEGV, issue 17).
+// Lines are checked before parsing; the limit leaves room for any extra keys.
+constexpr std::size_t kMaxJsonDepth = 32;
+
+// Nesting depth of a JSON text ([ and { outside strings), stopping as soon as
+// it exceeds `limit`. Malformed text is the parser's business: this only
+// bounds the depth the parser and the code after it will see.
+std::size_t json_depth_exceeding(const std::string& text, std::size_t limit) {
+  std::size_t depth = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return depth;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return 0;
+}
+
+json parse_line(const std::string& text) {
+  if (json_depth_exceeding(text, kMaxJsonDepth) > 0)
+    throw LineError("JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                    " levels (a trace line needs 2): refused before parsing");
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw LineError(std::string("not valid JSON (") + e.what() + ")");
+  }
 }
 
 struct Detection {
@@ -232,14 +284,14 @@ ReplayResult replay(std::istream& trace, const YAML::Node& config_file, const st
   bool has_config_line = false;
   if (first < lines.size()) {
     try {
-      const json j = json::parse(lines[first]);
+      const json j = parse_line(lines[first]);
       if (j.is_object() && j.value("type", "") == "config") {
         has_config_line = true;
         for (const auto& [key, value] : j.items())
           if (key != "type") merged[key] = to_yaml(value, key);
       }
     } catch (const json::exception&) {
-      // reported below as a malformed line
+      // e.g. a non-string "type": reported below with the line's other checks
     } catch (const LineError& e) {
       res.error = ReplayError{first + 1, e.what()};
       return res;
@@ -262,13 +314,8 @@ ReplayResult replay(std::istream& trace, const YAML::Node& config_file, const st
   for (std::size_t k = has_config_line ? first + 1 : first; k < lines.size(); ++k) {
     if (blank(lines[k])) continue;
     try {
-      json j;
-      try {
-        j = json::parse(lines[k]);
-      } catch (const json::parse_error& e) {
-        throw LineError(std::string("not valid JSON (") + e.what() + ")");
-      }
-      if (!j.is_object()) throw LineError("expected a JSON object, got " + j.dump());
+      const json j = parse_line(lines[k]);
+      if (!j.is_object()) throw LineError("expected a JSON object, got " + brief(j));
       const json& type = field(j, "type", "line");
       if (!type.is_string()) throw LineError("'type' must be a string");
       const std::string t = type.get<std::string>();

@@ -232,14 +232,168 @@ TEST_F(LeaderFusionTest, OutOfOrderAndStaleStatesAreCounted) {
   EXPECT_EQ(r.drops.size(), 2u);
 }
 
+// ---- VIO faults (issue 17 item 5, docs/reliability.md) -----------------------
+
+/// Drone `id` flying at 1 m/s along x from x = 0 at t = 0 (y = 10·id), VIO
+/// offset by `jump` (a reset moves the VIO, not the drone).
+FusionState flying(DroneId id, double t, const Eigen::Vector3d& jump = Eigen::Vector3d::Zero()) {
+  FusionState s = state(id, t, t);
+  s.p_WB += jump;
+  s.v_WB = Eigen::Vector3d(1.0, 0.0, 0.0);
+  return s;
+}
+
+class VioFaultTest : public LeaderFusionTest {
+ protected:
+  /// Drones 1, 2, 3 flying 0..1 s at 20 Hz, detections 1->2 and 2->3 fused
+  /// (drifts and cross-covariances non-zero).
+  void fly_and_fuse() {
+    DriftFilterParams fp;
+    fp.initial_variance = 0.04;
+    filter = DriftFilter(fp);
+    for (int k = 0; k <= 20; ++k)
+      for (DroneId id : {1u, 2u, 3u}) ASSERT_TRUE(sut.on_state(flying(id, 0.05 * k), &filter, r));
+    // Drone 2 measured 0.1 m off in x from both neighbours: its drift moves.
+    sut.on_detections(frame(1, 1, 0.5, 2, kZ12 + Eigen::Vector3d(-0.1, 0, 0)), 1.0, filter, r);
+    sut.on_detections(frame(2, 2, 0.6, 3, kZ12 + Eigen::Vector3d(0.1, 0, 0)), 1.0, filter, r);
+    ASSERT_EQ(r.updates_applied, 2u);
+    ASSERT_TRUE(r.drops.empty()) << r.drops.front().reason << ": " << r.drops.front().detail;
+    r = {};
+  }
+};
+
+TEST_F(VioFaultTest, VioResetReJoinsTheDroneWithAWidePriorAndKeepsTheOthers) {
+  fly_and_fuse();
+  const Eigen::Vector3d d1 = *filter.drift(1), d2 = *filter.drift(2), d3 = *filter.drift(3);
+  const Eigen::Matrix3d P1 = *filter.drift_covariance(1);
+  const Eigen::Matrix3d P13 = *filter.cross_covariance(1, 3);
+  ASSERT_GT(filter.cross_covariance(1, 2)->norm(), 1e-6);
+
+  // VINS re-initialises on drone 2: its VIO jumps 4 m in x and 3 m in y.
+  const Eigen::Vector3d jump(4.0, -3.0, 0.0);
+  ASSERT_TRUE(sut.on_state(flying(2, 1.05, jump), &filter, r));
+
+  ASSERT_EQ(count(r, "vio_reset"), 1u);
+  EXPECT_NE(r.drops[0].detail.find("VIO reset at t = 1.05 s: jump of 5 m"), std::string::npos) << r.drops[0].detail;
+  // Drift d = p_vio - p_true moved by the jump, with a wide prior and no correlations.
+  EXPECT_LT((*filter.drift(2) - (d2 + jump)).norm(), 1e-9);
+  EXPECT_TRUE(filter.drift_covariance(2)->isApprox(4.0 * Eigen::Matrix3d::Identity()));
+  EXPECT_EQ(filter.cross_covariance(1, 2)->norm(), 0.0);
+  EXPECT_EQ(filter.cross_covariance(2, 3)->norm(), 0.0);
+  // The others are untouched.
+  EXPECT_EQ(*filter.drift(1), d1);
+  EXPECT_EQ(*filter.drift(3), d3);
+  EXPECT_EQ(*filter.drift_covariance(1), P1);
+  EXPECT_EQ(*filter.cross_covariance(1, 3), P13);
+  // The old VIO frame's poses are gone; propagation restarts at the new pose
+  // (the 5 m jump adds no random walk).
+  EXPECT_EQ(sut.poses().history(2)->size(), 1u);
+  ASSERT_TRUE(sut.on_state(flying(2, 1.10, jump), &filter, r));
+  EXPECT_LT((filter.drift_covariance(2)->diagonal() - Eigen::Vector3d::Constant(4.0)).maxCoeff(), 1e-3);
+  EXPECT_EQ(r.drops.size(), 1u);
+}
+
+TEST_F(VioFaultTest, DetectionFromBeforeAResetIsNotFusedAcrossTheJump) {
+  fly_and_fuse();
+  // A frame of image time 0.9 s is late; the reset at 1.05 s arrives first.
+  const Eigen::Vector3d jump(6.0, 0.0, 0.0);
+  for (DroneId id : {1u, 3u}) ASSERT_TRUE(sut.on_state(flying(id, 1.05), &filter, r));
+  ASSERT_TRUE(sut.on_state(flying(2, 1.05, jump), &filter, r));
+  const Eigen::VectorXd x = filter.state();
+  sut.on_detections(frame(1, 3, 0.9, 2, kZ12), 2.0, filter, r);
+  EXPECT_EQ(r.updates_applied, 0u);
+  EXPECT_EQ(count(r, "too_old"), 1u);
+  EXPECT_EQ(filter.state(), x);
+}
+
+TEST_F(VioFaultTest, StateStampedBeforeAResetIsRefused) {
+  fly_and_fuse();
+  ASSERT_TRUE(sut.on_state(flying(2, 1.10, Eigen::Vector3d(0, 5, 0)), &filter, r));
+  // A late state of the old frame would be interpolated with the new one.
+  EXPECT_FALSE(sut.on_state(flying(2, 1.05), &filter, r));
+  EXPECT_EQ(count(r, "pre_reset_state"), 1u);
+  EXPECT_EQ(sut.poses().history(2)->size(), 1u);
+}
+
+TEST_F(VioFaultTest, AfterAResetDetectionsPullTheDriftBackToTheTruth) {
+  fly_and_fuse();
+  const Eigen::Vector3d d1 = *filter.drift(1);
+  const Eigen::Vector3d jump(3.0, 2.0, -1.0);
+  for (int k = 21; k <= 60; ++k) {
+    const double t = 0.05 * k;
+    ASSERT_TRUE(sut.on_state(flying(1, t), &filter, r));
+    ASSERT_TRUE(sut.on_state(flying(2, t, jump), &filter, r));
+    ASSERT_TRUE(sut.on_state(flying(3, t), &filter, r));
+    // Perfect detections of 2 by 1 (at the truth).
+    if (k % 5 == 0) sut.on_detections(frame(1, 10 + k, t - 0.05, 2, kZ12), t, filter, r);
+  }
+  EXPECT_EQ(count(r, "vio_reset"), 1u);
+  EXPECT_EQ(count(r, "gate"), 0u);
+  // Relative drift d2 - d1 = jump (+ drone 1's drift, which the detections
+  // cannot tell apart from drone 2's): back to the jump within centimetres.
+  EXPECT_LT(((*filter.drift(2) - *filter.drift(1)) - jump).norm(), 0.05);
+  EXPECT_LT((*filter.drift(1) - d1).norm(), 0.05);
+}
+
+TEST_F(VioFaultTest, AccelerationAndLossGapsAreNotAReset) {
+  DriftFilter f;
+  // 5 m/s² along x from rest, states at 20 Hz with a 1.5 s gap (radio loss).
+  auto accel = [](double t) {
+    FusionState s = state(1, t, 2.5 * t * t);
+    s.v_WB = Eigen::Vector3d(5.0 * t, 0.0, 0.0);
+    return s;
+  };
+  for (int k = 0; k <= 20; ++k) ASSERT_TRUE(sut.on_state(accel(0.05 * k), &f, r));
+  ASSERT_TRUE(sut.on_state(accel(2.5), &f, r));
+  // A turn: velocity reverses over 0.5 s (the mean-velocity prediction misses 0.3 m).
+  FusionState turn = state(1, 3.0, 15.625 + 0.3);  // x(2.5 s) = 15.625 m, mean velocity 0
+  turn.v_WB = Eigen::Vector3d(-12.5, 0.0, 0.0);
+  ASSERT_TRUE(sut.on_state(turn, &f, r));
+  EXPECT_EQ(count(r, "vio_reset"), 0u);
+  EXPECT_TRUE(r.drops.empty()) << r.drops.front().detail;
+}
+
+TEST_F(VioFaultTest, ResetDetectionCanBeSwitchedOff) {
+  LeaderFusionParams p = params();
+  p.vio_reset.jump_m = 0.0;
+  LeaderFusion off(p);
+  ASSERT_TRUE(off.on_state(flying(1, 0.0), &filter, r));
+  ASSERT_TRUE(off.on_state(flying(1, 0.05, Eigen::Vector3d(10, 0, 0)), &filter, r));
+  EXPECT_TRUE(r.drops.empty());
+  EXPECT_EQ(off.poses().history(1)->size(), 2u);
+}
+
+TEST_F(VioFaultTest, ResetOnANonLeaderClearsItsHistoryOnly) {
+  for (int k = 0; k <= 4; ++k) ASSERT_TRUE(sut.on_state(flying(1, 0.05 * k), nullptr, r));
+  ASSERT_TRUE(sut.on_state(flying(1, 0.25, Eigen::Vector3d(0, 0, 3)), nullptr, r));
+  EXPECT_EQ(count(r, "vio_reset"), 1u);
+  EXPECT_EQ(sut.poses().history(1)->size(), 1u);
+  EXPECT_FALSE(filter.has_drone(1));
+}
+
+TEST_F(VioFaultTest, DuplicateAndOutOfOrderStatesAreCountedAndDoNotPropagate) {
+  fly_and_fuse();
+  const Eigen::Matrix3d P2 = *filter.drift_covariance(2);
+  // The same sample twice (a VIO driver re-sending), then one from the past.
+  ASSERT_TRUE(sut.on_state(flying(2, 0.05 * 20), &filter, r));
+  ASSERT_TRUE(sut.on_state(flying(2, 0.975), &filter, r));
+  EXPECT_EQ(count(r, "state_out_of_order"), 2u);
+  EXPECT_EQ(count(r, "vio_reset"), 0u);
+  EXPECT_EQ(*filter.drift_covariance(2), P2);
+  EXPECT_EQ(filter.counters().propagations_non_increasing_time, 2u);
+}
+
 TEST(LeaderFusionParamsTest, TakesTheFusionFieldsOfAParameterStruct) {
   struct Other {
     PoseHistoryParams history;
+    VioResetParams vio_reset;
     double detection_wait_s = 0.7;
     int max_pending_frames = 5;
   } o;
   o.history.future_tolerance = 0.05;
+  o.vio_reset.jump_m = 2.5;
   const LeaderFusionParams p = leader_fusion_params(o);
+  EXPECT_EQ(p.vio_reset.jump_m, 2.5);
   EXPECT_EQ(p.detection_wait_s, 0.7);
   EXPECT_EQ(p.max_pending_frames, 5);
   EXPECT_EQ(p.history.future_tolerance, 0.05);

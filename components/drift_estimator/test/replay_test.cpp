@@ -277,5 +277,58 @@ TEST(Replay, SkipsBlankLines) {
   EXPECT_EQ(r.output->drones.size(), 2u);
 }
 
+// Issue 17: a line of deeply nested JSON overflowed the stack (SIGSEGV) in
+// the recursive dump() of the error message; it is refused before parsing.
+TEST(Replay, RejectsDeeplyNestedLineNamingTheLine) {
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  EXPECT_EQ(error_of(kOdo0 + "\n" + deep),
+            "line 2: JSON nested deeper than 32 levels (a trace line needs 2): refused before parsing");
+}
+
+TEST(Replay, RejectsDeeplyNestedValueInsideAnOdometryLine) {
+  const std::string line = R"({"type":"odometry","t":0.0,"drone":0,"position":)" + std::string(100000, '[') +
+                           std::string(100000, ']') + R"(,"orientation":[1,0,0,0]})";
+  EXPECT_EQ(error_of(line),
+            "line 1: JSON nested deeper than 32 levels (a trace line needs 2): refused before parsing");
+}
+
+TEST(Replay, RejectsDeeplyNestedConfigLine) {
+  // The config line's arrays go through a recursive JSON -> YAML conversion.
+  const std::string line = R"({"type":"config","q_time":)" + std::string(50000, '[') + std::string(50000, ']') + "}";
+  EXPECT_EQ(error_of(line),
+            "line 1: JSON nested deeper than 32 levels (a trace line needs 2): refused before parsing");
+}
+
+TEST(Replay, UnclosedBracketsAreRefusedWithoutParsing) {
+  EXPECT_EQ(error_of(std::string(1000000, '{')),
+            "line 1: JSON nested deeper than 32 levels (a trace line needs 2): refused before parsing");
+}
+
+TEST(Replay, BracketsInsideStringsDoNotCountAsNesting) {
+  // An extra key (ignored) whose string is full of brackets and escaped quotes.
+  const std::string odo = R"({"type":"odometry","t":0.0,"drone":0,"note":")" + std::string(1000, '[') +
+                          R"(\"{{{\\","position":[0,0,1],"orientation":[1,0,0,0]})";
+  const ReplayResult r = run(odo);
+  ASSERT_TRUE(r.output) << r.error->to_string();
+  EXPECT_EQ(r.output->drones.size(), 1u);
+}
+
+TEST(Replay, NestingAtTheLimitIsParsed) {
+  // 32 levels: parsed, then refused for what it is (not an object), its text cut short.
+  const std::string e = error_of(std::string(32, '[') + std::string(32, ']'));
+  EXPECT_EQ(e, "line 1: expected a JSON object, got " + std::string(32, '[') + std::string(32, ']'));
+}
+
+TEST(Replay, LongValuesInErrorsAreCut) {
+  std::string arr = "[";
+  for (int k = 0; k < 10000; ++k) arr += (k ? ",1" : "1");
+  arr += "]";
+  const std::string e =
+      error_of(R"({"type":"odometry","t":0.0,"drone":0,"position":)" + arr + R"(,"orientation":[1,0,0,0]})");
+  std::string cut = "[";  // the first 77 characters of the value's text, then "..."
+  for (int k = 0; k < 38; ++k) cut += "1,";
+  EXPECT_EQ(e, "line 1: odometry: 'position' must be an array of 3 numbers, got " + cut + "...");
+}
+
 }  // namespace
 }  // namespace swarmsight::estimation

@@ -27,6 +27,7 @@
 
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/pose_history.hpp"
 
 namespace swarmsight::bag {
@@ -34,6 +35,7 @@ namespace swarmsight::bag {
 struct BagReplayParams {
   estimation::DriftFilterParams filter;
   estimation::PoseHistoryParams history;
+  estimation::VioResetParams vio_reset;
   double detection_wait_s = 0.3;  ///< [s] of bag time a detection waits for the states around it
   int max_pending_frames = 64;
 };

@@ -153,6 +153,16 @@ class DriftFilter {
   /// Returns false if unknown.
   bool remove_drone(DroneId id);
 
+  /// Re-initialises drone `id` after its VIO jumped (a VINS re-initialisation,
+  /// docs/reliability.md): drift `d` [m] (the caller's best guess), variance
+  /// `variance` [m²] per axis, zero cross-covariance (what was learnt about
+  /// its old VIO frame says nothing about the new one), and its propagation
+  /// restarts from the odometry (t [s], p_WB_vio [m]) so the jump itself adds
+  /// no random walk. The other drones keep their drift and correlations.
+  /// O(n). Returns false if unknown or the numbers are not finite / negative.
+  bool reset_drone(DroneId id, const Eigen::Vector3d& d, double variance, double t,
+                   const Eigen::Vector3d& p_WB_vio);
+
   /// Propagation on a VIO odometry of drone `id` at time t [s] with VIO
   /// position p_WB_vio [m]: P_ii += Q_i, Q_i = diag(q_distance)·|Δp| +
   /// diag(q_time)·Δt (rate-independent random walk). O(1).

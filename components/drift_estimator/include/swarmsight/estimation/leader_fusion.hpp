@@ -20,8 +20,14 @@
 //
 // Drops are returned in a FusionReport (reason, detail), with the reasons the
 // component counts on /swarm/status: invalid_state, stale_state,
-// state_out_of_order (states); gate, invalid, unknown_drone, same_drone,
-// too_old, too_new, unassociated (detections).
+// state_out_of_order, pre_reset_state, vio_reset (states); gate, invalid,
+// unknown_drone, same_drone, too_old, too_new, unassociated (detections).
+//
+// A VIO reset (VioResetParams) is never fused across: the drone's pose
+// history is dropped (frames from before the reset then count too_old), states
+// stamped before it are refused (pre_reset_state), and on the leader the
+// drone re-joins the filter with its drift moved by the jump, a wide variance
+// and no correlations (DriftFilter::reset_drone).
 //
 // Locking: the filter is not owned here but passed per call (`DriftFilter&`),
 // and every call that takes one reads or writes it only during that call. The
@@ -35,6 +41,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,8 +82,30 @@ struct FusionFrame {
   std::vector<FusionDetection> detections;
 };
 
+/// A VIO reset (VINS re-initialising: its position jumps by metres) seen in
+/// consecutive states of one drone: the new position is farther from the
+/// old one moved on by the mean of the two velocities than
+/// jump_m + ½·accel·Δt² (what acceleration could explain). docs/reliability.md.
+struct VioResetParams {
+  double jump_m = 1.0;      ///< [m] unexplained jump that is a reset; 0 = never detect
+  double accel = 10.0;      ///< [m/s²] acceleration the velocity prediction may miss
+  double variance = 4.0;    ///< [m²] per-axis drift variance the drone re-joins with
+
+  template <class V>
+  void visit(V& v) {
+    v("vio_reset_jump_m", jump_m, "m",
+      "a state this much (plus what vio_reset_accel explains) off its predecessor's motion is a VIO reset; "
+      "0 disables", params::non_negative());
+    v("vio_reset_accel", accel, "m/s^2", "acceleration a VIO reset test allows between two states",
+      params::non_negative());
+    v("vio_reset_variance", variance, "m^2", "drift variance per axis of a drone after a VIO reset",
+      params::positive());
+  }
+};
+
 struct LeaderFusionParams {
   PoseHistoryParams history;
+  VioResetParams vio_reset;
   /// [s] a frame newer than a drone's newest state waits this long (caller's
   /// time) for the states that bracket its image time; 0: never waits.
   double detection_wait_s = 0.3;
@@ -88,6 +118,7 @@ template <class P>
 LeaderFusionParams leader_fusion_params(const P& p) {
   LeaderFusionParams f;
   f.history = p.history;
+  f.vio_reset = p.vio_reset;
   f.detection_wait_s = p.detection_wait_s;
   f.max_pending_frames = p.max_pending_frames;
   return f;
@@ -151,7 +182,18 @@ class LeaderFusion {
                            const std::string& frame, DriftFilter& filter, FusionReport& r);
   void apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter, FusionReport& r);
 
+  /// The newest state of a drone (time order), for the VIO reset test.
+  struct Newest {
+    double t = 0.0;
+    Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();
+  };
+  /// The unexplained jump of `s` after `prev`, if it is a VIO reset.
+  std::optional<Eigen::Vector3d> reset_jump(const Newest& prev, const FusionState& s) const;
+
   LeaderFusionParams params_;
+  std::map<DroneId, Newest> newest_;
+  std::map<DroneId, double> reset_at_;  ///< [s] stamp of the last VIO reset per drone
   SwarmPoseHistory poses_;
   std::deque<Pending> pending_;
 };
