@@ -11,5 +11,5 @@ target_include_directories(swarmsight_cli_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(swarmsight_cli_api PUBLIC CLI11::CLI11)
 
 swarmsight_add_gtest(NAME common_test
-  SOURCES test/params_test.cpp test/chi2_test.cpp test/angles_test.cpp
+  SOURCES test/params_test.cpp test/chi2_test.cpp test/angles_test.cpp test/stream_watchdog_test.cpp
   LIBS swarmsight_common)

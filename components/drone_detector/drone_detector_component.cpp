@@ -28,6 +28,10 @@
 // state predicts it (predict_targets + associate_detections: each drone's
 // latest /swarm/states sample moved to the image stamp; unmatched stay -1).
 //
+// A camera that stops (no depth image for `camera_timeout_s`) is reported
+// once per silence: drop.camera_stalled and the gauge camera_stalled = 1 until
+// the next image (common/stream_watchdog.hpp; docs/reliability.md).
+//
 // Every rejected frame is a drop(reason) (counted on /swarm/status as
 // "drop.<reason>"); see docs/perception.md, "Component", for the list. A YOLO
 // backend whose model cannot be used makes the constructor throw, so the
@@ -36,6 +40,7 @@
 #include <atomic>
 #include <map>
 
+#include "swarmsight/common/stream_watchdog.hpp"
 #include "swarmsight/perception/association.hpp"
 #include "swarmsight/perception/drone_detector.hpp"
 #include "swarmsight/perception/drone_detector_component_params.hpp"
@@ -59,7 +64,8 @@ class DroneDetectorComponent : public Component {
         // load error "component '...' (drone_detector): constructor failed: <path>: <reason>".
         detector_(perception::make_drone_detector(params_.detector, params_.mount())),
         depth_buffer_(static_cast<size_t>(params_.pair_buffer_frames)),
-        gray_buffer_(static_cast<size_t>(params_.pair_buffer_frames)) {
+        gray_buffer_(static_cast<size_t>(params_.pair_buffer_frames)),
+        camera_watchdog_(params_.camera_timeout_s) {
     out_ = create_publisher<swarmsight_msgs::msg::DetectionArray>(topics::kDetections, QosPreset::kEvent);
     info_sub_ = create_subscription<CameraInfo>(topics::kCameraInfo, QosPreset::kSensor,
                                                 [this](const CameraInfo& m, const MessageInfo&) { on_info(m); });
@@ -68,7 +74,10 @@ class DroneDetectorComponent : public Component {
     gray_sub_ = create_subscription<Image>(topics::kGrayImage, QosPreset::kSensor,
                                            [this](const Image& m, const MessageInfo&) { on_gray(m); });
     // Expiry is checked on arrivals too; the timer covers a stream that stopped.
-    create_timer(std::max(0.01, params_.pair_timeout_s / 4.0), [this] { expire_unpaired(); });
+    create_timer(std::max(0.01, params_.pair_timeout_s / 4.0), [this] {
+      expire_unpaired();
+      check_camera();
+    });
     if (params_.association_prior == "states")
       states_sub_ = create_subscription<swarmsight_msgs::msg::DroneState>(
           topics::kStates, QosPreset::kState,
@@ -88,7 +97,8 @@ class DroneDetectorComponent : public Component {
             {"boxes", stats_.boxes},
             {"detections", stats_.detections},
             {"detections_with_id", stats_.with_id},
-            {"arrays_published", out_->published()}};
+            {"arrays_published", out_->published()},
+            {"camera_stalled", uint64_t{camera_stalled_.load() ? 1u : 0u}}};
   }
   std::string summary() const override {
     return backend_name_ + ": " + std::to_string(stats_.processed.load()) + " frames processed (" +
@@ -127,6 +137,10 @@ class DroneDetectorComponent : public Component {
 
   void on_depth(const Image& m) {
     const double t = now();
+    if (camera_watchdog_.on_sample(from_msg_time(m.header().stamp()), t).resumed) {
+      camera_stalled_ = false;
+      log()->info("camera resumed: depth image stamped {:.3f} s", from_msg_time(m.header().stamp()));
+    }
     expire_unpaired(t);
     const int64_t s = stamp_ns(m);
     if (auto gray = gray_buffer_.take(s)) {
@@ -145,6 +159,14 @@ class DroneDetectorComponent : public Component {
       return;
     }
     if (auto out = gray_buffer_.put(s, t, m)) unpaired_gray(out->second);
+  }
+
+  void check_camera() {
+    const double t = now();
+    if (camera_watchdog_.check(t) != StreamWatchdog::Event::kStalled) return;
+    camera_stalled_ = true;
+    drop("camera_stalled", "no depth image for " + std::to_string(camera_watchdog_.silent_for(t)) +
+                               " s (camera_timeout_s " + std::to_string(params_.camera_timeout_s) + ")");
   }
 
   void expire_unpaired() { expire_unpaired(now()); }
@@ -266,6 +288,8 @@ class DroneDetectorComponent : public Component {
   const std::string backend_name_ = detector_.backend().name();
   perception::StampBuffer<Image> depth_buffer_;
   perception::StampBuffer<Image> gray_buffer_;
+  StreamWatchdog camera_watchdog_;
+  std::atomic<bool> camera_stalled_{false};
   perception::CameraIntrinsics K_;
   bool have_info_ = false;
   cv::Mat blank_gray_;

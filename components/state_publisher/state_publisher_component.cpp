@@ -6,17 +6,23 @@
 //   @endcomponent
 //
 // VIO comes at 100-200 Hz on board; the radio carries it at `rate_hz`
-// (10-30 Hz). A VIO sample with NaN/Inf, or one older than the last, is
-// dropped and counted; when VIO goes silent for `stale_after_s` nothing is
-// published (an old state on the radio is worse than none).
+// (10-30 Hz). A VIO sample with NaN/Inf, one older than the last
+// (out_of_order) or stamped as the last (duplicate_odometry) is dropped and
+// counted; when VIO goes silent for `stale_after_s` nothing is published (an
+// old state on the radio is worse than none) and the silence is reported once
+// (drop.vio_stalled, gauge vio_stalled = 1 until VIO is back;
+// docs/reliability.md). A VIO reset (a jump of metres) is shared as it is:
+// the leader detects it in the states and re-initialises that drone's drift.
 //
 // source: hover publishes a fixed hovering pose instead of VIO: for bringing a
 // swarm up on the bench (and the foundation demo) before VIO or the simulator
 // runs. It is never used by the simulated scenarios.
+#include <atomic>
 #include <cmath>
 
 #include "state_publisher_params.hpp"
 #include "swarmsight/common/angles.hpp"
+#include "swarmsight/common/stream_watchdog.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -27,6 +33,7 @@ class StatePublisher : public Component {
  public:
   explicit StatePublisher(ComponentContext ctx) : Component(std::move(ctx)) {
     params_ = load_params<StatePublisherParams>();
+    vio_watchdog_ = StreamWatchdog(params_.stale_after_s);
     states_ = create_publisher<swarmsight_msgs::msg::DroneState>(topics::kStates, QosPreset::kState);
     if (params_.source == "vio") {
       vio_ = create_subscription<nav_msgs::msg::Odometry>(
@@ -37,7 +44,9 @@ class StatePublisher : public Component {
   }
 
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
-    return {{"published", states_->published()}, {"vio_received", vio_received_}};
+    return {{"published", states_->published()},
+            {"vio_received", vio_received_},
+            {"vio_stalled", uint64_t{vio_stalled_.load() ? 1u : 0u}}};
   }
   std::string summary() const override {
     return "published " + std::to_string(states_->published()) + " states (source " + params_.source + ")";
@@ -54,7 +63,15 @@ class StatePublisher : public Component {
     const double qn = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
     if (std::abs(qn - 1.0) > 1e-3) return drop("bad_quaternion", "VIO orientation is not a unit quaternion");
     const double t = from_msg_time(m.header().stamp());
-    if (have_vio_ && t < last_vio_t_) return drop("out_of_order", "VIO stamp older than the previous one");
+    const auto w = vio_watchdog_.on_sample(t, now());
+    if (w.resumed) {
+      vio_stalled_ = false;
+      log()->info("VIO resumed (stamp {:.3f} s)", t);
+    }
+    if (w.stamp == StreamWatchdog::Stamp::kBackwards)
+      return drop("out_of_order", "VIO stamp older than the previous one");
+    if (w.stamp == StreamWatchdog::Stamp::kDuplicate)
+      return drop("duplicate_odometry", "VIO stamp equal to the previous one");
     ++vio_received_;
     have_vio_ = true;
     last_vio_t_ = t;
@@ -78,6 +95,11 @@ class StatePublisher : public Component {
       s.yaw(params_.hover_yaw);
       s.flight_yaw(params_.hover_yaw);
     } else {
+      if (vio_watchdog_.check(now()) == StreamWatchdog::Event::kStalled) {
+        vio_stalled_ = true;
+        drop("vio_stalled", "no VIO odometry for " + std::to_string(vio_watchdog_.silent_for(now())) +
+                                " s: not sharing a stale state");
+      }
       if (!have_vio_ || now() - last_vio_rx_ > params_.stale_after_s) {
         --seq_;
         return;  // VIO silent: publish nothing rather than an old state
@@ -101,6 +123,8 @@ class StatePublisher : public Component {
   double last_vio_rx_ = 0.0;
   uint64_t seq_ = 0;
   uint64_t vio_received_ = 0;
+  StreamWatchdog vio_watchdog_;
+  std::atomic<bool> vio_stalled_{false};
 };
 
 }  // namespace swarmsight::components

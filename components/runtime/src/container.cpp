@@ -117,18 +117,31 @@ ContainerConfig ContainerConfig::from_file(const std::string& path, uint32_t dro
 // Container
 // ---------------------------------------------------------------------------
 
+// /clock going backwards (a reordered sample, a simulator restart) is refused
+// by Clock::set_sim_time: the components' time never goes back. It is logged
+// (the first and every 100th) and counted on /swarm/status as the
+// "container" entry's clock.backwards (docs/reliability.md).
 class Container::ClockListener : public dds::DataReaderListener {
  public:
-  explicit ClockListener(Clock& c) : clock_(c) {}
+  ClockListener(Clock& c, Logger log) : clock_(c), log_(std::move(log)) {}
   void on_data_available(dds::DataReader* r) override {
     rosgraph_msgs::msg::Clock m;
     dds::SampleInfo si;
-    while (r->take_next_sample(&m, &si) == ReturnCode_t::RETCODE_OK)
-      if (si.valid_data) clock_.set_sim_time(from_msg_time(m.clock()));
+    while (r->take_next_sample(&m, &si) == ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;
+      const double t = from_msg_time(m.clock());
+      if (clock_.set_sim_time(t)) continue;
+      const uint64_t n = clock_.sim_time_backwards();
+      if (n % 100 == 1)
+        log_->warn("/clock went backwards: {:.6f} s after {:.6f} s, ignored ({} time(s) so far; time never goes "
+                   "back: restart the containers with a restarted simulator)",
+                   t, clock_.now(), n);
+    }
   }
 
  private:
   Clock& clock_;
+  Logger log_;
 };
 
 Container::Container(ContainerConfig cfg)
@@ -146,7 +159,7 @@ Container::Container(ContainerConfig cfg)
   if (clock_.is_sim()) {
     dds::TypeSupport type(new msgs::Traits<rosgraph_msgs::msg::Clock>::PubSubType());
     auto* topic = topics_->get(dds_topic_name(topics::kClock), type);
-    clock_listener_ = std::make_unique<ClockListener>(clock_);
+    clock_listener_ = std::make_unique<ClockListener>(clock_, logger_);
     clock_reader_ = subscriber_->create_datareader(topic, reader_qos(QosPreset::kClock, cfg_.dds.qos_tuning()),
                                                    clock_listener_.get(), dds::StatusMask::data_available());
     if (!clock_reader_) throw std::runtime_error("cannot subscribe to /clock");
@@ -243,6 +256,19 @@ Component* Container::find(const std::string& name) const {
 }
 
 void Container::publish_status() {
+  if (clock_.is_sim()) {
+    // The container's own faults: a simulated clock that went backwards.
+    swarmsight_msgs::msg::ComponentStatus s;
+    s.header().stamp(to_msg_time(clock_.now()));
+    s.header().frame_id(drone_ns(cfg_.drone_id));
+    s.drone_id(cfg_.drone_id);
+    s.component_name("container");
+    s.active(true);
+    s.counter_names().push_back("clock.backwards");
+    s.counter_values().push_back(clock_.sim_time_backwards());
+    s.summary("sim clock at " + std::to_string(clock_.now()) + " s");
+    status_writer_->write(&s);
+  }
   for (auto& c : components_) {
     swarmsight_msgs::msg::ComponentStatus s;
     s.header().stamp(to_msg_time(clock_.now()));

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -121,6 +123,38 @@ TEST(Clock, SimTimeNeverGoesBack) {
   EXPECT_FALSE(sut.set_sim_time(4.0));
   EXPECT_DOUBLE_EQ(sut.now(), 5.0);
   EXPECT_EQ(sut.sim_time_backwards(), 1u);
+}
+
+// Issue 17 item 5: a /clock that jumps back (a reordered sample, a restarted
+// simulator) must not run a sim-time timer twice or wake one early.
+TEST(Clock, BackwardsJumpIsRefusedCountedAndTimersKeepTheirSchedule) {
+  Clock clock(Clock::Source::kSim);
+  Executor sut("test", clock);
+  std::atomic<int> ticks{0};
+  sut.add_timer(1.0, [&] { ++ticks; });
+  sut.start();
+  auto flush = [&] {
+    std::atomic<bool> flushed{false};
+    sut.post([&] { flushed = true; });
+    return wait_for([&] { return flushed.load(); });
+  };
+  clock.set_sim_time(100.0);  // anchors the timer: first tick due at 101
+  ASSERT_TRUE(flush());
+  clock.set_sim_time(101.0);
+  ASSERT_TRUE(wait_for([&] { return ticks == 1; }));
+  // Back to the start of the simulation, then a small reorder, then NaN.
+  EXPECT_FALSE(clock.set_sim_time(0.0));
+  EXPECT_FALSE(clock.set_sim_time(100.999));
+  EXPECT_FALSE(clock.set_sim_time(std::nan("")));
+  EXPECT_DOUBLE_EQ(clock.now(), 101.0);
+  EXPECT_EQ(clock.sim_time_backwards(), 3u);
+  // Time moves on from where it was: the next tick is at 102, not earlier.
+  EXPECT_TRUE(clock.set_sim_time(101.5));
+  ASSERT_TRUE(flush());
+  EXPECT_EQ(ticks, 1);
+  EXPECT_TRUE(clock.set_sim_time(102.0));
+  ASSERT_TRUE(wait_for([&] { return ticks == 2; }));
+  sut.stop();
 }
 
 TEST(Clock, MessageTimeRoundTrips) {

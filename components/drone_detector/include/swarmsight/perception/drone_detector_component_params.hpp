@@ -20,6 +20,9 @@ struct DroneDetectorComponentParams {
   std::array<double, 3> p_BC{0.08, 0.0, 0.02};  ///< [m]
   double pair_timeout_s = 0.2;  ///< [s] 3 frames at 15 Hz
   int pair_buffer_frames = 5;   ///< [1]
+  /// [s] no depth image for this long = the camera stopped (reported once as
+  /// drop.camera_stalled, gauge camera_stalled); 0 = never.
+  double camera_timeout_s = 1.0;
   /// none: anonymous detections; states: ids from the shared states on
   /// /swarm/states (association prior, associate_detections).
   std::string association_prior = "none";
@@ -35,6 +38,8 @@ struct DroneDetectorComponentParams {
       "how long a depth (gray) image waits for the gray (depth) image with the same stamp", params::range(0.001, 10.0));
     v("pair_buffer_frames", pair_buffer_frames, "1", "images per stream kept while waiting for their partner",
       params::range(1, 100));
+    v("camera_timeout_s", camera_timeout_s, "s",
+      "no depth image for this long is reported as a stalled camera (0: never)", params::range(0.0, 3600.0));
     v("association_prior", association_prior, "", "where target ids come from (none = anonymous)",
       params::one_of({"none", "states"}));
     v("association_sigma", association_sigma, "m", "per-axis std of a predicted relative position",
