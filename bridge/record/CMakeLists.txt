@@ -27,3 +27,9 @@ swarmsight_add_command(NAME bag SOURCES cli/bag_command.cpp LIBS swarmsight_reco
 swarmsight_add_gtest(NAME bag_test SOURCES test/bag_test.cpp LIBS swarmsight_recorder swarmsight_test_support)
 swarmsight_add_gtest(NAME bag_replay_test SOURCES test/bag_replay_test.cpp
   LIBS swarmsight_recorder swarmsight_test_support)
+# The CLI on files that are not (whole) bags: exit 2 naming the file (issue 17).
+swarmsight_add_gtest(NAME bag_cli_test SOURCES test/bag_cli_test.cpp
+  LIBS swarmsight_recorder swarmsight_test_support TIMEOUT 120)
+if(TARGET bag_cli_test)
+  add_dependencies(bag_cli_test swarmsight)
+endif()

@@ -49,13 +49,20 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
   const auto leader = wait_leader(4, discovery);
   ASSERT_TRUE(leader) << "no leader with 4 members at " << loss << "% loss";
   const uint32_t L = leader->leader_id();
-  start_world(7, /*frames=*/false, /*on_observer=*/true);
+  // VIO drift starts with the detections (below): the drones join the
+  // leader's filter at the first state it receives, with drift 0 and
+  // variance 0, and under loss that can be many seconds after the world
+  // started (a late-matched /swarm/states reader: issue 17, docs/networking.md).
+  start_world(7, /*frames=*/false, /*on_observer=*/true, /*drift=*/false);
   // Fully operational: every drone has accepted a drift estimate and the
   // observer has one. Endpoint discovery is reliable but slow under loss (Fast
   // DDS's builtin EDP writers heartbeat once per second, fixed in 2.9).
   const auto t_world = Clock::now();
+  double t_joined = -1.0;  // [s] after the world started: the leader's filter has all 4 drones
   ASSERT_TRUE(wait_until(
       [&] {
+        if (t_joined < 0.0 && status_->get(L, "drift_estimator", "filter_drones") >= 4)
+          t_joined = std::chrono::duration<double>(Clock::now() - t_world).count();
         for (uint32_t id : ids_)
           if (status_->get(id, "localization_corrector", "drifts_accepted") == 0) return false;
         return drift_->count() > 0;
@@ -71,6 +78,7 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
   // Detection frames from now on: the detection readers have matched (frames
   // sent while endpoint discovery is still recovering from losses would be
   // delivered in a late burst, older than the leader's pose history).
+  world_->start_drift();
   world_->auto_frames = true;
   const auto t0 = Clock::now();
 
@@ -87,7 +95,7 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
   const auto drifts = drift_->samples();
   ASSERT_FALSE(drifts.empty());
   size_t checked = 0, leaders_seen = 0;
-  double worst = 0.0, sum_sq = 0.0, truth = 0.0;
+  double worst = 0.0, sum_sq = 0.0, truth = 0.0, t_worst = 0.0;
   std::set<std::pair<uint32_t, uint64_t>> terms;
   for (const auto& s : drifts) {
     terms.insert({s.msg.leader_id(), s.msg.leader_term()});
@@ -96,6 +104,7 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
     ASSERT_TRUE(c.covariance_ok) << "bad covariance in drift estimate seq " << s.msg.seq();
     if (s.received - t0 < std::chrono::duration<double>(kSettleS) || c.drones < 4) continue;
     ++checked;
+    if (c.max_rel_error > worst) t_worst = std::chrono::duration<double>(s.received - t0).count();
     worst = std::max(worst, c.max_rel_error);
     sum_sq += c.max_rel_error * c.max_rel_error;
     truth = std::max(truth, c.max_rel_truth);
@@ -127,11 +136,12 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
   EXPECT_NEAR(heard, 1.0 - loss / 100.0, 0.05) << "injected loss did not act on /swarm/states";
   std::printf(
       "LOSS %d%%: leader %u, %zu (leader, term) pair(s) seen, %zu drift estimates received (%zu checked), "
-      "relative drift error max %.3f m rms %.3f m (true relative drift up to %.2f m), leader updates applied "
-      "%llu of %llu frames sent, pending frames %llu, states heard by the monitors %.2f, operational %.1f s after the world started\n",
-      loss, L, leaders_seen, drifts.size(), checked, worst, std::sqrt(sum_sq / checked), truth,
+      "relative drift error max %.3f m (%.1f s after the first detections) rms %.3f m (true relative drift up to "
+      "%.2f m), leader updates applied %llu of %llu frames sent, pending frames %llu, states heard by the monitors "
+      "%.2f, all drones in the leader's filter %.1f s and operational %.1f s after the world started\n",
+      loss, L, leaders_seen, drifts.size(), checked, worst, t_worst, std::sqrt(sum_sq / checked), truth,
       static_cast<unsigned long long>(applied), static_cast<unsigned long long>(world_->frames_sent()),
-      static_cast<unsigned long long>(pending), heard, t_operational);
+      static_cast<unsigned long long>(pending), heard, t_joined, t_operational);
   for (uint32_t id : ids_) {
     std::printf("  drone %u: drifts accepted %llu", id,
                 static_cast<unsigned long long>(status_->get(id, "localization_corrector", "drifts_accepted")));

@@ -45,11 +45,12 @@ class SwarmTest : public ContainerTest {
   /// Fast DDS's test transport next to no other one -- a second, lossy
   /// participant next to the observer now and then discovered nobody at all
   /// (4 of ~12 test processes).
-  void start_world(int seed = 1, bool frames = true, bool on_observer = false) {
+  /// drift = false: no VIO drift until world_->start_drift() (see swarm_harness.hpp).
+  void start_world(int seed = 1, bool frames = true, bool on_observer = false, bool drift = true) {
     if (!on_observer) world_tp_ = std::make_unique<TestParticipant>("world");
     world_ = std::make_unique<World>(on_observer ? *observer_ : *world_tp_, ids_, static_cast<uint32_t>(seed));
     world_->auto_frames = frames;
-    world_->start();
+    world_->start(drift);
   }
   void kill9(uint32_t id) { group_.signal(index_.at(id), SIGKILL); }
   void restart(uint32_t id) {

@@ -69,10 +69,19 @@ World::World(TestParticipant& tp, std::vector<uint32_t> ids, uint32_t seed)
 
 World::~World() { stop(); }
 
-void World::start() {
-  flight_.t_start = wall_now();
+void World::start(bool drift) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    flight_.t_start = wall_now();
+    flight_.t_drift = drift ? flight_.t_start : INFINITY;
+  }
   run_ = true;
   thread_ = std::thread([this] { loop(); });
+}
+
+void World::start_drift() {
+  std::lock_guard<std::mutex> l(mu_);
+  flight_.t_drift = wall_now();
 }
 
 void World::stop() {
@@ -96,9 +105,11 @@ void World::loop() {
   const int frame_every = std::max(1, static_cast<int>(std::lround(frame_period_s / 0.05)));
   while (run_) {
     std::set<uint32_t> alive;
+    Flight flight;
     {
       std::lock_guard<std::mutex> l(mu_);
       alive = alive_;
+      flight = flight_;
     }
     const double t = wall_now();
     for (uint32_t id : alive) {
@@ -107,12 +118,13 @@ void World::loop() {
       s.header().frame_id("drone_" + std::to_string(id) + "/odom");
       s.drone_id(id);
       s.seq(tick);
-      const Eigen::Vector3d p = flight_.p_vio(id, t);
+      const Eigen::Vector3d p = flight.p_vio(id, t);
       s.pose().position().x(p.x());
       s.pose().position().y(p.y());
       s.pose().position().z(p.z());
       s.pose().orientation().w(1.0);
-      const Eigen::Vector3d v = flight_.v() + flight_.rate(id) * flight_.v().norm();
+      // The VIO velocity drifts like the position (once the drift runs).
+      const Eigen::Vector3d v = flight.v() + (t > flight.t_drift ? flight.rate(id) * flight.v().norm() : Eigen::Vector3d::Zero());
       s.velocity().x(v.x());
       s.velocity().y(v.y());
       s.velocity().z(v.z());
@@ -139,9 +151,11 @@ void World::loop() {
 
 std::optional<DetectionArray> World::make_frame(uint32_t obs, double t_img) {
   std::set<uint32_t> alive;
+  Flight flight;
   {
     std::lock_guard<std::mutex> l(mu_);
     alive = alive_;
+    flight = flight_;
   }
   std::normal_distribution<double> g(0.0, sigma);
   DetectionArray f;
@@ -155,7 +169,7 @@ std::optional<DetectionArray> World::make_frame(uint32_t obs, double t_img) {
     d.target_id(static_cast<int32_t>(j));
     // Identity attitude: body frame = W axes.
     const Eigen::Vector3d z =
-        flight_.p_true(j, t_img) - flight_.p_true(obs, t_img) + Eigen::Vector3d(g(rng_), g(rng_), g(rng_));
+        flight.p_true(j, t_img) - flight.p_true(obs, t_img) + Eigen::Vector3d(g(rng_), g(rng_), g(rng_));
     d.position_body().x(z.x());
     d.position_body().y(z.y());
     d.position_body().z(z.z());

@@ -12,7 +12,12 @@
 // of neighbours is ~0.3-0.5 m: an estimate that stopped tracking it fails the
 // bounds of the tests.
 // Drift is zero when the world starts (tests start it after a leader is
-// elected, so the filter's zero prior at a drone's first state is right).
+// elected, so the filter's zero prior at a drone's first state is right) or,
+// with start(/*drift=*/false), until start_drift(): a drone joins the filter
+// at the first state the leader RECEIVES, which under loss can be seconds
+// after the world started (a late-matched /swarm/states reader), and a drift
+// grown meanwhile against a zero-variance prior is a wrong prior, not
+// tracking (issue 17: loss30 failed so, docs/networking.md).
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -45,12 +50,13 @@ using Clock = std::chrono::steady_clock;
 double wall_now();
 
 struct Flight {
-  double t_start = 0.0;  ///< [s] wall time the world started (drift 0 here)
+  double t_start = 0.0;  ///< [s] wall time the world started
+  double t_drift = 0.0;  ///< [s] wall time the drift starts to grow (t_start, later, or +inf: not yet)
   Eigen::Vector3d p0(uint32_t id) const { return {0.0, 3.0 * (static_cast<double>(id) - 1.0), 1.0}; }
   Eigen::Vector3d v() const { return {1.0, 0.0, 0.0}; }
   Eigen::Vector3d rate(uint32_t id) const;  ///< drift per metre travelled
   Eigen::Vector3d p_true(uint32_t id, double t) const { return p0(id) + v() * (t - t_start); }
-  Eigen::Vector3d drift(uint32_t id, double t) const { return rate(id) * v().norm() * std::max(0.0, t - t_start); }
+  Eigen::Vector3d drift(uint32_t id, double t) const { return rate(id) * v().norm() * std::max(0.0, t - t_drift); }
   Eigen::Vector3d p_vio(uint32_t id, double t) const { return p_true(id, t) + drift(id, t); }
 };
 
@@ -144,10 +150,16 @@ class World {
  public:
   World(TestParticipant& tp, std::vector<uint32_t> ids, uint32_t seed);
   ~World();
-  void start();
+  /// drift = false: VIO without drift until start_drift().
+  void start(bool drift = true);
+  /// The drift starts growing now (after start(false)).
+  void start_drift();
   void stop();
   void set_alive(uint32_t id, bool alive);
-  const Flight& flight() const { return flight_; }
+  Flight flight() const {
+    std::lock_guard<std::mutex> l(mu_);
+    return flight_;
+  }
   uint64_t states_sent() const { return states_sent_; }
   uint64_t frames_sent() const { return frames_sent_; }
   /// Wall time stamp of the last frame published, and a callback on every frame (benchmarks).
@@ -164,8 +176,8 @@ class World {
   TestParticipant& tp_;
   std::vector<uint32_t> ids_;
   std::set<uint32_t> alive_;
-  std::mutex mu_;
-  Flight flight_;
+  mutable std::mutex mu_;
+  Flight flight_;  ///< under mu_ (the test thread moves t_drift)
   std::mt19937 rng_;  ///< used by make_frame only (world thread or the caller, not both)
   uint64_t frame_seq_ = 0;
   Injector<DroneState> states_;

@@ -130,6 +130,11 @@ int run_bag(int argc, char** argv) {
   } catch (const params::ParamError& e) {
     std::fprintf(stderr, "swarmsight bag: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {
+    // Anything else a hostile file can provoke (filesystem, yaml-cpp, CDR
+    // errors): still a clear input error, never std::terminate (SIGABRT).
+    std::fprintf(stderr, "swarmsight bag: %s: %s\n", bag_path.c_str(), e.what());
+    return 2;
   }
   return 0;
 }

@@ -33,14 +33,25 @@ std::string sqlite_error(sqlite3* db, const std::string& what) {
 
 struct Stmt {
   sqlite3_stmt* s = nullptr;
-  Stmt(sqlite3* db, const std::string& sql, const std::string& where) {
+  sqlite3* db_ = nullptr;
+  std::string where_;
+  Stmt(sqlite3* db, const std::string& sql, const std::string& where) : db_(db), where_(where) {
     if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) != SQLITE_OK)
       throw BagError(sqlite_error(db, where + ": cannot prepare '" + sql + "'"));
   }
   ~Stmt() { sqlite3_finalize(s); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
-  bool step() { return sqlite3_step(s) == SQLITE_ROW; }
+  /// true: a row; false: done. A damaged file (SQLITE_CORRUPT, a truncated
+  /// page, I/O errors) throws instead of looking like the end of the table:
+  /// a corrupted bag read as "0 topics" or half its messages says nothing.
+  bool step() {
+    const int rc = sqlite3_step(s);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw BagError(where_ + ": cannot read (" + sqlite3_errstr(rc) + ": " + sqlite3_errmsg(db_) +
+                   "): the file is damaged or not a complete rosbag2 sqlite3 file");
+  }
   std::string text(int col) const {
     const auto* p = sqlite3_column_text(s, col);
     return p ? reinterpret_cast<const char*>(p) : "";
@@ -378,6 +389,17 @@ BagReader::BagReader(const std::string& path) {
   } else {
     files_.push_back(path);
   }
+  try {
+    open_files();
+  } catch (...) {
+    // The destructor does not run for a throwing constructor.
+    for (auto* db : dbs_) sqlite3_close(db);
+    dbs_.clear();
+    throw;
+  }
+}
+
+void BagReader::open_files() {
   std::map<std::string, size_t> index;
   for (const auto& f : files_) {
     sqlite3* db = nullptr;
@@ -389,6 +411,12 @@ BagReader::BagReader(const std::string& path) {
     dbs_.push_back(db);
     if (!table_exists(db, "topics", f) || !table_exists(db, "messages", f))
       throw BagError(f + ": not a rosbag2 sqlite3 file (no topics/messages tables)");
+    for (const auto& [table, column] : {std::pair<const char*, const char*>{"topics", "id"}, {"topics", "name"},
+                                        {"topics", "type"}, {"topics", "serialization_format"},
+                                        {"messages", "id"}, {"messages", "topic_id"}, {"messages", "timestamp"},
+                                        {"messages", "data"}})
+      if (!table_has_column(db, table, column, f))
+        throw BagError(f + ": not a rosbag2 sqlite3 file (table '" + table + "' has no column '" + column + "')");
     if (table_exists(db, "schema", f)) {
       Stmt st(db, "SELECT schema_version FROM schema;", f);
       if (st.step()) schema_version_ = static_cast<int>(st.i64(0));

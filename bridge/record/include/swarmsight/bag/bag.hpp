@@ -164,6 +164,7 @@ class BagReader {
   void for_each(const std::vector<std::string>& topics, const std::function<bool(const BagMessage&)>& fn) const;
 
  private:
+  void open_files();  // the constructor's sqlite part (it closes what it opened on error)
   std::vector<std::string> files_;
   std::vector<sqlite3*> dbs_;
   std::vector<TopicCount> topics_;
