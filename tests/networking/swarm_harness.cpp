@@ -124,7 +124,9 @@ void World::loop() {
       s.pose().position().z(p.z());
       s.pose().orientation().w(1.0);
       // The VIO velocity drifts like the position (once the drift runs).
-      const Eigen::Vector3d v = flight.v() + (t > flight.t_drift ? flight.rate(id) * flight.v().norm() : Eigen::Vector3d::Zero());
+      const Eigen::Vector3d v =
+          flight.v() + (t > flight.t_drift ? Eigen::Vector3d(flight.rate(id) * flight.v().norm())
+                                           : Eigen::Vector3d::Zero().eval());
       s.velocity().x(v.x());
       s.velocity().y(v.y());
       s.velocity().z(v.z());

@@ -165,12 +165,24 @@ std::string BagMetadata::to_file_text() const {
 }
 
 BagMetadata BagMetadata::from_file_text(const std::string& text, const std::string& source) {
+  // yaml-cpp throws (BadSubscript) for a key looked up in a scalar, e.g. a
+  // metadata.yaml that is just "hello" or has `duration: 5`: that escaped
+  // `swarmsight bag` as an uncaught exception, i.e. std::terminate (SIGABRT).
+  try {
+    return parse_metadata(text, source);
+  } catch (const YAML::Exception& e) {
+    throw BagError(source + ": not rosbag2 metadata: " + e.what());
+  }
+}
+
+BagMetadata BagMetadata::parse_metadata(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw BagError(source + ": invalid YAML: " + e.what());
   }
+  if (!root.IsMap()) throw BagError(source + ": missing key 'rosbag2_bagfile_information' (not a YAML map)");
   const YAML::Node n = root["rosbag2_bagfile_information"];
   if (!n || !n.IsMap()) throw BagError(source + ": missing key 'rosbag2_bagfile_information'");
   BagMetadata m;
@@ -374,6 +386,10 @@ BagReader::BagReader(const std::string& path) {
         throw BagError(yaml.string() + ": storage_identifier '" + metadata_->storage_identifier +
                        "' is not sqlite3 (only sqlite3 bags are read here)");
       for (const auto& f : metadata_->relative_file_paths) {
+        // A bag's files are inside its folder: no absolute paths, no "..".
+        const fs::path rel(f);
+        if (rel.is_absolute() || std::find(rel.begin(), rel.end(), fs::path("..")) != rel.end())
+          throw BagError(yaml.string() + ": relative_file_paths entry '" + f + "' is outside the bag folder");
         // rosbag2 before Foxy wrote paths including the bag folder; accept both.
         fs::path p = fs::path(path) / f;
         if (!fs::exists(p, ec) && fs::exists(fs::path(path) / fs::path(f).filename(), ec))

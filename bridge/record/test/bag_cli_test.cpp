@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 
@@ -40,7 +41,9 @@ void write_bytes(const fs::path& p, const std::string& bytes) {
   f << bytes;
 }
 
+/// A fresh sqlite file made by `sql`.
 void sqlite_exec(const fs::path& p, const std::string& sql) {
+  fs::remove(p);
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(p.c_str(), &db), SQLITE_OK);
   char* err = nullptr;
@@ -54,6 +57,7 @@ void sqlite_exec(const fs::path& p, const std::string& sql) {
 /// A real bag of `n` /swarm/states (one .db3 of several hundred kB).
 fs::path real_bag(const std::string& name, int n) {
   const fs::path b = dir() / name;
+  fs::remove_all(b);  // each parameter writes it again
   BagWriter w(b.string());
   const int topic = w.add_topic({"/swarm/states", "swarmsight_msgs/msg/DroneState", "cdr", ""});
   for (int k = 0; k < n; ++k) {
@@ -70,11 +74,22 @@ fs::path real_bag(const std::string& name, int n) {
   return b / (name + "_0.db3");
 }
 
+/// A bag folder: a valid (empty) bag's .db3 and the given metadata.yaml.
+fs::path folder_with_metadata(const std::string& name, const std::string& yaml) {
+  const fs::path b = dir() / name;
+  fs::remove_all(b);
+  BagWriter(b.string()).close();
+  write_bytes(b / "metadata.yaml", yaml);
+  return b;
+}
+
 struct BadFile {
   std::string name;
   std::function<fs::path()> make;  ///< writes the file, returns its path
   std::string what;                ///< expected in the message besides the path
 };
+
+void PrintTo(const BadFile& b, std::ostream* os) { *os << b.name; }
 
 std::vector<BadFile> bad_files() {
   return {
@@ -133,6 +148,35 @@ std::vector<BadFile> bad_files() {
          return p;
        },
        "malformed"},
+      // A bag folder whose metadata.yaml is not rosbag2's: yaml-cpp threw
+      // for keys looked up in scalars, uncaught: std::terminate (SIGABRT).
+      {"metadata_scalar",
+       [] { return folder_with_metadata("meta_scalar", "hello\n"); },
+       "metadata.yaml: missing key 'rosbag2_bagfile_information' (not a YAML map)"},
+      {"metadata_duration_scalar",
+       [] {
+         return folder_with_metadata(
+             "meta_duration", "rosbag2_bagfile_information: {version: 5, storage_identifier: sqlite3, duration: 5}\n");
+       },
+       "metadata.yaml: not rosbag2 metadata: yaml-cpp: error at line 1, column"},
+      {"metadata_topic_scalar",
+       [] {
+         return folder_with_metadata(
+             "meta_topic",
+             "rosbag2_bagfile_information: {version: 5, storage_identifier: sqlite3, duration: {nanoseconds: 1}, "
+             "starting_time: {nanoseconds_since_epoch: 0}, message_count: 1, topics_with_message_count: [5], "
+             "relative_file_paths: [x_0.db3]}\n");
+       },
+       "operator[] call on a scalar (key: \"topic_metadata\")"},
+      {"metadata_path_outside_the_bag",
+       [] {
+         return folder_with_metadata(
+             "meta_escape",
+             "rosbag2_bagfile_information: {version: 5, storage_identifier: sqlite3, duration: {nanoseconds: 1}, "
+             "starting_time: {nanoseconds_since_epoch: 0}, message_count: 1, topics_with_message_count: [], "
+             "relative_file_paths: [../../etc/passwd]}\n");
+       },
+       "relative_file_paths entry '../../etc/passwd' is outside the bag folder"},
   };
 }
 
@@ -157,7 +201,7 @@ TEST_P(BagCli, BadFileExitsTwoNamingTheFileAndTheProblem) {
   const std::string out = testing::read_file(log);
   EXPECT_EQ(c.term_signal, 0) << runtime::describe_end(c) << "\n" << out;
   EXPECT_EQ(c.exit_code, 2) << out;
-  EXPECT_THAT(out, HasSubstr("swarmsight bag: " + file.string() + ": "));
+  EXPECT_THAT(out, HasSubstr("swarmsight bag: " + file.string()));
   EXPECT_THAT(out, HasSubstr(bad.what));
 }
 

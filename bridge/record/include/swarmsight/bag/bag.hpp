@@ -84,6 +84,9 @@ struct BagMetadata {
   std::string to_file_text() const;
   /// Parses metadata.yaml; throws BagError naming `source` and the missing key.
   static BagMetadata from_file_text(const std::string& text, const std::string& source);
+
+ private:
+  static BagMetadata parse_metadata(const std::string& text, const std::string& source);
 };
 
 /// Writes one bag. Messages are buffered in a transaction and committed by
