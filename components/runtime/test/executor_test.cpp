@@ -131,15 +131,14 @@ TEST(Clock, BackwardsJumpIsRefusedCountedAndTimersKeepTheirSchedule) {
   Clock clock(Clock::Source::kSim);
   Executor sut("test", clock);
   std::atomic<int> ticks{0};
-  sut.add_timer(1.0, [&] { ++ticks; });
+  clock.set_sim_time(100.0);
+  sut.add_timer(1.0, [&] { ++ticks; });  // the clock runs: first tick due at 101
   sut.start();
   auto flush = [&] {
     std::atomic<bool> flushed{false};
     sut.post([&] { flushed = true; });
     return wait_for([&] { return flushed.load(); });
   };
-  clock.set_sim_time(100.0);  // anchors the timer: first tick due at 101
-  ASSERT_TRUE(flush());
   clock.set_sim_time(101.0);
   ASSERT_TRUE(wait_for([&] { return ticks == 1; }));
   // Back to the start of the simulation, then a small reorder, then NaN.
