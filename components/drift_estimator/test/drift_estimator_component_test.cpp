@@ -427,5 +427,80 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
   EXPECT_EQ(group_.children()[0].term_signal, 0) << "must not crash";
 }
 
+// Issue 17 item 5 over DDS: a VIO reset of drone 1 (its VIO jumps 5 m, as
+// when VINS re-initialises) is counted on /swarm/status and the drone re-joins
+// the leader's filter with the wide prior, its correlations cut; drone 0 keeps
+// its estimate (docs/reliability.md).
+TEST_F(DriftEstimatorComponent, VioResetIsCountedAndTheDroneReJoinsWithAWidePrior) {
+  start_container("on");
+  auto& tp = make_ports();
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus, QosPreset::kStatus);
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
+      << log();
+  std::vector<DroneState> last;
+  for (int k = 0; k <= 10; ++k) {
+    last.clear();
+    for (int i = 0; i < 2; ++i) {
+      last.push_back(flight_.state(i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
+      states_->publish(last.back());
+    }
+  }
+  ASSERT_TRUE(drift.wait_for(
+      [&](const auto& v) {
+        for (const auto& s : last) states_->publish(s);
+        return !v.empty() && v.back().drifts().size() == 2;
+      },
+      5s))
+      << log();
+
+  // Drone 1's VIO jumps by 5 m (x 3, y -4) after t_end; its states go on from there.
+  const double t_end = flight_.t0 + 10 * flight_.dt;
+  auto jumped = [&](int k) {
+    DroneState s = flight_.state(1, t_end + k * flight_.dt, static_cast<uint64_t>(10 + k));
+    s.pose().position().x(s.pose().position().x() + 3.0);
+    s.pose().position().y(s.pose().position().y() - 4.0);
+    return s;
+  };
+  auto variance_of = [](const DriftEstimate& m, uint32_t id) {
+    for (const auto& d : m.drifts())
+      if (d.drone_id() == id) return d.covariance()[0];
+    return -1.0;
+  };
+  int k = 1;
+  ASSERT_TRUE(drift.wait_for(
+      [&](const auto& v) {
+        // Re-sent with advancing stamps until one arrives (best effort).
+        states_->publish(flight_.state(0, t_end + k * flight_.dt, static_cast<uint64_t>(10 + k)));
+        states_->publish(jumped(k));
+        ++k;
+        return !v.empty() && variance_of(v.back(), 1) > 3.9;
+      },
+      5s))
+      << log();
+  const DriftEstimate m = drift.samples().back();
+  EXPECT_LT(variance_of(m, 1), 4.1) << "the reset prior (vio_reset_variance 4 m^2) plus little random walk";
+  EXPECT_LT(variance_of(m, 0), 0.1) << "drone 0 keeps its estimate";
+  for (const auto& d : m.drifts())
+    if (d.drone_id() == 1) {
+      // Drift = p_vio - p_true moved with the jump (within the random walk of one state).
+      EXPECT_NEAR(d.drift().x(), 3.0, 0.05);
+      EXPECT_NEAR(d.drift().y(), -4.0, 0.05);
+    }
+  uint64_t resets = 0;
+  ASSERT_TRUE(status.wait_for(
+      [&](const auto& v) {
+        for (const auto& s : v)
+          if (s.component_name() == "drift_estimator")
+            for (size_t c = 0; c < s.counter_names().size(); ++c)
+              if (s.counter_names()[c] == "drop.vio_reset") resets = s.counter_values()[c];
+        return resets > 0;
+      },
+      5s))
+      << log();
+  EXPECT_EQ(resets, 1u) << "one reset, not one per state after it";
+  EXPECT_NE(log().find("VIO reset"), std::string::npos) << log();
+}
+
 }  // namespace
 }  // namespace swarmsight
