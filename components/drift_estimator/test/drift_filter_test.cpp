@@ -85,6 +85,46 @@ TEST(DriftFilter, KeepsCovarianceSymmetricAndPsdAfterHundredThousandUpdates) {
   EXPECT_GE(P.diagonal().minCoeff(), 0.0);
 }
 
+// A VIO reset (docs/reliability.md): the drone's block is re-initialised in
+// place, its correlations cut, everything else bit-identical.
+TEST(DriftFilter, ResetDroneReinitialisesOnlyThatDrone) {
+  DriftFilter sut = three_moved_drones();
+  ASSERT_EQ(sut.update(measurement(0, 1, sut)).outcome, UpdateOutcome::kApplied);
+  ASSERT_EQ(sut.update(measurement(1, 2, sut)).outcome, UpdateOutcome::kApplied);
+  const Eigen::MatrixXd P = sut.covariance();
+  const Eigen::VectorXd x = sut.state();
+  ASSERT_GT(sut.cross_covariance(0, 1)->norm(), 1e-6);
+
+  ASSERT_TRUE(sut.reset_drone(1, Eigen::Vector3d(1, 2, 3), 4.0, 2.0, Eigen::Vector3d(50, 0, 0)));
+
+  EXPECT_EQ(*sut.drift(1), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(*sut.drift_covariance(1), 4.0 * Eigen::Matrix3d::Identity());
+  EXPECT_EQ(sut.cross_covariance(0, 1)->norm(), 0.0);
+  EXPECT_EQ(sut.cross_covariance(1, 2)->norm(), 0.0);
+  EXPECT_EQ(sut.cross_covariance(2, 1)->norm(), 0.0);
+  const Eigen::MatrixXd P2 = sut.covariance();
+  for (Eigen::Index r = 0; r < 9; ++r)
+    for (Eigen::Index c = 0; c < 9; ++c)
+      if (r / 3 != 1 && c / 3 != 1) EXPECT_EQ(P2(r, c), P(r, c)) << r << "," << c;
+  EXPECT_EQ(sut.state().head<3>(), x.head<3>());
+  EXPECT_EQ(sut.state().tail<3>(), x.tail<3>());
+  // Propagation restarts at the given odometry: 1 m later adds q_distance·1 m.
+  EXPECT_EQ(sut.last_odometry(1)->p_WB_vio, Eigen::Vector3d(50, 0, 0));
+  ASSERT_EQ(sut.propagate(1, 3.0, Eigen::Vector3d(51, 0, 0)), PropagateOutcome::kApplied);
+  EXPECT_NEAR((*sut.drift_covariance(1))(0, 0), 4.0 + 0.004 + 1e-5, 1e-12);
+}
+
+TEST(DriftFilter, ResetDroneRefusesUnknownDroneAndBadNumbers) {
+  DriftFilter sut = three_moved_drones();
+  const Eigen::MatrixXd P = sut.covariance();
+  EXPECT_FALSE(sut.reset_drone(7, Eigen::Vector3d::Zero(), 1.0, 0.0, Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(sut.reset_drone(0, Eigen::Vector3d(NAN, 0, 0), 1.0, 0.0, Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(sut.reset_drone(0, Eigen::Vector3d::Zero(), -1.0, 0.0, Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(sut.reset_drone(0, Eigen::Vector3d::Zero(), INFINITY, 0.0, Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(sut.reset_drone(0, Eigen::Vector3d::Zero(), 1.0, NAN, Eigen::Vector3d::Zero()));
+  EXPECT_EQ(sut.covariance(), P);
+}
+
 TEST(DriftFilter, GatesOutlierAndLeavesStateUnchanged) {
   DriftFilter sut = three_moved_drones();
   RelativeMeasurement m = measurement(0, 1, sut);
