@@ -36,6 +36,13 @@ const fs::path& dir() {
   return d;
 }
 
+// The files of the whole run go when it ends.
+class RemoveDir : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(dir()); }
+};
+const auto* const kRemoveDir = ::testing::AddGlobalTestEnvironment(new RemoveDir);
+
 void write_bytes(const fs::path& p, const std::string& bytes) {
   std::ofstream f(p, std::ios::binary);
   f << bytes;
