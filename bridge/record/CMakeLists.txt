@@ -31,3 +31,9 @@ swarmsight_add_gtest(NAME mcap_test SOURCES test/mcap_test.cpp
   PROPERTIES FIXTURES_REQUIRED record_npm_readers)  # tests/record/CMakeLists.txt
 swarmsight_add_gtest(NAME bag_replay_test SOURCES test/bag_replay_test.cpp
   LIBS swarmsight_recorder swarmsight_test_support)
+# The CLI on files that are not (whole) bags: exit 2 naming the file (issue 17).
+swarmsight_add_gtest(NAME bag_cli_test SOURCES test/bag_cli_test.cpp
+  LIBS swarmsight_recorder swarmsight_test_support TIMEOUT 120)
+if(TARGET bag_cli_test)
+  add_dependencies(bag_cli_test swarmsight)
+endif()

@@ -158,18 +158,31 @@ std::string discovery_summary(size_t max_known, size_t expected, double complete
 // Container
 // ---------------------------------------------------------------------------
 
+// /clock going backwards (a reordered sample, a simulator restart) is refused
+// by Clock::set_sim_time: the components' time never goes back. It is logged
+// (the first and every 100th) and counted on /swarm/status as the
+// "container" entry's clock.backwards (docs/reliability.md).
 class Container::ClockListener : public dds::DataReaderListener {
  public:
-  explicit ClockListener(Clock& c) : clock_(c) {}
+  ClockListener(Clock& c, Logger log) : clock_(c), log_(std::move(log)) {}
   void on_data_available(dds::DataReader* r) override {
     rosgraph_msgs::msg::Clock m;
     dds::SampleInfo si;
-    while (r->take_next_sample(&m, &si) == ReturnCode_t::RETCODE_OK)
-      if (si.valid_data) clock_.set_sim_time(from_msg_time(m.clock()));
+    while (r->take_next_sample(&m, &si) == ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;
+      const double t = from_msg_time(m.clock());
+      if (clock_.set_sim_time(t)) continue;
+      const uint64_t n = clock_.sim_time_backwards();
+      if (n % 100 == 1)
+        log_->warn("/clock went backwards: {:.6f} s after {:.6f} s, ignored ({} time(s) so far; time never goes "
+                   "back: restart the containers with a restarted simulator)",
+                   t, clock_.now(), n);
+    }
   }
 
  private:
   Clock& clock_;
+  Logger log_;
 };
 
 Container::Container(ContainerConfig cfg)
@@ -193,7 +206,7 @@ Container::Container(ContainerConfig cfg)
   if (clock_.is_sim()) {
     dds::TypeSupport type(new msgs::Traits<rosgraph_msgs::msg::Clock>::PubSubType());
     auto* topic = topics_->get(dds_topic_name(topics::kClock), type);
-    clock_listener_ = std::make_unique<ClockListener>(clock_);
+    clock_listener_ = std::make_unique<ClockListener>(clock_, logger_);
     auto qos = reader_qos(QosPreset::kClock, cfg_.dds.qos_tuning());
     announce_type_hash(qos, msgs::Traits<rosgraph_msgs::msg::Clock>::type_hash());
     clock_reader_ = subscriber_->create_datareader(topic, qos, clock_listener_.get(), dds::StatusMask::data_available());
@@ -354,10 +367,11 @@ Component* Container::find(const std::string& name) const {
 }
 
 void Container::publish_status() {
-  if (cfg_.dds.swarm_size > 0) {
-    // The container's own line: what its participant knows of the swarm
-    // (the operator's `ros2 topic echo /swarm/status` shows an incomplete
-    // discovery without reading logs).
+  if (cfg_.dds.swarm_size > 0 || clock_.is_sim()) {
+    // The container's own line: what its participant knows of the swarm (the
+    // operator's `ros2 topic echo /swarm/status` shows an incomplete discovery
+    // without reading logs) and its own faults (a simulated clock that went
+    // backwards).
     swarmsight_msgs::msg::ComponentStatus s;
     s.header().stamp(to_msg_time(clock_.now()));
     s.header().frame_id(drone_ns(cfg_.drone_id));
@@ -376,12 +390,21 @@ void Container::publish_status() {
                                                          {"peers_expected", expected},
                                                          {"swarm_size", static_cast<uint64_t>(cfg_.dds.swarm_size)},
                                                          {"discovery_incomplete", incomplete ? 1u : 0u}};
-    for (const auto& [k, v] : counters) {
-      s.counter_names().push_back(k);
-      s.counter_values().push_back(v);
+    if (cfg_.dds.swarm_size > 0)
+      for (const auto& [k, v] : counters) {
+        s.counter_names().push_back(k);
+        s.counter_values().push_back(v);
+      }
+    std::string summary;
+    if (cfg_.dds.swarm_size > 0)
+      summary = "knows " + std::to_string(known) + " of " + std::to_string(expected) + " peers" +
+                (incomplete ? " (discovery incomplete)" : "");
+    if (clock_.is_sim()) {
+      s.counter_names().push_back("clock.backwards");
+      s.counter_values().push_back(clock_.sim_time_backwards());
+      summary += std::string(summary.empty() ? "" : "; ") + "sim clock at " + std::to_string(clock_.now()) + " s";
     }
-    s.summary("knows " + std::to_string(known) + " of " + std::to_string(expected) + " peers" +
-              (incomplete ? " (discovery incomplete)" : ""));
+    s.summary(summary);
     status_writer_->write(&s);
   }
   for (auto& c : components_) {

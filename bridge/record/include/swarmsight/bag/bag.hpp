@@ -106,6 +106,9 @@ struct BagMetadata {
   std::string to_file_text() const;
   /// Parses metadata.yaml; throws BagError naming `source` and the missing key.
   static BagMetadata from_file_text(const std::string& text, const std::string& source);
+
+ private:
+  static BagMetadata parse_metadata(const std::string& text, const std::string& source);
 };
 
 /// Writes one bag. Messages are buffered in a transaction and committed by
@@ -198,6 +201,7 @@ class BagReader {
 
  private:
   void open_mcap();
+  void open_files();  // the constructor's sqlite part (it closes what it opened on error)
   std::vector<std::string> files_;
   std::string storage_ = kStorageSqlite3;
   std::vector<std::string> incomplete_;
