@@ -28,6 +28,27 @@ option(SWARMSIGHT_WITH_DDS "Build the IDL types, runtime, components and bridge"
 option(SWARMSIGHT_NATIVE "Optimise for the build machine's CPU (-march=native); turn off for portable packages" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# Sanitizer builds (docs/reliability.md, "Fuzzing and sanitizers"): e.g.
+# -DSWARMSIGHT_SANITIZE=address,undefined or =thread, in a build folder of its
+# own (scripts/test.sh, scripts/sanitize.sh). Every report aborts the test.
+set(SWARMSIGHT_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...), empty = none")
+if(SWARMSIGHT_SANITIZE)
+  add_compile_options(-fsanitize=${SWARMSIGHT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${SWARMSIGHT_SANITIZE} -fno-sanitize-recover=all)
+endif()
+# libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): clang only. Everything is
+# instrumented for coverage plus ASan + UBSan; the harnesses link libFuzzer's
+# main. Without this option the same harnesses build as plain corpus-replay
+# executables in the normal test suite.
+option(SWARMSIGHT_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+if(SWARMSIGHT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SWARMSIGHT_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(SWARMSIGHT_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -72,6 +93,11 @@ if(SWARMSIGHT_WITH_DDS)
   if(SWARMSIGHT_BUILD_TESTS)
     add_subdirectory(tests)
   endif()
+endif()
+
+# Fuzz harnesses (pure ones always; the message-intake ones need the IDL types).
+if(SWARMSIGHT_BUILD_TESTS OR SWARMSIGHT_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # The single user-facing executable and the benchmark binary collect what the

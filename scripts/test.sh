@@ -2,7 +2,12 @@
 # Installs what is missing, builds, and runs the whole default test suite
 # (ctest; the long `stress` label is excluded: run it with
 #   ctest --test-dir build -L stress
-# ). Extra arguments go to ctest.
+# ), then the sanitizer subset that fits CI's time (docs/reliability.md,
+# "Fuzzing and sanitizers"): ASan + UBSan of the pure libraries, their unit
+# tests and the fuzz corpus replays, in build-asan/ (scripts/sanitize.sh
+# asan-pure). The full ASan and TSan runs are `scripts/sanitize.sh all`.
+# SWARMSIGHT_SANITIZE_CI=0 skips the sanitizer stage. Extra arguments go to the
+# first ctest.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -12,4 +17,7 @@ status=0
 ctest --test-dir build --output-on-failure -j "${jobs}" -LE stress --timeout 600 "$@" || status=$?
 # Tests clean up after themselves; remove anything a crashed test left behind.
 ./build/bin/swarmsight clean-shm >/dev/null 2>&1 || true
+if [[ "${SWARMSIGHT_SANITIZE_CI:-1}" != 0 ]]; then
+  bash scripts/sanitize.sh asan-pure || status=1
+fi
 exit $status

@@ -69,6 +69,11 @@ CloudDecodeResult decode_xyz(const CloudLayout& L, const std::uint8_t* data, std
     r.detail = "data has " + std::to_string(size) + " bytes, layout needs " + std::to_string(need);
     return r;
   }
+  // No points: done. Without this, a cloud of width 0 and height 2^32-1 (a
+  // layout every check above accepts, with no data at all) kept the mapper's
+  // callback looping over 4e9 empty rows for seconds (found by fuzzing,
+  // tests/fuzz/corpus/cloud_decode).
+  if (L.width == 0 || L.height == 0) return r;
   const bool swap = L.is_bigendian != host_is_bigendian();
   r.points.reserve(std::size_t(L.height) * L.width);
   for (std::uint32_t row = 0; row < L.height; ++row) {

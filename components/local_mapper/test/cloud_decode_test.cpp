@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -85,6 +86,22 @@ TEST(CloudDecode, MalformedLayoutsAreRejectedWithAReason) {
     EXPECT_EQ(decode_xyz(c.L, c.data.data(), 39).error, "short_data");  // needs 24 + 16 = 40
     EXPECT_TRUE(decode_xyz(c.L, c.data.data(), 40).ok()) << "the last row's padding may be trimmed";
   }
+}
+
+TEST(CloudDecode, AnEmptyCloudOfHugeHeightReturnsAtOnce) {
+  // Found by tests/fuzz/cloud_decode_fuzz.cpp: width 0, height 2^32-1,
+  // row_step 0 passes every layout check with zero data bytes; decoding used
+  // to walk all 4e9 empty rows (seconds of a subscriber's thread per message).
+  Cloud c = make_cloud();
+  c.L.width = 0;
+  c.L.height = 0xFFFFFFFFu;
+  c.L.row_step = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = decode_xyz(c.L, nullptr, 0);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(r.ok()) << r.error;
+  EXPECT_TRUE(r.points.empty());
+  EXPECT_LT(s, 0.01);
 }
 
 }  // namespace
