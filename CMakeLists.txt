@@ -95,8 +95,10 @@ if(SWARMSIGHT_WITH_DDS)
   endif()
 endif()
 
-# Fuzz harnesses (pure ones always; the message-intake ones need the IDL types).
-if(SWARMSIGHT_BUILD_TESTS OR SWARMSIGHT_FUZZ)
+# Fuzz harnesses (pure ones always; the message-intake ones need the IDL
+# types). With DDS and tests on, tests/CMakeLists.txt picks tests/fuzz up
+# with the other test areas.
+if((SWARMSIGHT_BUILD_TESTS OR SWARMSIGHT_FUZZ) AND NOT (SWARMSIGHT_WITH_DDS AND SWARMSIGHT_BUILD_TESTS))
   add_subdirectory(tests/fuzz)
 endif()
 

@@ -13,7 +13,8 @@
 # stops the campaign and leaves its input in build-fuzz/fuzz/artifacts/<harness>/;
 # reproduce with build-fuzz/fuzz/fuzz_<harness> <file>, and once fixed copy the
 # file into tests/fuzz/corpus/<harness>/ so the replay keeps it fixed.
-# Environment: FUZZ_JOBS (build jobs, default 2), FUZZ_ARGS (extra libFuzzer flags).
+# Environment: FUZZ_JOBS (build jobs, default 2), FUZZ_ARGS (extra libFuzzer flags),
+# FUZZ_CORPUS_KIB (size cap of the committed corpus, default 512).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -59,9 +60,18 @@ run_one() {
   rm -rf "$merged"
   mkdir -p "$merged"
   "$exe" -merge=1 -timeout=10 -rss_limit_mb=2048 "$merged" "$corpus" "$work" > "$build/fuzz/$h.merge.log" 2>&1
+  # Keep the committed corpus small (FUZZ_CORPUS_KIB, default 512): the
+  # smallest inputs first, up to the cap; the campaign's full corpus stays in
+  # $work for the next run.
+  local cap=$(( ${FUZZ_CORPUS_KIB:-512} * 1024 )) total=0
   rm -rf "$corpus"
-  mv "$merged" "$corpus"
-  echo "[fuzz] $h: corpus $(ls "$corpus" | wc -l) files, $(du -sk "$corpus" | cut -f1) KiB"
+  mkdir -p "$corpus"
+  while read -r sz f; do
+    (( total + sz > cap )) && break
+    total=$((total + sz))
+    cp "$f" "$corpus/"
+  done < <(find "$merged" -type f -printf '%s %p\n' | sort -n)
+  echo "[fuzz] $h: corpus $(ls "$corpus" | wc -l) files, $(du -sk --apparent-size "$corpus" | cut -f1) KiB"
 }
 
 if [[ "$target" == all ]]; then

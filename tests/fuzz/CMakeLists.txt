@@ -30,7 +30,7 @@ endfunction()
 swarmsight_add_fuzz(NAME replay_trace SOURCES replay_trace_fuzz.cpp LIBS swarmsight_drift_filter)
 swarmsight_add_fuzz(NAME scenario_yaml SOURCES scenario_yaml_fuzz.cpp LIBS swarmsight_world_sim)
 swarmsight_add_fuzz(NAME cloud_decode SOURCES cloud_decode_fuzz.cpp LIBS swarmsight_known_map)
-swarmsight_add_fuzz(NAME image_view SOURCES image_view_fuzz.cpp LIBS swarmsight_drone_detector)
+swarmsight_add_fuzz(NAME image_view SOURCES image_view_fuzz.cpp LIBS swarmsight_drone_detector swarmsight_known_map)
 swarmsight_add_fuzz(NAME yaw_command SOURCES yaw_command_fuzz.cpp LIBS swarmsight_world_sim)
 
 # --- inputs that need the IDL message types / Fast DDS -----------------------

@@ -3,7 +3,9 @@
 // step, encoding, endianness flag and data size, as a peer publishing
 // sensor_msgs/Image can send. An accepted image is read completely (every
 // row, cv::sum and a min/max over the pixels), so a view that claims more
-// bytes than it has shows up as an ASan report.
+// bytes than it has shows up as an ASan report. An accepted depth image then
+// goes where the local_mapper puts it (KnownMap::insert_depth) with any
+// intrinsics (0, NaN, huge focal lengths).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -12,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "fuzz_input.hpp"
+#include "swarmsight/mapping/known_map.hpp"
 #include "swarmsight/perception/image_view.hpp"
 
 namespace sp = swarmsight::perception;
@@ -25,6 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint32_t width = dim(), height = dim();
   const std::uint32_t step = in.flag() ? dim() : width * in.range<std::uint32_t>(1, 4) + in.range<std::uint32_t>(0, 3);
   const std::uint8_t big = in.flag() ? in.u8() : 0;
+  swarmsight::mapping::PinholeIntrinsics K{40.0, 40.0, 24.0, 24.0};
+  if (in.flag()) K = {in.number(), in.number(), in.number(), in.number()};
   const bool fit = in.flag();        // data sized step*height (capped), else whatever is left
   const std::size_t misalign = in.range<std::size_t>(0, 3);  // view into a larger buffer
   std::vector<std::uint8_t> rest = in.rest();
@@ -51,5 +56,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     acc = acc + row[w.mat.elemSize() * static_cast<std::size_t>(w.mat.cols) - 1];
   }
   (void)acc;
+  if (kind == sp::ImageKind::kDepth) {
+    swarmsight::mapping::KnownMap map;
+    const auto r = map.insert_depth(w.mat, K, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1.5));
+    (void)r;
+  }
   return 0;
 }
