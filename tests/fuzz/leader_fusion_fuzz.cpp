@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <iostream>
 
 #include "fusion_msg.hpp"
 #include "msg_fill.hpp"
@@ -58,13 +60,14 @@ swarmsight_msgs::msg::DetectionArray fill_detections(FuzzInput& in, std::int32_t
 }
 
 bool consistent(const se::DriftFilter& f) {
-  if (!f.state().allFinite()) return false;
   const Eigen::MatrixXd P = f.covariance();
-  if (!P.allFinite()) return false;
-  if (!(P - P.transpose()).isZero(0.0)) return false;
-  for (Eigen::Index i = 0; i < P.rows(); ++i)
-    if (!(P(i, i) >= 0.0)) return false;
-  return true;
+  bool ok = f.state().allFinite() && P.allFinite() && (P - P.transpose()).isZero(0.0);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) ok = ok && P(i, i) >= 0.0;
+  if (!ok && std::getenv("FUZZ_VERBOSE")) {
+    Eigen::IOFormat fmt(Eigen::FullPrecision);
+    std::cerr << "inconsistent filter, x = " << f.state().transpose().format(fmt) << "\nP =\n" << P.format(fmt) << "\n";
+  }
+  return ok;
 }
 
 }  // namespace
@@ -99,6 +102,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (leader) fusion.process_pending(now, filter, r);
         break;
       }
+    }
+    if (std::getenv("FUZZ_VERBOSE")) {
+      std::cerr << "op " << op << ": updates " << r.updates_applied << ", drops";
+      for (const auto& d : r.drops) std::cerr << " [" << d.reason << ": " << d.detail << "]";
+      std::cerr << "\n";
     }
     for (const auto& d : r.drops)
       if (d.reason.empty()) __builtin_trap();

@@ -379,6 +379,18 @@ BagReader::BagReader(const std::string& path) {
     files_.push_back(path);
   }
   std::map<std::string, size_t> index;
+  // A constructor that throws runs no destructor: close what is open, or
+  // every refused file leaked its sqlite3 handle (found by
+  // tests/fuzz/bag_reader_fuzz.cpp under LeakSanitizer).
+  struct CloseOnThrow {
+    std::vector<sqlite3*>& dbs;
+    bool armed = true;
+    ~CloseOnThrow() {
+      if (!armed) return;
+      for (auto* db : dbs) sqlite3_close(db);
+      dbs.clear();
+    }
+  } guard{dbs_};
   for (const auto& f : files_) {
     sqlite3* db = nullptr;
     if (sqlite3_open_v2(f.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
@@ -423,6 +435,7 @@ BagReader::BagReader(const std::string& path) {
       }
     }
   }
+  guard.armed = false;
 }
 
 BagReader::~BagReader() {

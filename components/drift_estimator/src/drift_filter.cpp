@@ -149,7 +149,16 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   const double dp = (p_WB_vio - last.p_WB_vio).norm();
   const double dt = t - last.t;
   const Index b = static_cast<Index>(3 * it->second);
-  for (Index k = 0; k < 3; ++k) P_(b + k, b + k) += params_.q_distance[k] * dp + params_.q_time[k] * dt;
+  // Finite inputs can still overflow (|Δp| of positions near 1e300, found by
+  // tests/fuzz/leader_fusion_fuzz.cpp): an infinite P_ii would turn every
+  // later update into NaN, so such a step is invalid and changes nothing.
+  Eigen::Vector3d P_new;
+  for (Index k = 0; k < 3; ++k) P_new[k] = P_(b + k, b + k) + params_.q_distance[k] * dp + params_.q_time[k] * dt;
+  if (!P_new.allFinite()) {
+    ++counters_.propagations_invalid;
+    return PropagateOutcome::kInvalid;
+  }
+  for (Index k = 0; k < 3; ++k) P_(b + k, b + k) = P_new[k];
   last.t = t;
   last.p_WB_vio = p_WB_vio;
   ++counters_.propagations_applied;

@@ -231,6 +231,21 @@ TEST(DriftFilter, RejectsOdometryWithNaN) {
   EXPECT_EQ(sut.drift_covariance(1)->norm(), 0.0);
 }
 
+TEST(DriftFilter, RejectsAFiniteOdometryStepThatWouldMakeTheCovarianceInfinite) {
+  // Found by tests/fuzz/leader_fusion_fuzz.cpp: positions are finite but
+  // |Δp| overflows (a peer's DroneState at 1e300 m), so P_ii became inf and
+  // the next update NaN.
+  DriftFilter sut(default_params());
+  sut.add_drone(1, 0.0);
+  sut.propagate(1, 1.0, Eigen::Vector3d(-1e300, -1e300, -1e300));
+  EXPECT_EQ(sut.propagate(1, 2.0, Eigen::Vector3d(1e300, 1e300, 1e300)), PropagateOutcome::kInvalid);
+  EXPECT_EQ(sut.propagate(1, 1e308, Eigen::Vector3d::Zero()), PropagateOutcome::kApplied) << "huge but finite";
+  sut.propagate(1, -1e308, Eigen::Vector3d::Zero());
+  EXPECT_EQ(sut.counters().propagations_invalid, 1u);
+  EXPECT_TRUE(sut.covariance().allFinite());
+  EXPECT_TRUE(sut.state().allFinite());
+}
+
 TEST(DriftFilter, RejectsOdometryOfUnknownDrone) {
   DriftFilter sut(default_params());
   EXPECT_EQ(sut.propagate(3, 1.0, Eigen::Vector3d::Zero()), PropagateOutcome::kUnknownDrone);

@@ -8,7 +8,13 @@
 namespace swarmsight::mapping {
 namespace {
 
-bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+// Finite and within ±1e5 m: octomap takes float coordinates and computes
+// (int)floor(x / resolution), so a finite double like 1e300 became float inf
+// and then an out-of-range int conversion (UB; found by
+// tests/fuzz/observation_task_fuzz.cpp under UBSan). 1e5 m is far outside any
+// map (16-bit keys: ±6.5 km at 0.2 m) and still fits an int at 0.1 mm voxels.
+constexpr double kMaxCoordinate = 1e5;  // [m]
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxCoordinate; }
 octomap::point3d to_o(const Eigen::Vector3d& v) {
   return octomap::point3d(static_cast<float>(v.x()), static_cast<float>(v.y()),
                           static_cast<float>(v.z()));

@@ -27,6 +27,18 @@ KnownMapParams dense_params() {
   return p;
 }
 
+TEST(KnownMap, HugeFiniteCoordinatesAreOutsideTheMapNotUndefinedBehaviour) {
+  // Found by tests/fuzz/observation_task_fuzz.cpp: 1e300 is a finite double
+  // but float inf for octomap, whose key computation then overflowed an int.
+  KnownMap map;
+  map.set_box({-1, -1, 0}, {1, 1, 2}, false);
+  const Eigen::Vector3d far(1e300, 0, 1);
+  EXPECT_EQ(map.occupancy(far), Occupancy::kUnknown);
+  EXPECT_FALSE(map.is_free_around(far, 0.5));
+  EXPECT_EQ(map.occupancy(Eigen::Vector3d(2e5, 0, 1)), Occupancy::kUnknown);
+  EXPECT_EQ(map.occupancy(Eigen::Vector3d(0, 0, 1)), Occupancy::kFree);
+}
+
 TEST(KnownMap, DepthInsertMarksWallOccupiedAndSpaceBeforeItFree) {
   KnownMap sut(dense_params());
   const cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(4.1f));

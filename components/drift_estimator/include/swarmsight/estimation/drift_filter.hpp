@@ -87,7 +87,7 @@ struct UpdateResult {
 enum class PropagateOutcome {
   kApplied,           ///< P_ii += Q_i
   kFirstOdometry,     ///< first odometry of this drone: remembered, adds nothing
-  kInvalid,           ///< NaN/Inf time or position
+  kInvalid,           ///< NaN/Inf time or position, or a step whose Q would make P_ii infinite
   kNonIncreasingTime, ///< t <= previous odometry time of this drone
   kUnknownDrone,
 };
