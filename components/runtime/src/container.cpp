@@ -22,6 +22,9 @@ namespace {
 void check_keys(const YAML::Node& n, const std::set<std::string>& known, const std::string& where) {
   if (!n.IsMap()) throw params::ParamError(where + ": must be a YAML map");
   for (const auto& kv : n) {
+    // A list or map as a key threw YAML::BadConversion out of from_yaml
+    // (found by tests/fuzz/container_yaml_fuzz.cpp).
+    if (!kv.first.IsScalar()) throw params::ParamError(where + ": a key must be a string, not a list or map");
     const auto k = kv.first.as<std::string>();
     if (!known.count(k)) {
       std::string list;
@@ -45,6 +48,7 @@ ContainerConfig ContainerConfig::from_yaml(const YAML::Node& root, const std::st
   if (const YAML::Node rm = root["remap"]; rm && !rm.IsNull()) {
     if (!rm.IsMap()) throw params::ParamError(source + ": 'remap' must be a map from a component's topic to the real one");
     for (const auto& kv : rm) {
+      if (!kv.first.IsScalar()) throw params::ParamError(source + ": remap: a key must be a topic name (a string)");
       const std::string from = kv.first.as<std::string>();
       if (!kv.second.IsScalar())
         throw params::ParamError(source + ": remap: key '" + from + "' must map to a topic name (a string)");
@@ -76,6 +80,8 @@ ContainerConfig ContainerConfig::from_yaml(const YAML::Node& root, const std::st
       if (!n["component"] || !n["component"].IsScalar())
         throw params::ParamError(where + ": missing key 'component' (the registered component name)");
       s.component = n["component"].as<std::string>();
+      if ((n["name"] && !n["name"].IsScalar()) || (n["log_level"] && !n["log_level"].IsScalar()))
+        throw params::ParamError(where + ": keys 'name' and 'log_level' must be strings");
       s.name = n["name"] ? n["name"].as<std::string>() : s.component;
       if (n["log_level"]) {
         s.log_level = n["log_level"].as<std::string>();

@@ -40,6 +40,16 @@ components:
   EXPECT_EQ(sut.components[1].name, "monitor");
 }
 
+TEST(ContainerConfig, AListOrMapAsAKeyIsAParamErrorNotAnEscapedYamlException) {
+  // Found by tests/fuzz/container_yaml_fuzz.cpp: as<std::string>() on a
+  // non-scalar key threw YAML::BadConversion out of from_yaml.
+  EXPECT_THAT(error_of("[dds]: {}\n"), HasSubstr("must be a string"));
+  EXPECT_THAT(error_of("container: {[log_level]: warn}\n"), HasSubstr("must be a string"));
+  EXPECT_THAT(error_of("components:\n  - {component: state_publisher, {a: b}: 1}\n"), HasSubstr("must be a string"));
+  EXPECT_THAT(error_of("components:\n  - {component: state_publisher, name: [x]}\n"), HasSubstr("must be strings"));
+  EXPECT_THAT(error_of("remap: {[a]: /b}\n"), HasSubstr("topic name"));
+}
+
 TEST(ContainerConfig, UnknownTopLevelKeyNamesFileAndKey) {
   EXPECT_THAT(error_of("{components: [], dsd: {}}"), HasSubstr("drone.yaml: unknown key 'dsd'"));
 }

@@ -201,6 +201,9 @@ class YamlReader {
     if (!node_ || node_.IsNull()) return;  // no parameters given: all defaults
     if (!node_.IsMap()) throw ParamError(owner_ + ": parameters must be a YAML map");
     for (const auto& kv : node_) {
+      // A list or map as a key ("[a]: 1") made as<std::string> throw
+      // YAML::BadConversion past every caller (found by tests/fuzz/container_yaml_fuzz.cpp).
+      if (!kv.first.IsScalar()) throw ParamError(owner_ + ": a parameter name must be a string, not a list or map");
       const std::string k = kv.first.as<std::string>();
       if (!known_.count(k)) {
         std::string list;
