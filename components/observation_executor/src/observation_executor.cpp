@@ -73,7 +73,10 @@ TaskStatus ObservationExecutor::status_(const ObservationTask& t, TaskState s, T
 }
 
 double ObservationExecutor::step_toward_(double target, double dt) const {
-  const double err = angle_diff(target, cmd_yaw_);
+  // Both wrapped first: the difference of two huge finite yaws (a task's or
+  // state's 1e308) overflowed to inf and wrap_angle(inf) is NaN, which became
+  // the yaw command (found by tests/fuzz/observation_task_fuzz.cpp).
+  const double err = angle_diff(wrap_angle(target), wrap_angle(cmd_yaw_));
   const double max_step = params_.omega * dt;
   return wrap_angle(cmd_yaw_ + std::clamp(err, -max_step, max_step));
 }
@@ -171,7 +174,7 @@ TickOutput ObservationExecutor::tick(double t_now, const DroneState& state,
   }
   const double dt = have_cmd_ ? std::max(0.0, t_now - t_last_) : 0.0;
   if (!have_cmd_) {
-    cmd_yaw_ = state.yaw;
+    cmd_yaw_ = wrap_angle(state.yaw);
     have_cmd_ = true;
   }
   t_last_ = t_now;

@@ -42,6 +42,20 @@ struct Room {
   }
 };
 
+TEST(ObservationExecutor, HugeFiniteYawsNeverGiveANonFiniteCommand) {
+  // Found by tests/fuzz/observation_task_fuzz.cpp: yaws of ±1e308 are finite
+  // (accepted), but their difference overflowed to inf and the command was NaN.
+  Room w;
+  ObservationExecutor sut({}, kSelf);
+  w.state.yaw = -1e308;
+  w.state.flight_yaw = 1e308;
+  for (int k = 0; k < 5; ++k) {
+    if (k == 1) sut.receive(task(9, 90));
+    const auto out = sut.tick(0.1 * k, w.state, w.map, w.traj);
+    EXPECT_TRUE(std::isfinite(out.command.yaw)) << "tick " << k;
+  }
+}
+
 TEST(ObservationExecutor, AcceptsAFeasibleTaskAndStartsTurning) {
   Room w;
   ObservationExecutor sut({}, kSelf);
