@@ -168,6 +168,7 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   // depend on the VIO rate and noise again. Two steps remove it
   // (docs/algorithms_drift_filter.md, "Propagation"):
   const double dt = t - last.t;
+  auto next = last;  // the odometry state after this step, committed only if valid
   // 1. Low-pass s of the VIO position, ṡ = (p − s)/τ, discretised exactly for
   //    a position linear between samples (first-order hold), so the smoothed
   //    path of a straight flight does not depend on the sample rate; white
@@ -180,9 +181,9 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
     const double x = dt / tau;
     const double phi = std::exp(-x);
     const double g = -std::expm1(-x) / x;
-    last.p_smoothed = phi * last.p_smoothed + (g - phi) * last.p_WB_vio + (1.0 - g) * p_WB_vio;
+    next.p_smoothed = phi * next.p_smoothed + (g - phi) * next.p_WB_vio + (1.0 - g) * p_WB_vio;
   } else {
-    last.p_smoothed = p_WB_vio;
+    next.p_smoothed = p_WB_vio;
   }
   // 2. Count the smoothed path in chords of at least distance_step from an
   //    anchor: the residual noise of s (a few cm even at σ = 0.2 m) never
@@ -194,16 +195,27 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   //    raw sample (≥ 5%), so an anchor there could be a whole σ off the mean
   //    and close one false chord at hover: until then the anchor follows s
   //    and nothing is counted (≤ 3τ·v of distance at a join in flight).
-  const double chord = (last.p_smoothed - last.p_anchor).norm();
+  const double chord = (next.p_smoothed - next.p_anchor).norm();
   double ds = 0.0;
-  if (t - last.t_first < 3.0 * tau) {
-    last.p_anchor = last.p_smoothed;
+  if (t - next.t_first < 3.0 * tau) {
+    next.p_anchor = next.p_smoothed;
   } else if (chord >= params_.distance_step) {
     ds = chord;
-    last.p_anchor = last.p_smoothed;
+    next.p_anchor = next.p_smoothed;
   }
   const Index b = static_cast<Index>(3 * it->second);
-  for (Index k = 0; k < 3; ++k) P_(b + k, b + k) += params_.q_distance[k] * ds + params_.q_time[k] * dt;
+  // Finite inputs can still overflow (|Δp| of positions near 1e300, found by
+  // tests/fuzz/leader_fusion_fuzz.cpp): an infinite P_ii would turn every
+  // later update into NaN, so such a step is invalid and changes nothing
+  // (neither P nor the smoothed path: `next` is committed only when valid).
+  Eigen::Vector3d P_new;
+  for (Index k = 0; k < 3; ++k) P_new[k] = P_(b + k, b + k) + params_.q_distance[k] * ds + params_.q_time[k] * dt;
+  if (!P_new.allFinite() || !next.p_smoothed.allFinite()) {
+    ++counters_.propagations_invalid;
+    return PropagateOutcome::kInvalid;
+  }
+  for (Index k = 0; k < 3; ++k) P_(b + k, b + k) = P_new[k];
+  last = next;
   last.t = t;
   last.p_WB_vio = p_WB_vio;
   ++counters_.propagations_applied;
