@@ -239,8 +239,8 @@ TEST(DriftFilter, RejectsAFiniteOdometryStepThatWouldMakeTheCovarianceInfinite) 
   sut.add_drone(1, 0.0);
   sut.propagate(1, 1.0, Eigen::Vector3d(-1e300, -1e300, -1e300));
   EXPECT_EQ(sut.propagate(1, 2.0, Eigen::Vector3d(1e300, 1e300, 1e300)), PropagateOutcome::kInvalid);
-  EXPECT_EQ(sut.propagate(1, 1e308, Eigen::Vector3d::Zero()), PropagateOutcome::kApplied) << "huge but finite";
-  sut.propagate(1, -1e308, Eigen::Vector3d::Zero());
+  // Δp = 0, Δt ~ 1e308: Q = q_time·Δt ~ 1e303 is huge but finite, so applied.
+  EXPECT_EQ(sut.propagate(1, 1e308, Eigen::Vector3d(-1e300, -1e300, -1e300)), PropagateOutcome::kApplied);
   EXPECT_EQ(sut.counters().propagations_invalid, 1u);
   EXPECT_TRUE(sut.covariance().allFinite());
   EXPECT_TRUE(sut.state().allFinite());
