@@ -153,7 +153,11 @@ std::string BagMetadata::to_file_text() const {
   return std::string(e.c_str()) + "\n";
 }
 
-BagMetadata BagMetadata::from_file_text(const std::string& text, const std::string& source) {
+namespace {
+// from_file_text's parser. yaml-cpp throws (BadSubscript, BadConversion) when a
+// node has another shape than the one asked for (metadata.yaml that is a
+// scalar, a scalar 'duration', ...); from_file_text turns that into a BagError.
+BagMetadata parse_metadata(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -184,6 +188,16 @@ BagMetadata BagMetadata::from_file_text(const std::string& text, const std::stri
   }
   m.relative_file_paths = required<std::vector<std::string>>(n, "relative_file_paths", source);
   return m;
+}
+}  // namespace
+
+BagMetadata BagMetadata::from_file_text(const std::string& text, const std::string& source) {
+  try {
+    return parse_metadata(text, source);
+  } catch (const YAML::Exception& e) {
+    // Found by tests/fuzz/bag_reader_fuzz.cpp: the exception escaped `bag info`.
+    throw BagError(source + ": not a rosbag2 metadata file: " + e.what());
+  }
 }
 
 // ---------------------------------------------------------------------------

@@ -251,6 +251,16 @@ namespace {
 
 // The recorder writes every sample from DDS threads under one mutex: the bag
 // must take far more than a swarm sends (100 drones x 20 Hz states = 2000/s).
+TEST(BagErrors, AMetadataFileOfAnotherShapeIsABagErrorNotAYamlException) {
+  // Found by tests/fuzz/bag_reader_fuzz.cpp: a scalar metadata.yaml (or a
+  // scalar where a map belongs) threw YAML::BadSubscript out of `bag info`.
+  for (const char* text : {"just text", "rosbag2_bagfile_information: {version: 5, duration: 3}",
+                           "rosbag2_bagfile_information: {topics_with_message_count: [7]}"})
+    EXPECT_THAT([&] { BagMetadata::from_file_text(text, "metadata.yaml"); },
+                ::testing::ThrowsMessage<BagError>(HasSubstr("metadata.yaml")))
+        << text;
+}
+
 TEST(BagWriter, WritesTensOfThousandsOfStateSizedMessagesPerSecond) {
   const std::string dir = fresh_dir("throughput");
   BagWriter w(dir);
