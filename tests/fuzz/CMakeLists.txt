@@ -38,11 +38,9 @@ if(SWARMSIGHT_WITH_DDS)
   swarmsight_add_fuzz(NAME container_yaml SOURCES container_yaml_fuzz.cpp LIBS swarmsight_runtime)
   swarmsight_add_fuzz(NAME bag_reader SOURCES bag_reader_fuzz.cpp LIBS swarmsight_bag)
   swarmsight_add_fuzz(NAME leader_fusion SOURCES leader_fusion_fuzz.cpp
-    LIBS swarmsight_drift_filter swarmsight_msgs swarmsight_runtime
-    INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/components/drift_estimator)
+    LIBS swarmsight_estimation_msg swarmsight_runtime)
   swarmsight_add_fuzz(NAME filter_snapshot SOURCES filter_snapshot_fuzz.cpp
-    LIBS swarmsight_drift_filter swarmsight_msgs
-    INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/components/drift_estimator)
+    LIBS swarmsight_estimation_msg)
   swarmsight_add_fuzz(NAME observation_task SOURCES observation_task_fuzz.cpp
     LIBS swarmsight_observation_executor swarmsight_msgs swarmsight_runtime)
 endif()

@@ -1,5 +1,5 @@
 // Fuzz harness: sensor_msgs/PointCloud2 decoding of the local_mapper
-// (components/local_mapper/src/cloud_decode.cpp), a message any peer on the
+// (components/mapping/src/cloud_decode.cpp), a message any peer on the
 // domain can publish. The input picks the layout (sizes, steps, byte order,
 // fields with any name/offset/datatype/count) and the point data; the decoder
 // must either refuse the cloud with a reason or return height*width points

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "msg_fill.hpp"
-#include "snapshot_msg.hpp"
+#include "swarmsight/estimation/snapshot_msg.hpp"
 
 namespace se = swarmsight::estimation;
 using swarmsight::fuzz::FuzzInput;

@@ -1,5 +1,5 @@
 // Fuzz harness: the drone_detector's image view
-// (components/drone_detector/src/image_view.cpp) with any width, height,
+// (components/perception/src/image_view.cpp) with any width, height,
 // step, encoding, endianness flag and data size, as a peer publishing
 // sensor_msgs/Image can send. An accepted image is read completely (every
 // row, cv::sum and a min/max over the pixels), so a view that claims more

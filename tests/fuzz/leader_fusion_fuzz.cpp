@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "fusion_msg.hpp"
+#include "swarmsight/estimation/fusion_msg.hpp"
 #include "msg_fill.hpp"
 
 namespace se = swarmsight::estimation;

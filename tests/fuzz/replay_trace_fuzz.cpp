@@ -1,5 +1,5 @@
 // Fuzz harness: the JSONL trace reader of `swarmsight replay`
-// (components/drift_estimator/src/replay.cpp). Any bytes are a trace; the
+// (components/estimation/src/replay.cpp). Any bytes are a trace; the
 // replay must return an output or an error naming the line, never crash.
 //
 // Known finding (issue 17, fixed on another branch): a line of deeply nested

@@ -1,4 +1,4 @@
-// Fuzz harness: scenario YAML loading (components/world_sim/src/scenario.cpp),
+// Fuzz harness: scenario YAML loading (components/sim/src/scenario.cpp),
 // as `swarmsight sim` / `launch` read a user's file. Any bytes: a YAML syntax
 // error or a ParamError naming the key is fine, anything else is a finding.
 //

@@ -7,7 +7,7 @@
 //    name and WARN severity;
 //  * every endpoint announces its type's RIHS01 hash in USER_DATA, as rmw_fastrtps does.
 //
-// The leader's drift filter is the FAKE fake_drift_filter component (components/yaw_planner/
+// The leader's drift filter is the FAKE fake_drift_filter component (components/planning/
 // test): two drones with a drift variance of 0.1 m² per axis each and no correlation, so the
 // pair's tr_ij = tr(P_ii + P_jj) = 0.3 + 0.3 = 0.6 m²: a threshold of 1.0 m² plans nothing and
 // 0.5 m² plans that pair. Everything else is real.
