@@ -133,7 +133,9 @@ bool DriftFilter::reset_drone(DroneId id, const Eigen::Vector3d& d, double varia
   P_.block<3, 3>(b, b).setZero();
   P_.block<3, 3>(b, b).diagonal().setConstant(variance);
   x_.segment<3>(b) = d;
-  last_[it->second] = LastOdometry{true, t, p_WB_vio};
+  // Propagation restarts at this odometry as at a first one: the travelled-
+  // distance estimate (low-pass, anchor, warm-up) must not count the jump.
+  last_[it->second] = LastOdometry{true, t, p_WB_vio, p_WB_vio, p_WB_vio, t};
   return true;
 }
 

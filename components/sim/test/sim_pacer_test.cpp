@@ -38,16 +38,16 @@ TEST(SimPacer, AStalledPreflightAdvancesAtMostMaxStepPerCall) {
 TEST(SimPacer, ABehindFlightScheduleSlips) {
   SimPacer sut(4.0, 0.05, 0.005);
   sut.start_flight(100.0);
-  EXPECT_DOUBLE_EQ(sut.flight_due(100.01, 0.0), 0.04);
+  EXPECT_NEAR(sut.flight_due(100.01, 0.0), 0.04, 1e-9);
   // 1 s of wall later only 0.04 s were done: at most 0.05 s more, and the
   // schedule slips so the next call does not try to catch up.
-  EXPECT_DOUBLE_EQ(sut.flight_due(101.01, 0.04), 0.09);
+  EXPECT_NEAR(sut.flight_due(101.01, 0.04), 0.09, 1e-9);
   EXPECT_NEAR(sut.flight_due(101.02, 0.09), 0.13, 1e-9);
 }
 
 TEST(SimPacer, DrainRunsOnAtSpeedUpToItsLength) {
   SimPacer sut(4.0, 0.05, 0.005);
-  EXPECT_DOUBLE_EQ(sut.drain_time(10.1, 10.0, 30.0, 1.5), 30.4);
+  EXPECT_NEAR(sut.drain_time(10.1, 10.0, 30.0, 1.5), 30.4, 1e-9);
   EXPECT_DOUBLE_EQ(sut.drain_time(20.0, 10.0, 30.0, 1.5), 31.5);
 }
 

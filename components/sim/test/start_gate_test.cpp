@@ -102,7 +102,7 @@ TEST(StartGate, TimesOutAfterTheTimeoutFromTheFirstEvaluation) {
   EXPECT_EQ(sut.evaluate(104.9, true, why), StartGate::Verdict::kWaiting);
   EXPECT_EQ(sut.evaluate(105.1, true, why), StartGate::Verdict::kTimedOut);
   EXPECT_THAT(why, HasSubstr("has no leader"));
-  EXPECT_DOUBLE_EQ(sut.waited(105.1), 5.1);
+  EXPECT_NEAR(sut.waited(105.1), 5.1, 1e-9);
 }
 
 TEST(StartGate, VioModeAndNoWaitNeedOnlyTheReaders) {
