@@ -72,7 +72,7 @@ void BM_BaselineNaiveRenderDepthOnly(benchmark::State& state) {
           const double ox = p.x() - t.x, oy = p.y() - t.y;
           const double A = d.x() * d.x() + d.y() * d.y(), B = d.x() * ox + d.y() * oy,
                        C = ox * ox + oy * oy - t.radius * t.radius;
-          const auto root = geometry::first_root(A, B, C);
+          const auto root = swarmsight::geometry::first_root(A, B, C);
           if (!root) continue;
           const double z = *root;
           const double hz = p.z() + z * d.z();
@@ -82,7 +82,7 @@ void BM_BaselineNaiveRenderDepthOnly(benchmark::State& state) {
           if (dr.id == 0) continue;
           const Eigen::Vector3d o = (p - dr.p_WD).cwiseQuotient(dr.semi_axes), dd = d.cwiseQuotient(dr.semi_axes);
           const double A = dd.squaredNorm(), B = o.dot(dd), C = o.squaredNorm() - 1.0;
-          const auto root = geometry::first_root(A, B, C);
+          const auto root = swarmsight::geometry::first_root(A, B, C);
           if (!root) continue;
           const double z = *root;
           if (z > 0 && z < best) best = z;
