@@ -7,11 +7,12 @@ if(SWARMSIGHT_BUILD_TESTS)
   # and a malformed trace (exit code 2, error naming the line). The shared
   # expected output was computed with issue 3's per-sample propagation and no
   # VIO pose noise, so the sample is compared under those settings
-  # (test/data/per_sample_propagation.yaml; docs/algorithms_drift_filter.md).
+  # (components/estimation/test/data/per_sample_propagation.yaml, shared with
+  # replay_test; docs/algorithms_drift_filter.md).
   set(sample ${PROJECT_SOURCE_DIR}/../shared/data/replay/sample_trace.jsonl)
   add_test(NAME replay_cli_sample_trace
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swarmsight> -DTRACE=${sample} -DRC=0
-            -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/test/data/per_sample_propagation.yaml
+            -DCONFIG=${PROJECT_SOURCE_DIR}/components/estimation/test/data/per_sample_propagation.yaml
             "-DEXPECT=\"updates_applied\":158" -P ${CMAKE_CURRENT_SOURCE_DIR}/test/run_replay_cli.cmake)
   add_test(NAME replay_cli_malformed_line_exits_2
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swarmsight>

@@ -31,6 +31,9 @@ TEST(MessageDefinitions, EveryIdlTypeExceptRmwInternalsHasItsMsgTextEmbedded) {
     if (e.path().extension() != ".idl") continue;
     const std::string pkg = e.path().parent_path().parent_path().filename().string();
     if (pkg.rfind("rmw_dds_common", 0) == 0) continue;  // rmw's discovery type, never recorded
+    // Service request/response types (idl/<pkg>/srv/) travel on rq/ and rr/ topics,
+    // which neither rosbag2 nor our recorder records.
+    if (e.path().parent_path().filename() == "srv") continue;
     const std::string name = pkg + "/msg/" + e.path().stem().string();
     EXPECT_TRUE(embedded_msg_texts().count(name)) << name;
     EXPECT_TRUE(full_message_definition(name)) << name << ": a dependency is missing";

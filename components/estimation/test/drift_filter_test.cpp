@@ -38,8 +38,8 @@ RelativeMeasurement measurement(DroneId i, DroneId j, const DriftFilter& f) {
 }
 
 // Three drones that have flown 10 m each (variance grown), no updates yet.
-DriftFilter three_moved_drones() {
-  DriftFilter f(default_params());
+DriftFilter three_moved_drones(const DriftFilterParams& params = default_params()) {
+  DriftFilter f(params);
   for (DroneId id = 0; id < 3; ++id) {
     f.add_drone(id, 0.0);
     f.propagate(id, 0.0, Eigen::Vector3d::Zero());
@@ -92,7 +92,13 @@ TEST(DriftFilter, KeepsCovarianceSymmetricAndPsdAfterHundredThousandUpdates) {
 // A VIO reset (docs/reliability.md): the drone's block is re-initialised in
 // place, its correlations cut, everything else bit-identical.
 TEST(DriftFilter, ResetDroneReinitialisesOnlyThatDrone) {
-  DriftFilter sut = three_moved_drones();
+  // The per-sample distance rule (smoothing 0, step 0), so the step after the
+  // reset counts exactly |Δp| = 1 m: a distance estimate left from before the
+  // reset would count the 50 m jump instead.
+  DriftFilterParams raw = default_params();
+  raw.distance_smoothing_s = 0.0;
+  raw.distance_step = 0.0;
+  DriftFilter sut = three_moved_drones(raw);
   ASSERT_EQ(sut.update(measurement(0, 1, sut)).outcome, UpdateOutcome::kApplied);
   ASSERT_EQ(sut.update(measurement(1, 2, sut)).outcome, UpdateOutcome::kApplied);
   const Eigen::MatrixXd P = sut.covariance();

@@ -40,7 +40,7 @@ const std::string kOdo1 =
 // VIO pose noise in S. This file sets exactly that (the default changed in
 // issue 14; docs/algorithms_drift_filter.md, "Replay").
 const std::filesystem::path kPerSampleConfig =
-    std::filesystem::path(SWARMSIGHT_SOURCE_DIR) / "components" / "drift_estimator" / "test" / "data" /
+    std::filesystem::path(SWARMSIGHT_SOURCE_DIR) / "components" / "estimation" / "test" / "data" /
     "per_sample_propagation.yaml";
 
 TEST(Replay, AgreesWithIndependentDenseFilterOnSampleTrace) {
