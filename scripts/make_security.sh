@@ -177,10 +177,15 @@ EOF
 }
 
 for id in $drones; do
-  # A drone writes the swarm topics, its own namespace and the ROS 2 graph
-  # information (ros_discovery_info) only; it reads everything (the
-  # simulator's /clock and ground truth, other drones' odometry for viz).
-  identity "drone_${id}" "rt/swarm/* rt/drone_${id}/* ros_discovery_info" "*"
+  # A drone writes the swarm topics, its own namespace, the ROS 2 graph
+  # information (ros_discovery_info) and what every ROS 2 node writes: its log
+  # (/rosout), parameter changes (/parameter_events), the frame tree (/tf,
+  # /tf_static) and the replies of its own nodes' parameter services
+  # (rr/drone_<id>/...); it reads everything (the simulator's /clock and ground
+  # truth, other drones' odometry for viz, parameter requests). The shared
+  # topics (/tf, /rosout, ...) are written by every drone: a drone's grant
+  # cannot keep it from writing another drone's frames there (docs/security.md).
+  identity "drone_${id}" "rt/swarm/* rt/drone_${id}/* ros_discovery_info rt/rosout rt/parameter_events rt/tf rt/tf_static rr/drone_${id}/*" "*"
 done
 for t in $tools; do
   identity "$t" "*" "*"

@@ -85,7 +85,9 @@ PortsByComponent parse_listing(const std::string& text) {
     if (!std::regex_match(line, m, line_re)) continue;
     const std::string dir = m[2] == "<-" ? "in" : m[2] == "->" ? "out" : m[2] == "=>" ? "shares" : "uses";
     const bool bb = dir == "shares" || dir == "uses";
-    out[m[1]].insert({dir, bb ? std::string(m[3]) : normalise_topic(m[3]), m[4], bb ? "-" : std::string(m[5])});
+    // The code names types "pkg/msg/Type" (rosidl); the blocks write "pkg/Type".
+    const std::string type = bb ? std::string(m[4]) : std::regex_replace(std::string(m[4]), std::regex("/msg/"), "/");
+    out[m[1]].insert({dir, bb ? std::string(m[3]) : normalise_topic(m[3]), type, bb ? "-" : std::string(m[5])});
   }
   return out;
 }

@@ -37,6 +37,6 @@ cfg="$root/usr/share/swarmsight/config/containers/heartbeat.yaml"
 "$exe" container --drone-id 1 --config "$cfg" --domain 226 --list-ports --duration 0.5 > "$work/ports.txt" 2>&1 \
   || { cat "$work/ports.txt"; fail "swarmsight container from the package"; }
 grep -q "state_publisher -> /swarm/states" "$work/ports.txt" || { cat "$work/ports.txt"; fail "no state_publisher port"; }
-ldd "$root/usr/lib/swarmsight/libswarmsight_state_publisher.so" | grep -q "$root/usr/lib/libswarmsight_runtime.so" \
-  || fail "a component does not resolve the packaged runtime"
+ldd "$root/usr/lib/swarmsight/libswarmsight_state_publisher.so" | grep "libswarmsight_runtime.so" | grep -q "$root/usr/lib/" \
+  || { ldd "$root/usr/lib/swarmsight/libswarmsight_state_publisher.so"; fail "a component does not resolve the packaged runtime"; }
 echo "PASS: $(basename "$deb") unpacks into a throw-away root and runs swarmsight from it"

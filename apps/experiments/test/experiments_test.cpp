@@ -75,7 +75,11 @@ TEST(Robustness, SweepsTheTurningDriftOfTheActiveFlight) {
   o.seeds = {1};
   o.with_vio_baseline = false;
   o.turn_drift = {0.0, 0.2};
-  const RobustnessResult r = run_robustness(short_line4(), o, no_progress);
+  // A mapping camera that sees 8 m: with the default 5 m the safety check
+  // rejects every task of this short flight, so nobody turns (docs/experiments.md).
+  sim::Scenario s = short_line4();
+  s.realism.map_range = 8.0;
+  const RobustnessResult r = run_robustness(s, o, no_progress);
   ASSERT_EQ(r.turn_sweep.size(), 2u);
   EXPECT_DOUBLE_EQ(r.turn_sweep[1].turn_drift, 0.2);
   ASSERT_EQ(r.turn_sweep[0].rpe_active.size(), 1u);
@@ -103,7 +107,11 @@ TEST(Robustness, RejectsBadGrids) {
 }
 
 TEST(Seeds, ReductionAndFiles) {
-  const SeedStudy s = run_seeds(short_line4(), {1, 2}, 0.0, true, 0.0, no_progress);
+  // The study's bookkeeping with the ideal sensors, where the active drones
+  // surely turn and detect (the realistic default is measured, not tested here).
+  sim::Scenario scenario = short_line4();
+  scenario.header.fidelity = "ideal";
+  const SeedStudy s = run_seeds(scenario, {1, 2}, 0.0, true, 0.0, no_progress);
   ASSERT_EQ(s.runs.size(), 2u);
   for (const auto& r : s.runs) {
     EXPECT_GT(r.rpe_vio, 0.0);

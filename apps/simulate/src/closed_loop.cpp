@@ -91,6 +91,7 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   estimation::DriftFilterParams fp;
   fp.vio_position_noise = s.vio.position_noise;
   fp.vio_attitude_noise = 0.0;
+  if (opt.filter) fp = *opt.filter;
   estimation::DriftFilter filter(fp);
   filter.reserve(nz);
   for (int i = 0; i < n; ++i) filter.add_drone(static_cast<estimation::DroneId>(i));

@@ -21,13 +21,18 @@ sim::Scenario short_line4() {
   return s;
 }
 
+// The runner's mechanics with the ideal sensors (the realistic default is
+// measured by `experiment seeds`: on this short flight its active drones get
+// every task rejected for safety, docs/experiments.md).
 TEST(ClosedLoopRunner, ActiveBeatsVioAndPassiveIsNoWorseOnShortLine4) {
   const fs::path dir = fs::temp_directory_path() / "swarmsight_closed_loop_runner_test";
   fs::remove_all(dir);
   RunOptions opt;
   std::vector<std::string> progress;
   opt.progress = [&](const std::string& l) { progress.push_back(l); };
-  const SimulateResult r = simulate(short_line4(), {Mode::kVio, Mode::kPassive, Mode::kActive}, dir.string(), opt);
+  sim::Scenario s = short_line4();
+  s.header.fidelity = "ideal";
+  const SimulateResult r = simulate(s, {Mode::kVio, Mode::kPassive, Mode::kActive}, dir.string(), opt);
   ASSERT_EQ(r.input.modes.size(), 3u);
   const auto& vio = r.input.modes[0];
   const auto& passive = r.input.modes[1];
@@ -60,7 +65,10 @@ TEST(ClosedLoopRunner, ActiveBeatsVioAndPassiveIsNoWorseOnShortLine4) {
 // Issue 14: `fidelity: ideal` keeps the earlier model. The file was written by
 // `simulate config/scenarios/line4.yaml --seed 3` (closed_loop::simulate_main)
 // built from 6880c9f, before the fidelity switch existed (vio 22.882 m,
-// passive 22.882 m, active 1.957 m final paper-RPE).
+// passive 22.882 m, active 1.957 m final paper-RPE). The filter then used the
+// per-sample distance rule and no VIO noise in S (issue 14 item 1 changed the
+// defaults), so this run sets that rule: the folder move (issue 13), the
+// fidelity switch and the filter's new code all leave it byte for byte.
 TEST(ClosedLoopRunner, IdealFidelityReproducesTheEarlierRpeCsvByteForByte) {
   sim::Scenario s = sim::load_scenario_file(std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/line4.yaml");
   s.header.seed = 3;
@@ -69,6 +77,12 @@ TEST(ClosedLoopRunner, IdealFidelityReproducesTheEarlierRpeCsvByteForByte) {
   fs::remove_all(dir);
   RunOptions opt;
   opt.progress = [](const std::string&) {};
+  estimation::DriftFilterParams earlier;
+  earlier.distance_smoothing_s = 0.0;
+  earlier.distance_step = 0.0;
+  earlier.vio_position_noise = {0.0, 0.0, 0.0};
+  earlier.vio_attitude_noise = 0.0;
+  opt.filter = earlier;
   simulate(s, {Mode::kVio, Mode::kPassive, Mode::kActive}, dir.string(), opt);
   auto read = [](const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -90,15 +104,20 @@ TEST(ClosedLoopRunner, RealisticFidelityAssociatesAnonymousDetectionsAndReportsT
   opt.progress = [](const std::string&) {};
   const sim::ModeReport active = run_mode(s, Mode::kActive, opt);
   const sim::ModeReport omni = run_mode(s, Mode::kOmni, opt);
+  // omni must associate detections; the active flight may get none on this
+  // short flight (every task rejected for safety: docs/experiments.md), but
+  // its accounting must hold.
+  ASSERT_TRUE(omni.extra.contains("association"));
+  EXPECT_GT(omni.extra["association"]["applied"].get<std::int64_t>(), 0);
+  EXPECT_GT(omni.extra["detector"]["detected"].get<std::int64_t>(), 0);
   for (const sim::ModeReport* m : {&active, &omni}) {
     ASSERT_TRUE(m->extra.contains("association")) << m->mode;
     const auto& a = m->extra["association"];
-    EXPECT_GT(a["applied"].get<std::int64_t>(), 0) << m->mode;
     EXPECT_EQ(a["applied"].get<std::int64_t>(), *m->detections_used) << m->mode;
     EXPECT_GE(a["wrong"].get<std::int64_t>(), a["false_positives_applied"].get<std::int64_t>());
-    EXPECT_NEAR(a["error_rate"].get<double>(),
-                static_cast<double>(a["wrong"].get<std::int64_t>()) / a["applied"].get<double>(), 1e-12);
-    EXPECT_GT(m->extra["detector"]["detected"].get<std::int64_t>(), 0);
+    if (a["applied"].get<std::int64_t>() > 0)
+      EXPECT_NEAR(a["error_rate"].get<double>(),
+                  static_cast<double>(a["wrong"].get<std::int64_t>()) / a["applied"].get<double>(), 1e-12);
     EXPECT_EQ(m->extra["fidelity"], "realistic");
     EXPECT_EQ(m->summary.collisions(), 0) << m->mode;
   }

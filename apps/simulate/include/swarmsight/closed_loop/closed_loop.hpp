@@ -17,9 +17,11 @@
 // "In-process closed loop: swarmsight simulate".
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "swarmsight/estimation/drift_filter.hpp"
 #include "swarmsight/sim/report.hpp"
 #include "swarmsight/sim/scenario.hpp"
 
@@ -47,6 +49,10 @@ struct RunOptions {
   /// [m²] the planner's tr_ij threshold; <= 0 keeps PlannerParams' default
   /// (`swarmsight experiment threshold` sweeps it).
   double planner_threshold = 0.0;
+  /// The drift filter's parameters; unset: the defaults, told the scenario's
+  /// VIO position noise (run_mode). Tests set the earlier per-sample rule to
+  /// reproduce earlier builds' numbers.
+  std::optional<estimation::DriftFilterParams> filter;
   /// Progress sink (one line, no newline); default: stderr.
   std::function<void(const std::string&)> progress;
 };
