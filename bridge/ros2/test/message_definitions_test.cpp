@@ -34,6 +34,8 @@ TEST(MessageDefinitions, EveryIdlTypeExceptRmwInternalsHasItsMsgTextEmbedded) {
     // Service request/response types (idl/<pkg>/srv/) travel on rq/ and rr/ topics,
     // which neither rosbag2 nor our recorder records.
     if (e.path().parent_path().filename() == "srv") continue;
+    // idl/test/: fixtures of the type-hash test, not types we publish.
+    if (e.path().string().find("/idl/test/") != std::string::npos) continue;
     const std::string name = pkg + "/msg/" + e.path().stem().string();
     EXPECT_TRUE(embedded_msg_texts().count(name)) << name;
     EXPECT_TRUE(full_message_definition(name)) << name << ": a dependency is missing";

@@ -36,6 +36,8 @@ std::string idl_to_msg_type(const std::string& t) {
       {"uint8", "uint8"},  {"int16", "int16"},    {"uint16", "uint16"}, {"int32", "int32"}, {"uint32", "uint32"},
       {"int64", "int64"},  {"uint64", "uint64"},  {"string", "string"}};
   std::smatch m;
+  if (std::regex_match(t, m, std::regex(R"(sequence<\s*(.+?)\s*,\s*(\d+)\s*>)")))  // bounded: T[<=N]
+    return idl_to_msg_type(m[1]) + "[<=" + std::string(m[2]) + "]";
   if (std::regex_match(t, m, std::regex(R"(sequence<\s*(.+?)\s*>)"))) return idl_to_msg_type(m[1]) + "[]";
   if (auto it = prim.find(t); it != prim.end()) return it->second;
   if (std::regex_match(t, m, std::regex(R"((\w+)::msg::(\w+))")))
@@ -143,7 +145,9 @@ std::vector<std::string> qualified_msg_fields(const std::string& text, const std
   while (std::getline(ss, line)) {
     if (const auto h = line.find('#'); h != std::string::npos) line = line.substr(0, h);
     line = trim(line);
-    if (line.empty() || line.find('=') != std::string::npos) continue;  // constants are checked by count below
+    // Constants ("uint8 NAME=1") are checked by count below; a bounded array
+    // ("Range[<=1] range") has a '=' too but is a field.
+    if (line.empty() || std::regex_search(line, std::regex(R"(^\S+\s+\w+\s*=)"))) continue;
     std::smatch m;
     if (!std::regex_match(line, m, std::regex(R"((\S+)\s+(\w+)(\s+.*)?)"))) {
       out.push_back("<unparsed: " + line + ">");
@@ -171,6 +175,8 @@ TEST(StandardMsgs, EveryShippedMsgDeclaresTheFieldsOfItsIdlTwin) {
     ASSERT_TRUE(fs::exists(idl)) << idl;
     std::vector<std::string> idl_fields;
     for (auto f : parse_idl(slurp(idl), type).fields) {
+      // rosidl's placeholder in an IDL struct of a constants-only .msg (ParameterType).
+      if (f.find("structure_needs_at_least_one_member") != std::string::npos) continue;
       // parse_idl leaves swarmsight_msgs bare; standard types are all qualified.
       const auto sp = f.find(' ');
       std::string t = f.substr(0, sp);
@@ -180,5 +186,5 @@ TEST(StandardMsgs, EveryShippedMsgDeclaresTheFieldsOfItsIdlTwin) {
     EXPECT_EQ(qualified_msg_fields(slurp(e.path()), pkg), idl_fields) << pkg << "/" << type;
     ++checked;
   }
-  EXPECT_EQ(checked, 25u);
+  EXPECT_GE(checked, 38u);
 }
