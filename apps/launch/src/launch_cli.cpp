@@ -135,6 +135,12 @@ class Launcher {
     if (viz)
       std::fprintf(stderr, "[launch] %s: markers on /swarm/markers (frame swarm/odom), ROS_DOMAIN_ID=%d\n", mode.c_str(),
                    o_.domain);
+    if (o_.foxglove_port > 0)
+      std::fprintf(stderr, "[launch] %s: Foxglove: Open connection -> Foxglove WebSocket -> ws://127.0.0.1:%d\n",
+                   mode.c_str(), o_.foxglove_port);
+    else if (o_.foxglove_port == 0)
+      std::fprintf(stderr, "[launch] %s: Foxglove: the bridge's port is in %s\n", mode.c_str(),
+                   (dir / "viz.log").c_str());
 
     // Wall budget: the flight at the requested speed three times over, plus start-up.
     const double flight_s = s_.header.duration_s > 0.0
@@ -253,6 +259,11 @@ int launch_main(int argc, char** argv) {
   app.add_option("--dds-loss-seed", o.dds_loss_seed, "seed of the --dds-loss drops")->check(CLI::Range(0, 1 << 29));
   app.add_flag("--viz", o.viz,
                "also run viz_bridge (MarkerArray on /swarm/markers: point rviz2 or Foxglove at the run's domain)");
+  std::string foxglove_port;
+  auto* foxglove = app.add_option("--foxglove", foxglove_port,
+                                  "also run foxglove_bridge (implies --viz): Foxglove WebSocket on ws://127.0.0.1:PORT "
+                                  "(default 8765; 0 = a free port, printed in viz.log)")
+                       ->expected(0, 1);
   std::string write_configs;
   app.add_option("--write-configs", write_configs,
                  "only write the container configs of each mode into DIR/<mode>/ and exit (nothing is started)");
@@ -260,6 +271,17 @@ int launch_main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (foxglove->count() > 0) {
+    try {
+      size_t used = 0;
+      o.foxglove_port = foxglove_port.empty() ? 8765 : std::stoi(foxglove_port, &used);
+      if ((!foxglove_port.empty() && used != foxglove_port.size()) || o.foxglove_port < 0 || o.foxglove_port > 65535)
+        throw std::out_of_range("port");
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "error: --foxglove %s: not a TCP port (0..65535)\n", foxglove_port.c_str());
+      return 2;
+    }
   }
   o.domain = domain >= 0 ? domain : default_domain(static_cast<long>(getpid()));
   const std::string domain_source = domain >= 0 ? "--domain" : default_domain_source();

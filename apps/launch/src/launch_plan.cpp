@@ -125,12 +125,20 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& s, const
 
 std::optional<YAML::Node> viz_container_config(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
   check_mode(mode);
-  if (!o.viz) return std::nullopt;
+  if (!o.viz && o.foxglove_port < 0) return std::nullopt;
   // Sim time: viz_bridge ages the drones' states (stamped in sim time) on its clock.
   YAML::Node root = support_container(o, true, "tool", 3 * kSimLossSeedOffset, "/tools", "viz_container");
   YAML::Node vb = component("viz_bridge", YAML::Node(YAML::NodeType::Map), s);
   vb["name"] = "viz";  // node /tools/viz
   root["components"].push_back(vb);
+  if (o.foxglove_port >= 0) {
+    YAML::Node fp;
+    fp["port"] = o.foxglove_port;
+    fp["drones"] = s.drones();  // every drone's corrected /drone_<i>/odometry
+    YAML::Node fb = component("foxglove_bridge", fp, s);
+    fb["name"] = "foxglove";  // node /tools/foxglove
+    root["components"].push_back(fb);
+  }
   return root;
 }
 
@@ -188,7 +196,9 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
 }
 
 int launch_participants(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
-  return s.drones() + 1 + (cameras_container_config(s, mode, o) ? 1 : 0) + (viz_container_config(s, mode, o) ? 1 : 0);
+  // foxglove_bridge reads on a participant of its own (raw-CDR type supports).
+  return s.drones() + 1 + (cameras_container_config(s, mode, o) ? 1 : 0) + (viz_container_config(s, mode, o) ? 1 : 0) +
+         (o.foxglove_port >= 0 ? 1 : 0);
 }
 
 std::vector<std::string> component_names(const YAML::Node& cfg) {

@@ -44,6 +44,9 @@ struct LaunchOptions {
   double dds_loss_percent = 0.0;
   int dds_loss_seed = 1;              ///< DdsConfig::loss_seed of the drone/camera containers
   bool viz = false;                   ///< --viz: a viz container (viz_bridge -> /swarm/markers for rviz2 / Foxglove)
+  /// --foxglove [PORT]: the viz container (implied) also runs foxglove_bridge on
+  /// ws://127.0.0.1:PORT (0 = a free port, logged in viz.log); -1 = off.
+  int foxglove_port = -1;
 };
 
 /// The sim container's loss_seed is dds_loss_seed + this, the camera
@@ -66,7 +69,8 @@ std::optional<YAML::Node> cameras_container_config(const sim::Scenario& scenario
                                     const LaunchOptions& options);
 /// With --viz: a tool container (sim time, no leader) running viz_bridge, so
 /// rviz2 or Foxglove on the run's domain shows the swarm on /swarm/markers;
-/// nullopt otherwise.
+/// with --foxglove also foxglove_bridge (its own participant, one more in
+/// launch_participants); nullopt otherwise.
 std::optional<YAML::Node> viz_container_config(const sim::Scenario& scenario, const std::string& mode,
                                                const LaunchOptions& options);
 /// The container of every drone in one mode (the drone id comes from --drone-id).
