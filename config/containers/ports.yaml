@@ -25,6 +25,8 @@ components:
     params: {association_prior: states}
   - component: swarm_monitor
   - component: viz_bridge
+  - component: foxglove_bridge
+    params: {port: 0, drones: 1}
   - component: world_sim
     params: {scenario: config/scenarios/test_pair_short.yaml, mode: active, detections: geometric}
   - component: camera_sim
