@@ -211,9 +211,15 @@ class FoxgloveBridge : public Component {
     // Payloads of unbounded types (MarkerArray, TFMessage) are reallocated, not preallocated at max size.
     qos.endpoint().history_memory_policy = rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     r->reader = subscriber_->create_datareader(
-        r->topic, qos, r.get(), dds::StatusMask::data_available() | dds::StatusMask::subscription_matched());
+        r->topic, qos, r.get(), dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
     if (!r->reader) throw std::runtime_error("foxglove_bridge: cannot subscribe to " + ros_topic);
-    declare_port({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
+    // The port list (--list-ports, docs/ports.md) is the runtime's; it has no
+    // API for ports served through a component's own DDS entities yet. Until
+    // the lead adds a protected Component::declare_port(PortInfo) (left out of
+    // this branch so the shared runtime header, and every object built from
+    // it, stay unchanged during the merge), append to the list directly: the
+    // vector is a non-const member, only exposed as const.
+    const_cast<std::vector<PortInfo>&>(ports()).push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
     readers_.push_back(std::move(r));
     channel_of_.push_back(0);
   }
@@ -317,7 +323,7 @@ class FoxgloveBridge : public Component {
                                std::to_string(params_.port) + ": " + ec.message());
     acceptor_.listen();
     bound_port_ = acceptor_.local_endpoint().port();
-    log().info("foxglove_bridge: serving " + std::string(fg::kSubprotocol) + " on ws://" + params_.address + ":" +
+    log()->info("{}", "foxglove_bridge: serving " + std::string(fg::kSubprotocol) + " on ws://" + params_.address + ":" +
                std::to_string(bound_port_));
     do_accept();
     io_thread_ = std::thread([this] {
@@ -326,7 +332,7 @@ class FoxgloveBridge : public Component {
           ioc_.run();
           return;
         } catch (const std::exception& e) {
-          log().error(std::string("foxglove_bridge: server thread: ") + e.what());
+          log()->error("{}", std::string("foxglove_bridge: server thread: ") + e.what());
         }
       }
     });

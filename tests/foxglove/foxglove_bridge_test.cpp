@@ -99,25 +99,17 @@ components:
   Injector<swarmsight_msgs::msg::DroneState> states(tp, "/swarm/states", QosPreset::kState);
   Injector<rosgraph_msgs::msg::Clock> clock(tp, "/clock", QosPreset::kClock);
   start_drone(0, cfg);
-
-  // Port 0: the bridge logs the one it got.
-  int port = 0;
-  const std::regex serving(R"(serving foxglove\.websocket\.v1 on ws://127\.0\.0\.1:(\d+))");
-  ASSERT_TRUE(wait_until(
-      [&] {
-        std::smatch m;
-        const std::string log = log_of(0);
-        if (!std::regex_search(log, m, serving)) return false;
-        port = std::stoi(m[1].str());
-        return true;
-      },
-      15s))
-      << log_of(0);
-  ASSERT_TRUE(wait_until([&] { return odom.matched() == 1 && viz.matched() == 1 && clock.matched() == 1; }, 15s))
-      << log_of(0);
-
+  // Publishing from the start: on sim time the container may wait for /clock.
   std::atomic<bool> stop{false};
   std::atomic<int> published{0};
+  struct Joiner {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Joiner() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  };
   std::thread pub([&] {
     // Pacing a publisher at a fixed rate (not synchronisation).
     auto next = std::chrono::steady_clock::now();
@@ -138,6 +130,24 @@ components:
       std::this_thread::sleep_until(next);
     }
   });
+  Joiner joiner{stop, pub};
+
+  // Port 0: the bridge logs the one it got.
+  int port = 0;
+  const std::regex serving(R"(serving foxglove\.websocket\.v1 on ws://127\.0\.0\.1:(\d+))");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::smatch m;
+        const std::string log = log_of(0);
+        if (!std::regex_search(log, m, serving)) return false;
+        port = std::stoi(m[1].str());
+        return true;
+      },
+      15s))
+      << log_of(0);
+  ASSERT_TRUE(wait_until([&] { return odom.matched() == 1 && viz.matched() == 1 && clock.matched() >= 1; }, 15s))
+      << log_of(0);
+
   const std::string url = "ws://127.0.0.1:" + std::to_string(port);
   const size_t js = group_.spawn(
       "foxglove_client_check",

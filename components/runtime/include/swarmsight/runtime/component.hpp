@@ -310,11 +310,6 @@ class Component {
     shared_.push_back({PortInfo::Direction::kIn, name, type});
   }
 
-  /// Records a port served through the component's own DDS entities (the
-  /// foxglove_bridge's raw-CDR readers on a participant of its own), so
-  /// --list-ports and the port docs show it like any other.
-  void declare_port(PortInfo p) { ports_.push_back(std::move(p)); }
-
   /// Counts a dropped input by reason and logs it, rate-limited per reason.
   void drop(const std::string& reason, const std::string& detail = "");
 
