@@ -27,6 +27,7 @@
 #include "swarmsight/correction/corrector.hpp"
 #include "swarmsight/correction/localization_corrector_params.hpp"
 #include "swarmsight/correction/tf_frames.hpp"
+#include "swarmsight/perception/camera_model.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {

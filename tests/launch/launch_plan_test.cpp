@@ -118,6 +118,22 @@ TEST(LaunchPlan, VizContainerOnlyWithTheFlag) {
   }
 }
 
+TEST(LaunchPlan, FoxgloveAddsTheBridgeToTheVizContainerAndAParticipant) {
+  LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  const int without = launch_participants(s, "active", o);
+  o.foxglove_port = 9001;  // --foxglove 9001, without --viz
+  const auto node = viz_container_config(s, "active", o);
+  ASSERT_TRUE(node);
+  EXPECT_EQ(component_names(*node), (Names{"viz_bridge", "foxglove_bridge"}));
+  const YAML::Node fb = (*node)["components"][1];
+  EXPECT_EQ(fb["params"]["port"].as<int>(), 9001);
+  EXPECT_EQ(fb["params"]["drones"].as<int>(), s.drones());
+  EXPECT_EQ(fb["name"].as<std::string>(), "foxglove");
+  // The viz container (+1) and the bridge's own participant (+1).
+  EXPECT_EQ(launch_participants(s, "active", o), without + 2);
+}
+
 TEST(LaunchPlan, ConfigsPassTheContainersValidation) {
   const LaunchOptions o = line4_options();
   const sim::Scenario s = load_effective_scenario(o);
