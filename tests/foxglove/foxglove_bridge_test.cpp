@@ -192,6 +192,9 @@ components:
   // The slow client: the first client's rate holds.
   ASSERT_TRUE(r["slowSubscribed"].get<bool>());
   const double alone = r["rateAlone"].get<double>(), with_slow = r["rateWithSlow"].get<double>();
+  std::printf("[foxglove_bridge_test] decoded %d odometry, %d marker arrays; %d time frames\n",
+              r["decoded"]["/drone_0/odometry"].get<int>(), r["decoded"]["/swarm/markers"].get<int>(),
+              r["timeFrames"].get<int>());
   std::printf("[foxglove_bridge_test] odometry rate at the first client: %.1f Hz alone, %.1f Hz with a client that "
               "never reads (published %.0f Hz)\n",
               alone, with_slow, kRateHz);

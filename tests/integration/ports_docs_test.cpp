@@ -48,7 +48,7 @@ PortsByComponent blocks_in_sources() {
   PortsByComponent out;
   const std::regex head(R"(^//\s+@component\s+([a-z_]+))");
   const std::regex port(R"(^//\s+(in|out):\s+([~/][^\s]*)\s+([a-z_0-9]+/[A-Za-z0-9]+)\s+\[([a-z_]+)\])");
-  const std::regex shared(R"(^//\s+(shares|uses):\s+"?([a-z_.]+)"?\s+([A-Za-z_:]+))");
+  const std::regex shared(R"re(^//\s+(shares|uses):\s+"?([a-z_.]+)"?\s+([A-Za-z_:]+))re");
   for (const char* root : {"components", "bridge"}) {
     for (const auto& e : fs::recursive_directory_iterator(fs::path(testing::source_dir()) / root)) {
       const std::string name = e.path().filename().string();

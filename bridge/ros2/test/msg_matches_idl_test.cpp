@@ -180,5 +180,5 @@ TEST(StandardMsgs, EveryShippedMsgDeclaresTheFieldsOfItsIdlTwin) {
     EXPECT_EQ(qualified_msg_fields(slurp(e.path()), pkg), idl_fields) << pkg << "/" << type;
     ++checked;
   }
-  EXPECT_EQ(checked, 25u);
+  EXPECT_EQ(checked, 28u);  // + tf2_msgs/TFMessage, geometry_msgs/Transform(Stamped) for /tf (foxglove_bridge)
 }
