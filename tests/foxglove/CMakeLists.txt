@@ -15,7 +15,7 @@ swarmsight_add_gtest(NAME foxglove_bridge_test
   SOURCES foxglove_bridge_test.cpp
   LIBS swarmsight_test_support nlohmann_json::nlohmann_json
   LABELS integration
-  TIMEOUT 120
+  TIMEOUT 180
   PROPERTIES FIXTURES_REQUIRED foxglove_npm_clients)
 if(TARGET foxglove_bridge_test)
   add_dependencies(foxglove_bridge_test swarmsight swarmsight_component_foxglove_bridge)

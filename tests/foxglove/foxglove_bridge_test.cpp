@@ -216,5 +216,71 @@ components:
   EXPECT_EQ(m[2].str(), "1");
 }
 
+
+// `swarmsight launch --foxglove 0` during a real flight (sim, viz and drone
+// containers): the client receives the flight's channels and decodes >= 20
+// corrected odometry messages and marker arrays with the advertised schemas.
+TEST_F(FoxgloveBridgeDds, LaunchedFlightServesItsTopicsToAFoxgloveClient) {
+  const std::string node = node_binary();
+  if (node.empty() || !std::filesystem::exists(npm_modules() + "/@foxglove/ws-protocol"))
+    GTEST_SKIP() << "node or " << npm_modules() << "/@foxglove/ws-protocol absent (npm not installed)";
+  const std::string out = dir_ + "/launch";
+  const size_t launch = group_.spawn(
+      "launch",
+      {swarmsight_binary(), "launch", std::string(SWARMSIGHT_SOURCE_DIR) + "/config/scenarios/test_pair_short.yaml",
+       "--mode", "passive", "--foxglove", "0", "--out", out, "--speed", "1", "--duration", "25"},
+      {}, dir_ + "/launch.log");
+  int port = 0;
+  const std::regex serving(R"(serving foxglove\.websocket\.v1 on ws://127\.0\.0\.1:(\d+))");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::smatch m;
+        const std::string log = read_file(out + "/passive/viz.log");
+        if (!std::regex_search(log, m, serving)) return false;
+        port = std::stoi(m[1].str());
+        return true;
+      },
+      30s))
+      << read_file(dir_ + "/launch.log");
+  const size_t js = group_.spawn("foxglove_client_check",
+                                 {node, std::string(SWARMSIGHT_SOURCE_DIR) + "/tests/foxglove/foxglove_client_check.js",
+                                  "ws://127.0.0.1:" + std::to_string(port), "20", "3", "live"},
+                                 {"NODE_PATH=" + npm_modules()}, dir_ + "/foxglove_client_check.log");
+  auto exited = [&](size_t h) {
+    group_.poll();
+    return !group_.children()[h].running;
+  };
+  ASSERT_TRUE(wait_until([&] { return exited(js); }, 60s));
+  const std::string js_log = read_file(dir_ + "/foxglove_client_check.log");
+  ASSERT_EQ(group_.children()[js].exit_code, 0) << js_log;
+  const nlohmann::json r = last_json(js_log);
+  ASSERT_TRUE(r.is_object() && !r.contains("fatal")) << js_log;
+  EXPECT_EQ(r["errors"], nlohmann::json::array()) << r["errors"].dump(1);
+  for (const char* t : {"/drone_0/odometry", "/drone_1/odometry", "/swarm/markers", "/swarm/states", "/swarm/drift",
+                        "/tf", "/tf_static", "/clock"})
+    EXPECT_TRUE(r["channels"].contains(t)) << t << " not advertised: " << r["channels"].dump();
+  for (const char* t : {"/drone_0/odometry", "/swarm/markers"}) {
+    EXPECT_GE(r["decoded"][t].get<int>(), 20) << t;
+    EXPECT_EQ(r["checked"][t], r["decoded"][t]) << t;
+  }
+  EXPECT_GT(r["timeFrames"].get<int>(), 0) << "a launched flight runs on sim time";
+  std::printf("[foxglove_bridge_test] launched flight: decoded %d odometry, %d marker arrays; odometry rate %.1f Hz "
+              "alone, %.1f Hz with a client that never reads\n",
+              r["decoded"]["/drone_0/odometry"].get<int>(), r["decoded"]["/swarm/markers"].get<int>(),
+              r["rateAlone"].get<double>(), r["rateWithSlow"].get<double>());
+  ASSERT_TRUE(wait_until([&] { return exited(launch); }, 90s)) << read_file(dir_ + "/launch.log");
+  // The bridge's container (viz) stopped cleanly and printed its summary. The
+  // launch's own exit code is not asserted here: on this branch a drone
+  // container (no bridge in it) sometimes aborts at stop with std::system_error
+  // "Invalid argument" (seen once in 3 runs, 2026-12-16), which is reported
+  // as a separate finding, not a property of the bridge.
+  const std::string launch_log = read_file(dir_ + "/launch.log");
+  EXPECT_EQ(launch_log.find(R"("process":"viz")"), std::string::npos) << launch_log;
+  EXPECT_NE(read_file(out + "/passive/viz.log").find("summary drone_0 foxglove: foxglove ws://127.0.0.1:"),
+            std::string::npos)
+      << read_file(out + "/passive/viz.log");
+  std::printf("[foxglove_bridge_test] launch exit code %d\n", group_.children()[launch].exit_code);
+}
+
 }  // namespace
 }  // namespace swarmsight::testing

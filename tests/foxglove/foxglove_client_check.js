@@ -6,7 +6,10 @@
 // alone and while the slow one lags. A third client beyond max_clients must be
 // refused with an error status.
 //
-//   node foxglove_client_check.js ws://127.0.0.1:PORT MIN_MESSAGES WINDOW_S
+//   node foxglove_client_check.js ws://127.0.0.1:PORT MIN_MESSAGES WINDOW_S [live]
+// `live`: against a launched flight (`swarmsight launch --foxglove`): the
+// values are the flight's, so only their shape is checked (frames, finite
+// positions, non-empty markers).
 // Prints one JSON line with what it saw; exits 0 unless it could not run.
 const net = require("net");
 const crypto = require("crypto");
@@ -15,7 +18,8 @@ const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { parse } = require("@foxglove/rosmsg");
 const { MessageReader } = require("@foxglove/rosmsg2-serialization");
 
-const [url, minArg, windowArg] = process.argv.slice(2);
+const [url, minArg, windowArg, modeArg] = process.argv.slice(2);
+const LIVE = modeArg === "live";
 const MIN = Number(minArg || 20);
 const WINDOW_S = Number(windowArg || 3);
 const ODOM = "/drone_0/odometry";
@@ -51,6 +55,12 @@ async function waitFor(pred, ms) {
 }
 
 function checkOdom(m) {
+  if (LIVE) {
+    const p = m.pose.pose.position;
+    const ok = m.child_frame_id === "drone_0/base_link" && [p.x, p.y, p.z].every(Number.isFinite) && m.pose.covariance.length === 36;
+    if (!ok) fail("live odometry: " + JSON.stringify({ h: m.header, c: m.child_frame_id, p }));
+    return ok;
+  }
   // The test publishes x = 0.5 * stamp.sec, y = 1.25, frames swarm/odom -> drone_0/base_link.
   const ok =
     m.header.frame_id === "swarm/odom" &&
@@ -64,6 +74,11 @@ function checkOdom(m) {
   return ok;
 }
 function checkMarkers(a) {
+  if (LIVE) {
+    const ok = a.markers.length > 0 && a.markers.every((m) => m.ns.length > 0 && Number.isFinite(m.pose.position.x));
+    if (!ok) fail("live markers: " + a.markers.length);
+    return ok;
+  }
   // The test publishes marker 0 with id k, ns fg_test, pose x = k, and a LINE_LIST of 4000 points (i, 2i, 3i).
   const m = a.markers[0];
   const pts = a.markers[1] ? a.markers[1].points : [];
