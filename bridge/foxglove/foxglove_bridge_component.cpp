@@ -10,9 +10,10 @@
 //   in:  /swarm/status            swarmsight_msgs/ComponentStatus  [status]          forwarded as CDR
 //   in:  /swarm/markers           visualization_msgs/MarkerArray   [viz]             forwarded as CDR
 //   in:  /tf                      tf2_msgs/TFMessage               [tf]              forwarded as CDR
-//   in:  /tf_static               tf2_msgs/TFMessage               [tf_static]       forwarded as CDR (late joiners get it)
-//   in:  /clock                   rosgraph_msgs/Clock              [clock]           forwarded, and time (opcode 2) on sim time
-//   in:  /drone_<i>/odometry      nav_msgs/Odometry                [viz]             corrected odometry, i < drones
+//   in:  /tf_static               tf2_msgs/TFMessage               [tf_static]       forwarded as CDR (late joiners get
+//   it) in:  /clock                   rosgraph_msgs/Clock              [clock]           forwarded, and time (opcode 2)
+//   on sim time in:  /drone_<i>/odometry      nav_msgs/Odometry                [viz]             corrected odometry, i
+//   < drones
 //   @endcomponent
 //
 // The readers live on a participant of the bridge's own (same domain and QoS
@@ -323,8 +324,8 @@ class FoxgloveBridge : public Component {
                                std::to_string(params_.port) + ": " + ec.message());
     acceptor_.listen();
     bound_port_ = acceptor_.local_endpoint().port();
-    log()->info("{}", "foxglove_bridge: serving " + std::string(fg::kSubprotocol) + " on ws://" + params_.address + ":" +
-               std::to_string(bound_port_));
+    log()->info("{}", "foxglove_bridge: serving " + std::string(fg::kSubprotocol) + " on ws://" + params_.address +
+                          ":" + std::to_string(bound_port_));
     do_accept();
     io_thread_ = std::thread([this] {
       for (;;) {

@@ -195,9 +195,10 @@ components:
   std::printf("[foxglove_bridge_test] decoded %d odometry, %d marker arrays; %d time frames\n",
               r["decoded"]["/drone_0/odometry"].get<int>(), r["decoded"]["/swarm/markers"].get<int>(),
               r["timeFrames"].get<int>());
-  std::printf("[foxglove_bridge_test] odometry rate at the first client: %.1f Hz alone, %.1f Hz with a client that "
-              "never reads (published %.0f Hz)\n",
-              alone, with_slow, kRateHz);
+  std::printf(
+      "[foxglove_bridge_test] odometry rate at the first client: %.1f Hz alone, %.1f Hz with a client that "
+      "never reads (published %.0f Hz)\n",
+      alone, with_slow, kRateHz);
   EXPECT_GE(alone, 0.8 * kRateHz);
   EXPECT_GE(with_slow, 0.8 * alone);
   // The client bound: a third connection gets an error status and is closed.
@@ -215,7 +216,6 @@ components:
   EXPECT_GT(std::stoull(m[1].str()), 0u);
   EXPECT_EQ(m[2].str(), "1");
 }
-
 
 // `swarmsight launch --foxglove 0` during a real flight (sim, viz and drone
 // containers): the client receives the flight's channels and decodes >= 20
@@ -264,10 +264,11 @@ TEST_F(FoxgloveBridgeDds, LaunchedFlightServesItsTopicsToAFoxgloveClient) {
     EXPECT_EQ(r["checked"][t], r["decoded"][t]) << t;
   }
   EXPECT_GT(r["timeFrames"].get<int>(), 0) << "a launched flight runs on sim time";
-  std::printf("[foxglove_bridge_test] launched flight: decoded %d odometry, %d marker arrays; odometry rate %.1f Hz "
-              "alone, %.1f Hz with a client that never reads\n",
-              r["decoded"]["/drone_0/odometry"].get<int>(), r["decoded"]["/swarm/markers"].get<int>(),
-              r["rateAlone"].get<double>(), r["rateWithSlow"].get<double>());
+  std::printf(
+      "[foxglove_bridge_test] launched flight: decoded %d odometry, %d marker arrays; odometry rate %.1f Hz "
+      "alone, %.1f Hz with a client that never reads\n",
+      r["decoded"]["/drone_0/odometry"].get<int>(), r["decoded"]["/swarm/markers"].get<int>(),
+      r["rateAlone"].get<double>(), r["rateWithSlow"].get<double>());
   ASSERT_TRUE(wait_until([&] { return exited(launch); }, 90s)) << read_file(dir_ + "/launch.log");
   // The bridge's container (viz) stopped cleanly and printed its summary. The
   // launch's own exit code is not asserted here: on this branch a drone

@@ -204,8 +204,8 @@ std::vector<std::string> ClientState::apply(const ClientMessage& m, const Channe
   } else if (const auto* u = std::get_if<Unsubscribe>(&m)) {
     for (uint32_t id : u->subscription_ids)
       if (!subs_.erase(id))
-        status.push_back(status_json(StatusLevel::kWarning,
-                                     "unsubscribe: no subscription " + std::to_string(id) + " (ignored)"));
+        status.push_back(
+            status_json(StatusLevel::kWarning, "unsubscribe: no subscription " + std::to_string(id) + " (ignored)"));
   } else if (const auto* x = std::get_if<Unsupported>(&m)) {
     status.push_back(status_json(StatusLevel::kWarning, "op '" + x->op + "' is not supported by this server"));
   }

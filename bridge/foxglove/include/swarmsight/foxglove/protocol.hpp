@@ -68,7 +68,7 @@ std::vector<uint8_t> time_frame(uint64_t time_ns);
 // ---- client -> server JSON ----
 struct Subscribe {
   struct One {
-    uint32_t id = 0;          ///< client-chosen subscription id
+    uint32_t id = 0;  ///< client-chosen subscription id
     uint32_t channel_id = 0;
   };
   std::vector<One> subscriptions;
