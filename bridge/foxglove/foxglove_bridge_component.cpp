@@ -10,10 +10,9 @@
 //   in:  /swarm/status            swarmsight_msgs/ComponentStatus  [status]          forwarded as CDR
 //   in:  /swarm/markers           visualization_msgs/MarkerArray   [viz]             forwarded as CDR
 //   in:  /tf                      tf2_msgs/TFMessage               [tf]              forwarded as CDR
-//   in:  /tf_static               tf2_msgs/TFMessage               [tf_static]       forwarded as CDR (late joiners get
-//   it) in:  /clock                   rosgraph_msgs/Clock              [clock]           forwarded, and time (opcode 2)
-//   on sim time in:  /drone_<i>/odometry      nav_msgs/Odometry                [viz]             corrected odometry, i
-//   < drones
+//   in:  /tf_static               tf2_msgs/TFMessage               [tf_static]       late joiners get it
+//   in:  /clock                   rosgraph_msgs/Clock              [clock]           and time (opcode 2)
+//   in:  /drone_<i>/odometry      nav_msgs/Odometry                [viz]             corrected, i < drones
 //   @endcomponent
 //
 // The readers live on a participant of the bridge's own (same domain and QoS
