@@ -8,12 +8,13 @@
 //      Cyclone C program (tf2_ros' QoS, tf's conventions) checks every drone's
 //      swarm/odom -> ... -> camera_optical_frame chain against the corrected odometry;
 // and what breaks it: idlc's own type name, an XCDR2-only writer.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include <Eigen/Geometry>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "container_test.hpp"
 
@@ -168,7 +169,15 @@ components:
   EXPECT_THAT(out, HasSubstr("orientation=0.000000 0.000000 0.000000 1.000000"));
   EXPECT_THAT(out, HasSubstr("pose_cov_diag=0.041000 0.090000 0.010000"));  // VIO 0.001 + drift 0.04 on x
   EXPECT_THAT(out, HasSubstr("twist_linear=1.000000 0.000000 0.000000"));
-  EXPECT_THAT(out, HasSubstr("stamp=1."));
+  // The stamp Cyclone decoded is one the test published: 1.01, 1.02, ... up to
+  // the last one (how many went out before Cyclone joined depends on the load,
+  // so no fixed value).
+  const auto at = out.find("stamp=");
+  ASSERT_NE(at, std::string::npos) << out;
+  const double stamp = std::stod(out.substr(at + 6));
+  EXPECT_GT(stamp, 1.0) << out;
+  EXPECT_LE(stamp, t + 1e-9) << out;
+  EXPECT_NEAR(std::round(stamp * 100.0), stamp * 100.0, 1e-6) << "not a published stamp: " << out;
 }
 
 // rviz2 with rmw_cyclonedds, in effect: a reliable Cyclone reader decodes the viz
