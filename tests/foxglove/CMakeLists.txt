@@ -7,7 +7,7 @@ endif()
 if(SWARMSIGHT_BUILD_TESTS)
   add_test(NAME foxglove_npm_clients
     COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DDEST=${CMAKE_BINARY_DIR}/npm_foxglove
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/npm_ci.cmake)
+            "-DWHAT=@foxglove/ws-protocol client" -P ${PROJECT_SOURCE_DIR}/cmake/npm_ci.cmake)
   set_tests_properties(foxglove_npm_clients PROPERTIES FIXTURES_SETUP foxglove_npm_clients LABELS integration
     TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIP:")
 endif()

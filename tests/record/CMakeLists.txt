@@ -9,7 +9,7 @@ if(SWARMSIGHT_BUILD_TESTS)
   set(npm_dir ${CMAKE_BINARY_DIR}/npm_readers)
   add_test(NAME record_npm_readers
     COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DDEST=${npm_dir}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/npm_ci.cmake)
+            "-DWHAT=@mcap/core and @foxglove reader" -P ${PROJECT_SOURCE_DIR}/cmake/npm_ci.cmake)
   set_tests_properties(record_npm_readers PROPERTIES FIXTURES_SETUP record_npm_readers LABELS integration
     TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIP:")
 endif()
