@@ -14,31 +14,11 @@
 
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/sim/scenario.hpp"
-
-namespace {
-constexpr int kMaxDepth = 64;
-// Flow nesting ('[', '{') and block nesting on one line ("- - - x", "? ? x").
-bool too_deep(const std::string& s) {
-  int brackets = 0, indicators = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (c == '[' || c == '{') {
-      if (++brackets > kMaxDepth) return true;
-    } else if ((c == ']' || c == '}') && brackets > 0) {
-      --brackets;
-    } else if (c == '\n') {
-      indicators = 0;
-    } else if ((c == '-' || c == '?' || c == ':') && i + 1 < s.size() && s[i + 1] == ' ') {
-      if (++indicators > kMaxDepth) return true;
-    }
-  }
-  return false;
-}
-}  // namespace
+#include "yaml_depth.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  if (too_deep(text)) return 0;
+  if (swarmsight::fuzz::yaml_too_deep(text)) return 0;
   YAML::Node root;
   try {
     root = YAML::Load(text);
