@@ -526,6 +526,10 @@ void Container::shutdown() {
   }
   std::fflush(stdout);
   if (rosout_) rosout_->detach_all();
+  // Discovery events keep coming while peers leave; a component's callback
+  // must not run once it is destroyed (it aborted a container at stop with
+  // std::system_error from a destroyed mutex, under 50% loss).
+  discovery_.close();
   components_.clear();
   if (clock_reader_) {
     clock_reader_->set_listener(nullptr);

@@ -86,7 +86,19 @@ void DiscoveryHub::on_participant_discovery(eprosima::fastdds::dds::DomainPartic
     if (refresh && known) return;  // nothing new for the subscribers
     cbs = callbacks_;
   }
+  std::lock_guard<std::mutex> dispatch(dispatch_mu_);
+  // close() may have run since the copy: deliver only while still open.
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (callbacks_.empty()) return;
+  }
   for (auto& cb : cbs) cb(e);
+}
+
+void DiscoveryHub::close() {
+  std::lock_guard<std::mutex> dispatch(dispatch_mu_);
+  std::lock_guard<std::mutex> lock(mu_);
+  callbacks_.clear();
 }
 
 }  // namespace swarmsight::runtime

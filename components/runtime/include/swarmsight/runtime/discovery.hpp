@@ -31,6 +31,11 @@ class DiscoveryHub : public eprosima::fastdds::dds::DomainParticipantListener {
   /// Registers a callback; it is called on a Fast DDS thread (post to your
   /// executor). Existing live peers are replayed to it first.
   void subscribe(Callback cb);
+  /// Drops every callback and waits for any call in flight: after it returns
+  /// no callback runs again. The container calls it before destroying the
+  /// components whose callbacks these are (Fast DDS keeps delivering
+  /// discovery events while the participant is torn down).
+  void close();
   /// Live swarmsight peers (not including this participant), by guid prefix.
   std::map<std::string, ParticipantIdentity> live_peers() const;
 
@@ -39,6 +44,7 @@ class DiscoveryHub : public eprosima::fastdds::dds::DomainParticipantListener {
 
  private:
   mutable std::mutex mu_;
+  std::mutex dispatch_mu_;  ///< held while callbacks run, so close() can wait for them
   std::vector<Callback> callbacks_;
   std::map<std::string, PeerEvent> live_;
 };
