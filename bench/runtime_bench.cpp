@@ -1,7 +1,6 @@
 // Container start-up: from spawning `swarmsight container` (state_publisher +
 // swarm_monitor, the heartbeat config) to its first state received by another
 // participant; resident memory once running; time to stop on SIGTERM.
-#include <benchmark/benchmark.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -9,9 +8,11 @@
 #include <chrono>
 #include <thread>
 
+#include <benchmark/benchmark.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/dds.hpp"
 #include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 

@@ -2,7 +2,7 @@
 # tests call it directly.
 add_library(swarmsight_scenario_cli STATIC scenario_cli.cpp)
 target_include_directories(swarmsight_scenario_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(swarmsight_scenario_cli PUBLIC swarmsight_world_sim CLI11::CLI11)
+target_link_libraries(swarmsight_scenario_cli PUBLIC swarmsight_world_sim swarmsight_cli_headers)
 swarmsight_add_command(NAME scenario SOURCES scenario_command.cpp LIBS swarmsight_scenario_cli)
 
 swarmsight_add_gtest(NAME scenario_cli_test

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/sim/flight_runner.hpp"
 #include "swarmsight/sim/report.hpp"
 #include "swarmsight/sim/scenario.hpp"
@@ -38,7 +39,7 @@ int scenario_main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
-  try {
+  return cli::run_reporting_errors([&] {
     if (check->parsed()) {
       for (const auto& f : check_files) {
         const Scenario s = load_scenario_file(f);
@@ -74,13 +75,7 @@ int scenario_main(int argc, char** argv) {
                 s.name().c_str(), in.duration_s, in.distance_m, m.rpe_paper_final, m.rpe_pair_mean_final,
                 m.collisions(), out_dir.c_str());
     return 0;
-  } catch (const params::ParamError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace swarmsight::sim

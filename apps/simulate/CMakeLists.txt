@@ -3,7 +3,7 @@
 swarmsight_add_library(NAME swarmsight_closed_loop
   SOURCES src/closed_loop.cpp src/simulate_cli.cpp
   LIBS swarmsight_world_sim swarmsight_drift_filter swarmsight_yaw_planner swarmsight_observation_executor
-       swarmsight_known_map CLI11::CLI11)
+       swarmsight_known_map swarmsight_cli_headers)
 
 swarmsight_add_command(NAME simulate SOURCES src/simulate_command.cpp LIBS swarmsight_closed_loop)
 

@@ -28,18 +28,21 @@
 // on one thread of its own; DDS listener threads only post to it. Every client
 // has a bounded send queue (protocol.hpp, SendQueue): a client that does not
 // read loses its oldest messages and never slows the others or grows memory.
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <cstring>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <list>
 #include <thread>
 
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
 #include "swarmsight/foxglove/foxglove_bridge_params.hpp"
 #include "swarmsight/foxglove/protocol.hpp"
+#include "swarmsight/runtime/dds.hpp"
+#include "swarmsight/runtime/raw_cdr_type.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -54,28 +57,6 @@ using tcp = net::ip::tcp;
 namespace fg = swarmsight::foxglove;
 
 namespace {
-
-/// Pass-through type support: the DDS type name of the real type; a sample is
-/// its serialized payload (encapsulation + CDR) copied byte for byte.
-class RawCdrType : public dds::TopicDataType {
- public:
-  RawCdrType(const std::string& dds_name, uint32_t max_size) {
-    setName(dds_name.c_str());
-    m_typeSize = max_size;
-    m_isGetKeyDefined = false;
-  }
-  bool serialize(void*, rtps::SerializedPayload_t*) override { return false; }  // never written
-  bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
-    static_cast<std::vector<uint8_t>*>(data)->assign(payload->data, payload->data + payload->length);
-    return true;
-  }
-  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
-    return [data] { return static_cast<uint32_t>(static_cast<std::vector<uint8_t>*>(data)->size()); };
-  }
-  void* createData() override { return new std::vector<uint8_t>(); }
-  void deleteData(void* data) override { delete static_cast<std::vector<uint8_t>*>(data); }
-  bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }  // ROS topics are keyless
-};
 
 template <class Msg>
 std::pair<std::string, uint32_t> dds_type_of() {
@@ -195,7 +176,7 @@ class FoxgloveBridge : public Component {
     const auto [dds_type, max_size] = dds_type_of<Msg>();
     const std::string ros_type = msgs::Traits<Msg>::ros_name();
     if (participant_->find_type(dds_type).empty()) {
-      dds::TypeSupport ts(new RawCdrType(dds_type, max_size));
+      dds::TypeSupport ts(new runtime::RawCdrType(dds_type, max_size));
       if (ts.register_type(participant_) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
         throw std::runtime_error("foxglove_bridge: cannot register type " + dds_type);
     }
@@ -213,13 +194,8 @@ class FoxgloveBridge : public Component {
     r->reader = subscriber_->create_datareader(
         r->topic, qos, r.get(), dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
     if (!r->reader) throw std::runtime_error("foxglove_bridge: cannot subscribe to " + ros_topic);
-    // The port list (--list-ports, docs/ports.md) is the runtime's; it has no
-    // API for ports served through a component's own DDS entities yet. Until
-    // the lead adds a protected Component::declare_port(PortInfo) (left out of
-    // this branch so the shared runtime header, and every object built from
-    // it, stay unchanged during the merge), append to the list directly: the
-    // vector is a non-const member, only exposed as const.
-    const_cast<std::vector<PortInfo>&>(ports()).push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
+    // Served by the bridge's own raw-CDR reader: listed like any other port.
+    declare_port(PortInfo::Direction::kIn, ros_topic, ros_type, preset);
     readers_.push_back(std::move(r));
     channel_of_.push_back(0);
   }

@@ -34,9 +34,10 @@
 #include <Eigen/Geometry>
 
 #include "swarmsight/common/angles.hpp"
-#include "swarmsight/execution/observation_executor_params.hpp"
 #include "swarmsight/execution/observation_executor.hpp"
+#include "swarmsight/execution/observation_executor_params.hpp"
 #include "swarmsight/mapping/shared_known_map.hpp"
+#include "swarmsight/planning/task_msg.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -109,18 +110,7 @@ class ObservationExecutorComponent : public Component {
 
   void on_task(const swarmsight_msgs::msg::ObservationTask& m) {
     if (m.observer_id() != drone_id()) return;  // another drone's task: not an error
-    pl::ObservationTask t;
-    t.task_id = m.task_id();
-    t.leader_id = m.leader_id();
-    t.leader_term = m.leader_term();
-    t.observer_id = m.observer_id();
-    t.target_id = m.target_id();
-    t.desired_yaw = m.desired_yaw();
-    t.turn_time = m.turn_time();
-    t.hold_time = m.hold_time();
-    t.target_position = {m.target_position().x(), m.target_position().y(), m.target_position().z()};
-    t.partial = m.partial();
-    t.expires = from_msg_time(m.expires());
+    const pl::ObservationTask t = pl::from_msg(m);
     leader_of_[t.task_id] = t.leader_id;
     while (leader_of_.size() > 64) leader_of_.erase(leader_of_.begin());
     if (!lookup_map()) {

@@ -22,8 +22,9 @@
 #include <cmath>
 
 #include "swarmsight/estimation/shared_filter.hpp"
-#include "swarmsight/planning/yaw_planner_params.hpp"
+#include "swarmsight/planning/task_msg.hpp"
 #include "swarmsight/planning/yaw_planner.hpp"
+#include "swarmsight/planning/yaw_planner_params.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -156,21 +157,7 @@ class YawPlannerComponent : public Component {
   }
 
   void publish(const pl::ObservationTask& t, double now_s) {
-    swarmsight_msgs::msg::ObservationTask m;
-    m.header().stamp(to_msg_time(now_s));
-    m.task_id(t.task_id);
-    m.leader_id(t.leader_id);
-    m.leader_term(t.leader_term);
-    m.observer_id(t.observer_id);
-    m.target_id(t.target_id);
-    m.desired_yaw(t.desired_yaw);
-    m.turn_time(t.turn_time);
-    m.hold_time(t.hold_time);
-    m.target_position().x(t.target_position.x());
-    m.target_position().y(t.target_position.y());
-    m.target_position().z(t.target_position.z());
-    m.partial(t.partial);
-    m.expires(to_msg_time(t.expires));
+    const swarmsight_msgs::msg::ObservationTask m = pl::to_msg(t, now_s);
     tasks_out_->publish(m);
     log()->debug("task {}: drone {} observes drone {}, yaw {:.3f} rad{}", t.task_id, t.observer_id, t.target_id,
                  t.desired_yaw, t.partial ? " (partial)" : "");

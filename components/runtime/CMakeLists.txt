@@ -34,3 +34,12 @@ swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp
           test/container_config_test.cpp test/parameters_test.cpp
   LIBS swarmsight_runtime)
+
+# The component author's header includes no Fast DDS (issue 13): DDS entities are
+# forward-declared in component.hpp. The generated message types include Fast DDS's
+# header-only fixed_size_string (fastddsgen output), the one header allowed.
+add_test(NAME component_header_has_no_fastdds
+  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DHEADER=swarmsight/component.hpp
+          "-DINCLUDES=$<JOIN:$<TARGET_PROPERTY:swarmsight_runtime,INCLUDE_DIRECTORIES>,|>"
+          "-DFORBID=/(fastdds|fastrtps)/" "-DALLOW=/fastrtps/utils/fixed_size_string\\.hpp$"
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/header_closure -P ${PROJECT_SOURCE_DIR}/cmake/check_header_closure.cmake)

@@ -38,7 +38,8 @@ swarmsight_add_gtest(NAME world_sim_test
     test/sim_pacer_test.cpp
     test/realistic_detector_test.cpp
     test/depth_scan_test.cpp
-  LIBS swarmsight_world_sim opencv_core opencv_imgcodecs
+  # swarmsight_drift_filter: the dense reference Kalman filter of the closed-loop test.
+  LIBS swarmsight_world_sim swarmsight_drift_filter opencv_core opencv_imgcodecs
   TIMEOUT 120)
 
 swarmsight_add_bench(SOURCES bench/world_sim_bench.cpp LIBS swarmsight_world_sim swarmsight_world_sim_bench_defs)
@@ -57,6 +58,13 @@ swarmsight_add_library(NAME swarmsight_world_sim_io
   SOURCES src/mode_report_io.cpp
   LIBS swarmsight_world_sim nlohmann_json::nlohmann_json)
 
+# One flight of one mode as the world_sim component runs it (phases, pacing, start
+# gate, task ledger, report), without DDS: the component wires ports to it.
+swarmsight_add_library(NAME swarmsight_world_sim_run
+  SOURCES src/world_sim_run.cpp
+  LIBS swarmsight_world_sim_io spdlog::spdlog)
+swarmsight_add_gtest(NAME world_sim_run_test SOURCES test/world_sim_run_test.cpp LIBS swarmsight_world_sim_run)
+
 if(SWARMSIGHT_WITH_DDS)
   # The world simulator as a DDS component of the sim container (docs/simulation.md, "Multi-process launch").
   # The simulator's outputs as messages (types only, no DDS entities).
@@ -65,5 +73,5 @@ if(SWARMSIGHT_WITH_DDS)
   swarmsight_add_gtest(NAME world_msgs_test SOURCES test/world_msgs_test.cpp
     LIBS swarmsight_world_sim_msg swarmsight_known_map)
   swarmsight_add_component(NAME world_sim SOURCES world_sim_component.cpp
-    LIBS swarmsight_world_sim_io swarmsight_world_sim_msg)
+    LIBS swarmsight_world_sim_run swarmsight_world_sim_msg)
 endif()

@@ -9,17 +9,19 @@
 // sim time). The script measures the first client's odometry rate alone and
 // while a second client, subscribed to everything, never reads; a third
 // client beyond max_clients = 2 must be refused.
-#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <thread>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
 #include "container_test.hpp"
+#include "node_client.hpp"
 
 namespace swarmsight::testing {
 namespace {
@@ -31,18 +33,6 @@ namespace vm = visualization_msgs::msg;
 constexpr double kRateHz = 50.0;  ///< [Hz] publish rate of every topic
 
 std::string npm_modules() { return std::string(SWARMSIGHT_BINARY_DIR) + "/npm_foxglove/node_modules"; }
-std::string node_binary() {
-  for (const char* p : {"/usr/bin/node", "/usr/local/bin/node"})
-    if (access(p, X_OK) == 0) return p;
-  return "";
-}
-nlohmann::json last_json(const std::string& text) {
-  std::istringstream in(text);
-  nlohmann::json j;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty() && line[0] == '{') j = nlohmann::json::parse(line, nullptr, false);
-  return j;
-}
 
 nav_msgs::msg::Odometry odometry(int k) {
   nav_msgs::msg::Odometry o;

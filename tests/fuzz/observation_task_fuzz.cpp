@@ -10,6 +10,7 @@
 
 #include "msg_fill.hpp"
 #include "swarmsight/execution/observation_executor.hpp"
+#include "swarmsight/planning/task_msg.hpp"
 #include "swarmsight/runtime/clock.hpp"
 
 namespace ex = swarmsight::execution;
@@ -36,22 +37,6 @@ swarmsight_msgs::msg::ObservationTask fill_task(FuzzInput& in) {
   return m;
 }
 
-// The component's on_task conversion (observation_executor_component.cpp).
-pl::ObservationTask to_task(const swarmsight_msgs::msg::ObservationTask& m) {
-  pl::ObservationTask t;
-  t.task_id = m.task_id();
-  t.leader_id = m.leader_id();
-  t.leader_term = m.leader_term();
-  t.observer_id = m.observer_id();
-  t.target_id = m.target_id();
-  t.desired_yaw = m.desired_yaw();
-  t.turn_time = m.turn_time();
-  t.hold_time = m.hold_time();
-  t.target_position = {m.target_position().x(), m.target_position().y(), m.target_position().z()};
-  t.partial = m.partial();
-  t.expires = swarmsight::runtime::from_msg_time(m.expires());
-  return t;
-}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -72,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 1: {
         const auto m = fill_task(in);
         if (m.observer_id() != kSelf) break;  // the component ignores other drones' tasks
-        exec.receive(to_task(m));
+        exec.receive(swarmsight::planning::from_msg(m));
         break;
       }
       case 2:  // the drone state from VIO odometry: the component drops non-finite ones, the executor must too

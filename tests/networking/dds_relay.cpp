@@ -30,6 +30,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
 #include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/dds.hpp"
 #include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 

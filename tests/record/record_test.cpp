@@ -4,22 +4,24 @@
 // the bag is checked the way rosbag2 reads it (sqlite3 tables, metadata.yaml
 // counts, offered QoS) and byte for byte against what was published, and
 // `swarmsight bag replay` must give the live leader's drift.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <thread>
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
 #include "container_test.hpp"
+#include "node_client.hpp"
 #include "sqlite_rows.hpp"
 #include "swarmsight/bag/bag.hpp"
 #include "swarmsight/bag/bag_replay.hpp"
@@ -51,20 +53,8 @@ class Record : public testing::ContainerTest {
 
 // The independent readers installed by the record_npm_readers fixture (npm ci).
 std::string npm_modules() { return std::string(SWARMSIGHT_BINARY_DIR) + "/npm_readers/node_modules"; }
-std::string node_binary() {
-  for (const char* p : {"/usr/bin/node", "/usr/local/bin/node"})
-    if (access(p, X_OK) == 0) return p;
-  return "";
-}
-
-/// The last line of `text` that parses as a JSON object.
-nlohmann::json last_json(const std::string& text) {
-  std::istringstream in(text);
-  nlohmann::json j;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty() && line[0] == '{') j = nlohmann::json::parse(line, nullptr, false);
-  return j;
-}
+using testing::last_json;
+using testing::node_binary;
 
 visualization_msgs::msg::MarkerArray marker_array(int k) {
   visualization_msgs::msg::MarkerArray a;

@@ -13,9 +13,6 @@
 // data flowing (the secure probe receives states, its detection was fused),
 // and then over a further bounded window in which the intruders keep
 // publishing valid detections.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -23,9 +20,13 @@
 #include <map>
 #include <thread>
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include "container_test.hpp"
 #include "drone_player.hpp"
 #include "swarmsight/bag/bag.hpp"
+#include "swarmsight/runtime/dds.hpp"
 
 namespace swarmsight {
 namespace {

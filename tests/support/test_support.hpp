@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/dds.hpp"
 #include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/process_group.hpp"
 

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "swarmsight/apps/cli.hpp"
 #include "swarmsight/closed_loop/closed_loop.hpp"
 #include "swarmsight/common/params.hpp"
 
@@ -27,14 +28,16 @@ int simulate_main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  try {
+  return cli::run_reporting_errors([&] {
     sim::Scenario s = sim::load_scenario_file(file);
     if (seed >= 0) s.header.seed = seed;
     if (distance > 0.0) s.flight.distance = distance;
     if (!fidelity.empty()) s.header.fidelity = fidelity;
     std::vector<Mode> modes;
-    if (mode == "all") modes = {Mode::kVio, Mode::kPassive, Mode::kActive, Mode::kOmni};
-    else modes = {mode_from_string(mode)};
+    if (mode == "all")
+      modes = {Mode::kVio, Mode::kPassive, Mode::kActive, Mode::kOmni};
+    else
+      modes = {mode_from_string(mode)};
     const SimulateResult r = simulate(s, modes, out_dir);
     for (const auto& w : r.files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     for (const auto& m : r.input.modes)
@@ -42,13 +45,7 @@ int simulate_main(int argc, char** argv) {
                   m.summary.rpe_paper_final, m.summary.rpe_paper_mean, m.summary.collisions());
     std::printf("report in %s\n", out_dir.c_str());
     return 0;
-  } catch (const params::ParamError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace swarmsight::closed_loop

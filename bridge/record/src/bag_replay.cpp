@@ -1,15 +1,16 @@
 #include "swarmsight/bag/bag_replay.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstring>
 
+#include <yaml-cpp/yaml.h>
+
+#include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/estimation/drift_estimator_params.hpp"  // the live component's parameter list
 #include "swarmsight/estimation/fusion_msg.hpp"              // the component's message conversion
-#include "swarmsight/bag/cdr.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/runtime/clock.hpp"
+#include "swarmsight/runtime/dds.hpp"
 #include "swarmsight/runtime/topics.hpp"
 
 namespace swarmsight::bag {

@@ -1,10 +1,14 @@
 #include "swarmsight/bag/recorder.hpp"
 
-#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fnmatch.h>
 
 #include <chrono>
 #include <cstring>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -13,12 +17,10 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <optional>
-#include <regex>
-#include <set>
-#include <sstream>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
 #include "swarmsight/msgs.hpp"
+#include "swarmsight/runtime/raw_cdr_type.hpp"
 #include "swarmsight/runtime/topics.hpp"
 
 namespace swarmsight::bag {
@@ -29,34 +31,6 @@ using eprosima::fastrtps::types::ReturnCode_t;
 using runtime::QosPreset;
 
 namespace {
-
-/// Pass-through type support: the DDS type name of the real type, samples are
-/// the serialized payload (encapsulation + CDR) copied byte for byte.
-class RawType : public dds::TopicDataType {
- public:
-  RawType(const std::string& dds_name, uint32_t max_size) {
-    setName(dds_name.c_str());
-    m_typeSize = max_size;
-    m_isGetKeyDefined = false;
-  }
-  bool serialize(void* data, rtps::SerializedPayload_t* payload) override {
-    const auto* v = static_cast<const std::vector<uint8_t>*>(data);
-    if (payload->max_size < v->size()) payload->reserve(static_cast<uint32_t>(v->size()));
-    std::memcpy(payload->data, v->data(), v->size());
-    payload->length = static_cast<uint32_t>(v->size());
-    return true;
-  }
-  bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
-    static_cast<std::vector<uint8_t>*>(data)->assign(payload->data, payload->data + payload->length);
-    return true;
-  }
-  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
-    return [data] { return static_cast<uint32_t>(static_cast<std::vector<uint8_t>*>(data)->size()); };
-  }
-  void* createData() override { return new std::vector<uint8_t>(); }
-  void deleteData(void* data) override { delete static_cast<std::vector<uint8_t>*>(data); }
-  bool getKey(void*, rtps::InstanceHandle_t*, bool) override { return false; }  // ROS topics are keyless
-};
 
 struct KnownType {
   std::string dds_name;  ///< swarmsight_msgs::msg::dds_::DroneState_
@@ -309,7 +283,7 @@ class Recorder::Impl : public dds::DomainParticipantListener {
   void subscribe(const std::string& ros_name, const std::string& ros_type, const std::string& dds_type,
                  uint32_t max_size, const dds::DataReaderQos& qos, std::optional<QosPreset> preset) {
     if (!registered_.count(dds_type)) {
-      dds::TypeSupport ts(new RawType(dds_type, max_size));
+      dds::TypeSupport ts(new runtime::RawCdrType(dds_type, max_size));
       if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK)
         throw std::runtime_error("record: cannot register type " + dds_type);
       registered_.insert(dds_type);

@@ -19,7 +19,7 @@ const char* to_string(PoseLookupOutcome o) {
 PoseHistory::PoseHistory(const PoseHistoryParams& params) : params_(params) {}
 
 PoseInsertOutcome PoseHistory::insert(const PoseSample& s) {
-  if (!std::isfinite(s.t) || !s.p_WB.allFinite() || !s.q_WB.coeffs().allFinite() || s.q_WB.norm() < 1e-6) {
+  if (!common::valid_pose(s)) {
     ++counters_.insert_invalid;
     return PoseInsertOutcome::kInvalid;
   }
@@ -29,20 +29,17 @@ PoseInsertOutcome PoseHistory::insert(const PoseSample& s) {
     ++counters_.insert_too_old;
     return PoseInsertOutcome::kTooOld;
   }
-  // Usual case: appended at the end in O(1); out-of-order in O(log n + k).
-  auto it = std::lower_bound(samples_.begin(), samples_.end(), n.t,
-                             [](const PoseSample& a, double t) { return a.t < t; });
-  if (it != samples_.end() && it->t == n.t) {
-    *it = n;
-    ++counters_.replaced;
-    return PoseInsertOutcome::kReplaced;
+  switch (samples_.insert(n)) {
+    case common::StampedHistory<PoseSample>::Insert::kReplaced:
+      ++counters_.replaced;
+      return PoseInsertOutcome::kReplaced;
+    case common::StampedHistory<PoseSample>::Insert::kOutOfOrder:
+      ++counters_.out_of_order;
+      break;
+    case common::StampedHistory<PoseSample>::Insert::kAppended:
+      break;
   }
-  if (it != samples_.end()) ++counters_.out_of_order;
-  samples_.insert(it, n);
-  const double horizon = samples_.back().t - params_.max_age;
-  while (samples_.size() > 2 && (samples_.front().t < horizon ||
-                                 samples_.size() > static_cast<std::size_t>(params_.capacity)))
-    samples_.pop_front();
+  samples_.prune(samples_.back().t - params_.max_age, static_cast<std::size_t>(params_.capacity), 2);
   ++counters_.inserted;
   return PoseInsertOutcome::kInserted;
 }
@@ -71,15 +68,10 @@ PoseLookup PoseHistory::at(double t) {
     l.pose.t = t;
     return count(l);
   }
-  auto hi = std::upper_bound(samples_.begin(), samples_.end(), t,
-                             [](double t, const PoseSample& a) { return t < a.t; });
-  const PoseSample& b = *hi;
-  const PoseSample& a = *(hi - 1);
-  const double u = (t - a.t) / (b.t - a.t);
+  // front().t <= t < back().t: both neighbours exist.
+  const auto [before, after] = samples_.bracket(t);
   l.outcome = PoseLookupOutcome::kOk;
-  l.pose.t = t;
-  l.pose.p_WB = (1.0 - u) * a.p_WB + u * b.p_WB;
-  l.pose.q_WB = a.q_WB.slerp(u, b.q_WB);  // Eigen's slerp takes the short way
+  l.pose = common::interpolate(*before, *after, t);
   return count(l);
 }
 
@@ -87,9 +79,7 @@ PoseLookup PoseHistory::latest_at_or_before(double t) {
   if (!std::isfinite(t)) return count({PoseLookupOutcome::kInvalid, {}});
   if (samples_.empty()) return count({PoseLookupOutcome::kEmpty, {}});
   if (t < samples_.front().t) return count({PoseLookupOutcome::kTooOld, {}});
-  auto hi = std::upper_bound(samples_.begin(), samples_.end(), t,
-                             [](double t, const PoseSample& a) { return t < a.t; });
-  return count({PoseLookupOutcome::kOk, *(hi - 1)});
+  return count({PoseLookupOutcome::kOk, *samples_.bracket(t).before});
 }
 
 std::optional<PoseSample> PoseHistory::newest() const {

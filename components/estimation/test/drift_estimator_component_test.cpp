@@ -177,6 +177,27 @@ class DriftEstimatorComponent : public ::testing::Test {
     return *tp_;
   }
 
+  /// Good states of drones 0 and 1 over 0.5 s (0.05 s apart), re-sent until
+  /// both are in the filter. Returns the last ones sent (t0 + 10 dt).
+  std::vector<DroneState> join_drones_0_and_1(testing::Probe<DriftEstimate>& drift) {
+    std::vector<DroneState> last;
+    for (int k = 0; k <= 10; ++k) {
+      last.clear();
+      for (int i = 0; i < 2; ++i) {
+        last.push_back(flight_.state(i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
+        states_->publish(last.back());
+      }
+    }
+    EXPECT_TRUE(drift.wait_for(
+        [&](const auto& v) {
+          for (const auto& s : last) states_->publish(s);
+          return !v.empty() && v.back().drifts().size() == 2;
+        },
+        5s))
+        << log();
+    return last;
+  }
+
   /// The relative drifts of the reference converge to the true ones (3σ of
   /// the relative covariance), and are informative.
   void expect_relative_drifts_converged(const DriftFilter& ref, double t_end) {
@@ -362,21 +383,8 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
   testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus, QosPreset::kStatus);
   ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
       << log();
-  // Good states of drones 0 and 1 over 0.5 s (re-sent until both are in the filter).
-  std::vector<DroneState> last;
-  for (int k = 0; k <= 10; ++k) {
-    last.clear();
-    for (int i = 0; i < 2; ++i) {
-      last.push_back(flight_.state(i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
-      states_->publish(last.back());
-    }
-  }
-  ASSERT_TRUE(drift.wait_for(
-      [&](const auto& v) {
-        for (const auto& s : last) states_->publish(s);
-        return !v.empty() && v.back().drifts().size() == 2;
-      },
-      5s));
+  const std::vector<DroneState> last = join_drones_0_and_1(drift);
+  ASSERT_FALSE(HasFailure());
 
   const double t_end = flight_.t0 + 10 * flight_.dt;
   DroneState nan_state = flight_.state(0, t_end + 0.05, 11);
@@ -449,21 +457,8 @@ TEST_F(DriftEstimatorComponent, VioResetIsCountedAndTheDroneReJoinsWithAWidePrio
   testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus, QosPreset::kStatus);
   ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s))
       << log();
-  std::vector<DroneState> last;
-  for (int k = 0; k <= 10; ++k) {
-    last.clear();
-    for (int i = 0; i < 2; ++i) {
-      last.push_back(flight_.state(i, flight_.t0 + k * flight_.dt, static_cast<uint64_t>(k)));
-      states_->publish(last.back());
-    }
-  }
-  ASSERT_TRUE(drift.wait_for(
-      [&](const auto& v) {
-        for (const auto& s : last) states_->publish(s);
-        return !v.empty() && v.back().drifts().size() == 2;
-      },
-      5s))
-      << log();
+  const std::vector<DroneState> last = join_drones_0_and_1(drift);
+  ASSERT_FALSE(HasFailure());
 
   // Drone 1's VIO jumps by 5 m (x 3, y -4) after t_end; its states go on from there.
   const double t_end = flight_.t0 + 10 * flight_.dt;

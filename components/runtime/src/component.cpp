@@ -1,7 +1,20 @@
 #include "swarmsight/runtime/component.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "swarmsight/runtime/qos.hpp"
+#include "swarmsight/runtime/topic_cache.hpp"
 
 namespace swarmsight::runtime {
 
@@ -33,7 +46,47 @@ dds::Topic* TopicCache::get(const std::string& dds_name, dds::TypeSupport type) 
   return t;
 }
 
-void SubscriptionBase::on_data_available(dds::DataReader* reader) {
+namespace {
+EndpointGuid to_endpoint_guid(const eprosima::fastrtps::rtps::GUID_t& g) {
+  EndpointGuid out{};
+  std::memcpy(out.data(), g.guidPrefix.value, 12);
+  std::memcpy(out.data() + 12, g.entityId.value, 4);
+  return out;
+}
+}  // namespace
+
+/// The DDS side of a subscription: Fast DDS calls this listener on its own
+/// threads; it only tells the subscription, which posts a drain job.
+struct Component::ReaderPort : public dds::DataReaderListener {
+  explicit ReaderPort(std::shared_ptr<SubscriptionBase> s) : subscription(std::move(s)) {}
+  void on_data_available(dds::DataReader* r) override { subscription->notify(r); }
+  dds::DataReader* reader = nullptr;
+  std::shared_ptr<SubscriptionBase> subscription;
+};
+
+bool PublisherBase::write(const void* sample) {
+  // DataWriter::write takes a non-const pointer but does not modify the sample.
+  if (writer_->write(const_cast<void*>(sample))) {
+    ++published_;
+    return true;
+  }
+  ++failed_;
+  return false;
+}
+
+size_t PublisherBase::matched() const {
+  // get_matched_subscriptions() is unsupported in Fast DDS 2.9; the status is.
+  dds::PublicationMatchedStatus st;
+  writer_->get_publication_matched_status(st);
+  return static_cast<size_t>(std::max(0, st.current_count));
+}
+
+SubscriptionBase::SubscriptionBase(Executor* ex, const std::array<uint8_t, 12>& self_prefix)
+    : executor_(ex), self_(self_prefix) {}
+
+SubscriptionBase::~SubscriptionBase() = default;
+
+void SubscriptionBase::notify(dds::DataReader* reader) {
   if (!reader_.load()) reader_.store(reader);
   if (closed_ || pending_.exchange(true)) return;
   std::weak_ptr<SubscriptionBase> weak = weak_from_this();
@@ -42,11 +95,17 @@ void SubscriptionBase::on_data_available(dds::DataReader* reader) {
   });
 }
 
-MessageInfo SubscriptionBase::make_info(const dds::SampleInfo& si) const {
-  MessageInfo info;
-  info.source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
-  info.from_self = si.sample_identity.writer_guid().guidPrefix == self_;
-  return info;
+bool SubscriptionBase::take(void* sample, MessageInfo* info) {
+  auto* reader = reader_.load();
+  if (!reader) return false;
+  dds::SampleInfo si;
+  while (!closed_ && reader->take_next_sample(sample, &si) == ReturnCode_t::RETCODE_OK) {
+    if (!si.valid_data) continue;  // a dispose / unregister notice, no sample
+    info->source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
+    info->from_self = std::memcmp(si.sample_identity.writer_guid().guidPrefix.value, self_.data(), 12) == 0;
+    return true;
+  }
+  return false;
 }
 
 Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(std::make_shared<NodeParameters>()) {
@@ -58,15 +117,15 @@ Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(s
 Component::~Component() {
   close_ports();
   for (auto id : timers_) ctx_.executor->cancel_timer(id);
-  for (auto& [r, l] : readers_) {
-    r->set_listener(nullptr);
-    ctx_.subscriber->delete_datareader(r);
+  for (auto& port : readers_) {
+    port->reader->set_listener(nullptr);
+    ctx_.subscriber->delete_datareader(port->reader);
   }
   for (auto* w : writers_) ctx_.publisher->delete_datawriter(w);
 }
 
 void Component::close_ports() {
-  for (auto& [r, l] : readers_) l->close();
+  for (auto& port : readers_) port->subscription->close();
 }
 
 std::string Component::resolve_topic(const std::string& ros_topic) const {
@@ -75,15 +134,15 @@ std::string Component::resolve_topic(const std::string& ros_topic) const {
   return it == ctx_.remap.end() ? expanded : it->second;
 }
 
-std::vector<eprosima::fastrtps::rtps::GUID_t> Component::reader_guids() const {
-  std::vector<eprosima::fastrtps::rtps::GUID_t> out;
-  for (const auto& [r, l] : readers_) out.push_back(r->guid());
+std::vector<EndpointGuid> Component::reader_guids() const {
+  std::vector<EndpointGuid> out;
+  for (const auto& port : readers_) out.push_back(to_endpoint_guid(port->reader->guid()));
   return out;
 }
 
-std::vector<eprosima::fastrtps::rtps::GUID_t> Component::writer_guids() const {
-  std::vector<eprosima::fastrtps::rtps::GUID_t> out;
-  for (auto* w : writers_) out.push_back(w->guid());
+std::vector<EndpointGuid> Component::writer_guids() const {
+  std::vector<EndpointGuid> out;
+  for (auto* w : writers_) out.push_back(to_endpoint_guid(w->guid()));
   return out;
 }
 
@@ -96,7 +155,7 @@ std::vector<std::pair<std::string, uint64_t>> Component::matched_counts() const 
   }
   for (size_t k = 0; k < readers_.size(); ++k) {
     dds::SubscriptionMatchedStatus st;
-    readers_[k].first->get_subscription_matched_status(st);
+    readers_[k]->reader->get_subscription_matched_status(st);
     out.emplace_back("matched_writers:" + reader_topics_[k], static_cast<uint64_t>(std::max(0, st.current_count)));
   }
   return out;
@@ -130,12 +189,15 @@ void Component::drop(const std::string& reason, const std::string& detail) {
     ctx_.logger->warn("dropped input ({}, {} so far){}{}", reason, n, detail.empty() ? "" : ": ", detail);
 }
 
-eprosima::fastrtps::rtps::GuidPrefix_t Component::self_prefix() const {
-  return ctx_.participant->guid().guidPrefix;
+std::array<uint8_t, 12> Component::self_prefix() const {
+  std::array<uint8_t, 12> out{};
+  std::memcpy(out.data(), ctx_.participant->guid().guidPrefix.value, 12);
+  return out;
 }
 
-dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset preset, dds::TypeSupport type,
-                                        const std::string& ros_type) {
+dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset preset,
+                                        dds::TopicDataType* type_support, const std::string& ros_type) {
+  dds::TypeSupport type(type_support);  // owns it from here
   dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
   auto qos = writer_qos(preset, ctx_.qos);
   announce_type_hash(qos, msgs::type_hash(ros_type.c_str()));
@@ -147,15 +209,18 @@ dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset 
   return w;
 }
 
-dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset preset, dds::TypeSupport type,
-                                        const std::string& ros_type, std::shared_ptr<SubscriptionBase> listener) {
+dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset preset,
+                                        dds::TopicDataType* type_support, const std::string& ros_type,
+                                        std::shared_ptr<SubscriptionBase> subscription) {
+  dds::TypeSupport type(type_support);  // owns it from here
+  auto port = std::make_unique<ReaderPort>(std::move(subscription));
   dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
   auto qos = reader_qos(preset, ctx_.qos);
   announce_type_hash(qos, msgs::type_hash(ros_type.c_str()));
-  dds::DataReader* r = ctx_.subscriber->create_datareader(topic, qos, listener.get(),
-                                                          dds::StatusMask::data_available());
+  dds::DataReader* r = ctx_.subscriber->create_datareader(topic, qos, port.get(), dds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create reader on '" + ros_topic + "' with QoS " + to_string(preset));
-  readers_.emplace_back(r, listener);
+  port->reader = r;
+  readers_.push_back(std::move(port));
   reader_topics_.push_back(ros_topic);
   ports_.push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
   return r;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <set>
 
@@ -195,7 +196,7 @@ Container::Container(ContainerConfig cfg)
     : cfg_(std::move(cfg)), clock_(cfg_.settings.use_sim_time ? Clock::Source::kSim : Clock::Source::kSystem) {
   logger_ = make_logger(drone_ns(cfg_.drone_id) + ".container", cfg_.settings.log_level);
   ParticipantIdentity id{cfg_.drone_id, cfg_.settings.can_lead, cfg_.settings.role};
-  participant_ = create_participant(cfg_.dds, drone_ns(cfg_.drone_id), id, &discovery_);
+  participant_ = create_participant(cfg_.dds, drone_ns(cfg_.drone_id), id, &discovery_listener_);
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
@@ -437,6 +438,17 @@ void Container::publish_status() {
   }
 }
 
+namespace {
+std::vector<eprosima::fastrtps::rtps::GUID_t> to_guids(const std::vector<EndpointGuid>& in) {
+  std::vector<eprosima::fastrtps::rtps::GUID_t> out(in.size());
+  for (size_t k = 0; k < in.size(); ++k) {
+    std::memcpy(out[k].guidPrefix.value, in[k].data(), 12);
+    std::memcpy(out[k].entityId.value, in[k].data() + 12, 4);
+  }
+  return out;
+}
+}  // namespace
+
 void Container::publish_ros_discovery() {
   const std::string ns = cfg_.ros_namespace();
   std::vector<RosNodeEndpoints> nodes;
@@ -446,7 +458,8 @@ void Container::publish_ros_discovery() {
   if (rosout_) self.writers.push_back(rosout_->writer_guid());
   if (parameter_events_) self.writers.push_back(parameter_events_->writer_guid());
   nodes.push_back(std::move(self));
-  for (const auto& c : components_) nodes.push_back({ns, c->name(), c->reader_guids(), c->writer_guids()});
+  for (const auto& c : components_)
+    nodes.push_back({ns, c->name(), to_guids(c->reader_guids()), to_guids(c->writer_guids())});
   // Service endpoints belong to their node (rmw lists a service's request reader and reply writer so).
   for (size_t k = 0; k < parameter_servers_.size() && k < nodes.size(); ++k) {
     for (const auto& g : parameter_servers_[k]->reader_guids()) nodes[k].readers.push_back(g);

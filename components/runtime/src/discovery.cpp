@@ -7,16 +7,11 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
+#include "swarmsight/runtime/discovery_listener.hpp"
+
 namespace swarmsight::runtime {
 
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
-
-namespace {
-// When each peer was last (re)discovered, per hub (kept here, not in the
-// header every component includes). See the DROPPED case below.
-std::mutex g_seen_mu;
-std::map<const DiscoveryHub*, std::map<std::string, std::chrono::steady_clock::time_point>> g_discovered_at;
-}  // namespace
 
 void DiscoveryHub::subscribe(Callback cb) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -32,8 +27,8 @@ std::map<std::string, ParticipantIdentity> DiscoveryHub::live_peers() const {
   return out;
 }
 
-void DiscoveryHub::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
-                                            ParticipantDiscoveryInfo&& info) {
+void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                                 ParticipantDiscoveryInfo&& info) {
   PeerEvent e;
   bool refresh = false;
   switch (info.status) {
@@ -55,7 +50,16 @@ void DiscoveryHub::on_participant_discovery(eprosima::fastdds::dds::DomainPartic
   ss << info.info.m_guid.guidPrefix;
   e.guid_prefix = ss.str();
   e.name = info.info.m_participantName.to_string();
+  const auto& ud = info.info.m_userData;
+  e.identity = decode_user_data(std::vector<uint8_t>(ud.begin(), ud.end()));
+  const auto& lease = info.info.m_leaseDuration;  // the peer's own lease, as it announced it
+  hub_.handle(std::move(e), refresh, lease.seconds + lease.nanosec * 1e-9);
+}
+
+void DiscoveryHub::handle(PeerEvent e, bool refresh, double peer_lease_s) {
+  std::vector<Callback> cbs;
   {
+    std::lock_guard<std::mutex> lock(mu_);
     // A genuine lease expiry needs a whole lease of silence after the message
     // that discovered the peer. A DROPPED sooner than that after its
     // DISCOVERED belongs to the previous incarnation: on a loaded host Fast DDS
@@ -63,21 +67,11 @@ void DiscoveryHub::on_participant_discovery(eprosima::fastdds::dds::DomainPartic
     // new DISCOVERED (both for the same GUID), which would erase a live peer
     // for good (seen with 48 containers at load ~30). Ignore it.
     const auto now = std::chrono::steady_clock::now();
-    std::lock_guard<std::mutex> lock(g_seen_mu);
-    auto& seen = g_discovered_at[this];
-    if (e.kind == PeerEvent::Kind::kDiscovered && !refresh) seen[e.guid_prefix] = now;
+    if (e.kind == PeerEvent::Kind::kDiscovered && !refresh) discovered_at_[e.guid_prefix] = now;
     if (e.kind == PeerEvent::Kind::kDropped) {
-      const auto& lease = info.info.m_leaseDuration;  // the peer's own lease, as it announced it
-      const auto lease_d = std::chrono::duration<double>(lease.seconds + lease.nanosec * 1e-9);
-      const auto it = seen.find(e.guid_prefix);
-      if (it != seen.end() && now - it->second < lease_d) return;
+      const auto it = discovered_at_.find(e.guid_prefix);
+      if (it != discovered_at_.end() && now - it->second < std::chrono::duration<double>(peer_lease_s)) return;
     }
-  }
-  const auto& ud = info.info.m_userData;
-  e.identity = decode_user_data(std::vector<uint8_t>(ud.begin(), ud.end()));
-  std::vector<Callback> cbs;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
     const bool known = live_.count(e.guid_prefix) > 0;
     if (e.kind == PeerEvent::Kind::kDiscovered)
       live_[e.guid_prefix] = e;

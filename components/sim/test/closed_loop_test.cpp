@@ -1,6 +1,7 @@
 // End-to-end check of the simulator's closed-loop interface with a minimal,
-// self-contained reference loop: a dense textbook Kalman filter over the
-// drifts (paper section IV), detections from camera_truth geometry, and a
+// self-contained reference loop: the dense textbook Kalman filter over the
+// drifts (paper section IV; estimation/dense_reference_filter.hpp, the
+// estimation tests' oracle), detections from camera_truth geometry, and a
 // greedy "turn toward the most uncertain neighbour" planner. It is not the
 // product's filter or planner (those live in their own components); it shows
 // that VIO samples, orientations, drift estimates and yaw set-points fit
@@ -11,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "swarmsight/common/angles.hpp"
+#include "swarmsight/estimation/dense_reference_filter.hpp"
 #include "swarmsight/sim/flight_runner.hpp"
 #include "swarmsight/sim/rng.hpp"
 #include "test_util.hpp"
@@ -18,48 +20,30 @@
 namespace swarmsight::sim {
 namespace {
 
-class DenseDriftFilter {
+/// The textbook dense Kalman filter over the drifts (the estimation tests'
+/// oracle): distance-scaled process noise (q, q, q/4) per metre of VIO
+/// motion, sample by sample; gate χ²(3) at 0.999.
+class ReferenceLoopFilter {
  public:
-  DenseDriftFilter(int n, double q_distance)
-      : n_(n), q_(q_distance), d_(Eigen::VectorXd::Zero(3 * n)), P_(Eigen::MatrixXd::Zero(3 * n, 3 * n)),
-        last_(static_cast<std::size_t>(n)), seen_(static_cast<std::size_t>(n), false) {}
-
-  void propagate(int i, const Eigen::Vector3d& p_vio) {
-    const auto k = static_cast<std::size_t>(i);
-    if (seen_[k]) P_.block<3, 3>(3 * i, 3 * i) += Eigen::Vector3d(q_, q_, 0.25 * q_).asDiagonal() * (p_vio - last_[k]).norm();
-    last_[k] = p_vio;
-    seen_[k] = true;
+  ReferenceLoopFilter(int n, double q_distance)
+      : kf_(Eigen::Vector3d(q_distance, q_distance, 0.25 * q_distance), Eigen::Vector3d::Zero(), 16.27) {
+    for (int i = 0; i < n; ++i) kf_.add_drone(static_cast<std::uint32_t>(i), 0.0);
   }
-
-  /// y = (p_vio_j − p_vio_i) − R z_B = d_j − d_i + noise.
-  bool update(int i, int j, const Eigen::Vector3d& y, double sigma) {
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, 3 * n_);
-    H.block<3, 3>(0, 3 * i) = -Eigen::Matrix3d::Identity();
-    H.block<3, 3>(0, 3 * j) = Eigen::Matrix3d::Identity();
-    const Eigen::Matrix3d S = H * P_ * H.transpose() + sigma * sigma * Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d r = y - H * d_;
-    if (r.dot(S.ldlt().solve(r)) > 16.27) return false;  // chi2(3) at 0.999
-    const Eigen::MatrixXd K = P_ * H.transpose() * S.inverse();
-    d_ += K * r;
-    P_ -= K * H * P_;
-    P_ = 0.5 * (P_ + P_.transpose()).eval();
-    return true;
+  void propagate(const VioSample& v) { kf_.propagate(static_cast<std::uint32_t>(v.drone), v.t, v.p_W); }
+  bool update(int i, int j, const VioSample& vio_i, const VioSample& vio_j, const Eigen::Vector3d& z_B, double sigma) {
+    return kf_.update(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), vio_i.p_W, vio_i.q_WB, vio_j.p_W,
+                      z_B, sigma * sigma * Eigen::Matrix3d::Identity());
   }
-
   double relative_trace(int i, int j) const {
-    return (P_.block<3, 3>(3 * i, 3 * i) + P_.block<3, 3>(3 * j, 3 * j) - P_.block<3, 3>(3 * i, 3 * j) -
-            P_.block<3, 3>(3 * j, 3 * i))
+    const Eigen::MatrixXd& P = kf_.covariance();
+    return (P.block<3, 3>(3 * i, 3 * i) + P.block<3, 3>(3 * j, 3 * j) - P.block<3, 3>(3 * i, 3 * j) -
+            P.block<3, 3>(3 * j, 3 * i))
         .trace();
   }
-  Eigen::Vector3d drift(int i) const { return d_.segment<3>(3 * i); }
+  Eigen::Vector3d drift(int i) const { return kf_.state().segment<3>(3 * i); }
 
  private:
-  int n_;
-  double q_;
-  Eigen::VectorXd d_;
-  Eigen::MatrixXd P_;
-  std::vector<Eigen::Vector3d> last_;
-  std::vector<bool> seen_;
+  estimation::DenseReferenceFilter kf_;
 };
 
 enum class Mode { kVio, kPassive, kActive };
@@ -67,7 +51,7 @@ enum class Mode { kVio, kPassive, kActive };
 double final_rpe(const Scenario& s, Mode mode, std::int64_t* detections_used) {
   SimWorld world(s);
   const int n = s.drones();
-  DenseDriftFilter filter(n, 0.004);
+  ReferenceLoopFilter filter(n, 0.004);
   Rng noise(99);
   std::vector<int> target(static_cast<std::size_t>(n), -1);
   std::vector<double> task_end(static_cast<std::size_t>(n), 0.0), cooldown(static_cast<std::size_t>(n * n), -1e9);
@@ -77,14 +61,13 @@ double final_rpe(const Scenario& s, Mode mode, std::int64_t* detections_used) {
   loop.step_dt = 0.02;
   loop.on_step = [&](SimWorld& w) {
     if (mode == Mode::kVio) return;
-    for (const VioSample& v : w.vio_samples()) filter.propagate(v.drone, v.p_W);
+    for (const VioSample& v : w.vio_samples()) filter.propagate(v);
     const double t = w.time();
     if (t >= next_frame) {  // geometric detections of every drone in view
       next_frame += 1.0 / det.rate_hz;
       for (int i = 0; i < n; ++i) {
         const CameraTruth view = w.camera_truth(i);
-        const auto& q_vio = w.latest_vio(static_cast<std::size_t>(i)).q_WB;
-        const Eigen::Matrix3d R_WB_vio = q_vio.toRotationMatrix();
+        const VioSample& vio_i = w.latest_vio(static_cast<std::size_t>(i));
         for (const DronePose& o : view.others) {
           const Eigen::Vector3d p_BO_W = o.p_WB - view.observer.p_WB;
           const double range = p_BO_W.norm();
@@ -94,10 +77,9 @@ double final_rpe(const Scenario& s, Mode mode, std::int64_t* detections_used) {
           const Eigen::Matrix3d R_WB = view.observer.q_WB.toRotationMatrix();
           const Eigen::Vector3d z_B =
               R_WB.transpose() * p_BO_W + det.sigma * Eigen::Vector3d(noise.normal(), noise.normal(), noise.normal());
-          const Eigen::Vector3d y = (w.latest_vio(static_cast<std::size_t>(o.drone)).p_W -
-                                     w.latest_vio(static_cast<std::size_t>(i)).p_W) -
-                                    R_WB_vio * z_B;
-          if (filter.update(i, o.drone, y, det.sigma)) ++*detections_used;
+          // y = (p_vio_j − p_vio_i) − R_vio z_B = d_j − d_i + noise (the filter forms it).
+          if (filter.update(i, o.drone, vio_i, w.latest_vio(static_cast<std::size_t>(o.drone)), z_B, det.sigma))
+            ++*detections_used;
         }
       }
     }

@@ -9,9 +9,13 @@
 //
 // where `int run_replay(int argc, char** argv)` gets argv[0] = "swarmsight replay"
 // and returns the process exit code (0 ok, 1 runtime failure, 2 usage or input error).
+#include <cstdio>
+#include <exception>
 #include <functional>
 #include <map>
 #include <string>
+
+#include "swarmsight/common/params.hpp"
 
 namespace swarmsight::cli {
 
@@ -30,6 +34,22 @@ struct Registrar {
     registry()[name] = Command{summary, std::move(fn)};
   }
 };
+
+/// Runs a command's body and turns what it throws into the exit-code
+/// convention, printed as "error: <what>": a params::ParamError (a bad option,
+/// scenario or config value) gives 2, any other exception 1.
+template <class Body>
+int run_reporting_errors(Body&& body) {
+  try {
+    return body();
+  } catch (const params::ParamError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
 
 }  // namespace swarmsight::cli
 

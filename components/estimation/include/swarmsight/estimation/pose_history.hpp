@@ -8,13 +8,13 @@
 // orientation) and report distinct, counted outcomes.
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "swarmsight/common/params.hpp"
+#include "swarmsight/common/stamped_history.hpp"
 
 namespace swarmsight::estimation {
 
@@ -33,11 +33,8 @@ struct PoseHistoryParams {
   }
 };
 
-struct PoseSample {
-  double t = 0.0;                                        ///< [s]
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();        ///< [m] VIO position
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< VIO orientation (unit)
-};
+/// A VIO pose at a time: t [s], p_WB [m] VIO position, q_WB VIO orientation (unit).
+using PoseSample = common::StampedPose;
 
 enum class PoseInsertOutcome {
   kInserted,
@@ -85,7 +82,7 @@ class PoseHistory {
  private:
   PoseLookup count(PoseLookup l);
   PoseHistoryParams params_;
-  std::deque<PoseSample> samples_;  // sorted by t, unique t
+  common::StampedHistory<PoseSample> samples_;  // sorted by t, unique t
   PoseHistoryCounters counters_;
 };
 

@@ -9,19 +9,13 @@
 // error that moves a trunk 3 m away by centimetres while the drone turns).
 // Otherwise the nearest sample within max_gap; nullopt if there is none.
 #include <cmath>
-#include <deque>
 #include <optional>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
+#include "swarmsight/common/stamped_history.hpp"
 
 namespace swarmsight::mapping {
 
-struct StampedPose {
-  double t = 0.0;  ///< [s]
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< normalised
-};
+using StampedPose = common::StampedPose;
 
 class PoseHistory {
  public:
@@ -31,31 +25,20 @@ class PoseHistory {
   /// A sample older than the newest means the clock jumped back (a sim
   /// restart): the history is cleared and starts again from it.
   bool add(double t, const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB) {
-    if (!std::isfinite(t) || !p_WB.allFinite() || !q_WB.coeffs().allFinite() || q_WB.norm() < 1e-6) return false;
+    const StampedPose s{t, p_WB, q_WB};
+    if (!common::valid_pose(s)) return false;
     if (!poses_.empty() && t < poses_.back().t) poses_.clear();
-    poses_.push_back({t, p_WB, q_WB.normalized()});
-    while (!poses_.empty() && poses_.front().t < t - keep_s_) poses_.pop_front();
+    poses_.insert({t, p_WB, q_WB.normalized()});
+    poses_.prune(t - keep_s_);
     return true;
   }
 
   std::optional<StampedPose> at(double t, double max_gap) const {
     if (!std::isfinite(t)) return std::nullopt;
-    const StampedPose* before = nullptr;
-    const StampedPose* after = nullptr;
-    for (const auto& s : poses_) {
-      if (s.t <= t) before = &s;
-      if (s.t >= t) {
-        after = &s;
-        break;
-      }
-    }
+    const auto [before, after] = poses_.bracket(t);
     const bool b_ok = before && t - before->t <= max_gap;
     const bool a_ok = after && after->t - t <= max_gap;
-    if (b_ok && a_ok) {
-      if (after->t == before->t) return *before;
-      const double a = (t - before->t) / (after->t - before->t);
-      return StampedPose{t, (1.0 - a) * before->p_WB + a * after->p_WB, before->q_WB.slerp(a, after->q_WB)};
-    }
+    if (b_ok && a_ok) return common::interpolate(*before, *after, t);
     if (b_ok) return *before;
     if (a_ok) return *after;
     return std::nullopt;
@@ -66,7 +49,7 @@ class PoseHistory {
 
  private:
   double keep_s_;
-  std::deque<StampedPose> poses_;
+  common::StampedHistory<StampedPose> poses_;
 };
 
 }  // namespace swarmsight::mapping

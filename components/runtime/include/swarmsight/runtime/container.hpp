@@ -6,19 +6,22 @@
 #include <condition_variable>
 #include <cstdint>
 #include <map>
-#include <mutex>
-#include <thread>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "swarmsight/runtime/clock.hpp"
 #include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/dds.hpp"
+#include "swarmsight/runtime/discovery_listener.hpp"
 #include "swarmsight/runtime/executor.hpp"
 #include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/ros_discovery.hpp"
+#include "swarmsight/runtime/topic_cache.hpp"
 
 namespace swarmsight::runtime {
 
@@ -156,6 +159,7 @@ class Container {
   std::unique_ptr<TopicCache> topics_;
   Blackboard blackboard_;
   DiscoveryHub discovery_;
+  DiscoveryListener discovery_listener_{discovery_};  ///< feeds discovery_ from the participant
   std::unique_ptr<Executor> main_executor_;
   std::vector<std::unique_ptr<Executor>> dedicated_executors_;
   std::vector<std::unique_ptr<Component>> components_;

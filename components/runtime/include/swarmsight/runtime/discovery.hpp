@@ -1,8 +1,11 @@
 #pragma once
 // Participant discovery as events for components (leader election, the swarm
-// monitor of dead peers). The container installs one DomainParticipantListener
-// and fans its participant events out through this hub; the identity of a
-// swarmsight peer comes from its USER_DATA (participant.hpp).
+// monitor of dead peers). The container installs one DDS participant listener
+// (discovery_listener.hpp) that turns Fast DDS's participant events into
+// PeerEvents and fans them out through this hub; the identity of a swarmsight
+// peer comes from its USER_DATA (participant_identity.hpp). No Fast DDS here:
+// the component API includes this header.
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -11,9 +14,7 @@
 #include <string>
 #include <vector>
 
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
-
-#include "swarmsight/runtime/participant.hpp"
+#include "swarmsight/runtime/participant_identity.hpp"
 
 namespace swarmsight::runtime {
 
@@ -25,7 +26,7 @@ struct PeerEvent {
   std::optional<ParticipantIdentity> identity;  ///< nullopt: not a swarmsight participant (e.g. a ROS 2 node)
 };
 
-class DiscoveryHub : public eprosima::fastdds::dds::DomainParticipantListener {
+class DiscoveryHub {
  public:
   using Callback = std::function<void(const PeerEvent&)>;
   /// Registers a callback; it is called on a Fast DDS thread (post to your
@@ -39,14 +40,19 @@ class DiscoveryHub : public eprosima::fastdds::dds::DomainParticipantListener {
   /// Live swarmsight peers (not including this participant), by guid prefix.
   std::map<std::string, ParticipantIdentity> live_peers() const;
 
-  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+  /// One participant event from DDS (the container's listener calls it).
+  /// `refresh`: a later announcement of a known participant (proof of life,
+  /// nothing new for subscribers). `peer_lease_s`: the lease the peer
+  /// announced, which decides whether a DROPPED is genuine (see the .cpp).
+  void handle(PeerEvent e, bool refresh, double peer_lease_s);
 
  private:
   mutable std::mutex mu_;
   std::mutex dispatch_mu_;  ///< held while callbacks run, so close() can wait for them
   std::vector<Callback> callbacks_;
   std::map<std::string, PeerEvent> live_;
+  /// When each peer was last (re)discovered, guarded by mu_.
+  std::map<std::string, std::chrono::steady_clock::time_point> discovered_at_;
 };
 
 }  // namespace swarmsight::runtime

@@ -25,8 +25,11 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include "swarmsight/msgs.hpp"
 #include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/dds.hpp"
 #include "swarmsight/runtime/parameters.hpp"
+#include "swarmsight/runtime/topic_cache.hpp"
 
 namespace swarmsight::runtime {
 

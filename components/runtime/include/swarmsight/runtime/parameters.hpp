@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "swarmsight/common/params.hpp"
-#include "swarmsight/msgs.hpp"
+#include "swarmsight/msg_types.hpp"
 #include "swarmsight/runtime/logging.hpp"
 
 namespace swarmsight::runtime {

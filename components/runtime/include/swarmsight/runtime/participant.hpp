@@ -16,6 +16,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include "swarmsight/common/params.hpp"
+#include "swarmsight/runtime/participant_identity.hpp"
 #include "swarmsight/runtime/qos.hpp"
 
 namespace swarmsight::runtime {
@@ -236,17 +237,6 @@ class DiscoveryCheck {
   size_t warned_count_ = 0;
   double last_warn_s_ = 0.0;
 };
-
-/// What a participant announces in USER_DATA, read back by leader election
-/// and tools: "enclave=/;swarmsight.drone_id=<id>;swarmsight.can_lead=<0|1>;".
-struct ParticipantIdentity {
-  uint32_t drone_id = 0;
-  bool can_lead = true;
-  std::string role = "drone";  ///< drone | sim | tool
-};
-std::vector<uint8_t> encode_user_data(const ParticipantIdentity& id);
-/// Parses USER_DATA; nullopt if it is not a swarmsight participant.
-std::optional<ParticipantIdentity> decode_user_data(const std::vector<uint8_t>& data);
 
 /// Builds the participant QoS (transport, discovery, lease, flow controller,
 /// USER_DATA). Throws params::ParamError for an invalid address.

@@ -18,24 +18,25 @@
 // layout they write (detect_gid_layout) and writes that one; jazzy until a ROS 2
 // participant is seen. One layout per participant: with both generations on one
 // domain it keeps the first seen and warns (docs/ros2.md).
-#include <fastdds/rtps/common/Guid.h>
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <functional>
-#include <memory>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <atomic>
-#include <map>
-#include <mutex>
-#include <optional>
-#include <string>
-#include <vector>
+#include <fastdds/rtps/common/Guid.h>
 
 #include "swarmsight/msgs.hpp"
+#include "swarmsight/runtime/dds.hpp"
 
 namespace swarmsight::runtime {
 

@@ -22,8 +22,11 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <spdlog/sinks/sink.h>
 
+#include "swarmsight/msgs.hpp"
 #include "swarmsight/runtime/component.hpp"
+#include "swarmsight/runtime/dds.hpp"
 #include "swarmsight/runtime/logging.hpp"
+#include "swarmsight/runtime/topic_cache.hpp"
 
 namespace swarmsight::runtime {
 

@@ -1,0 +1,137 @@
+#pragma once
+// One flight of one mode as the world_sim component runs it, without DDS:
+// the phases (wait for the swarm with a pre-flight clock, fly at `speed`
+// times wall time, drain, finish), what is sent when, what comes back, and
+// the report. Pure: wall time is an argument of tick(), outputs go to a
+// WorldSimOutputs the caller implements (the component with DDS publishers,
+// a unit test with a fake), inputs come in as plain values. The component
+// (world_sim_component.cpp) only wires ports to it.
+//
+// The phases, the pre-flight and the start gate: docs/simulation.md, "The
+// world_sim component".
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "swarmsight/common/stamped_history.hpp"
+#include "swarmsight/sim/metrics.hpp"
+#include "swarmsight/sim/obstacle_rays.hpp"
+#include "swarmsight/sim/rng.hpp"
+#include "swarmsight/sim/scenario.hpp"
+#include "swarmsight/sim/sim_pacer.hpp"
+#include "swarmsight/sim/sim_world.hpp"
+#include "swarmsight/sim/start_gate.hpp"
+#include "swarmsight/sim/task_ledger.hpp"
+#include "swarmsight/sim/world_sim_params.hpp"
+
+namespace swarmsight::sim {
+
+/// Where a run's outputs go. Stamps are clock time [s] (world time + the pre-flight).
+class WorldSimOutputs {
+ public:
+  virtual ~WorldSimOutputs() = default;
+  virtual void clock(double t) = 0;
+  /// A VIO sample of drone v.drone, stamped `stamp`.
+  virtual void vio(const VioSample& v, double stamp) = 0;
+  virtual void truth(uint32_t drone, const DroneTruth& tr, double stamp, uint64_t seq, double flight_yaw) = 0;
+  /// One frame of geometric detections (body frame, true target ids) of `observer`.
+  virtual void detections(uint32_t observer, double stamp, uint64_t seq,
+                          const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& z_B, double sigma) = 0;
+  /// Drone i's plan in its VIO frame: each pose shifted by `shift`, stamped plan time + clock_offset.
+  virtual void path(std::size_t drone, const std::vector<TrajectorySample>& plan, const Eigen::Vector3d& shift,
+                    double stamp, double clock_offset) = 0;
+  /// Obstacle points (VIO frame) of drone i's depth fan; only when has_cloud(i).
+  virtual void cloud(std::size_t drone, const std::vector<Eigen::Vector3d>& points_vio, double stamp) = 0;
+  virtual bool has_cloud(std::size_t drone) const = 0;
+  /// "" when every reader of the outputs is there; else what is missing (for the log).
+  virtual std::string missing_readers() const = 0;
+};
+
+/// Counters the component publishes on /swarm/status.
+struct WorldSimCounters {
+  uint64_t detections_published = 0, corrections = 0, yaw_commands = 0;
+};
+
+class WorldSimRun {
+ public:
+  enum class Phase { kWaiting, kFlying, kDraining, kDone };
+
+  /// Precondition: params validated. `scenario` with the params' overrides applied.
+  WorldSimRun(const WorldSimParams& params, Scenario scenario, WorldSimOutputs& out,
+              std::shared_ptr<spdlog::logger> log);
+
+  /// Advances by wall time `wall_s` [s] (a steady clock): call it periodically.
+  void tick(double wall_s);
+
+  // ---- inputs; each returns "" or the reason it was dropped (the caller counts it)
+  /// Corrected odometry of drone i: p_hat at clock time `stamp`, matched to the VIO sample it corrects.
+  std::string on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat);
+  /// A yaw command for drone i (task_id 0: back to the flight heading).
+  std::string on_yaw(int i, double yaw, uint64_t task_id);
+  void on_task(uint64_t leader_term, uint64_t task_id);
+  std::string on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
+  void on_component_status(const StatusRecord& r);
+
+  Phase phase() const { return phase_; }
+  const Scenario& scenario() const { return scenario_; }
+  const SimWorld& world() const { return *world_; }
+  const WorldSimCounters& counters() const { return counters_; }
+  /// The mode's report once finished (or {"error": ...} after a start timeout); null
+  /// before. Also written to params.result when that is set.
+  const nlohmann::json& result() const { return result_; }
+  std::string summary() const;
+  /// The component's total of dropped inputs, for the report.
+  void set_drop_total(uint64_t n) { dropped_inputs_ = n; }
+
+ private:
+  struct SentVio {
+    double t = 0.0;  ///< [s] clock stamp it was sent with
+    Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  };
+  void wait(double w);
+  void fly(double w);
+  void preflight(double w);
+  void progress();
+  void sample_metrics();
+  void publish_outputs();
+  void publish_vio(const VioSample& v, double stamp);
+  void publish_detections();
+  void finish();
+  void write_result(nlohmann::json j);
+  ObstacleFan fan() const;
+
+  WorldSimParams params_;
+  Scenario scenario_;
+  WorldSimOutputs& out_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::unique_ptr<SimWorld> world_;
+  std::unique_ptr<MetricsAccumulator> metrics_;
+  Rng noise_;
+  SimPacer pacer_;
+  StartGate gate_;
+  TaskLedger ledger_;
+  std::vector<common::StampedHistory<SentVio>> sent_vio_;  ///< per drone, the last 2 s
+  WorldSimCounters counters_;
+  nlohmann::json result_;
+  uint64_t dropped_inputs_ = 0;
+  Phase phase_ = Phase::kWaiting;
+  double t0_ = 0.0;  ///< [s] clock time of world time 0 (the end of the pre-flight)
+  double wait_start_ = 0.0, next_wait_report_ = 0.0, flight_wall0_ = 0.0, drain_wall_start_ = 0.0;
+  double end_time_ = 0.0, next_truth_ = 0.0, next_frame_ = 0.0, next_path_ = 0.0, next_cloud_ = 0.0;
+  double next_progress_ = 0.0;
+  std::int64_t next_sample_ = 0, updates_applied_ = 0;
+  uint64_t truth_seq_ = 0, det_seq_ = 0;
+};
+
+/// The scenario a world_sim runs: the file, with the params' seed / duration / distance overrides.
+/// Throws params::ParamError naming `owner` when no scenario is given.
+Scenario load_world_scenario(const WorldSimParams& params, const std::string& owner);
+
+}  // namespace swarmsight::sim

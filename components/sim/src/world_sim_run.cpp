@@ -1,0 +1,309 @@
+#include "swarmsight/sim/world_sim_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "swarmsight/common/params.hpp"
+#include "swarmsight/sim/mode_report_io.hpp"
+#include "swarmsight/sim/report.hpp"
+
+namespace swarmsight::sim {
+
+namespace {
+/// True (and `next` moved on) when a stream of `rate` [Hz] is due at t.
+bool due(double t, double& next, double rate) {
+  if (t + 1e-9 < next) return false;
+  next += 1.0 / rate;
+  if (next <= t) next = t + 1.0 / rate;
+  return true;
+}
+}  // namespace
+
+Scenario load_world_scenario(const WorldSimParams& params, const std::string& owner) {
+  if (params.scenario.empty()) throw params::ParamError(owner + ": key 'scenario' is required (a scenario YAML file)");
+  Scenario s = load_scenario_file(params.scenario);
+  if (params.seed >= 0) s.header.seed = params.seed;
+  if (params.duration_s > 0.0) s.header.duration_s = params.duration_s;
+  if (params.distance > 0.0) s.flight.distance = params.distance;
+  return s;
+}
+
+WorldSimRun::WorldSimRun(const WorldSimParams& params, Scenario scenario, WorldSimOutputs& out,
+                         std::shared_ptr<spdlog::logger> log)
+    : params_(params),
+      scenario_(std::move(scenario)),
+      out_(out),
+      log_(std::move(log)),
+      world_(std::make_unique<SimWorld>(scenario_)),
+      noise_(scenario_.seed() * 7919u + 99u),  // closed_loop's detection noise stream
+      pacer_(params_.speed, params_.max_step_s, world_->tick_period()),
+      gate_({static_cast<uint32_t>(scenario_.drones()), params_.mode, params_.detections == "rendered",
+             params_.wait_for_swarm, params_.start_timeout_s}),
+      sent_vio_(static_cast<std::size_t>(scenario_.drones())) {
+  metrics_ = std::make_unique<MetricsAccumulator>(world_->controller().offsets(), scenario_.flight.safety_radius,
+                                                  scenario_.flight.drone_radius, &world_->forest(), true);
+}
+
+// ---- inputs ------------------------------------------------------------------
+
+std::string WorldSimRun::on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat) {
+  if (phase_ != Phase::kFlying) return "";
+  if (i < 0 || i >= scenario_.drones()) return "unknown_drone";
+  if (!p_hat.allFinite() || !std::isfinite(stamp)) return "bad_odometry";
+  // The VIO sample the corrector corrected (same stamp, to the nanosecond of the wire format).
+  const SentVio* v = sent_vio_[static_cast<std::size_t>(i)].nearest(stamp, 1e-6);
+  if (!v) return "correction_unmatched";
+  if (world_->set_drift_estimate(i, v->p_W - p_hat) == InputResult::kOk) ++counters_.corrections;
+  return "";
+}
+
+std::string WorldSimRun::on_yaw(int i, double yaw, uint64_t task_id) {
+  if (phase_ != Phase::kFlying) return "";
+  if (i < 0 || i >= scenario_.drones()) return "unknown_drone";
+  if (!std::isfinite(yaw)) return "bad_yaw_command";
+  ++counters_.yaw_commands;
+  if (task_id != 0)
+    world_->set_yaw_setpoint(i, yaw);
+  else
+    world_->clear_yaw_setpoint(i);
+  return "";
+}
+
+void WorldSimRun::on_task(uint64_t leader_term, uint64_t task_id) {
+  if (phase_ != Phase::kWaiting) ledger_.on_task(leader_term, task_id);  // pre-flight: not the flight's
+}
+
+std::string WorldSimRun::on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason) {
+  if (phase_ == Phase::kWaiting) return "";
+  return ledger_.on_status(leader_term, task_id, status, reason) == TaskLedger::Result::kBadStatus ? "bad_task_status"
+                                                                                                   : "";
+}
+
+void WorldSimRun::on_component_status(const StatusRecord& r) {
+  gate_.on_status(r);
+  auto value = [&](const char* name) {
+    for (const auto& [k, v] : r.counters)
+      if (k == name) return v;
+    return uint64_t{0};
+  };
+  if (r.component == "yaw_planner")
+    ledger_.on_planner_status(r.drone_id, r.active, value("timeouts_no_ack"), value("timeouts_no_result"),
+                              value("active_tasks"));
+  if (r.component == "drift_estimator" && r.active)
+    updates_applied_ = std::max<std::int64_t>(updates_applied_, static_cast<std::int64_t>(value("updates_applied")));
+}
+
+// ---- the loop -----------------------------------------------------------------
+
+void WorldSimRun::tick(double w) {
+  switch (phase_) {
+    case Phase::kWaiting:
+      return wait(w);
+    case Phase::kFlying:
+      return fly(w);
+    case Phase::kDraining: {
+      const double t = pacer_.drain_time(w, drain_wall_start_, end_time_, params_.drain_s);
+      out_.clock(t + t0_);
+      if (t >= end_time_ + params_.drain_s - 1e-9) finish();
+      return;
+    }
+    case Phase::kDone:
+      return;
+  }
+}
+
+void WorldSimRun::wait(double w) {
+  if (wait_start_ == 0.0) {
+    wait_start_ = w;
+    next_wait_report_ = w - 3.0;  // the first "waiting" line after 2 s, then every 5 s
+    out_.clock(0.0);
+  }
+  const std::string missing = out_.missing_readers();
+  const bool up = missing.empty();
+  // The clock starts once every reader is there (the drones' containers
+  // are up), so their election's start-up grace sees them all.
+  if (up) pacer_.start_preflight(w);
+  preflight(w);
+  std::string why;
+  switch (gate_.evaluate(w, up, why)) {
+    case StartGate::Verdict::kOperational:
+      t0_ = pacer_.preflight_time();
+      log_->info("progress: [{}] swarm operational after {:.1f} s (sim clock {:.2f} s): flying", params_.mode,
+                 w - wait_start_, t0_);
+      phase_ = Phase::kFlying;
+      pacer_.start_flight(w);
+      flight_wall0_ = w;
+      out_.clock(t0_);
+      sample_metrics();
+      publish_outputs();
+      return;
+    case StartGate::Verdict::kTimedOut: {
+      const std::string error = "the swarm was not operational within " + std::to_string(params_.start_timeout_s) +
+                                " s (" + (up ? why : missing) + ")";
+      log_->error("{}: not flying", error);
+      phase_ = Phase::kDone;
+      // The launcher waits for the result file: tell it at once instead of letting it time out.
+      write_result(nlohmann::json{{"error", error}});
+      return;
+    }
+    case StartGate::Verdict::kWaiting:
+      break;
+  }
+  if (w >= next_wait_report_ + 5.0) {
+    next_wait_report_ = w;
+    log_->info("progress: [{}] waiting for the swarm ({:.0f} s): {}", params_.mode, w - wait_start_,
+               up ? why : missing);
+  }
+}
+
+void WorldSimRun::fly(double w) {
+  const double due_t = pacer_.flight_due(w, world_->time());
+  const double tick = world_->tick_period();
+  while (world_->time() + tick <= due_t + 1e-12 && !world_->finished()) {
+    world_->step(tick);
+    for (const VioSample& v : world_->vio_samples()) publish_vio(v, v.t + t0_);
+    out_.clock(world_->time() + t0_);
+    publish_outputs();
+    sample_metrics();
+    progress();
+  }
+  if (!world_->finished()) return;
+  end_time_ = world_->time();
+  phase_ = Phase::kDraining;
+  drain_wall_start_ = w;
+  log_->info("progress: [{}] done: {:.1f} s, final RPE(paper) {:.3f} m; draining {} s", params_.mode, end_time_,
+             metrics_->summary().rpe_paper_final, params_.drain_s);
+}
+
+/// Pre-flight: the clock runs at `speed` in VIO ticks; every drone's VIO
+/// reports its start pose (the t = 0 sample, zero velocity) at the clock time.
+void WorldSimRun::preflight(double w) {
+  for (double t = pacer_.next_preflight_tick(w); t >= 0.0; t = pacer_.next_preflight_tick(w)) {
+    out_.clock(t);
+    for (std::size_t k = 0; k < sent_vio_.size(); ++k) {
+      VioSample v = world_->latest_vio(k);
+      v.v_W.setZero();
+      publish_vio(v, t);
+    }
+  }
+}
+
+void WorldSimRun::progress() {
+  if (params_.progress_period_s <= 0.0 || world_->time() + 1e-9 < next_progress_) return;
+  next_progress_ += params_.progress_period_s;
+  const auto& series = metrics_->rpe_series();
+  log_->info("progress: [{}] t = {:6.1f} s  x = {:6.1f} m  RPE(paper) = {:.3f} m  detections {}  tasks {}",
+             params_.mode, world_->time(), world_->reference().s, series.empty() ? 0.0 : series.back().rpe_paper,
+             updates_applied_, ledger_.counts().sent);
+}
+
+void WorldSimRun::sample_metrics() {
+  const double period = 1.0 / scenario_.header.metrics_rate_hz;
+  bool sample = false;
+  for (; static_cast<double>(next_sample_) * period <= world_->time() + 1e-9; ++next_sample_) sample = true;
+  if (sample) metrics_->add(world_->time(), world_->true_positions(), world_->estimated_positions());
+}
+
+// ---- outputs (clock time = world time + t0_) ------------------------------------
+
+void WorldSimRun::publish_outputs() {
+  const double t = world_->time(), stamp = t + t0_;
+  const std::size_t n = sent_vio_.size();
+  if (due(t, next_truth_, params_.ground_truth_rate_hz))
+    for (std::size_t i = 0; i < n; ++i)
+      out_.truth(static_cast<uint32_t>(i), world_->truth(i), stamp, ++truth_seq_, world_->flight_heading());
+  if (params_.mode != "vio" && params_.detections == "geometric" && due(t, next_frame_, scenario_.detection.rate_hz))
+    publish_detections();
+  if (params_.mode != "active") return;
+  const bool path = due(t, next_path_, params_.path_rate_hz), cloud = due(t, next_cloud_, params_.obstacle_rate_hz);
+  for (std::size_t i = 0; i < n; ++i) {
+    // The drone's map and plan live in its drifting VIO frame: shift by p_vio − p_true now.
+    const Eigen::Vector3d shift = world_->latest_vio(i).p_W - world_->truth(i).p_WB;
+    if (path) {
+      const auto plan =
+          world_->planned_trajectory(static_cast<int>(i), params_.path_horizon_s, params_.path_dt_s, PlanFrame::kTrue);
+      if (!plan.empty()) out_.path(i, plan, shift, stamp, t0_);
+    }
+    if (cloud && out_.has_cloud(i)) {
+      const DroneTruth& tr = world_->truth(i);
+      std::vector<Eigen::Vector3d> ends = obstacle_ray_ends(world_->forest(), tr.p_WB, tr.yaw, fan());
+      for (Eigen::Vector3d& p : ends) p += shift;
+      out_.cloud(i, ends, world_->latest_vio(i).t + t0_);
+    }
+  }
+}
+
+ObstacleFan WorldSimRun::fan() const {
+  return {params_.obstacle_rays_h, params_.obstacle_rays_v, scenario_.detection.fov_horizontal, params_.obstacle_fov_v,
+          params_.obstacle_range};
+}
+
+void WorldSimRun::publish_vio(const VioSample& v, double stamp) {
+  out_.vio(v, stamp);
+  // Corrected odometry carries the stamp back, rounded to the wire's whole
+  // nanoseconds: far inside the 1 µs on_corrected() matches within.
+  auto& h = sent_vio_[static_cast<std::size_t>(v.drone)];
+  h.insert({stamp, v.p_W});
+  h.prune(stamp - 2.0);
+}
+
+void WorldSimRun::publish_detections() {
+  for (int i = 0; i < scenario_.drones(); ++i) {
+    const CameraTruth view = world_->camera_truth(i);
+    std::vector<std::pair<uint32_t, Eigen::Vector3d>> z;
+    for (const DronePose& o : view.others)
+      if (const auto z_B = geometric_detection(view, o, scenario_.detection, noise_))
+        z.emplace_back(static_cast<uint32_t>(o.drone), *z_B);
+    counters_.detections_published += z.size();
+    out_.detections(static_cast<uint32_t>(i), view.t + t0_, ++det_seq_, z, scenario_.detection.sigma);
+  }
+}
+
+// ---- the end ------------------------------------------------------------------------
+
+void WorldSimRun::finish() {
+  phase_ = Phase::kDone;
+  const std::string& mode = params_.mode;
+  ModeReport r = make_mode_report(mode, *metrics_);
+  if (mode != "vio") r.detections_used = updates_applied_;
+  if (mode == "active") {
+    r.tasks = ledger_.counts();
+    nlohmann::json other = nlohmann::json::object();
+    for (const auto& [reason, count] : ledger_.rejected_by_reason()) other[std::to_string(reason)] = count;
+    r.extra["rejected_by_reason_code"] = other;
+    r.extra["task_closure"] = ledger_.closure();
+  }
+  r.extra["world_sim"] = {{"sim_time_s", end_time_},
+                          {"preflight_wall_s", flight_wall0_ - wait_start_},
+                          {"preflight_clock_s", t0_},
+                          {"distance_m", world_->reference().s},
+                          {"wall_time_s", drain_wall_start_ - flight_wall0_},
+                          {"corrections", counters_.corrections},
+                          {"yaw_commands", counters_.yaw_commands},
+                          {"detections_published", counters_.detections_published},
+                          {"dropped_inputs", dropped_inputs_}};
+  const auto s = metrics_->summary();
+  log_->info("progress: [{}] finished: final RPE(paper) {:.3f} m, mean {:.3f} m, collisions {}, detections used {}",
+             mode, s.rpe_paper_final, s.rpe_paper_mean, s.collisions(), updates_applied_);
+  write_result(mode_report_to_json(r));
+}
+
+void WorldSimRun::write_result(nlohmann::json j) {
+  result_ = std::move(j);
+  if (params_.result.empty()) return;
+  try {
+    write_json_atomically(params_.result, result_);
+    if (!result_.contains("error")) log_->info("result written to {}", params_.result);
+  } catch (const std::exception& e) {
+    log_->error("{}", e.what());
+  }
+}
+
+std::string WorldSimRun::summary() const {
+  return "mode " + params_.mode + ": " + std::to_string(world_->time()) + " s simulated, " +
+         std::to_string(counters_.detections_published) + " detections published, " +
+         std::to_string(counters_.corrections) + " corrections, " + std::to_string(counters_.yaw_commands) +
+         " yaw commands" + (phase_ == Phase::kDone ? ", finished" : "");
+}
+
+}  // namespace swarmsight::sim
