@@ -3,6 +3,7 @@
 //   @component state_publisher
 //   in:  ~/vio/odometry   nav_msgs/Odometry           [sensor]  (source: vio)
 //   out: /swarm/states    swarmsight_msgs/DroneState  [state]
+//   uses: px4_bridge.vio_resets  VioResetLog  (blackboard, optional; the VIO's own reset count)
 //   @endcomponent
 //
 // VIO comes at 100-200 Hz on board; the radio carries it at `rate_hz`
@@ -13,6 +14,9 @@
 // (drop.vio_stalled, gauge vio_stalled = 1 until VIO is back;
 // docs/reliability.md). A VIO reset (a jump of metres) is shared as it is:
 // the leader detects it in the states and re-initialises that drone's drift.
+// When the flight stack reports its resets (px4_bridge shares a VioResetLog),
+// each state carries the count that applies at its stamp (vio_reset_count), so
+// the leader re-initialises on the report, not only on a large jump.
 //
 // source: hover publishes a fixed hovering pose instead of VIO: for bringing a
 // swarm up on the bench (and the foundation demo) before VIO or the simulator
@@ -23,6 +27,7 @@
 #include "swarmsight/state/state_publisher_params.hpp"
 #include "swarmsight/common/angles.hpp"
 #include "swarmsight/common/stream_watchdog.hpp"
+#include "swarmsight/common/vio_reset_log.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -39,6 +44,7 @@ class StatePublisher : public Component {
       vio_ = create_subscription<nav_msgs::msg::Odometry>(
           topics::kVioOdometry, QosPreset::kSensor,
           [this](const nav_msgs::msg::Odometry& m, const MessageInfo&) { on_vio(m); });
+      uses_shared(VioResetLog::kName, "VioResetLog");
     }
     create_timer(1.0 / params_.rate_hz, [this] { tick(); });
   }
@@ -110,6 +116,9 @@ class StatePublisher : public Component {
       const auto& q = latest_.pose().pose().orientation();
       s.yaw(yaw_from_quaternion(q.w(), q.x(), q.y(), q.z()));
       s.flight_yaw(s.yaw());
+      // Looked up lazily: the bridge may be loaded after this component.
+      if (!resets_) resets_ = blackboard().get<VioResetLog>(VioResetLog::kName);
+      if (resets_) s.vio_reset_count(resets_->count_at(from_msg_time(latest_.header().stamp())));
     }
     states_->publish(s);
   }
@@ -124,6 +133,7 @@ class StatePublisher : public Component {
   uint64_t seq_ = 0;
   uint64_t vio_received_ = 0;
   StreamWatchdog vio_watchdog_;
+  std::shared_ptr<VioResetLog> resets_;
   std::atomic<bool> vio_stalled_{false};
 };
 

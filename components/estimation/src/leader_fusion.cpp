@@ -41,11 +41,18 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
   // A VIO reset: forget the old frame's poses, re-initialise the drift.
   std::optional<Eigen::Vector3d> jump;
   const auto prev = newest_.find(s.id);
-  if (prev != newest_.end() && s.t > prev->second.t) jump = reset_jump(prev->second, s);
+  bool reported = false;
+  if (prev != newest_.end() && s.t > prev->second.t) {
+    reported = s.vio_reset_count != prev->second.vio_reset_count;
+    jump = reset_jump(prev->second, s, reported);
+  }
   if (jump) {
     std::ostringstream why;
     why << who << ": VIO reset at t = " << s.t << " s: jump of " << jump->norm() << " m in "
         << s.t - prev->second.t << " s";
+    if (reported)
+      why << " (reported by the drone: reset count " << prev->second.vio_reset_count << " -> " << s.vio_reset_count
+          << ")";
     drop(r, "vio_reset", why.str());
     poses_.remove(s.id);
     reset_at_[s.id] = s.t;
@@ -60,7 +67,7 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
     case PoseInsertOutcome::kInserted:
     case PoseInsertOutcome::kReplaced: break;
   }
-  if (prev == newest_.end() || s.t > prev->second.t) newest_[s.id] = Newest{s.t, s.p_WB, s.v_WB};
+  if (prev == newest_.end() || s.t > prev->second.t) newest_[s.id] = Newest{s.t, s.p_WB, s.v_WB, s.vio_reset_count};
   if (!filter) return true;
   if (!filter->has_drone(s.id)) {
     filter->add_drone(s.id);
@@ -78,12 +85,17 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
   return true;
 }
 
-std::optional<Eigen::Vector3d> LeaderFusion::reset_jump(const Newest& prev, const FusionState& s) const {
+std::optional<Eigen::Vector3d> LeaderFusion::reset_jump(const Newest& prev, const FusionState& s,
+                                                        bool reported) const {
   const VioResetParams& q = params_.vio_reset;
-  if (!(q.jump_m > 0.0)) return std::nullopt;
   const double dt = s.t - prev.t;
   // Constant acceleration between the two: the mean velocity is exact.
   const Eigen::Vector3d jump = s.p_WB - (prev.p_WB + 0.5 * (prev.v_WB + s.v_WB) * dt);
+  // A reset the VIO reports is one even when small (PX4 resets attitude and
+  // velocity too, and its position resets may be centimetres): the jump still
+  // moves the drift by what it is.
+  if (reported) return jump;
+  if (!(q.jump_m > 0.0)) return std::nullopt;
   if (jump.norm() <= q.jump_m + 0.5 * q.accel * dt * dt) return std::nullopt;
   return jump;
 }

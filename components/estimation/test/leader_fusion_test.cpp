@@ -401,6 +401,41 @@ TEST_F(VioFaultTest, DuplicateAndOutOfOrderStatesAreCountedAndDoNotPropagate) {
   EXPECT_EQ(filter.counters().propagations_non_increasing_time, 2u);
 }
 
+// PX4's reset_counter (px4_bridge -> DroneState.vio_reset_count): a reported
+// reset re-joins the drone even when its jump is far below vio_reset_jump_m.
+TEST_F(VioFaultTest, ReportedResetReJoinsTheDroneEvenWithASmallJump) {
+  fly_and_fuse();
+  const Eigen::Vector3d d2 = *filter.drift(2);
+  const Eigen::Vector3d jump(0.2, 0.1, 0.0);  // 0.22 m: the jump test alone would pass it as motion
+  FusionState s = flying(2, 1.05, jump);
+  s.vio_reset_count = 1;
+  ASSERT_TRUE(sut.on_state(s, &filter, r));
+  ASSERT_EQ(count(r, "vio_reset"), 1u);
+  EXPECT_NE(r.drops[0].detail.find("reported by the drone: reset count 0 -> 1"), std::string::npos)
+      << r.drops[0].detail;
+  EXPECT_LT((*filter.drift(2) - (d2 + jump)).norm(), 1e-9);
+  EXPECT_TRUE(filter.drift_covariance(2)->isApprox(4.0 * Eigen::Matrix3d::Identity()));
+  EXPECT_EQ(filter.cross_covariance(1, 2)->norm(), 0.0);
+  // The same count again is no new reset; a state from before it is refused.
+  r = {};
+  FusionState next = flying(2, 1.10, jump);
+  next.vio_reset_count = 1;
+  ASSERT_TRUE(sut.on_state(next, &filter, r));
+  EXPECT_EQ(count(r, "vio_reset"), 0u);
+  FusionState old = flying(2, 1.02);
+  EXPECT_FALSE(sut.on_state(old, &filter, r));
+  EXPECT_EQ(count(r, "pre_reset_state"), 1u);
+}
+
+TEST_F(VioFaultTest, SameJumpWithoutAReportedResetIsFusedAsMotion) {
+  fly_and_fuse();
+  const Eigen::Matrix3d P2 = *filter.drift_covariance(2);
+  ASSERT_TRUE(sut.on_state(flying(2, 1.05, Eigen::Vector3d(0.2, 0.1, 0.0)), &filter, r));
+  EXPECT_EQ(count(r, "vio_reset"), 0u);
+  EXPECT_FALSE(filter.drift_covariance(2)->isApprox(4.0 * Eigen::Matrix3d::Identity()));
+  EXPECT_GE(filter.drift_covariance(2)->trace(), P2.trace());
+}
+
 TEST(LeaderFusionParamsTest, TakesTheFusionFieldsOfAParameterStruct) {
   struct Other {
     PoseHistoryParams history;

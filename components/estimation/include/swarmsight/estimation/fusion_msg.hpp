@@ -19,6 +19,7 @@ inline estimation::FusionState fusion_state(const swarmsight_msgs::msg::DroneSta
   s.v_WB = Eigen::Vector3d(m.velocity().x(), m.velocity().y(), m.velocity().z());
   s.yaw = m.yaw();
   s.flight_yaw = m.flight_yaw();
+  s.vio_reset_count = m.vio_reset_count();
   return s;
 }
 

@@ -23,7 +23,8 @@
 // state_out_of_order, pre_reset_state, vio_reset (states); gate, invalid,
 // unknown_drone, same_drone, too_old, too_new, unassociated (detections).
 //
-// A VIO reset (VioResetParams) is never fused across: the drone's pose
+// A VIO reset (VioResetParams: detected from the jump, or reported by the
+// drone as a change of DroneState.vio_reset_count) is never fused across: the drone's pose
 // history is dropped (frames from before the reset then count too_old), states
 // stamped before it are refused (pre_reset_state), and on the leader the
 // drone re-joins the filter with its drift moved by the jump, a wide variance
@@ -65,6 +66,10 @@ struct FusionState {
   Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();                ///< [m/s]
   double yaw = 0.0;                                              ///< [rad]
   double flight_yaw = 0.0;                                       ///< [rad]
+  /// Resets the drone's own VIO reported (DroneState.vio_reset_count, e.g.
+  /// PX4's reset_counter via px4_bridge); a change is a VIO reset whatever
+  /// the jump, handled as a detected one.
+  std::uint32_t vio_reset_count = 0;
 };
 
 /// One detection of a frame (swarmsight_msgs/Detection).
@@ -201,9 +206,11 @@ class LeaderFusion {
     double t = 0.0;
     Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
     Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();
+    std::uint32_t vio_reset_count = 0;
   };
-  /// The unexplained jump of `s` after `prev`, if it is a VIO reset.
-  std::optional<Eigen::Vector3d> reset_jump(const Newest& prev, const FusionState& s) const;
+  /// The unexplained jump of `s` after `prev`, if it is a VIO reset (always
+  /// when `reported`: the drone's VIO said so).
+  std::optional<Eigen::Vector3d> reset_jump(const Newest& prev, const FusionState& s, bool reported) const;
 
   LeaderFusionParams params_;
   std::map<DroneId, Newest> newest_;
