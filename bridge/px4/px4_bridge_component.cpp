@@ -86,6 +86,7 @@ class Px4Bridge : public Component {
     gate_ = std::make_unique<px4::SetpointGate>(g);
     px4::ClockMapParams cp;
     cp.window_s = params_.clock_window_s;
+    cp.measure = params_.clock == "measured";
     clock_map_ = px4::ClockMap(cp);
     resets_ = std::make_shared<VioResetLog>();
     share(VioResetLog::kName, resets_, "VioResetLog");
@@ -118,9 +119,8 @@ class Px4Bridge : public Component {
             {"offboard", uint64_t{offboard_.load() ? 1u : 0u}}};
   }
   std::string summary() const override {
-    return "odometry " + std::to_string(odometry_received_) + ", set-points forwarded " +
-           std::to_string(forwarded_) + " (" + std::to_string(merged_) + " with our yaw), VIO resets " +
-           std::to_string(vio_resets_);
+    return "odometry " + std::to_string(odometry_received_) + ", set-points forwarded " + std::to_string(forwarded_) +
+           " (" + std::to_string(merged_) + " with our yaw), VIO resets " + std::to_string(vio_resets_);
   }
 
  private:
@@ -200,8 +200,8 @@ class Px4Bridge : public Component {
 
   void on_yaw_command(const swarmsight_msgs::msg::YawCommand& m) {
     if (m.drone_id() != drone_id()) return drop("wrong_drone", "yaw command for drone " + std::to_string(m.drone_id()));
-    if (const char* r = gate_->on_yaw_command(m.yaw(), m.max_yaw_rate(), m.task_id(), from_msg_time(m.header().stamp()),
-                                              now()))
+    if (const char* r =
+            gate_->on_yaw_command(m.yaw(), m.max_yaw_rate(), m.task_id(), from_msg_time(m.header().stamp()), now()))
       drop(r, "yaw command of task " + std::to_string(m.task_id()));
   }
 

@@ -6,17 +6,23 @@
 //   @component world_sim
 //   out: /clock                       rosgraph_msgs/Clock             [clock]   after every step
 //   out: /drone_<i>/vio/odometry      nav_msgs/Odometry               [sensor]  every VIO tick (vio.rate_hz)
-//   out: /sim/ground_truth            swarmsight_msgs/DroneState      [state]   TRUE poses, frame "world", ground_truth_rate_hz
-//   out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric detections, one per observer per frame
-//   out: /drone_<i>/planned_path      nav_msgs/Path                   [sensor]  active mode, VIO frame, path_rate_hz
-//   out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]  active mode, geometric, VIO frame, obstacle_rate_hz
-//   in:  /drone_<i>/odometry          nav_msgs/Odometry               [sensor]  corrected; what the controller flies on
-//   in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command] active mode: yaw set-point / back to heading
-//   in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask [command] counted (tasks sent)
-//   in:  /swarm/task_status           swarmsight_msgs/TaskStatus      [event]   counted (accepted, rejected, done, aborted)
-//   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
+//   out: /sim/ground_truth            swarmsight_msgs/DroneState      [state]   TRUE poses, frame "world",
+//   ground_truth_rate_hz out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric
+//   detections, one per observer per frame out: /drone_<i>/planned_path      nav_msgs/Path                   [sensor]
+//   active mode, VIO frame, path_rate_hz out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]
+//   active mode, geometric, VIO frame, obstacle_rate_hz in:  /drone_<i>/odometry          nav_msgs/Odometry [sensor]
+//   corrected; what the controller flies on in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command]
+//   active mode: yaw set-point / back to heading in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask
+//   [command] counted (tasks sent) in:  /swarm/task_status           swarmsight_msgs/TaskStatus      [event]   counted
+//   (accepted, rejected, done, aborted) in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]
+//   drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
+// With vio_output: px4 the simulator is a PX4 per drone instead (UXRCE_DDS_NS =
+// drone_<i>): /drone_<i>/vio/odometry is replaced by /drone_<i>/fmu/out/vehicle_odometry
+// (px4_msgs/VehicleOdometry, NED/FRD, [sensor], every VIO tick) and
+// /drone_<i>/fmu/out/vehicle_status_v1 (px4_msgs/VehicleStatus, offboard, [sensor],
+// 5 Hz); px4_bridge in each drone container turns it back into ~/vio/odometry.
 //
 // How it flies, the pre-flight and the start gate, and what the report holds:
 // docs/simulation.md, "The world_sim component". The parts are pure and
@@ -74,7 +80,15 @@ class WorldSim : public Component {
       Drone& d = drones_[static_cast<std::size_t>(i)];
       const auto id = static_cast<uint32_t>(i);
       d.frame = drone_ns(id) + "/odom";
-      d.vio_out = create_publisher<nav_msgs::msg::Odometry>(expand_topic(topics::kVioOdometry, id), QosPreset::kSensor);
+      if (params_.vio_output == "px4") {
+        d.px4_out = create_publisher<px4_msgs::msg::VehicleOdometry>(expand_topic("~/fmu/out/vehicle_odometry", id),
+                                                                     QosPreset::kSensor);
+        d.px4_status_out = create_publisher<px4_msgs::msg::VehicleStatus>(
+            expand_topic("~/fmu/out/vehicle_status_v1", id), QosPreset::kSensor);
+      } else {
+        d.vio_out =
+            create_publisher<nav_msgs::msg::Odometry>(expand_topic(topics::kVioOdometry, id), QosPreset::kSensor);
+      }
       if (mode_ == "active") {
         d.path_out = create_publisher<nav_msgs::msg::Path>(expand_topic(topics::kPlannedPath, id), QosPreset::kSensor);
         // Rendered perception: local_mapper maps from camera_sim's depth images instead.
@@ -134,6 +148,9 @@ class WorldSim : public Component {
     std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_in;
     std::shared_ptr<Subscription<swarmsight_msgs::msg::YawCommand>> yaw_in;
     std::deque<std::pair<double, Eigen::Vector3d>> vio_history;  ///< (stamp, p_vio) of the last 2 s
+    std::shared_ptr<Publisher<px4_msgs::msg::VehicleOdometry>> px4_out;  ///< vio_output: px4
+    std::shared_ptr<Publisher<px4_msgs::msg::VehicleStatus>> px4_status_out;
+    double px4_status_t = -1e300;
   };
   enum class Phase { kWaiting, kFlying, kDraining, kDone };
 
@@ -203,7 +220,8 @@ class WorldSim : public Component {
     missing.clear();
     for (std::size_t i = 0; i < n; ++i) {
       const Drone& d = drones_[i];
-      if (d.vio_out->matched() < 1) missing += "no VIO reader of drone " + std::to_string(i) + "; ";
+      const std::size_t vio_readers = d.px4_out ? d.px4_out->matched() : d.vio_out->matched();
+      if (vio_readers < 1) missing += "no VIO reader of drone " + std::to_string(i) + "; ";
       if (d.path_out && d.path_out->matched() < 1) missing += "no path reader of drone " + std::to_string(i) + "; ";
       if (d.cloud_out && d.cloud_out->matched() < 1) missing += "no obstacle reader of drone " + std::to_string(i) + "; ";
     }
@@ -369,9 +387,27 @@ class WorldSim : public Component {
   /// VIO sample v on the wire, stamped with clock time `stamp`.
   void publish_vio(const sim::VioSample& v, double stamp) {
     Drone& d = drones_[static_cast<std::size_t>(v.drone)];
-    d.vio_out->publish(sim::vio_odometry(v, stamp, scenario_.vio.position_noise));
-    // The stamp as it comes back on the wire (ns resolution): corrected odometry carries it back.
-    d.vio_history.emplace_back(from_msg_time(to_msg_time(stamp)), v.p_W);
+    if (d.px4_out) {
+      // A simulated PX4: µs stamps on the sim clock, offboard from the start
+      // (px4_bridge forwards nothing here: no user set-points in a launch).
+      d.px4_out->publish(sim::px4_odometry(v, stamp, scenario_.vio.position_noise));
+      if (stamp - d.px4_status_t >= 0.2) {
+        px4_msgs::msg::VehicleStatus st;
+        st.timestamp(sim::px4_stamp_us(stamp));
+        st.arming_state(2);
+        st.nav_state(14);
+        st.nav_state_user_intention(14);
+        d.px4_status_out->publish(st);
+        d.px4_status_t = stamp;
+      }
+      // The stamp as it comes back through px4_bridge (µs, then ns on the wire).
+      d.vio_history.emplace_back(from_msg_time(to_msg_time(1e-6 * static_cast<double>(sim::px4_stamp_us(stamp)))),
+                                 v.p_W);
+    } else {
+      d.vio_out->publish(sim::vio_odometry(v, stamp, scenario_.vio.position_noise));
+      // The stamp as it comes back on the wire (ns resolution): corrected odometry carries it back.
+      d.vio_history.emplace_back(from_msg_time(to_msg_time(stamp)), v.p_W);
+    }
     while (!d.vio_history.empty() && d.vio_history.front().first < stamp - 2.0) d.vio_history.pop_front();
   }
 

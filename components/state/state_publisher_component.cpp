@@ -24,11 +24,11 @@
 #include <atomic>
 #include <cmath>
 
-#include "swarmsight/state/state_publisher_params.hpp"
 #include "swarmsight/common/angles.hpp"
 #include "swarmsight/common/stream_watchdog.hpp"
 #include "swarmsight/common/vio_reset_log.hpp"
 #include "swarmsight/runtime/registry.hpp"
+#include "swarmsight/state/state_publisher_params.hpp"
 
 namespace swarmsight::components {
 

@@ -25,6 +25,7 @@ components:
     params: {association_prior: states}
   - component: swarm_monitor
   - component: viz_bridge
+  - component: px4_bridge
   - component: foxglove_bridge
     params: {port: 0, drones: 1}
   - component: world_sim

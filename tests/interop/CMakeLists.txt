@@ -17,7 +17,8 @@ set(cyclone_idls
   std_msgs/msg/ColorRGBA builtin_interfaces/msg/Duration sensor_msgs/msg/CompressedImage
   visualization_msgs/msg/UVCoordinate visualization_msgs/msg/MeshFile visualization_msgs/msg/Marker
   visualization_msgs/msg/MarkerArray
-  geometry_msgs/msg/Transform geometry_msgs/msg/TransformStamped tf2_msgs/msg/TFMessage)
+  geometry_msgs/msg/Transform geometry_msgs/msg/TransformStamped tf2_msgs/msg/TFMessage
+  px4_msgs/msg/VehicleOdometry px4_msgs/msg/VehicleStatus px4_msgs/msg/TrajectorySetpoint)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone_gen)
 set(cyclone_sources)
 foreach(t ${cyclone_idls})
@@ -40,7 +41,7 @@ target_link_libraries(swarmsight_cyclone_types PUBLIC CycloneDDS::ddsc)
 target_compile_options(swarmsight_cyclone_types PRIVATE -w)
 
 set(cyclone_bin ${CMAKE_BINARY_DIR}/tests/interop_bin)
-foreach(prog cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub cyclone_tf_sub)
+foreach(prog cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub cyclone_tf_sub cyclone_px4_agent)
   add_executable(${prog} ${prog}.c)
   target_link_libraries(${prog} PRIVATE swarmsight_cyclone_types m)
   set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${cyclone_bin})
@@ -56,4 +57,17 @@ if(TARGET cyclone_interop_test)
     CYCLONE_BIN_DIR="${cyclone_bin}" CYCLONE_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclone_loopback.xml")
   add_dependencies(cyclone_interop_test cyclone_states_pub cyclone_odometry_sub cyclone_markers_sub cyclone_tf_sub swarmsight
     swarmsight_component_localization_corrector swarmsight_component_viz_bridge)
+endif()
+
+# PX4 through its uXRCE-DDS agent (issue 20): Cyclone plays the agent, px4_bridge answers.
+swarmsight_add_gtest(NAME px4_interop_test
+  SOURCES px4_interop_test.cpp
+  LIBS swarmsight_test_support
+  LABELS integration
+  TIMEOUT 90)
+if(TARGET px4_interop_test)
+  target_compile_definitions(px4_interop_test PRIVATE
+    CYCLONE_BIN_DIR="${cyclone_bin}" CYCLONE_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/cyclone_loopback.xml")
+  add_dependencies(px4_interop_test cyclone_px4_agent swarmsight swarmsight_component_px4_bridge
+    swarmsight_component_localization_corrector swarmsight_component_state_publisher)
 endif()

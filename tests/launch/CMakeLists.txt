@@ -53,3 +53,14 @@ swarmsight_add_gtest(NAME rendered_launch_test
 if(TARGET rendered_launch_test)
   add_dependencies(rendered_launch_test swarmsight)
 endif()
+
+# px4_launch_test: `swarmsight launch --vio px4` (issue 20): test_line4_short, all
+# modes, the simulator as a PX4 per drone and px4_bridge in every drone container.
+swarmsight_add_gtest(NAME px4_launch_test
+  SOURCES px4_launch_test.cpp
+  LIBS swarmsight_test_support nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 240)
+if(TARGET px4_launch_test)
+  add_dependencies(px4_launch_test swarmsight swarmsight_component_px4_bridge)
+endif()

@@ -155,6 +155,28 @@ TEST(LaunchPlan, ConfigsPassTheContainersValidation) {
   }
 }
 
+// --vio px4 (issue 20): the simulator plays a PX4 per drone and every drone
+// container, whatever the mode, runs px4_bridge on that drone's PX4 topics.
+TEST(LaunchPlan, VioPx4PutsPx4BridgeInEveryDroneContainer) {
+  LaunchOptions o = line4_options();
+  o.vio = "px4";
+  const sim::Scenario s = load_effective_scenario(o);
+  for (const char* mode : {"vio", "passive", "active"}) {
+    const YAML::Node d = drone_container_config(s, mode, o);
+    ASSERT_EQ(component_names(d).front(), "px4_bridge") << mode;
+    const YAML::Node p = d["components"][0]["params"];
+    EXPECT_EQ(p["odometry_topic"].as<std::string>(), "~/fmu/out/vehicle_odometry");
+    EXPECT_EQ(p["status_topic"].as<std::string>(), "~/fmu/out/vehicle_status_v1");
+    EXPECT_EQ(p["clock"].as<std::string>(), "synced");  // the simulated PX4 stamps in sim time
+    EXPECT_DOUBLE_EQ(p["omega"].as<double>(), s.flight.max_yaw_rate);
+    const auto parsed = runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(d, "x")), "drone.yaml", 2);
+    EXPECT_EQ(parsed.components.size(), component_names(drone_container_config(s, mode, line4_options())).size() + 1);
+    EXPECT_EQ(sim_container_config(s, mode, o, "r.json")["components"][0]["params"]["vio_output"].as<std::string>(),
+              "px4");
+  }
+  EXPECT_FALSE(sim_container_config(s, "active", line4_options(), "r.json")["components"][0]["params"]["vio_output"]);
+}
+
 TEST(LaunchPlan, DdsLossGoesIntoEveryContainer) {
   LaunchOptions o = line4_options();
   o.perception = "rendered";

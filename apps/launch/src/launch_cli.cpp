@@ -250,6 +250,8 @@ int launch_main(int argc, char** argv) {
   app.add_option("--out", out_dir, "report directory");
   app.add_option("--domain", domain, "DDS domain (default: $SWARMSIGHT_DOMAIN_ID, else $ROS_DOMAIN_ID, else from the pid)")
       ->check(CLI::Range(0, 232));
+  app.add_option("--vio", o.vio, "nav_msgs (default) | px4 (a simulated PX4 per drone, px4_bridge in each container)")
+      ->check(CLI::IsMember({"nav_msgs", "px4"}));
   app.add_option("--perception", o.perception, "geometric (default) | rendered (camera_sim + drone_detector)")
       ->check(CLI::IsMember({"geometric", "rendered"}));
   app.add_option("--progress", o.progress_period_s, "sim seconds between progress lines")->check(CLI::NonNegativeNumber);
@@ -372,10 +374,16 @@ int launch_main(int argc, char** argv) {
   }
   const double total_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   in.extra["failures"] = launcher.failures();
-  in.extra["launch"] = {{"speed", o.speed},        {"domain", o.domain},       {"perception", o.perception},
-                        {"wall_time_s", walls},    {"total_wall_time_s", total_wall},
-                        {"interrupted", interrupted}, {"processes", "one sim container + one container per drone"},
-                        {"dds_loss_percent", o.dds_loss_percent}, {"dds_loss_seed", o.dds_loss_seed}};
+  in.extra["launch"] = {{"speed", o.speed},
+                        {"domain", o.domain},
+                        {"perception", o.perception},
+                        {"vio", o.vio},
+                        {"wall_time_s", walls},
+                        {"total_wall_time_s", total_wall},
+                        {"interrupted", interrupted},
+                        {"processes", "one sim container + one container per drone"},
+                        {"dds_loss_percent", o.dds_loss_percent},
+                        {"dds_loss_seed", o.dds_loss_seed}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

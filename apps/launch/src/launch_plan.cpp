@@ -89,6 +89,7 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   p["result"] = result_path;
   p["progress_period_s"] = o.progress_period_s;
   p["obstacle_range"] = o.obstacle_range;
+  if (o.vio == "px4") p["vio_output"] = "px4";
   // With loss the drones' last ComponentStatus (best effort: the planners'
   // timeouts and drift_estimator's count for the report) may be dropped: a
   // longer drain gives each drone a few more.
@@ -153,6 +154,18 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   root["container"]["role"] = "drone";
   root["dds"] = dds_section(o);
   YAML::Node comps = root["components"];
+  if (o.vio == "px4") {
+    // world_sim is this drone's PX4 (UXRCE_DDS_NS = drone_<id>), stamping in
+    // sim time: the bridge's clock is synced, not measured.
+    YAML::Node pb;
+    pb["odometry_topic"] = "~/fmu/out/vehicle_odometry";
+    pb["status_topic"] = "~/fmu/out/vehicle_status_v1";
+    pb["setpoint_topic"] = "~/fmu/in/trajectory_setpoint";
+    pb["offboard_mode_topic"] = "~/fmu/in/offboard_control_mode";
+    pb["clock"] = "synced";
+    pb["omega"] = s.flight.max_yaw_rate;
+    comps.push_back(component("px4_bridge", pb, s));
+  }
   YAML::Node sp;
   sp["rate_hz"] = 20.0;
   comps.push_back(component("state_publisher", sp, s));

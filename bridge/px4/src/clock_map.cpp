@@ -5,6 +5,7 @@
 namespace swarmsight::px4 {
 
 bool ClockMap::observe(std::uint64_t stamp_us, double t_rx) {
+  if (!p_.measure) return false;
   const double d = t_rx - 1e-6 * static_cast<double>(stamp_us);
   bool jumped = false;
   if (!window_.empty() && std::abs(d - window_.front().d) > p_.jump_s) {

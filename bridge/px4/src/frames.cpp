@@ -45,10 +45,14 @@ Eigen::Vector3d variance_ned_to_enu(const Eigen::Vector3d& var_N) { return {var_
 
 const char* to_string(OdometryOutcome o) {
   switch (o) {
-    case OdometryOutcome::kOk: return "ok";
-    case OdometryOutcome::kNonFinite: return "nan_odometry";
-    case OdometryOutcome::kBadQuaternion: return "bad_quaternion";
-    case OdometryOutcome::kUnknownFrame: return "unknown_frame";
+    case OdometryOutcome::kOk:
+      return "ok";
+    case OdometryOutcome::kNonFinite:
+      return "nan_odometry";
+    case OdometryOutcome::kBadQuaternion:
+      return "bad_quaternion";
+    case OdometryOutcome::kUnknownFrame:
+      return "unknown_frame";
   }
   return "?";
 }

@@ -22,9 +22,7 @@ bool SetpointGate::offboard(double now) const {
   return nav_state_ && *nav_state_ == p_.offboard_nav_state && now - status_rx_ <= p_.status_timeout_s;
 }
 
-bool SetpointGate::observing(double now) const {
-  return cmd_active_ && now - cmd_stamp_ <= p_.yaw_lifespan_s;
-}
+bool SetpointGate::observing(double now) const { return cmd_active_ && now - cmd_stamp_ <= p_.yaw_lifespan_s; }
 
 const char* SetpointGate::take_event() {
   const char* e = event_;

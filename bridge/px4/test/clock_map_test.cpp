@@ -42,5 +42,15 @@ TEST(Px4ClockMap, PX4RebootRestartsTheMapAndIsReported) {
   EXPECT_FALSE(m.observe(2'010'000, 1000.2101));
 }
 
+TEST(Px4ClockMap, SyncedStampsAreOurClock) {
+  ClockMapParams p;
+  p.measure = false;
+  ClockMap m(p);
+  EXPECT_TRUE(m.valid());
+  EXPECT_FALSE(m.observe(12'500'000, 99.0));
+  EXPECT_DOUBLE_EQ(m.to_ours(12'500'000), 12.5);
+  EXPECT_EQ(m.to_px4(12.5), 12'500'000u);
+}
+
 }  // namespace
 }  // namespace swarmsight::px4

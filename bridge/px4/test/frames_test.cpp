@@ -19,9 +19,9 @@ Eigen::Matrix3d R_WN() {
 Eigen::Matrix3d R_FB() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
 
 TEST(Px4Frames, NedAxesMapToEnuAxes) {
-  EXPECT_EQ(ned_to_enu({1, 0, 0}), Eigen::Vector3d(0, 1, 0));  // north = ENU y
-  EXPECT_EQ(ned_to_enu({0, 1, 0}), Eigen::Vector3d(1, 0, 0));  // east = ENU x
-  EXPECT_EQ(ned_to_enu({0, 0, 1}), Eigen::Vector3d(0, 0, -1)); // down = −up
+  EXPECT_EQ(ned_to_enu({1, 0, 0}), Eigen::Vector3d(0, 1, 0));   // north = ENU y
+  EXPECT_EQ(ned_to_enu({0, 1, 0}), Eigen::Vector3d(1, 0, 0));   // east = ENU x
+  EXPECT_EQ(ned_to_enu({0, 0, 1}), Eigen::Vector3d(0, 0, -1));  // down = −up
   EXPECT_EQ(frd_to_flu({1, 0, 0}), Eigen::Vector3d(1, 0, 0));
   EXPECT_EQ(frd_to_flu({0, 1, 0}), Eigen::Vector3d(0, -1, 0));  // right = −left
   EXPECT_EQ(frd_to_flu({0, 0, 1}), Eigen::Vector3d(0, 0, -1));
@@ -31,9 +31,9 @@ TEST(Px4Frames, LevelAttitudesOnTheCompassPoints) {
   // Body FRD pointing north in NED (identity) = FLU body pointing north in ENU: yaw +90°.
   const Eigen::Quaterniond north = q_ned_frd_to_enu_flu(Eigen::Quaterniond::Identity());
   EXPECT_NEAR(yaw_from_quaternion(north.w(), north.x(), north.y(), north.z()), kPi / 2, 1e-15);
-  EXPECT_NEAR((north.toRotationMatrix() - Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix())
-                  .norm(),
-              0.0, 1e-15);
+  EXPECT_NEAR(
+      (north.toRotationMatrix() - Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix()).norm(), 0.0,
+      1e-15);
   for (double psi_N : {0.0, 0.5 * kPi, kPi, -0.5 * kPi, 0.3, -2.9}) {
     const Eigen::Quaterniond q_NF(Eigen::AngleAxisd(psi_N, Eigen::Vector3d::UnitZ()));
     const Eigen::Quaterniond q_WB = q_ned_frd_to_enu_flu(q_NF);
@@ -44,10 +44,10 @@ TEST(Px4Frames, LevelAttitudesOnTheCompassPoints) {
 }
 
 TEST(Px4Frames, YawFormulaWrapsIntoMinusPiPi) {
-  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(0.0), kPi / 2);        // east
-  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(kPi / 2), 0.0);        // north
-  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(kPi), -kPi / 2);       // west
-  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(-kPi / 2), kPi);       // south: π, not −π
+  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(0.0), kPi / 2);   // east
+  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(kPi / 2), 0.0);   // north
+  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(kPi), -kPi / 2);  // west
+  EXPECT_DOUBLE_EQ(yaw_enu_to_ned(-kPi / 2), kPi);  // south: π, not −π
   EXPECT_NEAR(yaw_enu_to_ned(-3.0), wrap_angle(kPi / 2 + 3.0), 1e-15);
   for (double a = -kPi + 1e-3; a <= kPi; a += 0.01) {
     const double n = yaw_enu_to_ned(a);
@@ -80,10 +80,10 @@ TEST(Px4Frames, RandomRotationsMatchTheMatrixFormAndRoundTripTo1e12) {
 Px4Odometry sample() {
   Px4Odometry o;
   o.timestamp_us = 5'000'000;
-  o.p_N = {1.0, 2.0, -3.0};  // 1 m north, 2 m east, 3 m up
+  o.p_N = {1.0, 2.0, -3.0};                                                             // 1 m north, 2 m east, 3 m up
   o.q_NF = Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * kPi, Eigen::Vector3d::UnitZ()));  // facing east
   o.velocity_frame = 1;
-  o.v = {0.0, 1.0, 0.0};  // 1 m/s east = forward
+  o.v = {0.0, 1.0, 0.0};    // 1 m/s east = forward
   o.w_F = {0.0, 0.0, 0.2};  // turning right (clockwise seen from above)
   o.position_variance = {0.01, 0.04, 0.09};
   o.orientation_variance = {0.001, 0.002, 0.003};
@@ -98,7 +98,7 @@ TEST(Px4Frames, OdometryBecomesEnuFluWithItsVariances) {
   EXPECT_NEAR(yaw_from_quaternion(out.q_WB.w(), out.q_WB.x(), out.q_WB.y(), out.q_WB.z()), 0.0, 1e-12);  // east
   EXPECT_LT((out.v_B - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 1e-12);   // forward in the body
   EXPECT_LT((out.w_B - Eigen::Vector3d(0.0, 0.0, -0.2)).norm(), 1e-15);  // clockwise = −z up
-  EXPECT_DOUBLE_EQ(out.pose_covariance[0], 0.04);   // ENU x = east = NED y
+  EXPECT_DOUBLE_EQ(out.pose_covariance[0], 0.04);                        // ENU x = east = NED y
   EXPECT_DOUBLE_EQ(out.pose_covariance[7], 0.01);
   EXPECT_DOUBLE_EQ(out.pose_covariance[14], 0.09);
   EXPECT_DOUBLE_EQ(out.pose_covariance[35], 0.003);

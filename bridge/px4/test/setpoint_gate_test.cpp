@@ -84,7 +84,7 @@ TEST_F(SetpointGateTest, ObservationYawIsMergedAtMostOmegaPerSecondAndKeepsThePo
     const auto out = gate.on_user_setpoint(user(), std::nullopt, t);
     ASSERT_TRUE(out.setpoint);
     EXPECT_TRUE(out.merged);
-    EXPECT_EQ(out.setpoint->position, user().position);  // untouched, bit for bit
+    EXPECT_EQ(out.setpoint->position, user().position);                             // untouched, bit for bit
     EXPECT_LE(std::abs(out.setpoint->yaw - yaw), 1.0 * 0.05 + 1e-6) << "at " << t;  // ω = min(2, 1)
     yaw = out.setpoint->yaw;
     if (t < 1.5) EXPECT_FLOAT_EQ(out.setpoint->yawspeed, 1.0f);

@@ -85,8 +85,7 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
   return true;
 }
 
-std::optional<Eigen::Vector3d> LeaderFusion::reset_jump(const Newest& prev, const FusionState& s,
-                                                        bool reported) const {
+std::optional<Eigen::Vector3d> LeaderFusion::reset_jump(const Newest& prev, const FusionState& s, bool reported) const {
   const VioResetParams& q = params_.vio_reset;
   const double dt = s.t - prev.t;
   // Constant acceleration between the two: the mean velocity is exact.

@@ -39,6 +39,34 @@ nav_msgs::msg::Odometry vio_odometry(const VioSample& v, double stamp, const std
   return m;
 }
 
+std::uint64_t px4_stamp_us(double stamp) { return static_cast<std::uint64_t>(std::llround(stamp * 1e6)); }
+
+px4_msgs::msg::VehicleOdometry px4_odometry(const VioSample& v, double stamp,
+                                            const std::array<double, 3>& position_noise) {
+  // W = ENU -> N = NED swaps x and y and flips z; body FLU -> FRD flips y and z.
+  Eigen::Matrix3d R_NW;
+  R_NW << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  const Eigen::Matrix3d R_BF = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Eigen::Quaterniond q_NF(R_NW * v.q_WB.toRotationMatrix() * R_BF);
+  const Eigen::Vector3d p_N = R_NW * v.p_W, v_N = R_NW * v.v_W;
+  px4_msgs::msg::VehicleOdometry m;
+  m.timestamp(px4_stamp_us(stamp));
+  m.timestamp_sample(m.timestamp());
+  m.pose_frame(1);
+  m.position({static_cast<float>(p_N.x()), static_cast<float>(p_N.y()), static_cast<float>(p_N.z())});
+  m.q({static_cast<float>(q_NF.w()), static_cast<float>(q_NF.x()), static_cast<float>(q_NF.y()),
+       static_cast<float>(q_NF.z())});
+  m.velocity_frame(1);
+  m.velocity({static_cast<float>(v_N.x()), static_cast<float>(v_N.y()), static_cast<float>(v_N.z())});
+  m.angular_velocity({0.0f, 0.0f, 0.0f});
+  auto var = [&](std::size_t k) { return static_cast<float>(std::max(1e-6, position_noise[k] * position_noise[k])); };
+  m.position_variance({var(1), var(0), var(2)});  // NED x = ENU y
+  m.orientation_variance({0.0f, 0.0f, 0.0f});     // as vio_odometry: no attitude covariance
+  m.velocity_variance({0.0f, 0.0f, 0.0f});
+  m.reset_counter(0);
+  return m;
+}
+
 swarmsight_msgs::msg::DroneState truth_state(uint32_t id, const DroneTruth& tr, double stamp, uint64_t seq,
                                              double flight_yaw) {
   swarmsight_msgs::msg::DroneState s;

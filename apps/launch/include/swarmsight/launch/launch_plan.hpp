@@ -37,6 +37,10 @@ struct LaunchOptions {
   double distance = 0.0;              ///< 0 = the scenario's flight.distance
   int domain = 0;                     ///< DDS domain of the run
   std::string perception = "geometric";  ///< geometric | rendered
+  /// nav_msgs: world_sim publishes ~/vio/odometry; px4: world_sim plays a PX4 per
+  /// drone (VehicleOdometry on /drone_<i>/fmu/out/...) and every drone container
+  /// runs px4_bridge (issue 20).
+  std::string vio = "nav_msgs";
   double progress_period_s = 10.0;    ///< [s] sim time between progress lines
   double obstacle_range = 8.0;        ///< [m] obstacle rays of the simulator = local_mapper max_range
   /// --dds-loss [%]: the Fast DDS test transport drops this share of every

@@ -21,6 +21,10 @@ namespace swarmsight::px4 {
 struct ClockMapParams {
   double window_s = 10.0;  ///< [s] samples the minimum is taken over
   double jump_s = 1.0;     ///< [s] an offset change this large restarts the map
+  /// false: PX4's stamps are on our clock already (offset 0): PX4 with
+  /// UXRCE_DDS_SYNCT = 1 and the agent on this computer, or the simulator's
+  /// PX4 peer stamping in sim time.
+  bool measure = true;
 };
 
 class ClockMap {
@@ -30,9 +34,9 @@ class ClockMap {
   /// A PX4 stamp [µs] received at our time `t_rx` [s]. Returns true when the
   /// offset jumped (the map restarted from this sample).
   bool observe(std::uint64_t stamp_us, double t_rx);
-  bool valid() const { return !window_.empty(); }
+  bool valid() const { return !p_.measure || !window_.empty(); }
   /// [s] our time minus PX4 time (valid() only).
-  double offset() const { return window_.front().d; }
+  double offset() const { return p_.measure ? window_.front().d : 0.0; }
   /// PX4 stamp [µs] -> our clock [s], and back (valid() only).
   double to_ours(std::uint64_t stamp_us) const;
   std::uint64_t to_px4(double t_ours) const;

@@ -36,14 +36,14 @@ Eigen::Vector3d variance_ned_to_enu(const Eigen::Vector3d& var_N);
 
 /// px4_msgs/VehicleOdometry, decoded (floats widened to double).
 struct Px4Odometry {
-  std::uint64_t timestamp_us = 0;         ///< [µs] PX4 time (boot, or the agent's with UXRCE_DDS_SYNCT)
-  std::uint64_t timestamp_sample_us = 0;  ///< [µs] when the estimate is valid
-  std::uint8_t pose_frame = 1;            ///< 1 NED, 2 FRD (world with an arbitrary heading)
-  Eigen::Vector3d p_N = Eigen::Vector3d::Zero();          ///< [m]
+  std::uint64_t timestamp_us = 0;                 ///< [µs] PX4 time (boot, or the agent's with UXRCE_DDS_SYNCT)
+  std::uint64_t timestamp_sample_us = 0;          ///< [µs] when the estimate is valid
+  std::uint8_t pose_frame = 1;                    ///< 1 NED, 2 FRD (world with an arbitrary heading)
+  Eigen::Vector3d p_N = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Quaterniond q_NF = Eigen::Quaterniond::Identity();
-  std::uint8_t velocity_frame = 1;        ///< 1 NED, 2 FRD world, 3 FRD body
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();            ///< [m/s] in velocity_frame
-  Eigen::Vector3d w_F = Eigen::Vector3d::Zero();          ///< [rad/s] body FRD
+  std::uint8_t velocity_frame = 1;                                        ///< 1 NED, 2 FRD world, 3 FRD body
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();                            ///< [m/s] in velocity_frame
+  Eigen::Vector3d w_F = Eigen::Vector3d::Zero();                          ///< [rad/s] body FRD
   Eigen::Vector3d position_variance = Eigen::Vector3d::Constant(NAN);     ///< [m²] world axes
   Eigen::Vector3d orientation_variance = Eigen::Vector3d::Constant(NAN);  ///< [rad²] body axes
   Eigen::Vector3d velocity_variance = Eigen::Vector3d::Constant(NAN);     ///< [m²/s²]
@@ -52,13 +52,13 @@ struct Px4Odometry {
 
 /// What nav_msgs/Odometry on ~/vio/odometry carries, in W (ENU) and B (FLU).
 struct EnuOdometry {
-  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();          ///< [m]
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_B = Eigen::Vector3d::Zero();           ///< [m/s] body FLU (nav_msgs: twist in child frame)
-  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();           ///< [rad/s] body FLU
-  std::array<double, 36> pose_covariance{};   ///< row-major (x y z, rot x y z): diagonal from the variances
+  Eigen::Vector3d v_B = Eigen::Vector3d::Zero();  ///< [m/s] body FLU (nav_msgs: twist in child frame)
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();  ///< [rad/s] body FLU
+  std::array<double, 36> pose_covariance{};       ///< row-major (x y z, rot x y z): diagonal from the variances
   std::array<double, 36> twist_covariance{};
-  bool used_default_variance = false;        ///< a variance was NaN/negative: the default stood in
+  bool used_default_variance = false;  ///< a variance was NaN/negative: the default stood in
 };
 
 enum class OdometryOutcome { kOk, kNonFinite, kBadQuaternion, kUnknownFrame };

@@ -23,6 +23,7 @@ struct Px4BridgeParams {
   double yaw_lifespan_s = 3.0;        ///< [s] a YawCommand older than this is dropped (kCommand lifespan)
   double status_timeout_s = 2.0;      ///< [s] no VehicleStatus for this long = not offboard
   double default_variance = 0.01;     ///< [m², rad², m²/s²] stands in for a NaN variance
+  std::string clock = "measured";     ///< measured | synced (PX4 stamps already on our clock)
   double clock_window_s = 10.0;       ///< [s] PX4 clock offset: minimum over this window
   bool offboard_heartbeat = false;    ///< publish OffboardControlMode (position) ourselves
   double heartbeat_rate_hz = 10.0;    ///< [Hz] PX4 wants > 2 Hz
@@ -35,14 +36,15 @@ struct Px4BridgeParams {
     v("setpoint_topic", setpoint_topic, "", "PX4's TrajectorySetpoint input");
     v("offboard_mode_topic", offboard_mode_topic, "", "PX4's OffboardControlMode input (offboard_heartbeat)");
     v("user_setpoint_topic", user_setpoint_topic, "", "the user's planner's TrajectorySetpoint (NED)");
-    v("omega", omega, "rad/s", "yaw rate bound of a merged observation yaw (the planner's omega)",
-      params::positive());
+    v("omega", omega, "rad/s", "yaw rate bound of a merged observation yaw (the planner's omega)", params::positive());
     v("stale_setpoint_s", stale_setpoint_s, "s", "a user set-point older than this is not forwarded",
       params::positive());
     v("yaw_lifespan_s", yaw_lifespan_s, "s", "a yaw command older than this is dropped", params::positive());
     v("status_timeout_s", status_timeout_s, "s", "no VehicleStatus for this long counts as not offboard",
       params::positive());
     v("default_variance", default_variance, "m^2", "variance used where PX4 sends NaN", params::positive());
+    v("clock", clock, "", "measured: PX4 clock offset from arrival times; synced: PX4 stamps are our clock",
+      params::one_of({"measured", "synced"}));
     v("clock_window_s", clock_window_s, "s", "window of the PX4 clock offset's minimum", params::positive());
     v("offboard_heartbeat", offboard_heartbeat, "", "send OffboardControlMode heartbeats (position control)");
     v("heartbeat_rate_hz", heartbeat_rate_hz, "Hz", "OffboardControlMode rate", params::range(2.5, 100));

@@ -42,10 +42,10 @@ struct Setpoint {
 };
 
 struct SetpointGateParams {
-  double omega = 1.0471975511965976;  ///< [rad/s] the planner's yaw rate bound
-  double stale_setpoint_s = 0.5;      ///< [s]
-  double yaw_lifespan_s = 3.0;        ///< [s] a YawCommand's lifespan (QoS kCommand)
-  double status_timeout_s = 2.0;      ///< [s] VehicleStatus comes at 5 Hz (dds_topics.yaml rate_limit)
+  double omega = 1.0471975511965976;     ///< [rad/s] the planner's yaw rate bound
+  double stale_setpoint_s = 0.5;         ///< [s]
+  double yaw_lifespan_s = 3.0;           ///< [s] a YawCommand's lifespan (QoS kCommand)
+  double status_timeout_s = 2.0;         ///< [s] VehicleStatus comes at 5 Hz (dds_topics.yaml rate_limit)
   std::uint8_t offboard_nav_state = 14;  ///< VehicleStatus NAVIGATION_STATE_OFFBOARD
   bool hold = false;
 };

@@ -23,6 +23,14 @@ void set_pose(geometry_msgs::msg::Pose& pose, const Eigen::Vector3d& p, const Ei
 /// twist in the body frame (nav_msgs convention), the position covariance
 /// from the per-axis VIO noise [m] (floored at 1e-6 m²).
 nav_msgs::msg::Odometry vio_odometry(const VioSample& v, double stamp, const std::array<double, 3>& position_noise);
+/// The same VIO sample as a simulated PX4 publishes it (world_sim vio_output: px4):
+/// px4_msgs/VehicleOdometry in NED/FRD (written from the matrix form, independently
+/// of bridge/px4's quaternions), stamped in µs of `stamp` (the sim clock: the
+/// bridge runs with clock: synced), velocity in NED, variances from the noise.
+px4_msgs::msg::VehicleOdometry px4_odometry(const VioSample& v, double stamp,
+                                            const std::array<double, 3>& position_noise);
+/// [µs] the stamp px4_odometry writes for `stamp` [s].
+std::uint64_t px4_stamp_us(double stamp);
 
 /// The true state of drone `id` (frame "world") for /sim/ground_truth.
 swarmsight_msgs::msg::DroneState truth_state(uint32_t id, const DroneTruth& tr, double stamp, uint64_t seq,

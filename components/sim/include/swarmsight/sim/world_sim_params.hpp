@@ -32,6 +32,9 @@ struct WorldSimParams {
   double obstacle_fov_v = 0.28;     ///< [rad] vertical spread of the obstacle rays (±8°)
   double obstacle_range = 8.0;      ///< [m] = local_mapper max_range
   double drain_s = 1.5;             ///< [s] sim time the clock runs on after the flight
+  /// nav_msgs: VIO on /drone_<i>/vio/odometry; px4: as a simulated PX4 on
+  /// /drone_<i>/fmu/out/vehicle_odometry (+ vehicle_status_v1, offboard) for px4_bridge.
+  std::string vio_output = "nav_msgs";
 
   template <class V>
   void visit(V& v) {
@@ -62,6 +65,8 @@ struct WorldSimParams {
     v("obstacle_range", obstacle_range, "m", "obstacle hits beyond this are free rays (= mapper max_range)",
       params::positive());
     v("drain_s", drain_s, "s", "sim time the clock runs on after the flight", params::range(0, 60));
+    v("vio_output", vio_output, "", "nav_msgs: ~/vio/odometry; px4: PX4's VehicleOdometry + VehicleStatus per drone",
+      params::one_of({"nav_msgs", "px4"}));
   }
 };
 
