@@ -6,16 +6,15 @@
 //   @component world_sim
 //   out: /clock                       rosgraph_msgs/Clock             [clock]   after every step
 //   out: /drone_<i>/vio/odometry      nav_msgs/Odometry               [sensor]  every VIO tick (vio.rate_hz)
-//   out: /sim/ground_truth            swarmsight_msgs/DroneState      [state]   TRUE poses, frame "world",
-//   ground_truth_rate_hz out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric
-//   detections, one per observer per frame out: /drone_<i>/planned_path      nav_msgs/Path                   [sensor]
-//   active mode, VIO frame, path_rate_hz out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]
-//   active mode, geometric, VIO frame, obstacle_rate_hz in:  /drone_<i>/odometry          nav_msgs/Odometry [sensor]
-//   corrected; what the controller flies on in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command]
-//   active mode: yaw set-point / back to heading in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask
-//   [command] counted (tasks sent) in:  /swarm/task_status           swarmsight_msgs/TaskStatus      [event]   counted
-//   (accepted, rejected, done, aborted) in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]
-//   drift_estimator's updates_applied, yaw_planner's timeouts
+//   out: /sim/ground_truth            swarmsight_msgs/DroneState      [state]   TRUE poses, frame "world", ground_truth_rate_hz
+//   out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric detections, one per observer per frame
+//   out: /drone_<i>/planned_path      nav_msgs/Path                   [sensor]  active mode, VIO frame, path_rate_hz
+//   out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]  active mode, geometric, VIO frame, obstacle_rate_hz
+//   in:  /drone_<i>/odometry          nav_msgs/Odometry               [sensor]  corrected; what the controller flies on
+//   in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command] active mode: yaw set-point / back to heading
+//   in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask [command] counted (tasks sent)
+//   in:  /swarm/task_status           swarmsight_msgs/TaskStatus      [event]   counted (accepted, rejected, done, aborted)
+//   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
 // With vio_output: px4 the simulator is a PX4 per drone instead (UXRCE_DDS_NS =

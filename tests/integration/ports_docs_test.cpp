@@ -46,9 +46,9 @@ std::string read_file(const fs::path& p) {
 /// The @component blocks of every *_component.cpp under components/ and bridge/.
 PortsByComponent blocks_in_sources() {
   PortsByComponent out;
-  const std::regex head(R"re(^//\s+@component\s+([a-z_]+))re");
+  const std::regex head(R"re(^//\s+@component\s+([a-z_0-9]+))re");
   const std::regex port(R"re(^//\s+(in|out):\s+([~/][^\s]*)\s+([a-z_0-9]+/[A-Za-z0-9]+)\s+\[([a-z_]+)\])re");
-  const std::regex shared(R"re(^//\s+(shares|uses):\s+"?([a-z_.]+)"?\s+([A-Za-z_:]+))re");
+  const std::regex shared(R"re(^//\s+(shares|uses):\s+"?([a-z_0-9.]+)"?\s+([A-Za-z_0-9:]+))re");
   for (const char* root : {"components", "bridge"}) {
     for (const auto& e : fs::recursive_directory_iterator(fs::path(testing::source_dir()) / root)) {
       const std::string name = e.path().filename().string();
@@ -77,7 +77,7 @@ PortsByComponent blocks_in_sources() {
 /// `--list-ports` text lines: "<name> <-|->|=>|<= topic type [preset]".
 PortsByComponent parse_listing(const std::string& text) {
   PortsByComponent out;
-  const std::regex line_re(R"re(^([a-z_]+) (<-|->|=>|<=) ([^\s]+) ([^\s]+) \[([a-z_]+)\]$)re");
+  const std::regex line_re(R"re(^([a-z_0-9]+) (<-|->|=>|<=) ([^\s]+) ([^\s]+) \[([a-z_]+)\]$)re");
   std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
