@@ -38,7 +38,10 @@ TEST(Px4Launch, ShortLine4FliesThroughPx4BridgeWithTheSameModeOrdering) {
   EXPECT_TRUE(r["failures"].empty()) << r["failures"].dump();
   const double vio = r["modes"]["vio"]["rpe_paper_final"], passive = r["modes"]["passive"]["rpe_paper_final"],
                active = r["modes"]["active"]["rpe_paper_final"];
-  EXPECT_GE(vio, passive - 1e-9) << log;
+  // Passive without a detection equals vio, up to PX4's float32 positions: the
+  // corrected odometry the simulator flies on is the VIO rounded to float
+  // (an ulp is 7.6e-6 m between 64 and 128 m; measured 5.7e-6 m on seed 1).
+  EXPECT_GE(vio, passive - 2e-5) << log;
   EXPECT_GT(passive, active) << log;
   EXPECT_GT(r["modes"]["active"]["detections_used"].get<int>(), 0);
   EXPECT_GT(r["modes"]["active"]["tasks"]["completed"].get<int>(), 0);
