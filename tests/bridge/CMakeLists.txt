@@ -8,8 +8,8 @@ swarmsight_add_gtest(NAME bridge_dds_test
   LIBS swarmsight_test_support
   LABELS integration
   TIMEOUT 60)
-# drone_real.yaml loads every on-drone component.
+# drone_real.yaml and drone_px4.yaml load every on-drone component.
 add_dependencies(bridge_dds_test swarmsight swarmsight_component_state_publisher swarmsight_component_swarm_monitor
   swarmsight_component_localization_corrector swarmsight_component_leader_election
   swarmsight_component_drone_detector swarmsight_component_local_mapper swarmsight_component_drift_estimator
-  swarmsight_component_yaw_planner swarmsight_component_observation_executor)
+  swarmsight_component_yaw_planner swarmsight_component_observation_executor swarmsight_component_px4_bridge)

@@ -98,5 +98,33 @@ TEST_F(RemapDds, RealDroneContainerLoadsWithTheStacksTopicNames) {
   EXPECT_EQ(log.find("<- /drone_2/vio/odometry"), std::string::npos) << log;
 }
 
+// The PX4 drone's container (issue 20): px4_bridge between PX4's topics and the
+// components' ~/vio/odometry and ~/yaw_command; the user's planner remapped.
+TEST_F(RemapDds, Px4DroneContainerWiresPx4BridgeBetweenPx4AndTheComponents) {
+  const size_t idx =
+      group_.spawn("drone_2",
+                   {swarmsight_binary(), "container", "--drone-id", "2", "--config",
+                    source_dir() + "/config/containers/drone_px4.yaml", "--list-ports", "--duration", "1"},
+                   {}, dir_ + "/drone_2.log");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        group_.poll();
+        return !group_.children()[idx].running;
+      },
+      std::chrono::seconds(20)));
+  const std::string log = log_of(2);
+  EXPECT_EQ(group_.children()[idx].exit_code, 0) << log;
+  EXPECT_NE(log.find("running 9 component(s)"), std::string::npos) << log;
+  for (const char* port : {"px4_bridge <- /fmu/out/vehicle_odometry px4_msgs/msg/VehicleOdometry [sensor]",
+                           "px4_bridge <- /fmu/out/vehicle_status_v1 px4_msgs/msg/VehicleStatus [sensor]",
+                           "px4_bridge <- /drone_2/planner/trajectory_setpoint px4_msgs/msg/TrajectorySetpoint [sensor]",
+                           "px4_bridge -> /fmu/in/trajectory_setpoint px4_msgs/msg/TrajectorySetpoint [sensor]",
+                           "px4_bridge -> /drone_2/vio/odometry nav_msgs/msg/Odometry [sensor]",
+                           "px4_bridge <- /drone_2/yaw_command swarmsight_msgs/msg/YawCommand [command]",
+                           "state_publisher <- /drone_2/vio/odometry nav_msgs/msg/Odometry [sensor]",
+                           "observation_executor -> /drone_2/yaw_command swarmsight_msgs/msg/YawCommand"})
+    EXPECT_NE(log.find(port), std::string::npos) << port << "\n" << log;
+}
+
 }  // namespace
 }  // namespace swarmsight::testing
