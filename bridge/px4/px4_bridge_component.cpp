@@ -112,6 +112,7 @@ class Px4Bridge : public Component {
 
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
     return {{"odometry_received", odometry_received_},
+            {"setpoints_received", user_received_},
             {"setpoints_forwarded", forwarded_},
             {"setpoints_merged", merged_},
             {"vio_resets", vio_resets_},
@@ -206,6 +207,7 @@ class Px4Bridge : public Component {
   }
 
   void on_user_setpoint(const px4_msgs::msg::TrajectorySetpoint& m) {
+    ++user_received_;  // = forwarded + refused (not_offboard, stale_setpoint)
     std::optional<double> stamp;
     if (m.timestamp() != 0 && clock_map_.valid()) stamp = clock_map_.to_ours(m.timestamp());
     send(gate_->on_user_setpoint(from_msg(m), stamp, now()));
@@ -245,7 +247,8 @@ class Px4Bridge : public Component {
   double last_t_ = 0.0;
   std::uint8_t last_reset_counter_ = 0;
   std::uint32_t reset_count_ = 0;
-  uint64_t odometry_received_ = 0, forwarded_ = 0, merged_ = 0, vio_resets_ = 0, default_variance_used_ = 0;
+  uint64_t odometry_received_ = 0, user_received_ = 0, forwarded_ = 0, merged_ = 0, vio_resets_ = 0,
+           default_variance_used_ = 0;
   std::atomic<bool> offboard_{false};
 };
 

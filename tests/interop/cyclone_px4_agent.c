@@ -77,6 +77,10 @@ int main(int argc, char** argv) {
   fflush(stdout);
 
   const double t0 = wall_now();
+  /* PX4 time 50 s + s is sample k's, published at wall t0 + s (or a little later):
+   * our clock minus PX4's is t0 - 50 s plus the delay. */
+  printf("t0=%.6f\n", t0);
+  fflush(stdout);
   long k = 0;
   double next_status = 0.0;
   int offboard = 0;

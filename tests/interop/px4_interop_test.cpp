@@ -102,9 +102,12 @@ components:
   sp.yawspeed(NAN);
   const double yaw_W = 2.5;
   int tick = 0;
+  uint64_t sent = 0;
   ASSERT_TRUE(wait_until(
       [&] {
+        if (ended(agent)) return true;
         user.publish(sp);
+        ++sent;
         if (tick++ % 12 == 0) {
           swarmsight_msgs::msg::YawCommand c;
           const double now_s =
@@ -117,10 +120,11 @@ components:
           yaw.publish(c);
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the planner's 50 Hz pace
-        return ended(agent);
+        return false;
       },
       std::chrono::seconds(30)));
   const std::string log = read_file(dir_ + "/agent.log");
+  ASSERT_EQ(group_.children()[agent].term_signal, 0) << log;
   ASSERT_EQ(group_.children()[agent].exit_code, 0) << log;
 
   // Nothing while PX4 was not in offboard; set-points once it was.
@@ -129,25 +133,35 @@ components:
   const auto sps = parse_setpoints(log);
   ASSERT_GT(sps.size(), 100u) << log;
   const double yaw_N = wrap_angle(kPi / 2 - yaw_W);  // −0.9292 rad
+  size_t reached = sps.size();
   for (size_t i = 0; i < sps.size(); ++i) {
     const auto& s = sps[i];
     // The user's position, untouched.
     EXPECT_EQ(s.x, 1.5);
     EXPECT_EQ(s.y, -2.25);
     EXPECT_EQ(s.z, -3.0);
-    // ω bounds the yaw's change (PX4's own rate limit may be higher).
-    if (i > 0) EXPECT_LE(std::abs(angle_diff(s.yaw, sps[i - 1].yaw)), 1.0 * (s.t - sps[i - 1].t) + 0.06) << i;
+    if (reached == sps.size() && std::abs(s.yaw - yaw_N) < 1e-6) reached = i;
   }
-  // The yaw reached the commanded one, in NED, within float precision.
+  // The yaw reached the commanded one, in NED, within float precision...
   EXPECT_NEAR(sps.back().yaw, yaw_N, 1e-6) << log;
   EXPECT_EQ(sps.back().yawspeed, 0.0);
+  // ...no faster than ω = 1 rad/s allows (the per-step bound is setpoint_gate_test's;
+  // here the peer's receive times carry the transport's jitter, which can only
+  // shorten the measured turn by the first set-point's extra delay: 0.1 s allowed).
+  ASSERT_LT(reached, sps.size()) << log;
+  const double turn = std::abs(angle_diff(yaw_N, sps.front().yaw));
+  EXPECT_GT(turn, 0.3) << "the test needs a turn to time";
+  EXPECT_GE(sps[reached].t - sps.front().t, turn / 1.0 - 0.1) << log;
 
   // The corrected odometry (no drift yet: d̂ = 0) lies on the trajectory in ENU:
   // sample k at s = k/64 has p_W = (1.5 sin s, k/256, 1 + s/10), yaw π/2 − ψ_N(s).
   const auto odo = corrected.samples();
   ASSERT_GT(odo.size(), 100u) << log_of(1);
   double worst = 0.0, worst_yaw = 0.0;
-  double offset_min = 1e300, offset_max = -1e300;
+  double offset_min = 1e300, offset_max = -1e300, offset_last = 1e300;
+  const auto t0_at = log.find("t0=");
+  ASSERT_NE(t0_at, std::string::npos) << log;
+  const double true_offset = std::stod(log.substr(t0_at + 3)) - 50.0;  // our clock − PX4's, without delay
   for (const auto& o : odo) {
     const auto& p = o.pose().pose().position();
     const double k = std::round(p.y() * 256.0);
@@ -163,19 +177,37 @@ components:
     const double offset = runtime::from_msg_time(o.header().stamp()) - (50.0 + s);
     offset_min = std::min(offset_min, offset);
     offset_max = std::max(offset_max, offset);
+    // The clock map's window (10 s) outlasts the run: its minimum delay only
+    // falls, so the offset it applies never grows.
+    EXPECT_LE(offset, offset_last + 1e-6);
+    offset_last = offset;
   }
   EXPECT_LT(worst, 1e-6);
   EXPECT_LT(worst_yaw, 1e-6);
-  EXPECT_LT(offset_max - offset_min, 0.01) << "the clock map moved by more than the smallest delay";
+  // The map is the true offset plus the smallest delay seen (never less: a
+  // sample cannot arrive before it was sent).
+  EXPECT_GE(offset_last - true_offset, 0.0);
+  EXPECT_LT(offset_last - true_offset, 0.05);
   std::printf(
       "px4 interop: %zu odometry, max position error %.2e m, yaw %.2e rad; %zu set-points, last yaw %.7f "
-      "(expected %.7f); clock offset spread %.2f ms\n",
-      odo.size(), worst, worst_yaw, sps.size(), sps.back().yaw, yaw_N, 1e3 * (offset_max - offset_min));
+      "(expected %.7f); clock map: final %.2f ms above the true offset, spread %.2f ms over the run\n",
+      odo.size(), worst, worst_yaw, sps.size(), sps.back().yaw, yaw_N, 1e3 * (offset_last - true_offset),
+      1e3 * (offset_max - offset_min));
 
-  // Each refusal before offboard was counted on /swarm/status.
-  ASSERT_TRUE(status.wait_for([&](const auto& v) { return status_counter(v, "px4_bridge", "drop.not_offboard") > 50; },
-                              std::chrono::seconds(5)))
-      << describe_status(status.samples(), "px4_bridge");
+  // Every user set-point the bridge received was forwarded or refused with a
+  // reason on /swarm/status (here: not_offboard in the first 3 s).
+  auto counter = [&](const char* name) { return status_counter(status.samples(), "px4_bridge", name); };
+  ASSERT_TRUE(status.wait_for(
+      [&](const auto& v) {
+        const int64_t received = status_counter(v, "px4_bridge", "setpoints_received");
+        return received * 10 >= static_cast<int64_t>(sent) * 9 &&
+               received == status_counter(v, "px4_bridge", "setpoints_forwarded") +
+                               status_counter(v, "px4_bridge", "drop.not_offboard");
+      },
+      std::chrono::seconds(5)))
+      << "sent " << sent << ": " << describe_status(status.samples(), "px4_bridge");
+  EXPECT_GT(counter("drop.not_offboard"), 10);
+  EXPECT_EQ(counter("drop.stale_setpoint"), -1);  // never refused as stale: the reason never came up
   EXPECT_GT(status_counter(status.samples(), "px4_bridge", "setpoints_merged"), 100);
 
   // PX4's reset_counter went 0 -> 1 at s = 6 s (no jump): counted once, and every

@@ -30,6 +30,7 @@ geometry_msgs/Vector3 velocity
 float64 yaw
 float64 flight_yaw
 bool can_lead
+uint32 vio_reset_count
 `;
 
 async function main() {
