@@ -17,12 +17,6 @@
 //   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
-// With vio_output: px4 the simulator is a PX4 per drone instead (UXRCE_DDS_NS =
-// drone_<i>): /drone_<i>/vio/odometry is replaced by /drone_<i>/fmu/out/vehicle_odometry
-// (px4_msgs/VehicleOdometry, NED/FRD, [sensor], every VIO tick) and
-// /drone_<i>/fmu/out/vehicle_status_v1 (px4_msgs/VehicleStatus, offboard, [sensor],
-// 5 Hz); px4_bridge in each drone container turns it back into ~/vio/odometry.
-//
 // How it flies, the pre-flight and the start gate, and what the report holds:
 // docs/simulation.md, "The world_sim component". The parts are pure and
 // tested on their own: the gate (sim/start_gate.hpp), the task ledger
@@ -45,6 +39,13 @@
 #include "swarmsight/sim/task_ledger.hpp"
 #include "swarmsight/sim/world_msgs.hpp"
 #include "swarmsight/sim/world_sim_params.hpp"
+
+// With vio_output: px4 the simulator is a PX4 per drone instead (UXRCE_DDS_NS =
+// drone_<i>): /drone_<i>/vio/odometry is replaced by /drone_<i>/fmu/out/vehicle_odometry
+// (px4_msgs/VehicleOdometry, NED/FRD, [sensor], every VIO tick) and
+// /drone_<i>/fmu/out/vehicle_status_v1 (px4_msgs/VehicleStatus, offboard, [sensor],
+// 5 Hz); px4_bridge in each drone container turns it back into ~/vio/odometry.
+// (docs/simulation.md, "--vio px4").
 
 namespace swarmsight::components {
 

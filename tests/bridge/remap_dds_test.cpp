@@ -115,14 +115,15 @@ TEST_F(RemapDds, Px4DroneContainerWiresPx4BridgeBetweenPx4AndTheComponents) {
   const std::string log = log_of(2);
   EXPECT_EQ(group_.children()[idx].exit_code, 0) << log;
   EXPECT_NE(log.find("running 9 component(s)"), std::string::npos) << log;
-  for (const char* port : {"px4_bridge <- /fmu/out/vehicle_odometry px4_msgs/msg/VehicleOdometry [sensor]",
-                           "px4_bridge <- /fmu/out/vehicle_status_v1 px4_msgs/msg/VehicleStatus [sensor]",
-                           "px4_bridge <- /drone_2/planner/trajectory_setpoint px4_msgs/msg/TrajectorySetpoint [sensor]",
-                           "px4_bridge -> /fmu/in/trajectory_setpoint px4_msgs/msg/TrajectorySetpoint [sensor]",
-                           "px4_bridge -> /drone_2/vio/odometry nav_msgs/msg/Odometry [sensor]",
-                           "px4_bridge <- /drone_2/yaw_command swarmsight_msgs/msg/YawCommand [command]",
-                           "state_publisher <- /drone_2/vio/odometry nav_msgs/msg/Odometry [sensor]",
-                           "observation_executor -> /drone_2/yaw_command swarmsight_msgs/msg/YawCommand"})
+  for (const char* port :
+       {"px4_bridge <- /fmu/out/vehicle_odometry px4_msgs/msg/VehicleOdometry [sensor]",
+        "px4_bridge <- /fmu/out/vehicle_status_v1 px4_msgs/msg/VehicleStatus [sensor]",
+        "px4_bridge <- /drone_2/planner/trajectory_setpoint px4_msgs/msg/TrajectorySetpoint [sensor]",
+        "px4_bridge -> /fmu/in/trajectory_setpoint px4_msgs/msg/TrajectorySetpoint [sensor]",
+        "px4_bridge -> /drone_2/vio/odometry nav_msgs/msg/Odometry [sensor]",
+        "px4_bridge <- /drone_2/yaw_command swarmsight_msgs/msg/YawCommand [command]",
+        "state_publisher <- /drone_2/vio/odometry nav_msgs/msg/Odometry [sensor]",
+        "observation_executor -> /drone_2/yaw_command swarmsight_msgs/msg/YawCommand"})
     EXPECT_NE(log.find(port), std::string::npos) << port << "\n" << log;
 }
 
