@@ -17,6 +17,7 @@
 //   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
 //   @endcomponent
 //
+//
 // How it flies, the pre-flight and the start gate, and what the report holds:
 // docs/simulation.md, "The world_sim component". The parts are pure and
 // tested on their own: the gate (sim/start_gate.hpp), the task ledger
