@@ -7,13 +7,13 @@
 namespace swarmsight::px4 {
 
 namespace {
-// q_WN: 180° about (1, 1, 0)/√2; q_FB: 180° about x. Both are their own inverse
-// as rotations (q and −q), so conjugates are not needed on the other side.
-const Eigen::Quaterniond& q_WN() {
+// q_WN = ned_to_enu_rotation(): 180° about (1, 1, 0)/√2; q_FB = frd_to_flu_rotation():
+// 180° about x. As rotations each is its own inverse (its conjugate is −q, the same rotation).
+const Eigen::Quaterniond& ned_to_enu_rotation() {
   static const Eigen::Quaterniond q(0.0, std::sqrt(0.5), std::sqrt(0.5), 0.0);
   return q;
 }
-const Eigen::Quaterniond& q_FB() {
+const Eigen::Quaterniond& frd_to_flu_rotation() {
   static const Eigen::Quaterniond q(0.0, 1.0, 0.0, 0.0);
   return q;
 }
@@ -29,12 +29,12 @@ Eigen::Vector3d ned_to_enu(const Eigen::Vector3d& v) { return {v.y(), v.x(), -v.
 Eigen::Vector3d frd_to_flu(const Eigen::Vector3d& v) { return {v.x(), -v.y(), -v.z()}; }
 
 Eigen::Quaterniond q_ned_frd_to_enu_flu(const Eigen::Quaterniond& q_NF) {
-  Eigen::Quaterniond q = q_WN() * q_NF * q_FB();
+  Eigen::Quaterniond q = ned_to_enu_rotation() * q_NF * frd_to_flu_rotation();
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // one sign for one rotation
   return q;
 }
 Eigen::Quaterniond q_enu_flu_to_ned_frd(const Eigen::Quaterniond& q_WB) {
-  Eigen::Quaterniond q = q_WN().conjugate() * q_WB * q_FB().conjugate();
+  Eigen::Quaterniond q = ned_to_enu_rotation().conjugate() * q_WB * frd_to_flu_rotation().conjugate();
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   return q;
 }

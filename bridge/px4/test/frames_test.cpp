@@ -11,12 +11,12 @@ namespace swarmsight::px4 {
 namespace {
 
 // R_WN and R_FB as matrices, written independently of frames.cpp's quaternions.
-Eigen::Matrix3d R_WN() {
-  Eigen::Matrix3d R;
-  R << 0, 1, 0, 1, 0, 0, 0, 0, -1;
-  return R;
+Eigen::Matrix3d ned_to_enu_matrix() {
+  Eigen::Matrix3d rot;
+  rot << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  return rot;
 }
-Eigen::Matrix3d R_FB() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
+Eigen::Matrix3d frd_to_flu_matrix() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
 
 TEST(Px4Frames, NedAxesMapToEnuAxes) {
   EXPECT_EQ(ned_to_enu({1, 0, 0}), Eigen::Vector3d(0, 1, 0));   // north = ENU y
@@ -63,7 +63,7 @@ TEST(Px4Frames, RandomRotationsMatchTheMatrixFormAndRoundTripTo1e12) {
   for (int k = 0; k < 1000; ++k) {
     const Eigen::Quaterniond q_NF = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized();
     const Eigen::Quaterniond q_WB = q_ned_frd_to_enu_flu(q_NF);
-    const Eigen::Matrix3d expect = R_WN() * q_NF.toRotationMatrix() * R_FB();
+    const Eigen::Matrix3d expect = ned_to_enu_matrix() * q_NF.toRotationMatrix() * frd_to_flu_matrix();
     EXPECT_LT((q_WB.toRotationMatrix() - expect).norm(), 1e-12);
     const Eigen::Quaterniond back = q_enu_flu_to_ned_frd(q_WB);
     EXPECT_LT(back.angularDistance(q_NF), 1e-12);
