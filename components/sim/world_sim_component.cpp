@@ -33,6 +33,13 @@
 #include "swarmsight/sim/world_sim_params.hpp"
 #include "swarmsight/sim/world_sim_run.hpp"
 
+// With vio_output: px4 the simulator is a PX4 per drone instead (UXRCE_DDS_NS =
+// drone_<i>): /drone_<i>/vio/odometry is replaced by /drone_<i>/fmu/out/vehicle_odometry
+// (px4_msgs/VehicleOdometry, NED/FRD, [sensor], every VIO tick) and
+// /drone_<i>/fmu/out/vehicle_status_v1 (px4_msgs/VehicleStatus, offboard, [sensor],
+// 5 Hz); px4_bridge in each drone container turns it back into ~/vio/odometry.
+// (docs/simulation.md, "--vio px4").
+
 namespace swarmsight::components {
 
 using namespace swarmsight::runtime;
@@ -63,7 +70,15 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
       Drone& d = drones_[static_cast<std::size_t>(i)];
       const auto id = static_cast<uint32_t>(i);
       d.frame = drone_ns(id) + "/odom";
-      d.vio_out = create_publisher<nav_msgs::msg::Odometry>(expand_topic(topics::kVioOdometry, id), QosPreset::kSensor);
+      if (params_.vio_output == "px4") {
+        d.px4_out = create_publisher<px4_msgs::msg::VehicleOdometry>(expand_topic("~/fmu/out/vehicle_odometry", id),
+                                                                     QosPreset::kSensor);
+        d.px4_status_out = create_publisher<px4_msgs::msg::VehicleStatus>(
+            expand_topic("~/fmu/out/vehicle_status_v1", id), QosPreset::kSensor);
+      } else {
+        d.vio_out =
+            create_publisher<nav_msgs::msg::Odometry>(expand_topic(topics::kVioOdometry, id), QosPreset::kSensor);
+      }
       if (mode == "active") {
         d.path_out = create_publisher<nav_msgs::msg::Path>(expand_topic(topics::kPlannedPath, id), QosPreset::kSensor);
         // Rendered perception: local_mapper maps from camera_sim's depth images instead.
@@ -128,6 +143,9 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
     std::shared_ptr<Publisher<sensor_msgs::msg::PointCloud2>> cloud_out;
     std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_in;
     std::shared_ptr<Subscription<swarmsight_msgs::msg::YawCommand>> yaw_in;
+    std::shared_ptr<Publisher<px4_msgs::msg::VehicleOdometry>> px4_out;  ///< vio_output: px4
+    std::shared_ptr<Publisher<px4_msgs::msg::VehicleStatus>> px4_status_out;
+    double px4_status_t = -1e300;
   };
 
   /// Counts an input the run refused (reason "" = taken).
@@ -150,8 +168,21 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
     clock_out_->publish(c);
   }
   void vio(const sim::VioSample& v, double stamp) override {
-    drones_[static_cast<std::size_t>(v.drone)].vio_out->publish(
-        sim::vio_odometry(v, stamp, run_.scenario().vio.position_noise));
+    Drone& d = drones_[static_cast<std::size_t>(v.drone)];
+    const auto& noise = run_.scenario().vio.position_noise;
+    if (!d.px4_out) return static_cast<void>(d.vio_out->publish(sim::vio_odometry(v, stamp, noise)));
+    // A simulated PX4: µs stamps on the sim clock (they come back through
+    // px4_bridge within the run's 1 µs match), offboard from the start
+    // (px4_bridge forwards nothing here: no user set-points in a launch).
+    d.px4_out->publish(sim::px4_odometry(v, stamp, noise));
+    if (stamp - d.px4_status_t < 0.2) return;
+    px4_msgs::msg::VehicleStatus st;
+    st.timestamp(sim::px4_stamp_us(stamp));
+    st.arming_state(2);
+    st.nav_state(14);
+    st.nav_state_user_intention(14);
+    d.px4_status_out->publish(st);
+    d.px4_status_t = stamp;
   }
   void truth(uint32_t drone, const sim::DroneTruth& tr, double stamp, uint64_t seq, double flight_yaw) override {
     truth_out_->publish(sim::truth_state(drone, tr, stamp, seq, flight_yaw));
@@ -176,7 +207,8 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
     std::string missing;
     for (std::size_t i = 0; i < n; ++i) {
       const Drone& d = drones_[i];
-      if (d.vio_out->matched() < 1) missing += "no VIO reader of drone " + std::to_string(i) + "; ";
+      const std::size_t vio_readers = d.px4_out ? d.px4_out->matched() : d.vio_out->matched();
+      if (vio_readers < 1) missing += "no VIO reader of drone " + std::to_string(i) + "; ";
       if (d.path_out && d.path_out->matched() < 1) missing += "no path reader of drone " + std::to_string(i) + "; ";
       if (d.cloud_out && d.cloud_out->matched() < 1)
         missing += "no obstacle reader of drone " + std::to_string(i) + "; ";
