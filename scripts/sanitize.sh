@@ -50,7 +50,7 @@ run_asan_pure() {
 run_asan() {
   configure build-asan-dds ON address,undefined
   timed "asan build" cmake --build build-asan-dds -j "$jobs"
-  timed "asan tests" ctest --test-dir build-asan-dds --output-on-failure -j "$jobs" -LE stress --timeout 1200 "$@" || status=1
+  timed "asan tests" ctest --test-dir build-asan-dds --output-on-failure -j "$jobs" -LE "stress|soak" --timeout 1200 "$@" || status=1
   clean_shm build-asan-dds
 }
 tsan_targets=(runtime_test container_load_test multi_process_test election_test leader_election_component_test

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the whole default test suite
-# (ctest; the long `stress` label is excluded: run it with
-#   ctest --test-dir build -L stress
+# (ctest; the long `stress` and `soak` labels are excluded: run them with
+#   ctest --test-dir build -L stress   (or -L soak, 30 minutes)
 # ). SWARMSIGHT_SANITIZE_CI=1 adds the sanitizer subset meant for CI
 # (docs/reliability.md, "Fuzzing and sanitizers"): ASan + UBSan of the pure
 # libraries, their unit tests and the fuzz corpus replays, in build-asan/
@@ -17,7 +17,7 @@ status=0
 # Format and naming of what the last commit changed (scripts/lint.sh BASE for more).
 bash scripts/lint.sh || status=$?
 jobs="${SWARMSIGHT_JOBS:-$(nproc)}"
-ctest --test-dir build --output-on-failure -j "${jobs}" -LE stress --timeout 600 "$@" || status=$?
+ctest --test-dir build --output-on-failure -j "${jobs}" -LE "stress|soak" --timeout 600 "$@" || status=$?
 # Tests clean up after themselves; remove anything a crashed test left behind.
 ./build/bin/swarmsight clean-shm >/dev/null 2>&1 || true
 if [[ "${SWARMSIGHT_SANITIZE_CI:-0}" != 0 ]]; then

@@ -76,7 +76,12 @@ class LocalizationCorrector : public Component {
         [this](const nav_msgs::msg::Odometry& m, const MessageInfo&) { on_vio(m); });
     drift_ = create_subscription<swarmsight_msgs::msg::DriftEstimate>(
         topics::kDrift, QosPreset::kReliableState,
-        [this](const swarmsight_msgs::msg::DriftEstimate& m, const MessageInfo&) { on_drift(m); });
+        [this](const swarmsight_msgs::msg::DriftEstimate& m, const MessageInfo& info) {
+          if (!sent_by_drone(info, m.leader_id()))
+            return drop("drift_sender_mismatch", "drift estimate of leader " + std::to_string(m.leader_id()) +
+                                                     " from participant " + info.sender_text());
+          on_drift(m);
+        });
   }
 
   std::string summary() const override {
@@ -100,7 +105,7 @@ class LocalizationCorrector : public Component {
       s.stamp = from_msg_time(m.header().stamp());
       s.drift = {d.drift().x(), d.drift().y(), d.drift().z()};
       for (int i = 0; i < 9; ++i) s.covariance(i / 3, i % 3) = d.covariance()[i];
-      const auto v = corrector_.offer(s);
+      const auto v = corrector_.offer(s, now());
       if (v == correction::DriftVerdict::kAccepted)
         ++drifts_accepted_;
       else

@@ -24,14 +24,22 @@ using election::LeaderElectionParams;  // include/swarmsight/election/leader_ele
 class LeaderElection : public Component {
  public:
   explicit LeaderElection(ComponentContext ctx)
-      : Component(std::move(ctx)), params_(load_params<LeaderElectionParams>()),
-        election_(drone_id(), context().can_lead, now(), params_.startup_grace_s) {
+      : Component(std::move(ctx)),
+        params_(load_params<LeaderElectionParams>()),
+        election_(drone_id(), context().can_lead, now(), params_.startup_grace_s,
+                  swarmsight::TermBoundParams{params_.term_slack, params_.min_election_interval_s}) {
     out_ = create_publisher<swarmsight_msgs::msg::LeaderState>(topics::kLeader, QosPreset::kReliableState);
     in_ = create_subscription<swarmsight_msgs::msg::LeaderState>(
         topics::kLeader, QosPreset::kReliableState,
         [this](const swarmsight_msgs::msg::LeaderState& m, const MessageInfo& info) {
           if (info.from_self) return;
-          election_.on_announcement(m.leader_id(), m.term());
+          if (!sent_by_drone(info, m.leader_id()))
+            return drop("leader_sender_mismatch", "LeaderState of drone_" + std::to_string(m.leader_id()) +
+                                                      " from participant " + info.sender_text());
+          if (!election_.on_announcement(m.leader_id(), m.term(), now()))
+            return drop("term_jump", "LeaderState of drone_" + std::to_string(m.leader_id()) + " with term " +
+                                         std::to_string(m.term()) + " beyond the bound " +
+                                         std::to_string(election_.term_limit(now())));
           evaluate();
         });
     // Discovery events arrive on a Fast DDS thread: hand them to our executor.

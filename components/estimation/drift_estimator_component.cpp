@@ -39,15 +39,19 @@
 // logged and the drift published after the lock is released. The pose history
 // and the pending frames (inside LeaderFusion) are this component's alone (its
 // callbacks run one at a time).
+#include <cmath>
+#include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <utility>
 
+#include "swarmsight/common/term_bound.hpp"
 #include "swarmsight/estimation/drift_estimator_params.hpp"
 #include "swarmsight/estimation/fusion_msg.hpp"
-#include "swarmsight/estimation/snapshot_msg.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/shared_filter.hpp"
+#include "swarmsight/estimation/snapshot_msg.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -77,8 +81,13 @@ class DriftEstimator : public Component {
 
     drift_out_ = create_publisher<DriftEstimate>(topics::kDrift, QosPreset::kReliableState);
     snapshot_out_ = create_publisher<FilterSnapshot>(topics::kFilterSnapshot, QosPreset::kSnapshot);
-    states_ = create_subscription<DroneState>(topics::kStates, QosPreset::kState,
-                                              [this](const DroneState& m, const MessageInfo&) { on_state(m); });
+    states_ = create_subscription<DroneState>(
+        topics::kStates, QosPreset::kState, [this](const DroneState& m, const MessageInfo& info) {
+          if (!sent_by_drone(info, m.drone_id()))
+            return drop("state_sender_mismatch",
+                        "state of drone " + std::to_string(m.drone_id()) + " from participant " + info.sender_text());
+          on_state(m);
+        });
     detections_ = create_subscription<DetectionArray>(
         topics::kDetections, QosPreset::kEvent,
         [this](const DetectionArray& m, const MessageInfo&) { on_detections(m); });
@@ -149,11 +158,19 @@ class DriftEstimator : public Component {
   // ---- states ----------------------------------------------------------
   void on_state(const DroneState& m) {
     const estimation::FusionState s = fusion_state(m);
+    if (s.t > now() + params_.max_state_future_s)
+      return drop("future_state", "state of drone " + std::to_string(s.id) + " stamped " + std::to_string(s.t - now()) +
+                                      " s ahead of this container's clock");
+    // Only states the fusion took in count as known ids (garbage with new ids fills nothing).
+    if (!known_ids_.count(s.id) && known_ids_.size() >= static_cast<size_t>(params_.max_drones))
+      return drop("too_many_drones", "state of a new drone id " + std::to_string(s.id) + ": " +
+                                         std::to_string(known_ids_.size()) + " ids known already");
     estimation::FusionReport r;
     bool in_history = false;
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
       in_history = fusion_.on_state(s, active() ? &shared_->filter : nullptr, r);
+      if (in_history) known_ids_.insert(s.id);
       if (in_history) {
         auto& latest = shared_->latest[s.id];
         if (s.t >= latest.t) latest = {s.t, s.p_WB, s.v_WB, s.yaw, s.flight_yaw};
@@ -168,6 +185,14 @@ class DriftEstimator : public Component {
     if (!active()) return;  // the leader fuses; nothing to keep (detections are not replayed)
     estimation::FusionFrame frame = fusion_frame(m);
     const double t_now = now();
+    // Not queued: a frame that can never become ready would only push honest
+    // frames out of the bounded queue (max_pending_frames) before their states.
+    if (frame.t > t_now + params_.max_state_future_s)
+      return drop("future_detection", "detections of drone " + std::to_string(m.observer_id()) + " stamped " +
+                                          std::to_string(frame.t - t_now) + " s ahead of this container's clock");
+    if (!known_ids_.count(m.observer_id()))
+      return drop("unknown_observer",
+                  "detections of drone " + std::to_string(m.observer_id()) + ", which sent no state");
     estimation::FusionReport r;
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
@@ -205,8 +230,33 @@ class DriftEstimator : public Component {
   // ---- snapshots ---------------------------------------------------------
   void on_snapshot(const FilterSnapshot& m, const MessageInfo& info) {
     if (info.from_self) return;
+    if (!sent_by_drone(info, m.leader_id()))
+      return drop("snapshot_sender_mismatch",
+                  "snapshot of leader " + std::to_string(m.leader_id()) + " from participant " + info.sender_text());
     const SnapshotKey key{m.leader_term(), m.seq()};
     if (best_snapshot_ && key <= best_key()) return;  // an older leader's, or a repeat
+    // Checked on arrival, not only at import: a snapshot that cannot be
+    // imported (wrong dimension, NaN) or whose term elections cannot have
+    // reached (forged, docs/security.md) must not displace the honest one
+    // this drone would import at failover.
+    {
+      std::string error;
+      const auto s = from_msg(m, error);
+      estimation::Status st;
+      if (s) {
+        estimation::DriftFilter trial(params_.filter);
+        st = trial.import_snapshot(*s);
+      } else {
+        st.error = error;
+      }
+      if (!st.ok())
+        return drop("invalid_snapshot", "leader " + std::to_string(m.leader_id()) + " term " +
+                                            std::to_string(m.leader_term()) + ": " + st.error);
+    }
+    if (!snapshot_terms_.admit(m.leader_term(), now()))
+      return drop("snapshot_term_jump", "snapshot of leader " + std::to_string(m.leader_id()) + " with term " +
+                                            std::to_string(m.leader_term()) + " beyond the bound " +
+                                            std::to_string(snapshot_terms_.limit(now())));
     best_snapshot_ = m;
     if (!active()) return;
     // Active already: take it only if nothing of ours would be lost (no update
@@ -299,6 +349,8 @@ class DriftEstimator : public Component {
   std::optional<FilterSnapshot> best_snapshot_;  ///< newest foreign snapshot heard
   std::optional<SnapshotKey> imported_;          ///< the last one imported
   uint64_t own_term_ = 0;                        ///< term under which this filter last ran
+  TermBound snapshot_terms_;                     ///< how far a snapshot's term may be ahead
+  std::set<DroneId> known_ids_;                  ///< ids of states taken in (at most max_drones)
   uint64_t updates_since_activation_ = 0;
   uint64_t snapshots_imported_ = 0;
   uint64_t drift_seq_ = 0;

@@ -59,7 +59,13 @@ class ObservationExecutorComponent : public Component {
     status_out_ = create_publisher<swarmsight_msgs::msg::TaskStatus>(topics::kTaskStatus, QosPreset::kEvent);
     tasks_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(
         topics::kObservationTasks, QosPreset::kCommand,
-        [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo&) { on_task(m); });
+        [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo& info) {
+          if (m.observer_id() != drone_id()) return;  // another drone's task: not an error
+          if (!sent_by_drone(info, m.leader_id()))
+            return drop("task_sender_mismatch",
+                        "task of leader " + std::to_string(m.leader_id()) + " from participant " + info.sender_text());
+          on_task(m);
+        });
     odom_ = create_subscription<nav_msgs::msg::Odometry>(
         topics::kVioOdometry, QosPreset::kSensor,
         [this](const nav_msgs::msg::Odometry& m, const MessageInfo&) { on_odom(m); });

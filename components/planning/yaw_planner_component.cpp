@@ -44,7 +44,12 @@ class YawPlannerComponent : public Component {
                                                                          QosPreset::kCommand);
     status_ = create_subscription<swarmsight_msgs::msg::TaskStatus>(
         topics::kTaskStatus, QosPreset::kEvent,
-        [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo&) { on_status(m); });
+        [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo& info) {
+          if (!sent_by_drone(info, m.observer_id()))
+            return drop("status_sender_mismatch", "task status of drone " + std::to_string(m.observer_id()) +
+                                                      " from participant " + info.sender_text());
+          on_status(m);
+        });
     create_timer(params_.glue.period_s, [this] { cycle(); });
     // `ros2 param set /drone_<id>/yaw_planner threshold 0.5`: validated like the YAML, then
     // applied here between two cycles. Every other field sizes state built at load (grids,

@@ -27,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <map>
 
 #include "swarmsight/runtime/registry.hpp"
 #include "swarmsight/sim/metrics.hpp"
@@ -83,22 +84,30 @@ class WorldSim : public Component {
               create_publisher<sensor_msgs::msg::PointCloud2>(expand_topic(topics::kObstacles, id), QosPreset::kSensor);
         d.yaw_in = create_subscription<swarmsight_msgs::msg::YawCommand>(
             expand_topic(topics::kYawCommand, id), QosPreset::kCommand,
-            [this, i](const swarmsight_msgs::msg::YawCommand& m, const MessageInfo&) { on_yaw(i, m); });
+            [this, i](const swarmsight_msgs::msg::YawCommand& m, const MessageInfo& info) {
+              if (from_drone(info, i, "yaw command")) on_yaw(i, m);
+            });
       }
       if (mode_ != "vio")
         d.odom_in = create_subscription<nav_msgs::msg::Odometry>(
             expand_topic(topics::kOdometry, id), QosPreset::kSensor,
-            [this, i](const nav_msgs::msg::Odometry& m, const MessageInfo&) { on_corrected(i, m); });
+            [this, i](const nav_msgs::msg::Odometry& m, const MessageInfo& info) {
+              if (from_drone(info, i, "corrected odometry")) on_corrected(i, m);
+            });
     }
     if (mode_ == "active") {
       tasks_in_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(
           topics::kObservationTasks, QosPreset::kCommand,
-          [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo&) {
-            if (phase_ != Phase::kWaiting) ledger_.on_task(m.leader_term(), m.task_id());  // pre-flight: not the flight's
+          [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo& info) {
+            if (!from_drone(info, static_cast<int>(m.leader_id()), "task")) return;
+            if (phase_ != Phase::kWaiting)
+              ledger_.on_task(m.leader_term(), m.task_id());  // pre-flight: not the flight's
           });
       status_in_ = create_subscription<swarmsight_msgs::msg::TaskStatus>(
-          topics::kTaskStatus, QosPreset::kEvent, [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo&) {
-            if (phase_ == Phase::kWaiting) return;
+          topics::kTaskStatus, QosPreset::kEvent,
+          [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo& info) {
+            if (phase_ == Phase::kWaiting || !from_drone(info, static_cast<int>(m.observer_id()), "task status"))
+              return;
             if (ledger_.on_status(m.leader_term(), m.task_id(), m.status(), m.reason()) ==
                 sim::TaskLedger::Result::kBadStatus)
               drop("bad_task_status", "task status " + std::to_string(m.status()));
@@ -148,12 +157,22 @@ class WorldSim : public Component {
   }
 
   // ---- inputs -------------------------------------------------------------
+  /// Was `info` written by the participant of drone `id` (the container's bind_senders)?
+  bool from_drone(const MessageInfo& info, int id, const char* what) {
+    if (id >= 0 && sent_by_drone(info, static_cast<uint32_t>(id))) return true;
+    drop("not_from_drone",
+         std::string(what) + " of drone " + std::to_string(id) + " from participant " + info.sender_text());
+    return false;
+  }
+
   void on_corrected(int i, const nav_msgs::msg::Odometry& m) {
     if (phase_ != Phase::kFlying) return;
     const auto& p = m.pose().pose().position();
     const Eigen::Vector3d p_hat(p.x(), p.y(), p.z());
     const double t = from_msg_time(m.header().stamp());
     if (!p_hat.allFinite() || !std::isfinite(t)) return drop("bad_odometry", "corrected odometry with NaN/Inf");
+    // Finite but absurd (1e300 m) would make the RPE inf: no corrector sends it.
+    if (p_hat.cwiseAbs().maxCoeff() > 1e5) return drop("bad_odometry", "corrected odometry beyond 1e5 m");
     const auto& h = drones_[static_cast<std::size_t>(i)].vio_history;
     // The VIO sample the corrector corrected (same stamp, to the nanosecond of the wire format).
     for (auto it = h.rbegin(); it != h.rend(); ++it) {

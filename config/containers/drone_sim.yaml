@@ -9,6 +9,7 @@ container:
   leader: election       # leader_election activates drift_estimator and yaw_planner on one drone
   status_period_s: 1     # sim s; world_sim reads drift_estimator's updates_applied from /swarm/status
   role: drone
+  bind_senders: true     # a drone's swarm outputs count only from its own container (docs/security.md)
 dds:
   domain_id: 0           # the launcher sets SWARMSIGHT_DOMAIN_ID
   transport: udp

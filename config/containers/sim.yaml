@@ -12,6 +12,7 @@ container:
   can_lead: false
   status_period_s: 0    # no ComponentStatus from the simulator
   role: sim             # announced in USER_DATA: leader election ignores this participant
+  bind_senders: true     # only the drone containers' outputs count for the report (docs/reliability.md)
 dds:
   domain_id: 0          # the launcher sets SWARMSIGHT_DOMAIN_ID (one domain per run)
   transport: udp

@@ -31,10 +31,10 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds dea
   return true;
 }
 
-TestParticipant::TestParticipant(const std::string& name, runtime::DdsConfig cfg) {
+TestParticipant::TestParticipant(const std::string& name, runtime::DdsConfig cfg,
+                                 runtime::ParticipantIdentity identity) {
   cfg.domain_id = unique_domain();
-  runtime::ParticipantIdentity id{9999, false, "tool"};
-  participant_ = runtime::create_participant(cfg, name, id);
+  participant_ = runtime::create_participant(cfg, name, identity);
   publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
   topics_ = std::make_unique<runtime::TopicCache>(participant_);

@@ -35,7 +35,8 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds dea
 /// A participant of the test process (loopback, the test's domain).
 class TestParticipant {
  public:
-  explicit TestParticipant(const std::string& name = "test_probe", runtime::DdsConfig cfg = {});
+  explicit TestParticipant(const std::string& name = "test_probe", runtime::DdsConfig cfg = {},
+                           runtime::ParticipantIdentity identity = {9999, false, "tool"});
   ~TestParticipant();
   eprosima::fastdds::dds::DomainParticipant* participant() { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }

@@ -78,6 +78,8 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   check_mode(mode);
   // System clock: the simulator is the clock.
   YAML::Node root = support_container(o, false, "sim", kSimLossSeedOffset, "/sim", "world_container");
+  // Only the drone containers' outputs count for the report (docs/reliability.md, "Hostile peer").
+  root["container"]["bind_senders"] = true;
   YAML::Node p;
   p["scenario"] = o.scenario_path;
   p["seed"] = o.seed;
@@ -151,6 +153,9 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   root["container"]["leader"] = mode == "vio" ? "off" : "election";
   root["container"]["status_period_s"] = 1.0;  // sim seconds: world_sim reads drift_estimator's counters
   root["container"]["role"] = "drone";
+  // A drone's states, leader announcements, drift, snapshots, tasks and
+  // statuses count only from that drone's container (docs/security.md).
+  root["container"]["bind_senders"] = true;
   root["dds"] = dds_section(o);
   YAML::Node comps = root["components"];
   YAML::Node sp;

@@ -10,11 +10,13 @@ const char* to_string(DriftVerdict v) {
     case DriftVerdict::kOlderTerm: return "older_term";
     case DriftVerdict::kOlderSeq: return "older_seq";
     case DriftVerdict::kInvalid: return "invalid";
+    case DriftVerdict::kTermJump:
+      return "term_jump";
   }
   return "?";
 }
 
-DriftVerdict Corrector::offer(const DriftSample& s) {
+DriftVerdict Corrector::offer(const DriftSample& s, double now) {
   if (!s.drift.allFinite() || !s.covariance.allFinite() || !std::isfinite(s.stamp))
     return DriftVerdict::kInvalid;
   if ((s.covariance - s.covariance.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + s.covariance.cwiseAbs().maxCoeff()) ||
@@ -24,6 +26,7 @@ DriftVerdict Corrector::offer(const DriftSample& s) {
     if (s.leader_term < current_->leader_term) return DriftVerdict::kOlderTerm;
     if (s.leader_term == current_->leader_term && s.seq <= current_->seq) return DriftVerdict::kOlderSeq;
   }
+  if (!bound_.admit(s.leader_term, now)) return DriftVerdict::kTermJump;
   current_ = s;
   return DriftVerdict::kAccepted;
 }

@@ -35,6 +35,18 @@ TEST(Corrector, IgnoresAnOlderTermAndAnOlderSeq) {
   EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.7);
 }
 
+// docs/security.md, "A forged leader term": a drift estimate with term 2^63
+// would make every honest estimate older_term for ever; it is refused.
+TEST(Corrector, RefusesAForgedHighTermAndKeepsTakingTheHonestLeadersEstimates) {
+  Corrector sut;
+  ASSERT_EQ(sut.offer(sample(1, 1, 0.5), 1.0), DriftVerdict::kAccepted);
+  EXPECT_EQ(sut.offer(sample(uint64_t{1} << 63, 1, 1000.0), 1.1), DriftVerdict::kTermJump);
+  EXPECT_EQ(sut.offer(sample(1, 2, 0.6), 1.2), DriftVerdict::kAccepted);
+  EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.6);
+  // A failover 30 s later (term 2) and even ten of them are within the bound.
+  EXPECT_EQ(sut.offer(sample(12, 1, 0.7), 31.0), DriftVerdict::kAccepted);
+}
+
 TEST(Corrector, RejectsNanAndNonSymmetricCovariance) {
   Corrector sut;
   auto s = sample(1, 1, NAN);

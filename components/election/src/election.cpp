@@ -4,10 +4,15 @@
 
 namespace swarmsight::election {
 
-void Election::on_announcement(uint32_t leader_id, uint64_t term) {
-  if (leader_id == self_) return;
+bool Election::on_announcement(uint32_t leader_id, uint64_t term, double now) {
+  if (leader_id == self_) return true;
+  if (!bound_.admit(term, now)) {
+    ++terms_refused_;
+    return false;
+  }
   announced_[leader_id] = std::max(announced_[leader_id], term);
   max_term_ = std::max(max_term_, term);
+  return true;
 }
 
 bool Election::alive(uint32_t id) const {
@@ -59,6 +64,7 @@ Decision Election::evaluate(double now) {
   if (next.is_leader != current_.is_leader || next.leader_id != current_.leader_id || next.term != current_.term)
     ++changes_;
   max_term_ = std::max(max_term_, next.term);
+  bound_.admit(next.term, now);  // our own term is the reference too
   current_ = next;
   return current_;
 }

@@ -101,5 +101,51 @@ TEST(Election, TermsOnlyGrow) {
   EXPECT_EQ(d.term, 11u);
 }
 
+// docs/security.md, "A forged leader term": each election adds one, so a
+// term far ahead of the highest accepted one is refused; it cannot capture
+// the followers nor make the next term (max + 1) wrap to 0.
+TEST(Election, AForgedTermOf2To63IsRefusedAndTheHonestLeaderKeepsItsFollowers) {
+  Election sut(2, true, 0.0, 1.0);
+  sut.peer_up("a", {1, true});
+  ASSERT_TRUE(sut.on_announcement(1, 1, 0.5));
+  EXPECT_FALSE(sut.on_announcement(1, uint64_t{1} << 63, 0.6));
+  EXPECT_FALSE(sut.on_announcement(1, ~uint64_t{0}, 0.7));
+  EXPECT_EQ(sut.terms_refused(), 2u);
+  const auto d = sut.evaluate(2.0);
+  EXPECT_EQ(*d.leader_id, 1u);
+  EXPECT_EQ(d.term, 1u);
+  EXPECT_EQ(sut.max_term_seen(), 1u);
+  // The leader goes: the next term is 2, not a wrapped 0.
+  sut.peer_down("a");
+  EXPECT_EQ(sut.evaluate(3.0).term, 2u);
+}
+
+TEST(Election, ATermMayGrowByOnePerElectionIntervalSoAHealedPartitionIsFollowed) {
+  // The other side of a 60 s partition elected once per second at most:
+  // 60 terms ahead after 60 s is allowed, 60 ahead after 10 s is not.
+  Election sut(2, true, 0.0, 1.0, TermBoundParams{16.0, 1.0});
+  sut.peer_up("a", {1, true});
+  ASSERT_TRUE(sut.on_announcement(1, 3, 1.0));
+  EXPECT_FALSE(sut.on_announcement(1, 63, 11.0));
+  EXPECT_TRUE(sut.on_announcement(1, 63, 61.0));
+  EXPECT_EQ(sut.evaluate(62.0).term, 63u);
+  // A drone joining a swarm that already had a few failovers follows it at once.
+  Election joiner(5, true, 100.0, 1.0);
+  joiner.peer_up("a", {1, true});
+  EXPECT_TRUE(joiner.on_announcement(1, 12, 100.1));
+}
+
+TEST(TermBound, LimitGrowsWithTimeAndNeverReachesTheWrap) {
+  TermBound b({16.0, 2.0}, 0.0);
+  EXPECT_EQ(b.limit(0.0), 16u);
+  EXPECT_EQ(b.limit(20.0), 26u);
+  EXPECT_TRUE(b.admit(10, 1.0));
+  EXPECT_EQ(b.limit(1.0), 26u);
+  EXPECT_FALSE(b.admit(27, 1.0));
+  EXPECT_EQ(b.accepted(), 10u);
+  EXPECT_LE(TermBound({1e6, 1e-9}).limit(1e300), TermBound::kMaxTerm);
+  EXPECT_EQ(TermBound({16.0, 0.0}).limit(0.0), TermBound::kMaxTerm);  // 0 disables
+}
+
 }  // namespace
 }  // namespace swarmsight::election

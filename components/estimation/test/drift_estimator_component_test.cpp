@@ -411,9 +411,9 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
   frame(t_img, 0, {Flight::to_msg(outlier, -1)});         // anonymous, near no drone
   frame(t_img, 5, {Flight::to_msg(good, 1)});             // observer never sent a state
 
-  const std::vector<std::string> reasons = {"invalid_state", "stale_state", "state_out_of_order", "invalid",
-                                            "same_drone",    "unknown_drone", "gate",             "too_old",
-                                            "too_new",       "unassociated"};
+  const std::vector<std::string> reasons = {
+      "invalid_state", "stale_state", "state_out_of_order", "invalid",         "same_drone", "unknown_drone", "gate",
+      "too_old",       "too_new",     "unassociated",       "unknown_observer"};
   std::map<std::string, uint64_t> got;
   const bool all = status.wait_for(
       [&](const auto& v) {
@@ -431,7 +431,8 @@ TEST_F(DriftEstimatorComponent, BadStatesAndDetectionsAreDroppedAndCountedByReas
   ASSERT_TRUE(all) << "counters seen: " << seen << "\n" << log();
   EXPECT_EQ(got["drop.invalid_state"], 2u);
   EXPECT_EQ(got["drop.invalid"], 2u) << "NaN position and target id -5";
-  EXPECT_EQ(got["drop.unknown_drone"], 2u) << "target 9 and observer 5";
+  EXPECT_EQ(got["drop.unknown_drone"], 1u) << "target 9";
+  EXPECT_EQ(got["drop.unknown_observer"], 1u) << "observer 5 never sent a state: not queued at all";
   EXPECT_EQ(got["updates_applied"], 0u) << "no bad input may reach the filter";
   group_.stop_all(3s);
   EXPECT_EQ(group_.children()[0].exit_code, 0) << log();

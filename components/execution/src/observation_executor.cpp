@@ -124,6 +124,12 @@ void ObservationExecutor::handle_new_(const ObservationTask& t, double t_now,
     reject(TaskReason::kNone, "invalid task data (non-finite field or negative hold time)");
     return;
   }
+  if (!term_bound_.admit(t.leader_term, t_now)) {
+    ++counters_.invalid_tasks;
+    reject(TaskReason::kNone, format("leader term %.0f is beyond what elections can have reached (%.0f)",
+                                     double(t.leader_term), double(term_bound_.limit(t_now))));
+    return;
+  }
   if (t.leader_term < highest_term_) {
     reject(TaskReason::kStale, format("leader term %.0f is older than %.0f", double(t.leader_term),
                                       double(highest_term_)));

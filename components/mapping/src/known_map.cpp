@@ -148,9 +148,91 @@ void KnownMap::insert_cloud_(const octomap::Pointcloud& cloud, const Eigen::Vect
   // Lazy updates do not prune; collapsing uniform subtrees now and then
   // keeps the tree (and its query depth) small over a long flight.
   if (++inserts_since_prune_ >= kPruneEvery) {
+    forget_beyond(origin, params_.keep_radius);
     tree_->prune();
     inserts_since_prune_ = 0;
   }
+}
+
+namespace {
+
+// Deletes child `i` of `parent` and everything below it with octomap's
+// public API only. octomap's own deleteNode() frees a node without its
+// children array (a leak, and an assertion in debug builds), so a node that
+// loses every child is first made a proper leaf: expandNode() refills the
+// empty array with 8 copies and pruneNode() deletes them and the array.
+std::size_t delete_subtree(octomap::OcTree& t, octomap::OcTreeNode* parent, unsigned i) {
+  octomap::OcTreeNode* x = t.getNodeChild(parent, i);
+  std::size_t leaves = 0;
+  if (t.nodeHasChildren(x)) {
+    for (unsigned j = 0; j < 8; ++j)
+      if (t.nodeChildExists(x, j)) leaves += delete_subtree(t, x, j);
+    t.expandNode(x);
+    t.pruneNode(x);
+  } else {
+    leaves = 1;
+  }
+  t.deleteNodeChild(parent, i);
+  return leaves;
+}
+
+// Forgets what lies beyond the sphere (c, r) below `node` (key, depth).
+// Returns the leaves deleted; `emptied` is set when the node lost every child.
+std::size_t forget_below(octomap::OcTree& t, octomap::OcTreeNode* node, unsigned depth, const octomap::OcTreeKey& key,
+                         const Eigen::Vector3d& c, double r, bool& emptied) {
+  emptied = false;
+  if (!t.nodeHasChildren(node)) return 0;  // a leaf straddling the sphere is kept
+  const unsigned max_val = 1u << (t.getTreeDepth() - 1);
+  const auto off = static_cast<octomap::key_type>(max_val >> (depth + 1));
+  std::size_t leaves = 0;
+  bool lost = false;
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!t.nodeChildExists(node, i)) continue;
+    octomap::OcTreeKey ck;
+    octomap::computeChildKey(i, off, key, ck);
+    const unsigned cd = depth + 1;
+    const double half = 0.5 * t.getResolution() * static_cast<double>(1u << (t.getTreeDepth() - cd));
+    const octomap::point3d centre = t.keyToCoord(ck, cd);
+    double near2 = 0.0, far2 = 0.0;  // squared distance of c to the child's box, and to its far corner
+    for (int a = 0; a < 3; ++a) {
+      const double d = std::abs(static_cast<double>(centre(a)) - c(a));
+      near2 += std::pow(std::max(0.0, d - half), 2);
+      far2 += std::pow(d + half, 2);
+    }
+    if (near2 > r * r) {
+      leaves += delete_subtree(t, node, i);
+      lost = true;
+    } else if (far2 > r * r) {
+      bool child_emptied = false;
+      leaves += forget_below(t, t.getNodeChild(node, i), cd, ck, c, r, child_emptied);
+      if (child_emptied) {  // its children array is empty: make it a leaf, then delete it
+        octomap::OcTreeNode* x = t.getNodeChild(node, i);
+        t.expandNode(x);
+        t.pruneNode(x);
+        t.deleteNodeChild(node, i);
+        lost = true;
+      }
+    }
+  }
+  if (lost) {
+    if (!t.nodeHasChildren(node))
+      emptied = true;
+    else
+      node->updateOccupancyChildren();
+  }
+  return leaves;
+}
+
+}  // namespace
+
+std::size_t KnownMap::forget_beyond(const Eigen::Vector3d& p_W, double radius) {
+  if (!(radius > 0.0) || !finite3(p_W) || !tree_->getRoot()) return 0;
+  const auto max_val = static_cast<octomap::key_type>(1u << (tree_->getTreeDepth() - 1));
+  bool emptied = false;
+  const std::size_t leaves =
+      forget_below(*tree_, tree_->getRoot(), 0, octomap::OcTreeKey(max_val, max_val, max_val), p_W, radius, emptied);
+  if (emptied) tree_->clear();  // nothing left: the root goes too
+  return leaves;
 }
 
 void KnownMap::set_box(const Eigen::Vector3d& min_W, const Eigen::Vector3d& max_W, bool occupied) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -199,6 +201,43 @@ TEST(KnownMap, PointCloudInsertMarksHitsOccupied) {
   EXPECT_EQ(r.pixels_invalid, 1u);
   EXPECT_TRUE(sut.is_occupied({3.1, 0.5, 1.0}));
   EXPECT_EQ(sut.occupancy({1.5, 0.0, 1.0}), Occupancy::kFree);
+}
+
+// The soak's finding (docs/reliability.md, "Soak"): on a long straight
+// flight every metre maps new space, so without keep_radius the octree
+// grows with the distance flown.
+TEST(KnownMap, ALongFlightKeepsOnlyTheNeighbourhoodWithinKeepRadius) {
+  auto fly = [](double keep_radius, double distance) {
+    KnownMapParams p;
+    p.keep_radius = keep_radius;
+    auto sut = std::make_unique<KnownMap>(p);
+    for (double x = 0.0; x <= distance; x += 0.5) {
+      std::vector<Eigen::Vector3d> pts;
+      for (double y = -3.0; y <= 3.0; y += 0.25) pts.emplace_back(x + 6.0, y, 1.0);  // a wall 6 m ahead
+      sut->insert_point_cloud(pts, {x, 0.0, 1.0});
+    }
+    return sut;
+  };
+  const auto short_flight = fly(20.0, 100.0), long_flight = fly(20.0, 300.0), unbounded = fly(0.0, 300.0);
+  // Bounded: three times the distance, about the same map.
+  EXPECT_LT(long_flight->leaf_count(), short_flight->leaf_count() * 3 / 2);
+  EXPECT_GT(unbounded->leaf_count(), long_flight->leaf_count() * 2);
+  // The neighbourhood is still known, the start is forgotten.
+  EXPECT_TRUE(long_flight->is_occupied({306.0, 0.0, 1.0}));
+  EXPECT_EQ(long_flight->occupancy({299.0, 0.0, 1.0}), Occupancy::kFree);
+  EXPECT_EQ(long_flight->occupancy({6.0, 0.0, 1.0}), Occupancy::kUnknown);
+  EXPECT_TRUE(unbounded->is_known({6.0, 0.0, 1.0}));  // (seen free by the later rays)
+}
+
+TEST(KnownMap, ForgetBeyondIgnoresANonFiniteCentreAndAZeroRadius) {
+  KnownMap sut;
+  sut.set_box({0, 0, 0}, {1, 1, 1}, true);
+  const auto n = sut.leaf_count();
+  EXPECT_EQ(sut.forget_beyond({NAN, 0, 0}, 1.0), 0u);
+  EXPECT_EQ(sut.forget_beyond({0, 0, 0}, 0.0), 0u);
+  EXPECT_EQ(sut.leaf_count(), n);
+  EXPECT_GT(sut.forget_beyond({100, 0, 0}, 1.0), 0u);
+  EXPECT_EQ(sut.leaf_count(), 0u);
 }
 
 TEST(KnownMap, RayThroughWallOfVoxelsIsBlocked) {

@@ -1,6 +1,7 @@
 #include "swarmsight/runtime/component.hpp"
 
 #include <algorithm>
+#include <sstream>
 #include <stdexcept>
 
 namespace swarmsight::runtime {
@@ -46,7 +47,22 @@ MessageInfo SubscriptionBase::make_info(const dds::SampleInfo& si) const {
   MessageInfo info;
   info.source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
   info.from_self = si.sample_identity.writer_guid().guidPrefix == self_;
+  info.sender = si.sample_identity.writer_guid().guidPrefix;
   return info;
+}
+
+bool Component::sent_by_drone(const MessageInfo& info, uint32_t id) const {
+  if (!ctx_.bind_senders) return true;
+  if (info.from_self) return id == ctx_.drone_id;
+  if (!ctx_.discovery) return false;
+  const auto who = ctx_.discovery->identity_of(info.sender_text());
+  return who && who->role == "drone" && who->drone_id == id;
+}
+
+std::string MessageInfo::sender_text() const {
+  std::ostringstream ss;
+  ss << sender;  // the same operator<< DiscoveryHub uses for PeerEvent::guid_prefix
+  return ss.str();
 }
 
 Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(std::make_shared<NodeParameters>()) {

@@ -261,6 +261,7 @@ void Container::load() {
       // Before the constructor runs, so what it logs reaches /rosout too.
       if (rosout_) rosout_->attach(ctx.logger, ros_logger_name(node_namespace(), spec.name));
       ctx.can_lead = cfg_.settings.can_lead;
+      ctx.bind_senders = cfg_.settings.bind_senders;
       ctx.blackboard = &blackboard_;
       ctx.discovery = &discovery_;
       ctx.remap = cfg_.remap;

@@ -32,6 +32,13 @@ std::map<std::string, ParticipantIdentity> DiscoveryHub::live_peers() const {
   return out;
 }
 
+std::optional<ParticipantIdentity> DiscoveryHub::identity_of(const std::string& guid_prefix) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = live_.find(guid_prefix);
+  if (it == live_.end()) return std::nullopt;
+  return it->second.identity;
+}
+
 void DiscoveryHub::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                             ParticipantDiscoveryInfo&& info) {
   PeerEvent e;

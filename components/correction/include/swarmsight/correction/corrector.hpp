@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "swarmsight/common/term_bound.hpp"
+
 namespace swarmsight::correction {
 
 struct DriftSample {
@@ -22,14 +24,24 @@ struct DriftSample {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< [m²]
 };
 
-enum class DriftVerdict { kAccepted, kOlderTerm, kOlderSeq, kInvalid };
+enum class DriftVerdict {
+  kAccepted,
+  kOlderTerm,
+  kOlderSeq,
+  kInvalid,
+  kTermJump,  ///< term beyond TermBound's limit: forged (docs/security.md)
+};
 const char* to_string(DriftVerdict v);
 
 class Corrector {
  public:
+  explicit Corrector(TermBoundParams bound = {}, double start_time = 0.0) : bound_(bound, start_time) {}
   /// Accepts a new estimate unless it is from an older term, older than the one
-  /// in use within the same term, or has NaN/Inf/non-symmetric covariance.
-  DriftVerdict offer(const DriftSample& s);
+  /// in use within the same term, has NaN/Inf/non-symmetric covariance, or a
+  /// term further ahead than elections can go by `now` [s] (TermBound): a
+  /// forged 2⁶³ would otherwise make every honest estimate "older_term".
+  DriftVerdict offer(const DriftSample& s, double now);
+  DriftVerdict offer(const DriftSample& s) { return offer(s, 0.0); }
   bool has_drift() const { return current_.has_value(); }
   const std::optional<DriftSample>& current() const { return current_; }
 
@@ -41,6 +53,7 @@ class Corrector {
 
  private:
   std::optional<DriftSample> current_;
+  TermBound bound_;
 };
 
 }  // namespace swarmsight::correction

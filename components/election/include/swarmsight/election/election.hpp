@@ -18,11 +18,17 @@
 //     consistent; measurements fused only by the stepped-down side are lost).
 //  4. At start a drone waits `startup_grace_s` for discovery before it may take
 //     over, so a swarm starting together elects one leader, not each itself.
+//  5. A term too far ahead of the highest one accepted (TermBound: each
+//     election adds one, and elections are at least min_election_interval_s
+//     apart) is refused and counted: a forged term of 2⁶³ cannot capture the
+//     swarm or make "term + 1" wrap (docs/security.md).
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "swarmsight/common/term_bound.hpp"
 
 namespace swarmsight::election {
 
@@ -39,14 +45,24 @@ struct Decision {
 
 class Election {
  public:
-  Election(uint32_t self_id, bool self_can_lead, double start_time, double startup_grace_s)
-      : self_(self_id), self_can_lead_(self_can_lead), start_(start_time), grace_(startup_grace_s) {}
+  Election(uint32_t self_id, bool self_can_lead, double start_time, double startup_grace_s, TermBoundParams bound = {})
+      : self_(self_id),
+        self_can_lead_(self_can_lead),
+        start_(start_time),
+        grace_(startup_grace_s),
+        bound_(bound, start_time) {}
 
   void peer_up(const std::string& key, Peer p) { peers_[key] = p; }
   void peer_down(const std::string& key) { peers_.erase(key); }
 
-  /// A LeaderState heard from the network (not our own).
-  void on_announcement(uint32_t leader_id, uint64_t term);
+  /// A LeaderState heard from the network (not our own) at `now`. False (and
+  /// counted in terms_refused) if its term is beyond TermBound's limit.
+  bool on_announcement(uint32_t leader_id, uint64_t term, double now);
+  /// As above at the start time (tests of the rule without the clock).
+  bool on_announcement(uint32_t leader_id, uint64_t term) { return on_announcement(leader_id, term, start_); }
+  uint64_t terms_refused() const { return terms_refused_; }
+  /// The highest term an announcement may carry at `now`.
+  uint64_t term_limit(double now) const { return bound_.limit(now); }
 
   /// Applies the rule; call periodically and after every event.
   Decision evaluate(double now);
@@ -67,6 +83,8 @@ class Election {
   /// Latest announcement per announcing leader id: its term.
   std::map<uint32_t, uint64_t> announced_;
   uint64_t max_term_ = 0;
+  TermBound bound_;
+  uint64_t terms_refused_ = 0;
   Decision current_;
   uint64_t changes_ = 0;
 };

@@ -19,6 +19,14 @@ struct DriftEstimatorParams {
   /// the states that bracket its image time, then is tried anyway (and counted too_new).
   double detection_wait_s = 0.3;
   int max_pending_frames = 64;     ///< [1] waiting detection frames kept; the oldest is tried when full
+  /// [1] distinct drone ids kept (pose history, filter); a state of a new id
+  /// beyond this is dropped (too_many_drones), so a peer inventing ids cannot
+  /// grow the O(n²) filter without bound (docs/security.md).
+  int max_drones = 256;
+  /// [s] a state stamped further than this ahead of this container's clock
+  /// is dropped (future_state): one far-future stamp of an honest drone's id
+  /// would make all its real states "too old" for ever.
+  double max_state_future_s = 1.0;
 
   template <class V>
   void visit(V& v) {
@@ -34,6 +42,10 @@ struct DriftEstimatorParams {
       params::range(0, 10));
     v("max_pending_frames", max_pending_frames, "1", "detection frames kept waiting at most",
       params::range(1, 100000));
+    v("max_drones", max_drones, "1", "distinct drone ids kept in the pose history and the filter",
+      params::range(1, 100000));
+    v("max_state_future_s", max_state_future_s, "s",
+      "a state stamped further ahead of this container's clock is dropped", params::positive());
   }
 };
 

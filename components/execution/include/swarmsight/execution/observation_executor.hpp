@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmsight/common/term_bound.hpp"
 #include "swarmsight/execution/executor_params.hpp"
 #include "swarmsight/execution/validity_checks.hpp"
 #include "swarmsight/planning/task_types.hpp"
@@ -91,6 +92,7 @@ class ObservationExecutor {
   std::optional<ObservationTask> task_;  // current (turning, holding or returning)
   Phase phase_ = Phase::kIdle;
   std::uint64_t highest_term_ = 0;
+  TermBound term_bound_;  ///< a forged term 2^63 would make every honest task "stale" (docs/security.md)
   std::vector<std::uint64_t> recent_ids_;  // duplicates from reliable retransmission
   double cmd_yaw_ = 0.0;
   bool have_cmd_ = false;

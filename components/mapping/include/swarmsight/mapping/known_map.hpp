@@ -46,6 +46,13 @@ struct KnownMapParams {
   /// whose 0 means "nothing in range" (a stereo 0 can also be a textureless
   /// wall).
   double no_return_free_range = 0.0;
+  /// [m] voxels whose centre lies farther than this from the newest sensor
+  /// origin are forgotten (every few inserts): the map of a long flight
+  /// stays the size of its neighbourhood instead of growing with the
+  /// explored volume (the soak measured ~14 MiB per 10 minutes on a straight
+  /// flight without it, docs/reliability.md). The planner and the
+  /// observation executor look a few metres ahead. 0 = keep everything.
+  double keep_radius = 50.0;
 
   template <class V>
   void visit(V& v) {
@@ -63,6 +70,8 @@ struct KnownMapParams {
       params::non_negative());
     v("drone_mask_margin", drone_mask_margin, "px",
       "detected-drone bounding boxes are grown by this before masking", params::range(0, 1000));
+    v("keep_radius", keep_radius, "m",
+      "voxels farther than this from the newest sensor origin are forgotten (0 = keep all)", params::non_negative());
   }
   void check(params::Validator& v) const {
     if (min_depth >= max_range)
@@ -151,6 +160,9 @@ class KnownMap {
 
   double resolution() const { return params_.resolution; }
   std::size_t leaf_count() const;
+  /// Deletes every leaf whose centre is farther than `radius` [m] from p_W
+  /// (nothing for a radius ≤ 0 or a non-finite p_W). Returns the leaves deleted. O(leaves).
+  std::size_t forget_beyond(const Eigen::Vector3d& p_W, double radius);
   const KnownMapParams& params() const { return params_; }
   /// The underlying octree (e.g. for serialising to .bt for rviz).
   const octomap::OcTree& octree() const { return *tree_; }

@@ -92,6 +92,8 @@ struct ComponentContext {
   std::function<void(bool leader, uint64_t term)> set_leader;
   /// Participant identity announced in USER_DATA (election reads peers' copies).
   bool can_lead = true;
+  /// ContainerSettings::bind_senders (see Component::sent_by_drone).
+  bool bind_senders = false;
   /// Objects shared with the other components of this container (see blackboard.hpp).
   Blackboard* blackboard = nullptr;
   /// Participant discovery events of this container's participant.
@@ -122,6 +124,10 @@ struct SharedInfo {
 struct MessageInfo {
   double source_time = 0.0;  ///< writer's source timestamp [s] (system time)
   bool from_self = false;    ///< written by this container's participant
+  /// The writer's participant (compare with PeerEvent::guid_prefix via sender_text()).
+  eprosima::fastrtps::rtps::GuidPrefix_t sender;
+  /// The sender's GUID prefix in PeerEvent::guid_prefix's text form.
+  std::string sender_text() const;
 };
 
 class Component;
@@ -236,6 +242,11 @@ class Component {
   const DropCounters& drops() const { return drops_; }
   Logger& log() { return ctx_.logger; }
   uint32_t drone_id() const { return ctx_.drone_id; }
+  /// True if the message may speak for drone `id`: always unless the
+  /// container binds senders; then only if this container wrote it as drone
+  /// `id`, or its participant announces role "drone" and drone id `id` in
+  /// USER_DATA (docs/security.md, "A malicious peer with valid credentials").
+  bool sent_by_drone(const MessageInfo& info, uint32_t id) const;
   /// Extra counters a component reports besides drops (published on /swarm/status).
   virtual std::vector<std::pair<std::string, uint64_t>> counters() const { return {}; }
   /// One line of what the component saw (printed at shutdown, on /swarm/status).

@@ -43,6 +43,9 @@ struct ContainerSettings {
   bool can_lead = true;                ///< announced in USER_DATA
   double status_period_s = 1.0;        ///< ComponentStatus on /swarm/status [s]; 0 = off
   std::string role = "drone";          ///< drone | sim | tool (announced in USER_DATA)
+  /// Components take a drone's swarm outputs only from the participant that
+  /// announces that drone (Component::sent_by_drone, docs/security.md).
+  bool bind_senders = false;
   /// Publish rmw_dds_common ParticipantEntitiesInfo on "ros_discovery_info" so the
   /// components show up in `ros2 node list` (see ros_discovery.hpp).
   bool ros_discovery_info = true;
@@ -71,6 +74,9 @@ struct ContainerSettings {
     v("can_lead", can_lead, "", "this drone may become leader");
     v("status_period_s", status_period_s, "s", "component status period (0 = off)", params::range(0, 3600));
     v("role", role, "", "participant role", params::one_of({"drone", "sim", "tool"}));
+    v("bind_senders", bind_senders, "",
+      "take a drone's states, leader announcements, drift, snapshots, tasks and statuses only from the participant "
+      "announcing that drone id in USER_DATA");
     v("ros_discovery_info", ros_discovery_info, "", "announce components as ROS 2 nodes");
     v("ros_discovery_layout", ros_discovery_layout, "", "GID layout of ros_discovery_info (ROS 2 generation)",
       params::one_of({"auto", "jazzy", "iron", "humble"}));

@@ -38,6 +38,8 @@ class DiscoveryHub : public eprosima::fastdds::dds::DomainParticipantListener {
   void close();
   /// Live swarmsight peers (not including this participant), by guid prefix.
   std::map<std::string, ParticipantIdentity> live_peers() const;
+  /// The identity a live peer announces (nullopt: unknown or not swarmsight).
+  std::optional<ParticipantIdentity> identity_of(const std::string& guid_prefix) const;
 
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
