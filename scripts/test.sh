@@ -5,9 +5,10 @@
 # ). SWARMSIGHT_SANITIZE_CI=1 adds the sanitizer subset meant for CI
 # (docs/reliability.md, "Fuzzing and sanitizers"): ASan + UBSan of the pure
 # libraries, their unit tests and the fuzz corpus replays, in build-asan/
-# (scripts/sanitize.sh asan-pure). It is off by default until its one open
-# difference is explained (docs/reliability.md: 546 of 547 pass with no
-# sanitizer report). The full ASan and TSan runs are `scripts/sanitize.sh all`.
+# (scripts/sanitize.sh asan-pure). The one failure seen there was a stale
+# object, not a sanitizer finding (docs/reliability.md); the stage stays
+# opt-in until its time on CI's 2 cores is measured. The full ASan and TSan
+# runs are `scripts/sanitize.sh all`.
 # Extra arguments go to the first ctest.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

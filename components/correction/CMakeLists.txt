@@ -8,12 +8,12 @@ swarmsight_add_library(NAME swarmsight_corrector SOURCES src/corrector.cpp src/t
 target_include_directories(swarmsight_corrector PUBLIC
   $<TARGET_PROPERTY:swarmsight_drone_detector,INTERFACE_INCLUDE_DIRECTORIES>)
 swarmsight_add_gtest(NAME corrector_test SOURCES test/corrector_test.cpp test/tf_frames_test.cpp
-  LIBS swarmsight_corrector)
+  LIBS swarmsight_corrector swarmsight_election)
 if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()
 swarmsight_add_component(NAME localization_corrector SOURCES localization_corrector_component.cpp
-  LIBS swarmsight_corrector)
+  LIBS swarmsight_corrector swarmsight_election)
 swarmsight_add_gtest(NAME localization_corrector_component_test
   SOURCES test/localization_corrector_component_test.cpp
   LIBS swarmsight_test_support

@@ -4,8 +4,10 @@
 //   in:  ~/vio/odometry  nav_msgs/Odometry              [sensor]
 //   in:  /swarm/drift    swarmsight_msgs/DriftEstimate  [reliable_state]
 //   out: ~/odometry      nav_msgs/Odometry              [viz]   corrected, with covariance
-//   out: /tf             tf2_msgs/TFMessage             [tf]    swarm/odom -> ~/odom (drift), ~/odom -> ~/base_link (VIO)
-//   out: /tf_static      tf2_msgs/TFMessage             [tf_static]  base_link -> camera_link -> camera_optical_frame
+//   out: /tf             tf2_msgs/TFMessage             [tf]    swarm/odom -> ~/odom (drift), ~/odom -> ~/base_link
+//   (VIO) out: /tf_static      tf2_msgs/TFMessage             [tf_static]  base_link -> camera_link ->
+//   camera_optical_frame uses: leader_election.leader  election::ElectedLeader  (blackboard; drift only from the
+//   elected leader, if present)
 //   @endcomponent
 //
 // Every VIO odometry is republished (decimated to `max_rate_hz`) with its
@@ -27,6 +29,7 @@
 #include "swarmsight/correction/corrector.hpp"
 #include "swarmsight/correction/localization_corrector_params.hpp"
 #include "swarmsight/correction/tf_frames.hpp"
+#include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/perception/camera_model.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
@@ -52,6 +55,9 @@ geometry_msgs::msg::TransformStamped to_msg(const correction::FrameTransform& x)
   return m;
 }
 }  // namespace
+
+/// [s] how far a VIO stamp may be ahead of the container's clock.
+constexpr double kMaxFutureS = 1.0;
 
 class LocalizationCorrector : public Component {
  public:
@@ -80,8 +86,12 @@ class LocalizationCorrector : public Component {
           if (!sent_by_drone(info, m.leader_id()))
             return drop("drift_sender_mismatch", "drift estimate of leader " + std::to_string(m.leader_id()) +
                                                      " from participant " + info.sender_text());
+          if (!from_elected_leader(m.leader_id()))
+            return drop("drift_not_from_elected_leader", "drift estimate of drone " + std::to_string(m.leader_id()) +
+                                                             ", which this container's election does not follow");
           on_drift(m);
         });
+    uses_shared(election::kElectedLeader, "election::ElectedLeader");
   }
 
   std::string summary() const override {
@@ -96,6 +106,16 @@ class LocalizationCorrector : public Component {
   }
 
  private:
+  /// With a leader_election in this container, only its leader's estimates
+  /// count (a drone that is not the leader cannot capture the correction with
+  /// a higher seq, docs/security.md); without one (a corrector alone), all do.
+  bool from_elected_leader(uint32_t id) {
+    if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
+    if (!elected_) return true;
+    std::lock_guard<std::mutex> l(elected_->mu);
+    return elected_->id && *elected_->id == id;
+  }
+
   void on_drift(const swarmsight_msgs::msg::DriftEstimate& m) {
     for (const auto& d : m.drifts()) {
       if (d.drone_id() != drone_id()) continue;
@@ -122,6 +142,11 @@ class LocalizationCorrector : public Component {
     const Eigen::Vector3d p_vio(p.x(), p.y(), p.z());
     if (!p_vio.allFinite()) return drop("nan_odometry", "VIO position with NaN/Inf");
     const double t = from_msg_time(m.header().stamp());
+    // One sample stamped far ahead would hold the rate limit below shut for
+    // ever (every real sample "too soon" after it): the hostile peer test
+    // found corrected odometry stopping after one such sample.
+    if (!(t <= now() + kMaxFutureS))
+      return drop("future_odometry", "VIO stamped " + std::to_string(t - now()) + " s ahead of this container's clock");
     if (tf_) publish_tf(m, p_vio, t);
     if (params_.max_rate_hz > 0.0 && have_last_ && t - last_out_t_ < 1.0 / params_.max_rate_hz - 1e-9) return;
     if (!corrector_.has_drift()) drop("no_drift_yet", "passing VIO through until the first drift estimate");
@@ -185,6 +210,7 @@ class LocalizationCorrector : public Component {
   uint64_t drifts_accepted_ = 0;
   bool have_last_ = false;
   double last_out_t_ = 0.0;
+  std::shared_ptr<election::ElectedLeader> elected_;  ///< nullptr until found (or none in this container)
 };
 
 }  // namespace swarmsight::components

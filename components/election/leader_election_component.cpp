@@ -7,10 +7,12 @@
 //   in:  /swarm/leader   swarmsight_msgs/LeaderState  [reliable_state]
 //   out: /swarm/leader   swarmsight_msgs/LeaderState  [reliable_state]  (while leader)
 //   in:  participant discovery (the container's participant)
+//   shares: leader_election.leader  election::ElectedLeader  (blackboard; read by localization_corrector)
 //   @endcomponent
 //
 // On a change it calls the container's set_leader(leader, term), which
 // activates or deactivates every leader-only component of this container.
+#include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/election/election.hpp"
 #include "swarmsight/election/leader_election_params.hpp"
 #include "swarmsight/runtime/registry.hpp"
@@ -28,6 +30,7 @@ class LeaderElection : public Component {
         params_(load_params<LeaderElectionParams>()),
         election_(drone_id(), context().can_lead, now(), params_.startup_grace_s,
                   swarmsight::TermBoundParams{params_.term_slack, params_.min_election_interval_s}) {
+    share(election::kElectedLeader, elected_, "election::ElectedLeader");
     out_ = create_publisher<swarmsight_msgs::msg::LeaderState>(topics::kLeader, QosPreset::kReliableState);
     in_ = create_subscription<swarmsight_msgs::msg::LeaderState>(
         topics::kLeader, QosPreset::kReliableState,
@@ -78,6 +81,11 @@ class LeaderElection : public Component {
     const auto before = election_.current();
     const auto d = election_.evaluate(now());
     if (d.is_leader == before.is_leader && d.leader_id == before.leader_id && d.term == before.term) return;
+    {
+      std::lock_guard<std::mutex> l(elected_->mu);
+      elected_->id = d.leader_id;
+      elected_->term = d.term;
+    }
     if (d.is_leader)
       log()->info("became leader (term {})", d.term);
     else if (d.leader_id)
@@ -100,6 +108,7 @@ class LeaderElection : public Component {
   }
 
   LeaderElectionParams params_;
+  std::shared_ptr<election::ElectedLeader> elected_ = std::make_shared<election::ElectedLeader>();
   election::Election election_;
   std::shared_ptr<Publisher<swarmsight_msgs::msg::LeaderState>> out_;
   std::shared_ptr<Subscription<swarmsight_msgs::msg::LeaderState>> in_;

@@ -161,15 +161,15 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       "observation_executor/drop.task_sender_mismatch",
       "yaw_planner/drop.status_sender_mismatch",
       // The insider (drone 5): refused on the values.
-      "drift_estimator/drop.invalid_state",           // NaN/inf states, zero quaternions
-      "drift_estimator/drop.future_state",            // stamps 10^6 s ahead
-      "drift_estimator/drop.invalid_snapshot",        // wrong dimension, NaN, duplicate ids
-      "drift_estimator/drop.invalid",                 // NaN detections (3000 per frame)
-      "drift_estimator/drop.future_detection",        // image times 10^6 s ahead
-      "leader_election/drop.term_jump",               // LeaderState term 2^63 and 2^64 - 1
-      "localization_corrector/drop.drift_invalid",    // NaN drift, negative covariance
-      "localization_corrector/drop.drift_term_jump",  // drift of term 2^63
-      "yaw_planner/drop.bad_status",                  // status code 200, reason 250
+      "drift_estimator/drop.invalid_state",                         // NaN/inf states, zero quaternions
+      "drift_estimator/drop.future_state",                          // stamps 10^6 s ahead
+      "drift_estimator/drop.invalid_snapshot",                      // wrong dimension, NaN, duplicate ids
+      "drift_estimator/drop.invalid",                               // NaN detections (3000 per frame)
+      "drift_estimator/drop.future_detection",                      // image times 10^6 s ahead
+      "leader_election/drop.term_jump",                             // LeaderState term 2^63 and 2^64 - 1
+      "localization_corrector/drop.drift_not_from_elected_leader",  // drift of "leader 5"
+      "localization_corrector/drop.future_odometry",                // VIO stamped 10^6 s ahead
+      "yaw_planner/drop.bad_status",                                // status code 200, reason 250
       // Both, on the per-drone topics (no sender binding there).
       "localization_corrector/drop.nan_odometry",
       "state_publisher/drop.nan_odometry",

@@ -90,6 +90,10 @@ TEST(Soak, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBoundedRpe) {
       {}, dir + "/launch.log");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(static_cast<int>(kFlightS * 3 + 180));
   bool ended = false;
+  // The watch time of the last sample before the simulator wrote its result:
+  // after it every VIO stream stops, which the drones rightly count (vio_stalled).
+  double flight_end_s = 1e300;
+  const std::string result = out + "/active/result.json";
   while (!ended && std::chrono::steady_clock::now() < deadline) {
     // The sample period is the deadline of "the launcher ended".
     ended = wait_until(
@@ -99,6 +103,7 @@ TEST(Soak, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBoundedRpe) {
         },
         std::chrono::milliseconds(static_cast<int>(kSamplePeriodS * 1000)), 200ms);
     if (!ended) {
+      if (flight_end_s > 1e299 && fs::exists(result) && !watch.rows().empty()) flight_end_s = watch.rows().back().t_s;
       watch.sample();
       std::string line;
       for (const auto& p : watch.processes()) {
@@ -157,10 +162,11 @@ TEST(Soak, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBoundedRpe) {
   // Start-up: before the first drift estimate, VIO or the simulated clock
   // arrive. Steady: what the filter and its inputs refuse by design.
   const std::set<std::string> startup = {
-      "localization_corrector/drop.no_drift_yet",              // VIO before the leader's first estimate
-      "localization_corrector/drop.drift_without_this_drone",  // estimates before this drone joined the filter
-      "observation_executor/drop.stale_odometry",              // ticks before the first VIO sample
-      "state_publisher/drop.vio_stalled",                      // the sim clock starts after the containers
+      "localization_corrector/drop.no_drift_yet",                   // VIO before the leader's first estimate
+      "localization_corrector/drop.drift_without_this_drone",       // estimates before this drone joined the filter
+      "localization_corrector/drop.drift_not_from_elected_leader",  // before this drone's election follows the leader
+      "observation_executor/drop.stale_odometry",                   // ticks before the first VIO sample
+      "state_publisher/drop.vio_stalled",                           // the sim clock starts after the containers
   };
   const std::set<std::string> steady = {
       "drift_estimator/drop.gate",                // Mahalanobis gate: an outlier detection (sigma 0.2 m)
@@ -179,8 +185,8 @@ TEST(Soak, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBoundedRpe) {
     }
   }
   // A start-up reason must not grow after the warm-up.
-  for (const auto& [k, v] : watch.drops_after(kWarmupS))
-    if (v > 0 && startup.count(k)) grew += k + " +" + std::to_string(v) + " after the warm-up; ";
+  for (const auto& [k, v] : watch.drops_between(kWarmupS, flight_end_s))
+    if (v > 0 && startup.count(k)) grew += k + " +" + std::to_string(v) + " between the warm-up and the flight's end; ";
   EXPECT_TRUE(unexplained.empty()) << unexplained << "\n" << watch.board().describe();
   EXPECT_TRUE(grew.empty()) << grew;
 

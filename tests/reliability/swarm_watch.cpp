@@ -173,16 +173,15 @@ void SwarmWatch::sample() {
   }
 }
 
-std::map<std::string, uint64_t> SwarmWatch::drops_after(double t_s) const {
+std::map<std::string, uint64_t> SwarmWatch::drops_between(double t0_s, double t1_s) const {
   std::map<std::string, uint64_t> out;
-  const std::map<std::string, uint64_t>* first = nullptr;
-  for (const auto& [t, m] : drop_samples_)
-    if (t >= t_s) {
-      first = &m;
-      break;
-    }
-  if (!first || drop_samples_.empty()) return out;
-  for (const auto& [k, v] : drop_samples_.back().second) {
+  const std::map<std::string, uint64_t>*first = nullptr, *last = nullptr;
+  for (const auto& [t, m] : drop_samples_) {
+    if (t >= t0_s && !first) first = &m;
+    if (t <= t1_s) last = &m;
+  }
+  if (!first || !last) return out;
+  for (const auto& [k, v] : *last) {
     const auto it = first->find(k);
     const uint64_t v0 = it == first->end() ? 0 : it->second;
     if (v > v0) out[k] = v - v0;

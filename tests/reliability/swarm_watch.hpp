@@ -80,7 +80,9 @@ class SwarmWatch {
   std::optional<double> rss_slope_mib_per_10min(const std::string& process, double warmup_s) const;
   /// "component/drop.reason" (summed over processes) -> growth between the
   /// first sample at or after `t_s` and the last sample.
-  std::map<std::string, uint64_t> drops_after(double t_s) const;
+  std::map<std::string, uint64_t> drops_after(double t_s) const { return drops_between(t_s, 1e300); }
+  /// The same between the first sample at or after `t0_s` and the last one at or before `t1_s`.
+  std::map<std::string, uint64_t> drops_between(double t0_s, double t1_s) const;
   /// Writes <dir>/<name>.csv and, when gnuplot is installed, <dir>/<name>_{rss,cpu,drops}.svg.
   /// Returns the files written.
   std::vector<std::string> write(const std::string& dir, const std::string& name) const;

@@ -17,6 +17,10 @@ const char* drop_reason(PoseLookupOutcome o) {
 }
 const char* drop_reason(UpdateOutcome o) { return o == UpdateOutcome::kGated ? "gate" : to_string(o); }
 
+/// [m], [m/s] the largest position / velocity component a state may have
+/// (the same bound as KnownMap's coordinates).
+constexpr double kMaxPosition = 1e5;
+
 void drop(FusionReport& r, const char* reason, std::string detail) {
   r.drops.push_back({reason, std::move(detail)});
 }
@@ -30,6 +34,12 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
   if (!std::isfinite(s.t) || !s.p_WB.allFinite() || !s.q_WB.coeffs().allFinite() || !s.v_WB.allFinite() ||
       !std::isfinite(s.yaw) || !std::isfinite(s.flight_yaw)) {
     drop(r, "invalid_state", who + " with NaN/Inf");
+    return false;
+  }
+  // Finite but absurd (a peer's 1e300 m): no VIO is there, and such a value
+  // would sit in the filter as that drone's drift (docs/security.md).
+  if (s.p_WB.cwiseAbs().maxCoeff() > kMaxPosition || s.v_WB.cwiseAbs().maxCoeff() > kMaxPosition) {
+    drop(r, "invalid_state", who + " beyond 1e5 m (or m/s)");
     return false;
   }
   const auto reset = reset_at_.find(s.id);

@@ -221,6 +221,17 @@ TEST_F(LeaderFusionTest, AnonymousFrameWaitsForEveryDroneOfTheFilter) {
   EXPECT_EQ(r.updates_applied, 1u);
 }
 
+TEST_F(LeaderFusionTest, AStateBeyond1e5MetresIsCountedInvalidAndKeptOut) {
+  FusionState s = state(1, 0.0, 1e300);  // finite: found by the hostile peer test
+  EXPECT_FALSE(sut.on_state(s, &filter, r));
+  s = state(1, 0.0);
+  s.v_WB.y() = -2e5;
+  EXPECT_FALSE(sut.on_state(s, &filter, r));
+  EXPECT_EQ(count(r, "invalid_state"), 2u);
+  EXPECT_FALSE(filter.has_drone(1));
+  EXPECT_TRUE(sut.on_state(state(1, 0.0, 99999.0), &filter, r));
+}
+
 TEST_F(LeaderFusionTest, NaNStateIsCountedInvalidAndKeptOut) {
   FusionState s = state(1, 0.0);
   s.v_WB.x() = kNaN;
