@@ -15,7 +15,7 @@ namespace {
 using runtime::QosPreset;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-const char* const kMark = "hostile";
+constexpr const char* kMark = "hostile";
 
 std::string ns(int i, const char* rel) { return "/drone_" + std::to_string(i) + std::string(rel).substr(1); }
 
