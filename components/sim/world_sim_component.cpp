@@ -87,24 +87,30 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
               create_publisher<sensor_msgs::msg::PointCloud2>(expand_topic(topics::kObstacles, id), QosPreset::kSensor);
         d.yaw_in = create_subscription<swarmsight_msgs::msg::YawCommand>(
             expand_topic(topics::kYawCommand, id), QosPreset::kCommand,
-            [this, i](const swarmsight_msgs::msg::YawCommand& m, const MessageInfo&) {
-              count(run_.on_yaw(i, m.yaw(), m.task_id()), "yaw command of drone " + std::to_string(i));
+            [this, i](const swarmsight_msgs::msg::YawCommand& m, const MessageInfo& info) {
+              if (from_drone(info, i, "yaw command"))
+                count(run_.on_yaw(i, m.yaw(), m.task_id()), "yaw command of drone " + std::to_string(i));
             });
       }
       if (mode != "vio")
         d.odom_in = create_subscription<nav_msgs::msg::Odometry>(
             expand_topic(topics::kOdometry, id), QosPreset::kSensor,
-            [this, i](const nav_msgs::msg::Odometry& m, const MessageInfo&) { on_corrected(i, m); });
+            [this, i](const nav_msgs::msg::Odometry& m, const MessageInfo& info) {
+              if (from_drone(info, i, "corrected odometry")) on_corrected(i, m);
+            });
     }
     if (mode == "active") {
       tasks_in_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(
           topics::kObservationTasks, QosPreset::kCommand,
-          [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo&) {
-            run_.on_task(m.leader_term(), m.task_id());
+          [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo& info) {
+            if (from_drone(info, static_cast<int>(m.leader_id()), "task")) run_.on_task(m.leader_term(), m.task_id());
           });
       status_in_ = create_subscription<swarmsight_msgs::msg::TaskStatus>(
           topics::kTaskStatus, QosPreset::kEvent,
-          [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo&) {
+          [this](const swarmsight_msgs::msg::TaskStatus& m, const MessageInfo& info) {
+            if (run_.phase() == sim::WorldSimRun::Phase::kWaiting ||
+                !from_drone(info, static_cast<int>(m.observer_id()), "task status"))
+              return;
             count(run_.on_task_status(m.leader_term(), m.task_id(), m.status(), m.reason()),
                   "task status " + std::to_string(m.status()));
           });
@@ -147,6 +153,14 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
     std::shared_ptr<Publisher<px4_msgs::msg::VehicleStatus>> px4_status_out;
     double px4_status_t = -1e300;
   };
+
+  /// Was `info` written by the participant of drone `id` (the container's bind_senders)?
+  bool from_drone(const MessageInfo& info, int id, const char* what) {
+    if (id >= 0 && sent_by_drone(info, static_cast<uint32_t>(id))) return true;
+    drop("not_from_drone",
+         std::string(what) + " of drone " + std::to_string(id) + " from participant " + info.sender_text());
+    return false;
+  }
 
   /// Counts an input the run refused (reason "" = taken).
   void count(const std::string& reason, const std::string& what) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -30,8 +31,8 @@ dds::Topic* TopicCache::get(const std::string& dds_name, dds::TypeSupport type) 
   for (auto* t : topics_) {
     if (t->get_name() == dds_name) {
       if (t->get_type_name() != type.get_type_name())
-        throw std::runtime_error("topic '" + dds_name + "' is already used with type " + t->get_type_name() +
-                                 ", not " + type.get_type_name());
+        throw std::runtime_error("topic '" + dds_name + "' is already used with type " + t->get_type_name() + ", not " +
+                                 type.get_type_name());
       return t;
     }
   }
@@ -103,9 +104,26 @@ bool SubscriptionBase::take(void* sample, MessageInfo* info) {
     if (!si.valid_data) continue;  // a dispose / unregister notice, no sample
     info->source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
     info->from_self = std::memcmp(si.sample_identity.writer_guid().guidPrefix.value, self_.data(), 12) == 0;
+    std::memcpy(info->sender.data(), si.sample_identity.writer_guid().guidPrefix.value, 12);
     return true;
   }
   return false;
+}
+
+bool Component::sent_by_drone(const MessageInfo& info, uint32_t id) const {
+  if (!ctx_.bind_senders) return true;
+  if (info.from_self) return id == ctx_.drone_id;
+  if (!ctx_.discovery) return false;
+  const auto who = ctx_.discovery->identity_of(info.sender_text());
+  return who && who->role == "drone" && who->drone_id == id;
+}
+
+std::string MessageInfo::sender_text() const {
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;
+  std::memcpy(prefix.value, sender.data(), 12);
+  std::ostringstream ss;
+  ss << prefix;  // the same operator<< DiscoveryListener uses for PeerEvent::guid_prefix
+  return ss.str();
 }
 
 Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(std::make_shared<NodeParameters>()) {

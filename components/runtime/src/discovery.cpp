@@ -27,14 +27,27 @@ std::map<std::string, ParticipantIdentity> DiscoveryHub::live_peers() const {
   return out;
 }
 
+std::optional<ParticipantIdentity> DiscoveryHub::identity_of(const std::string& guid_prefix) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = live_.find(guid_prefix);
+  if (it == live_.end()) return std::nullopt;
+  return it->second.identity;
+}
+
 void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                                  ParticipantDiscoveryInfo&& info) {
   PeerEvent e;
   bool refresh = false;
   switch (info.status) {
-    case ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT: e.kind = PeerEvent::Kind::kDiscovered; break;
-    case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT: e.kind = PeerEvent::Kind::kRemoved; break;
-    case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT: e.kind = PeerEvent::Kind::kDropped; break;
+    case ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
+      e.kind = PeerEvent::Kind::kDiscovered;
+      break;
+    case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
+      e.kind = PeerEvent::Kind::kRemoved;
+      break;
+    case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
+      e.kind = PeerEvent::Kind::kDropped;
+      break;
     // Fast DDS reports each later announcement of a known participant as a
     // QoS change. It is proof of life: a peer whose lease expired while its
     // process was starved (2 s lease, a loaded host) and that announced again
@@ -44,7 +57,8 @@ void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainP
       e.kind = PeerEvent::Kind::kDiscovered;
       refresh = true;
       break;
-    default: return;  // ignored participants carry no liveness news
+    default:
+      return;  // ignored participants carry no liveness news
   }
   std::ostringstream ss;
   ss << info.info.m_guid.guidPrefix;

@@ -50,6 +50,8 @@ std::string WorldSimRun::on_corrected(int i, double stamp, const Eigen::Vector3d
   if (phase_ != Phase::kFlying) return "";
   if (i < 0 || i >= scenario_.drones()) return "unknown_drone";
   if (!p_hat.allFinite() || !std::isfinite(stamp)) return "bad_odometry";
+  // Finite but absurd (1e300 m) would make the RPE inf: no corrector sends it.
+  if (p_hat.cwiseAbs().maxCoeff() > 1e5) return "bad_odometry";
   // The VIO sample the corrector corrected (same stamp, to the nanosecond of the wire format).
   const SentVio* v = sent_vio_[static_cast<std::size_t>(i)].nearest(stamp, 1e-6);
   if (!v) return "correction_unmatched";

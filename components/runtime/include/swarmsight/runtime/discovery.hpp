@@ -39,6 +39,8 @@ class DiscoveryHub {
   void close();
   /// Live swarmsight peers (not including this participant), by guid prefix.
   std::map<std::string, ParticipantIdentity> live_peers() const;
+  /// The identity a live peer announces (nullopt: unknown or not swarmsight).
+  std::optional<ParticipantIdentity> identity_of(const std::string& guid_prefix) const;
 
   /// One participant event from DDS (the container's listener calls it).
   /// `refresh`: a later announcement of a known participant (proof of life,
