@@ -20,6 +20,9 @@ swarmsight_add_library(NAME swarmsight_drone_detector
     src/image_view.cpp
     src/yolo_onnx_box_detector.cpp
   LIBS swarmsight_common Eigen3::Eigen opencv_core opencv_imgproc opencv_dnn)
+# `backend: yolo` runs the model committed under models/ (models/drone_yolo.md).
+target_compile_definitions(swarmsight_drone_detector PRIVATE
+  SWARMSIGHT_SHIPPED_YOLO_MODEL="${PROJECT_SOURCE_DIR}/models/drone_yolo.onnx")
 
 swarmsight_add_gtest(NAME drone_detector_test
   SOURCES
@@ -57,6 +60,8 @@ endif()
 swarmsight_add_library(NAME swarmsight_camera_sim
   SOURCES
     src/camera_renderer.cpp
+    src/detector_dataset.cpp
+    src/detector_evaluation.cpp
     src/geometric_detections.cpp
     src/truth_table.cpp
   LIBS swarmsight_common swarmsight_drone_detector Eigen3::Eigen opencv_core)
@@ -69,11 +74,23 @@ swarmsight_add_library(NAME swarmsight_camera_sim_world
 swarmsight_add_gtest(NAME camera_sim_test
   SOURCES
     test/camera_renderer_test.cpp
+    test/detector_dataset_test.cpp
     test/geometric_detections_test.cpp
     test/forest_detection_test.cpp
     test/truth_table_test.cpp
     test/scenario_scene_test.cpp
   LIBS swarmsight_camera_sim swarmsight_camera_sim_world swarmsight_drone_detector opencv_imgproc)
+if(TARGET camera_sim_test)
+  # DatasetCommand runs `swarmsight perception dataset`.
+  add_dependencies(camera_sim_test swarmsight)
+endif()
+
+# The shipped learned model (models/drone_yolo.onnx) through backend: yolo on
+# committed rendered frames (test/data/learned_detector).
+swarmsight_add_gtest(NAME learned_detector_test
+  SOURCES test/learned_detector_test.cpp
+  LIBS swarmsight_camera_sim swarmsight_drone_detector opencv_imgcodecs)
+
 # The same forest test with many more scenes (ctest -L stress).
 swarmsight_add_gtest(NAME camera_sim_stress_test
   SOURCES test/forest_detection_test.cpp

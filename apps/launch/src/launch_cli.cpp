@@ -252,6 +252,10 @@ int launch_main(int argc, char** argv) {
       ->check(CLI::Range(0, 232));
   app.add_option("--perception", o.perception, "geometric (default) | rendered (camera_sim + drone_detector)")
       ->check(CLI::IsMember({"geometric", "rendered"}));
+  app.add_option("--detector", o.detector,
+                 "drone_detector backend with --perception rendered: classical (default) | yolo (the learned model "
+                 "shipped in models/)")
+      ->check(CLI::IsMember({"classical", "yolo"}));
   app.add_option("--progress", o.progress_period_s, "sim seconds between progress lines")->check(CLI::NonNegativeNumber);
   app.add_option("--dds-loss", o.dds_loss_percent,
                  "TESTING: every container drops PERCENT of its outgoing DDS datagrams (discovery too)")
@@ -372,10 +376,16 @@ int launch_main(int argc, char** argv) {
   }
   const double total_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   in.extra["failures"] = launcher.failures();
-  in.extra["launch"] = {{"speed", o.speed},        {"domain", o.domain},       {"perception", o.perception},
-                        {"wall_time_s", walls},    {"total_wall_time_s", total_wall},
-                        {"interrupted", interrupted}, {"processes", "one sim container + one container per drone"},
-                        {"dds_loss_percent", o.dds_loss_percent}, {"dds_loss_seed", o.dds_loss_seed}};
+  in.extra["launch"] = {{"speed", o.speed},
+                        {"domain", o.domain},
+                        {"perception", o.perception},
+                        {"detector", o.detector},
+                        {"wall_time_s", walls},
+                        {"total_wall_time_s", total_wall},
+                        {"interrupted", interrupted},
+                        {"processes", "one sim container + one container per drone"},
+                        {"dds_loss_percent", o.dds_loss_percent},
+                        {"dds_loss_seed", o.dds_loss_seed}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

@@ -170,7 +170,11 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
       s.components["camera_sim"]["p_BC"])
     lc["p_BC"] = YAML::Clone(s.components["camera_sim"]["p_BC"]);
   comps.push_back(component("localization_corrector", lc, s));
-  if (o.perception == "rendered") comps.push_back(component("drone_detector", YAML::Node(YAML::NodeType::Map), s));
+  if (o.perception == "rendered") {
+    YAML::Node dd(YAML::NodeType::Map);
+    if (o.detector != "classical") dd["backend"] = o.detector;
+    comps.push_back(component("drone_detector", dd, s));
+  }
   if (mode != "active") return root;
   YAML::Node yp;
   yp["sensing_range"] = det.range;

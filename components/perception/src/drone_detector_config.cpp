@@ -1,18 +1,39 @@
 #include "swarmsight/perception/drone_detector_config.hpp"
 
+#include <fstream>
 #include <stdexcept>
 
 namespace swarmsight::perception {
 
+std::string shipped_yolo_model_path() { return SWARMSIGHT_SHIPPED_YOLO_MODEL; }
+
+YoloDetectorParams yolo_params_for(const DroneDetectorConfig& c) {
+  YoloDetectorParams p = c.yolo;
+  if (c.backend == "yolo" && p.model_path.empty()) {
+    p.model_path = shipped_yolo_model_path();
+    p.input_width = kShippedYoloInputWidth;
+    p.input_height = kShippedYoloInputHeight;
+  }
+  return p;
+}
+
 std::unique_ptr<BoxDetector> make_box_detector(const DroneDetectorConfig& c) {
   if (c.backend == "yolo_onnx") return std::make_unique<YoloOnnxBoxDetector>(c.yolo);
+  if (c.backend == "yolo") {
+    const YoloDetectorParams p = yolo_params_for(c);
+    if (c.yolo.model_path.empty() && !std::ifstream(p.model_path).good())
+      throw std::runtime_error("drone detector: backend yolo: the shipped model '" + p.model_path +
+                               "' is missing (train it with scripts/train_detector.py, see models/drone_yolo.md, "
+                               "or set yolo_model_path)");
+    return std::make_unique<YoloOnnxBoxDetector>(p);
+  }
   if (c.backend == "classical") {
     ClassicalDetectorParams p = c.classical;
     p.min_depth = c.detector.depth_rule.min_depth;
     p.max_depth = c.detector.depth_rule.max_depth;
     return std::make_unique<ClassicalBoxDetector>(p);
   }
-  throw std::runtime_error("drone detector: unknown backend '" + c.backend + "' (known: classical, yolo_onnx)");
+  throw std::runtime_error("drone detector: unknown backend '" + c.backend + "' (known: classical, yolo, yolo_onnx)");
 }
 
 }  // namespace swarmsight::perception

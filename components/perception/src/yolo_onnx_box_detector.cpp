@@ -30,6 +30,52 @@ std::string first_line(const std::string& s) {
 
 }  // namespace
 
+int yolov8_anchor_count(int input_width, int input_height, int min_stride, int max_stride) {
+  int n = 0;
+  for (int s = min_stride; s <= max_stride; s *= 2) n += ((input_height + s - 1) / s) * ((input_width + s - 1) / s);
+  return n;
+}
+
+std::string check_yolov8_layout(const cv::Mat& out, int input_width, int input_height) {
+  // Ultralytics YOLOv8 (ultralytics/nn/modules/head.py, Detect._inference):
+  // output0 = cat(dbox, cls.sigmoid()) of shape [batch, 4 + nc, anchors], one
+  // anchor per cell of the stride 8, 16 and 32 grids (P3-P5; the -p2 / -p6
+  // variants add stride 4 / 64), boxes (cx, cy, w, h) in input pixels.
+  const std::string head = "output " + shape_text(out) + " is not a YOLOv8 head [1, 4 + classes, anchors]: ";
+  if (out.dims != 3) return head + std::to_string(out.dims) + " dimensions instead of 3";
+  if (out.size[0] != 1) return head + "batch " + std::to_string(out.size[0]) + " instead of 1";
+  const int p3_p5 = yolov8_anchor_count(input_width, input_height, 8, 32);
+  const int p2_p5 = yolov8_anchor_count(input_width, input_height, 4, 32);
+  const int p3_p6 = yolov8_anchor_count(input_width, input_height, 8, 64);
+  auto is_anchor_count = [&](int n) { return n == p3_p5 || n == p2_p5 || n == p3_p6; };
+  const std::string expected = std::to_string(p3_p5) + " anchors at " + std::to_string(input_width) + "x" +
+                               std::to_string(input_height) + " (strides 8, 16, 32; " + std::to_string(p2_p5) +
+                               " with P2, " + std::to_string(p3_p6) + " with P6)";
+  if (!is_anchor_count(out.size[2])) {
+    if (is_anchor_count(out.size[1]) && out.size[2] >= 5)
+      return head + "anchors are on axis 1 ([1, anchors, " + std::to_string(out.size[2]) +
+             "], transposed or a YOLOv5-style export); YOLOv8 puts them last";
+    return head + std::to_string(out.size[2]) + " anchors on axis 2, expected " + expected;
+  }
+  if (out.size[1] < 5) return head + std::to_string(out.size[1]) + " rows, need 4 box rows and at least one class";
+  // On the start-up probe (all-zero input) a real export still has its
+  // layout: w, h >= 0 (DFL distances are non-negative) and scores in [0, 1].
+  const int n = out.size[2];
+  const float* o = out.ptr<float>();
+  for (int i = 0; i < n; ++i) {
+    if (!(o[2 * n + i] >= 0.0f && o[3 * n + i] >= 0.0f))
+      return head + "row 2 or 3 (w, h) is negative at anchor " + std::to_string(i) +
+             ": rows 0-3 are not (cx, cy, w, h)";
+    for (int c = 4; c < out.size[1]; ++c) {
+      const float v = o[c * n + i];
+      if (!(v >= 0.0f && v <= 1.0f))
+        return head + "class score " + std::to_string(v) + " (row " + std::to_string(c) + ", anchor " +
+               std::to_string(i) + ") outside [0, 1]: not sigmoid scores (raw logits, or an objectness layout)";
+    }
+  }
+  return "";
+}
+
 YoloOnnxBoxDetector::YoloOnnxBoxDetector(const YoloDetectorParams& p) : p_(p) {
   const std::string who = "YoloOnnxBoxDetector: model '" + p.model_path + "': ";
   if (p.model_path.empty()) throw std::runtime_error("YoloOnnxBoxDetector: no model_path configured");
@@ -60,9 +106,8 @@ YoloOnnxBoxDetector::YoloOnnxBoxDetector(const YoloDetectorParams& p) : p_(p) {
     throw std::runtime_error(who + "does not accept input [1, 2, " + std::to_string(p.input_height) + ", " +
                              std::to_string(p.input_width) + "]: " + first_line(e.what()));
   }
-  if (out.dims != 3 || out.size[0] != 1 || out.size[1] < 5)
-    throw std::runtime_error(who + "output " + shape_text(out) +
-                             " is not a YOLOv8 head [1, 4 + classes, anchors]");
+  const std::string layout = check_yolov8_layout(out, p.input_width, p.input_height);
+  if (!layout.empty()) throw std::runtime_error(who + layout);
   classes_ = out.size[1] - 4;
   if (p.class_id >= classes_)
     throw std::runtime_error(who + "class_id " + std::to_string(p.class_id) + " but the model has " +

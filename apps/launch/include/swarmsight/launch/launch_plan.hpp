@@ -37,6 +37,9 @@ struct LaunchOptions {
   double distance = 0.0;              ///< 0 = the scenario's flight.distance
   int domain = 0;                     ///< DDS domain of the run
   std::string perception = "geometric";  ///< geometric | rendered
+  /// --detector: drone_detector's box backend with rendered perception:
+  /// classical (depth components) | yolo (the shipped learned model).
+  std::string detector = "classical";
   double progress_period_s = 10.0;    ///< [s] sim time between progress lines
   double obstacle_range = 8.0;        ///< [m] obstacle rays of the simulator = local_mapper max_range
   /// --dds-loss [%]: the Fast DDS test transport drops this share of every

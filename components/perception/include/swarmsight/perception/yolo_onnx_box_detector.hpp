@@ -8,7 +8,9 @@
 //
 // Construction fails fast with std::runtime_error naming the model path and
 // the reason: no path, missing file, unreadable model, input size the model
-// does not accept, or an output that is not a YOLOv8 head.
+// does not accept, or an output that is not a YOLOv8 head (check_yolov8_layout
+// names what differs). The layout followed is Ultralytics' Detect head and
+// ONNX export, cited in docs/perception.md ("Learned detector").
 #include <string>
 #include <vector>
 
@@ -39,6 +41,16 @@ struct YoloDetectorParams {
     v("yolo_class_id", class_id, "1", "class index of drones (-1: any class)", params::range(-1, 10000));
   }
 };
+
+/// Anchors of a YOLOv8 head at this input size: one per cell of each grid
+/// from min_stride to max_stride (doubling), cells rounded up.
+int yolov8_anchor_count(int input_width, int input_height, int min_stride = 8, int max_stride = 32);
+
+/// Empty when `out` (the model's output for an all-zero input) has the layout
+/// of an Ultralytics YOLOv8 detection export, else what differs: dimensions,
+/// batch, anchor count (or anchors on the wrong axis), negative w / h, class
+/// scores outside [0, 1].
+std::string check_yolov8_layout(const cv::Mat& out, int input_width, int input_height);
 
 class YoloOnnxBoxDetector final : public BoxDetector {
  public:
