@@ -4,6 +4,7 @@
 swarmsight_add_gtest(NAME launch_plan_test
   SOURCES launch_plan_test.cpp
   LIBS swarmsight_launch_plan swarmsight_world_sim_io swarmsight_runtime swarmsight_test_support
+    swarmsight_drone_detector
   TIMEOUT 60)
 
 swarmsight_add_gtest(NAME launch_test

@@ -1,13 +1,14 @@
 // Unit tests of the launcher's pure parts: generated container configs (they
 // must pass the container's own validation, carry the right components per
 // mode and the scenario's parameters) and the lossless mode-report JSON.
-#include <gtest/gtest.h>
-
-#include <set>
+#include "swarmsight/launch/launch_plan.hpp"
 
 #include <fstream>
+#include <set>
 
-#include "swarmsight/launch/launch_plan.hpp"
+#include <gtest/gtest.h>
+
+#include "swarmsight/perception/drone_detector_params.hpp"
 #include "swarmsight/runtime/container.hpp"
 #include "swarmsight/sim/mode_report_io.hpp"
 #include "test_support.hpp"
@@ -51,6 +52,25 @@ TEST(LaunchPlan, DroneComponentsDependOnTheMode) {
     if (c["component"].as<std::string>() == "local_mapper") EXPECT_EQ(c["params"]["input"].as<std::string>(), "depth");
   EXPECT_EQ(component_names(sim_container_config(s, "active", o, "x.json")), (Names{"world_sim"}));
   EXPECT_THROW(drone_container_config(s, "fast", o), std::invalid_argument);
+}
+
+TEST(LaunchPlan, DetectorOptionSelectsTheDroneDetectorBackend) {
+  LaunchOptions o = line4_options();
+  o.perception = "rendered";
+  const sim::Scenario s = load_effective_scenario(o);
+  auto backend_of = [&](const LaunchOptions& opt) {
+    for (const auto& c : drone_container_config(s, "active", opt)["components"])
+      if (c["component"].as<std::string>() == "drone_detector")
+        return c["params"]["backend"] ? c["params"]["backend"].as<std::string>() : std::string("(default)");
+    return std::string("(none)");
+  };
+  EXPECT_EQ(backend_of(o), "(default)");  // classical: the component's default
+  o.detector = "yolo";
+  EXPECT_EQ(backend_of(o), "yolo");
+  // The generated params pass the component's own validation.
+  for (const auto& c : drone_container_config(s, "active", o)["components"])
+    if (c["component"].as<std::string>() == "drone_detector")
+      EXPECT_NO_THROW(params::load<perception::DroneDetectorComponentParams>(c["params"], "drone_detector"));
 }
 
 // ros2 node list of a launched run: every node once (the sim, camera and viz
