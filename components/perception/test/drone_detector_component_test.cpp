@@ -354,7 +354,7 @@ TEST_F(DroneDetectorComponent, GrayUsingYoloBackendDropsUnpairedDepthAndDetectsO
   // ahead, centre at pixel (321, 247)) and background only.
   const std::string model = dir_ + "/fixed_box.onnx";
   perception::testing::write_file(
-      model, perception::testing::tiny_yolo_model(32, 32, 8, {16.075f, 16.35f, 3.0f, 1.15f, 0.9f}, {1, 5, 16}));
+      model, perception::testing::tiny_yolo_uniform_model(32, {16.075f, 16.35f, 3.0f, 1.15f, 0.9f}));
   start("{backend: yolo_onnx, yolo_model_path: " + model +
         ", yolo_input_width: 32, yolo_input_height: 32, pair_timeout_s: 0.1}");
   Wires w;

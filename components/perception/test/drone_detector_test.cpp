@@ -330,7 +330,7 @@ TEST(DroneDetectorConfig, RejectsAnUnknownBackend) {
     params::load<DroneDetectorConfig>(YAML::Load("{backend: magic}"), "drone_detector");
     FAIL() << "expected ParamError";
   } catch (const params::ParamError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'backend' = magic violates rule: one of {classical, yolo_onnx}"));
+    EXPECT_THAT(e.what(), HasSubstr("'backend' = magic violates rule: one of {classical, yolo, yolo_onnx}"));
   }
 }
 

@@ -88,6 +88,18 @@ inline std::string tiny_yolo_model(int in_w, int in_h, int stride, const std::ve
   return model.str();
 }
 
+/// A square in x in model in the layout of a YOLOv8 export: [1, col.size(),
+/// anchors] with the anchors of the stride 8, 16, 32 grids (21 at 32 x 32),
+/// every anchor outputting `col` (one in x in convolution, bias = the rows
+/// repeated per anchor, reshaped row-major).
+inline std::string tiny_yolo_uniform_model(int in, const std::vector<float>& col) {
+  int64_t anchors = 0;
+  for (int s = 8; s <= 32; s *= 2) anchors += static_cast<int64_t>((in + s - 1) / s) * ((in + s - 1) / s);
+  std::vector<float> head;
+  for (float v : col) head.insert(head.end(), static_cast<size_t>(anchors), v);
+  return tiny_yolo_model(in, in, in, head, {1, static_cast<int64_t>(col.size()), anchors});
+}
+
 inline void write_file(const std::string& path, const std::string& content) {
   std::ofstream(path, std::ios::binary) << content;
 }
