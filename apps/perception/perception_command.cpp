@@ -82,10 +82,10 @@ int run_dataset(const std::string& out, int frames, uint64_t seed) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string info =
       "swarmsight perception dataset\nseed: " + std::to_string(seed) + "\nframes: " + std::to_string(frames) + "\n";
-  const CameraIntrinsics K = p.camera.camera.intrinsics();
+  const CameraIntrinsics intr = p.camera.camera.intrinsics();
   char cam[200];
   std::snprintf(cam, sizeof cam, "camera: %dx%d fx %.1f fy %.1f cx %.1f cy %.1f, depth %.1f-%.1f m, noise k %.4f\n",
-                K.width, K.height, K.fx, K.fy, K.cx, K.cy, p.camera.min_depth, p.camera.max_depth,
+                intr.width, intr.height, intr.fx, intr.fy, intr.cx, intr.cy, p.camera.min_depth, p.camera.max_depth,
                 p.camera.depth_noise_k);
   info += cam;
   for (const char* s : splits) {
@@ -148,7 +148,7 @@ int run_evaluate(EvaluateOptions o) {
     stems.resize(static_cast<size_t>(o.max_frames));
 
   const DatasetParams dp;
-  const CameraIntrinsics K = dp.camera.camera.intrinsics();
+  const CameraIntrinsics intr = dp.camera.camera.intrinsics();
   std::string md;
   for (const std::string& name : o.detectors) {
     DroneDetectorConfig c;
@@ -174,7 +174,7 @@ int run_evaluate(EvaluateOptions o) {
         return 2;
       }
       const auto t0 = std::chrono::steady_clock::now();
-      const FrameResult r = det->process(depth, gray, K);
+      const FrameResult r = det->process(depth, gray, intr);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!r.ok()) {
         std::fprintf(stderr, "%s: frame %s: %s\n", who, stem.c_str(), r.message.c_str());

@@ -22,11 +22,11 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const fs::path kData = fs::path(SWARMSIGHT_SOURCE_DIR) / "components/perception/test/data/learned_detector";
+fs::path data_dir() { return fs::path(SWARMSIGHT_SOURCE_DIR) / "components/perception/test/data/learned_detector"; }
 
 std::map<std::string, std::vector<DatasetBox>> load_truth() {
   std::map<std::string, std::vector<DatasetBox>> out;
-  std::ifstream in(kData / "truth.csv");
+  std::ifstream in(data_dir() / "truth.csv");
   std::string line;
   std::getline(in, line);
   while (std::getline(in, line))
@@ -64,24 +64,24 @@ TEST(ShippedYoloModel, ABackendYoloModelFileThatIsMissingIsAClearStartUpError) {
 
 TEST(ShippedYoloModel, FindsTheRenderedDronesWithin3mAccuratelyAfterTheDepthRule) {
   const auto truth = load_truth();
-  ASSERT_FALSE(truth.empty()) << "no test data under " << kData;
+  ASSERT_FALSE(truth.empty()) << "no test data under " << data_dir();
   DroneDetectorConfig c;
   c.backend = "yolo";
   const DatasetParams dp;
   DroneDetector detector = make_drone_detector(c, dp.camera.camera.mount());
-  const CameraIntrinsics K = dp.camera.camera.intrinsics();
+  const CameraIntrinsics intr = dp.camera.camera.intrinsics();
   // Targets: drones within 3 m with at least half of their in-image
   // silhouette visible (the fast mode's definition of visible,
   // GeometricDetectionParams::min_visible_fraction). Found = a detection
   // within 0.3 m whose range is within 5 cm + 3% of the true range.
   DetectorEvaluation targets, everything;
   int frames = 0;
-  for (const auto& e : fs::directory_iterator(kData / "images")) {
+  for (const auto& e : fs::directory_iterator(data_dir() / "images")) {
     const std::string stem = e.path().stem().string();
     const cv::Mat gray = cv::imread(e.path().string(), cv::IMREAD_UNCHANGED);
-    const cv::Mat depth = cv::imread((kData / "depth" / (stem + ".png")).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat depth = cv::imread((data_dir() / "depth" / (stem + ".png")).string(), cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(gray.empty() || depth.empty()) << stem;
-    const FrameResult r = detector.process(depth, gray, K);
+    const FrameResult r = detector.process(depth, gray, intr);
     ASSERT_TRUE(r.ok()) << r.message;
     std::vector<DatasetBox> want;
     const auto it = truth.find(stem);

@@ -77,9 +77,10 @@ std::vector<std::vector<float>> rows_with(const std::vector<AnchorOut>& set, int
   return rows;
 }
 
-const cv::Mat kDepth32(32, 32, CV_32FC1, cv::Scalar(2.0f));
-const cv::Mat kGray32(32, 32, CV_8UC1, cv::Scalar(0));
-const CameraIntrinsics kK32{32, 32, 20.0, 20.0, 16.0, 16.0};
+// A 32 x 32 frame (input = image: no letterbox).
+cv::Mat depth32() { return cv::Mat(32, 32, CV_32FC1, cv::Scalar(2.0f)); }
+cv::Mat gray32() { return cv::Mat(32, 32, CV_8UC1, cv::Scalar(0)); }
+CameraIntrinsics intrinsics32() { return {32, 32, 20.0, 20.0, 16.0, 16.0}; }
 
 TEST(YoloOnnxBoxDetector, RejectsAnEmptyModelPath) {
   EXPECT_THAT(expect_construction_error(YoloDetectorParams{}), HasSubstr("no model_path configured"));
@@ -202,7 +203,7 @@ TEST(YoloV8Layout, RefusesNegativeBoxSizes) {
 TEST(YoloV8Decoder, ReadsCentreAndSizeInInputPixels) {
   // Anchor 7: centre (20.5, 9), 6 x 3 px; input = image (32 x 32, no letterbox).
   YoloOnnxBoxDetector sut(export_layout_params("decode_box.onnx", rows_with({{7, 20.5f, 9.0f, 6.0f, 3.0f, {0.8f}}})));
-  const auto boxes = sut.detect(kDepth32, kGray32, kK32);
+  const auto boxes = sut.detect(depth32(), gray32(), intrinsics32());
   ASSERT_EQ(boxes.size(), 1u);
   // x in [17.5, 23.5) -> pixels 17..23, y in [7.5, 10.5) -> 7..10.
   EXPECT_EQ(boxes[0].box.x, 17);
@@ -218,7 +219,7 @@ TEST(YoloV8Decoder, KeepsScoresAtOrAboveTheThresholdOnly) {
                            rows_with({{1, 5.0f, 5.0f, 4.0f, 4.0f, {0.49f}}, {9, 20.0f, 20.0f, 4.0f, 4.0f, {0.51f}}}));
   p.score_threshold = 0.5;
   YoloOnnxBoxDetector sut(p);
-  const auto boxes = sut.detect(kDepth32, kGray32, kK32);
+  const auto boxes = sut.detect(depth32(), gray32(), intrinsics32());
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_EQ(boxes[0].box.x, 18);
   EXPECT_NEAR(boxes[0].score, 0.51, 1e-6);
@@ -229,7 +230,7 @@ TEST(YoloV8Decoder, NmsKeepsTheBestOfOverlappingBoxesAndAllSeparateOnes) {
   YoloOnnxBoxDetector sut(export_layout_params("decode_nms.onnx", rows_with({{2, 10.0f, 10.0f, 10.0f, 10.0f, {0.9f}},
                                                                              {3, 10.5f, 10.0f, 10.0f, 10.0f, {0.7f}},
                                                                              {12, 26.0f, 26.0f, 6.0f, 6.0f, {0.6f}}})));
-  const auto boxes = sut.detect(kDepth32, kGray32, kK32);
+  const auto boxes = sut.detect(depth32(), gray32(), intrinsics32());
   ASSERT_EQ(boxes.size(), 2u);
   EXPECT_NEAR(boxes[0].score, 0.9, 1e-6);
   EXPECT_EQ(boxes[0].box.x, 5);
@@ -242,11 +243,11 @@ TEST(YoloV8Decoder, ScoresTheConfiguredClassOrTheBestOne) {
       rows_with({{4, 8.0f, 8.0f, 4.0f, 4.0f, {0.9f, 0.1f}}, {15, 24.0f, 24.0f, 4.0f, 4.0f, {0.2f, 0.8f}}}, 2);
   YoloDetectorParams p = export_layout_params("decode_class.onnx", rows);
   p.class_id = 1;
-  const auto only1 = YoloOnnxBoxDetector(p).detect(kDepth32, kGray32, kK32);
+  const auto only1 = YoloOnnxBoxDetector(p).detect(depth32(), gray32(), intrinsics32());
   ASSERT_EQ(only1.size(), 1u);
   EXPECT_EQ(only1[0].box.x, 22);
   p.class_id = -1;
-  EXPECT_EQ(YoloOnnxBoxDetector(p).detect(kDepth32, kGray32, kK32).size(), 2u);
+  EXPECT_EQ(YoloOnnxBoxDetector(p).detect(depth32(), gray32(), intrinsics32()).size(), 2u);
 }
 
 }  // namespace
