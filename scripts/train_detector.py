@@ -29,7 +29,7 @@ shape (1, 84, 8400) for 80 classes at 640x640); see docs/perception.md.
 
 Usage:
   nice -n 10 /usr/bin/python3 scripts/train_detector.py --data DIR --out models/drone_yolo.onnx \
-      [--epochs 12] [--seed 1] [--threads 2]
+      [--epochs 7] [--seed 1] [--threads 2]   (the shipped model: exactly these)
 """
 import argparse
 import json
@@ -139,7 +139,7 @@ class TinyYolo(nn.Module):
         self.box = nn.ModuleList(nn.Conv2d(c, 4 * REG_MAX, 1) for c in chans)
         self.cls = nn.ModuleList(nn.Conv2d(c, NC, 1) for c in chans)
         self.dfl = DFL()
-        for i, (b, c) in enumerate(zip(self.box, self.cls)):  # Ultralytics Detect.bias_init
+        for i, (b, c) in enumerate(zip(self.box, self.cls)):  # class bias as Detect.bias_init; box bias 1.0 (theirs: 2.0)
             b.bias.data[:] = 1.0
             c.bias.data[:] = math.log(5 / NC / (640 / STRIDES[i]) ** 2)
         anchors, strides = [], []
@@ -322,7 +322,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", required=True)
     ap.add_argument("--out", required=True, help="ONNX file to write")
-    ap.add_argument("--epochs", type=int, default=12)
+    ap.add_argument("--epochs", type=int, default=7)
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--seed", type=int, default=1)
