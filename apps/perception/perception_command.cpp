@@ -211,7 +211,8 @@ int run_perception(int argc, char** argv) {
   ev->add_option("--split", eo.split, "split to evaluate")->check(CLI::IsMember({"train", "val", "test"}));
   ev->add_option("--detector", eo.detectors, "backends: classical, yolo (repeatable; default both)")
       ->check(CLI::IsMember({"classical", "yolo"}));
-  ev->add_option("--model", eo.model, "YOLOv8-layout ONNX model for yolo (default: the shipped model)");
+  ev->add_option("--model", eo.model,
+                 "YOLOv8-layout ONNX model for yolo, input 320x256 as the shipped one (default: the shipped model)");
   ev->add_option("--max-frames", eo.max_frames, "evaluate at most this many frames (0: all)");
   ev->add_option("--markdown", eo.markdown, "also write the tables as markdown to this file");
   try {
