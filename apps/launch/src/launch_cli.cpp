@@ -254,6 +254,10 @@ int launch_main(int argc, char** argv) {
       ->check(CLI::IsMember({"nav_msgs", "px4"}));
   app.add_option("--perception", o.perception, "geometric (default) | rendered (camera_sim + drone_detector)")
       ->check(CLI::IsMember({"geometric", "rendered"}));
+  app.add_option("--detector", o.detector,
+                 "drone_detector backend with --perception rendered: classical (default) | yolo (the learned model "
+                 "shipped in models/)")
+      ->check(CLI::IsMember({"classical", "yolo"}));
   app.add_option("--progress", o.progress_period_s, "sim seconds between progress lines")->check(CLI::NonNegativeNumber);
   app.add_option("--dds-loss", o.dds_loss_percent,
                  "TESTING: every container drops PERCENT of its outgoing DDS datagrams (discovery too)")
@@ -378,6 +382,7 @@ int launch_main(int argc, char** argv) {
                         {"domain", o.domain},
                         {"perception", o.perception},
                         {"vio", o.vio},
+                        {"detector", o.detector},
                         {"wall_time_s", walls},
                         {"total_wall_time_s", total_wall},
                         {"interrupted", interrupted},

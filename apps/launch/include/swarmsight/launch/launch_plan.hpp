@@ -41,6 +41,9 @@ struct LaunchOptions {
   /// drone (VehicleOdometry on /drone_<i>/fmu/out/...) and every drone container
   /// runs px4_bridge (issue 20).
   std::string vio = "nav_msgs";
+  /// --detector: drone_detector's box backend with rendered perception:
+  /// classical (depth components) | yolo (the shipped learned model).
+  std::string detector = "classical";
   double progress_period_s = 10.0;    ///< [s] sim time between progress lines
   double obstacle_range = 8.0;        ///< [m] obstacle rays of the simulator = local_mapper max_range
   /// --dds-loss [%]: the Fast DDS test transport drops this share of every
