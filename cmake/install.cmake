@@ -30,6 +30,9 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/bridge/ros2/swarmsight_msgs/
   DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmsight/ros2/swarmsight_msgs COMPONENT dev)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/containers ${PROJECT_SOURCE_DIR}/config/scenarios
   DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmsight/config COMPONENT runtime)
+# The shipped learned drone detector (backend: yolo) and its model card.
+install(FILES ${PROJECT_SOURCE_DIR}/models/drone_yolo.onnx ${PROJECT_SOURCE_DIR}/models/drone_yolo.md
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmsight/models COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/config/systemd/swarmsight-container@.service
   DESTINATION lib/systemd/system COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/config/systemd/drone.env.example

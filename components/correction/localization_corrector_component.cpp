@@ -1,14 +1,16 @@
 // localization_corrector: this drone's corrected odometry (paper section IV).
 //
+// One port per line, as ports_docs_test reads it:
+// clang-format off
 //   @component localization_corrector
 //   in:  ~/vio/odometry  nav_msgs/Odometry              [sensor]
 //   in:  /swarm/drift    swarmsight_msgs/DriftEstimate  [reliable_state]
 //   out: ~/odometry      nav_msgs/Odometry              [viz]   corrected, with covariance
-//   out: /tf             tf2_msgs/TFMessage             [tf]    swarm/odom -> ~/odom (drift), ~/odom -> ~/base_link
-//   (VIO) out: /tf_static      tf2_msgs/TFMessage             [tf_static]  base_link -> camera_link ->
-//   camera_optical_frame uses: leader_election.leader  election::ElectedLeader  (blackboard; drift only from the
-//   elected leader, if present)
+//   out: /tf             tf2_msgs/TFMessage             [tf]    swarm/odom -> ~/odom (drift), ~/odom -> ~/base_link (VIO)
+//   out: /tf_static      tf2_msgs/TFMessage             [tf_static]  base_link -> camera_link -> camera_optical_frame
+//   uses: leader_election.leader  election::ElectedLeader  (blackboard; drift only from the elected leader, if present)
 //   @endcomponent
+// clang-format on
 //
 // Every VIO odometry is republished (decimated to `max_rate_hz`) with its
 // position corrected by the latest drift of this drone, p = p_vio − d̂, and the

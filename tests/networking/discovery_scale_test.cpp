@@ -28,7 +28,7 @@ constexpr int kDrones = 100;
 constexpr int kDrones = 48;
 #endif
 
-class DiscoveryScale : public ContainerTest {
+class DiscoveryScaleFixture : public ContainerTest {
  protected:
   std::string config(double grace_s) const {
     return "container: {leader: \"off\", status_period_s: 1.0, ros_discovery_info: false, log_level: debug}\n"
@@ -52,7 +52,18 @@ class DiscoveryScale : public ContainerTest {
   }
 };
 
-TEST_F(DiscoveryScale, EveryContainerOfALargeSwarmDiscoversAndHearsEveryOther) {
+// The stress build gets its own suite name: ctest applies labels by test name,
+// so one name for both would label the short run `stress` too (and the default
+// suite, which excludes stress, would skip it).
+#ifdef NET_STRESS
+using DiscoveryScaleStress = DiscoveryScaleFixture;
+#define DISCOVERY_SCALE_SUITE DiscoveryScaleStress
+#else
+using DiscoveryScale = DiscoveryScaleFixture;
+#define DISCOVERY_SCALE_SUITE DiscoveryScale
+#endif
+
+TEST_F(DISCOVERY_SCALE_SUITE, EveryContainerOfALargeSwarmDiscoversAndHearsEveryOther) {
   // The swarm = kDrones containers + this test's observer (a tool participant).
   const int swarm_size = kDrones + 1;
   TestParticipant tp("observer", observer_cfg(swarm_size));
@@ -113,7 +124,7 @@ TEST_F(DiscoveryScale, EveryContainerOfALargeSwarmDiscoversAndHearsEveryOther) {
                 kDrones);
 }
 
-TEST_F(DiscoveryScale, AContainerShortOfItsSwarmSizeWarnsAndSaysWhenComplete) {
+TEST_F(DISCOVERY_SCALE_SUITE, AContainerShortOfItsSwarmSizeWarnsAndSaysWhenComplete) {
   // Swarm of 4 = 3 containers + the observer; only 2 containers run at first.
   TestParticipant tp("observer", observer_cfg(4));
   StatusBoard board(tp);

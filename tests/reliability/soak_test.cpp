@@ -23,8 +23,14 @@
 #include "swarm_watch.hpp"
 #include "test_support.hpp"
 
+// The two builds get different suite names: ctest applies a test's labels by
+// name, so one name would give the 3-minute run the long one's `soak` label
+// (and scripts/test.sh, which excludes soak, would skip both).
 #ifndef SOAK_MINUTES
 #define SOAK_MINUTES 3
+#define SOAK_SUITE Soak
+#else
+#define SOAK_SUITE SoakLong
 #endif
 
 namespace swarmsight::testing {
@@ -74,7 +80,7 @@ std::vector<std::pair<double, double>> read_rpe(const std::string& csv) {
   return out;
 }
 
-TEST(Soak, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBoundedRpe) {
+TEST(SOAK_SUITE, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBoundedRpe) {
   const std::string dir = temp_dir("soak" + std::to_string(SOAK_MINUTES));
   const std::string out = dir + "/out";
   TestParticipant tp("soak_watch");

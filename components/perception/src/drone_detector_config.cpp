@@ -1,11 +1,28 @@
 #include "swarmsight/perception/drone_detector_config.hpp"
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 namespace swarmsight::perception {
 
-std::string shipped_yolo_model_path() { return SWARMSIGHT_SHIPPED_YOLO_MODEL; }
+std::string shipped_yolo_model_path() {
+  // The source tree's copy (a build), else the installed one: <prefix>/share/swarmsight/models
+  // next to <prefix>/bin/swarmsight (a .deb in /usr, `cmake --install --prefix P`).
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(SWARMSIGHT_SHIPPED_YOLO_MODEL, ec)) return SWARMSIGHT_SHIPPED_YOLO_MODEL;
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    const fs::path installed = fs::path(std::string(exe, static_cast<std::size_t>(n))).parent_path().parent_path() /
+                               "share" / "swarmsight" / "models" / "drone_yolo.onnx";
+    if (fs::exists(installed, ec)) return installed.string();
+  }
+  return SWARMSIGHT_SHIPPED_YOLO_MODEL;  // missing: the backend's error names this path
+}
 
 YoloDetectorParams yolo_params_for(const DroneDetectorConfig& c) {
   YoloDetectorParams p = c.yolo;
