@@ -1,8 +1,8 @@
 // Topic remapping between real processes: a container whose VIO input and
 // state output are remapped to a flight stack's names.
-#include <gtest/gtest.h>
-
 #include <chrono>
+
+#include <gtest/gtest.h>
 
 #include "container_test.hpp"
 
@@ -13,7 +13,25 @@ using runtime::QosPreset;
 
 double wall_now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
-class RemapDds : public ContainerTest {};
+class RemapDds : public ContainerTest {
+ protected:
+  /// Drone 2's container with `config` (config/containers/) run with --list-ports for 1 s;
+  /// `log` gets its output, and it must exit 0.
+  void list_ports_of_drone_2(const std::string& config, std::string& log) {
+    const size_t idx = group_.spawn("drone_2",
+                                    {swarmsight_binary(), "container", "--drone-id", "2", "--config",
+                                     source_dir() + "/config/containers/" + config, "--list-ports", "--duration", "1"},
+                                    {}, dir_ + "/drone_2.log");
+    ASSERT_TRUE(wait_until(
+        [&] {
+          group_.poll();
+          return !group_.children()[idx].running;
+        },
+        std::chrono::seconds(20)));
+    log = log_of(2);
+    ASSERT_EQ(group_.children()[idx].exit_code, 0) << log;
+  }
+};
 
 TEST_F(RemapDds, VioInAndStateOutFollowTheRemap) {
   const auto cfg = write_config("drone.yaml", R"(
@@ -75,19 +93,8 @@ components: []
 // The container a user runs on a real drone loads every component, and every
 // flight-stack port follows its remap (what --list-ports prints is the real name).
 TEST_F(RemapDds, RealDroneContainerLoadsWithTheStacksTopicNames) {
-  const size_t idx =
-      group_.spawn("drone_2",
-                   {swarmsight_binary(), "container", "--drone-id", "2", "--config",
-                    source_dir() + "/config/containers/drone_real.yaml", "--list-ports", "--duration", "1"},
-                   {}, dir_ + "/drone_2.log");
-  ASSERT_TRUE(wait_until(
-      [&] {
-        group_.poll();
-        return !group_.children()[idx].running;
-      },
-      std::chrono::seconds(20)));
-  const std::string log = log_of(2);
-  EXPECT_EQ(group_.children()[idx].exit_code, 0) << log;
+  std::string log;
+  ASSERT_NO_FATAL_FAILURE(list_ports_of_drone_2("drone_real.yaml", log));
   EXPECT_NE(log.find("running 8 component(s)"), std::string::npos) << log;
   for (const char* port : {"state_publisher <- /mavros/odometry/out nav_msgs/msg/Odometry [sensor]",
                            "localization_corrector -> /drone_2/odometry nav_msgs/msg/Odometry [viz]",
@@ -101,19 +108,8 @@ TEST_F(RemapDds, RealDroneContainerLoadsWithTheStacksTopicNames) {
 // The PX4 drone's container (issue 20): px4_bridge between PX4's topics and the
 // components' ~/vio/odometry and ~/yaw_command; the user's planner remapped.
 TEST_F(RemapDds, Px4DroneContainerWiresPx4BridgeBetweenPx4AndTheComponents) {
-  const size_t idx =
-      group_.spawn("drone_2",
-                   {swarmsight_binary(), "container", "--drone-id", "2", "--config",
-                    source_dir() + "/config/containers/drone_px4.yaml", "--list-ports", "--duration", "1"},
-                   {}, dir_ + "/drone_2.log");
-  ASSERT_TRUE(wait_until(
-      [&] {
-        group_.poll();
-        return !group_.children()[idx].running;
-      },
-      std::chrono::seconds(20)));
-  const std::string log = log_of(2);
-  EXPECT_EQ(group_.children()[idx].exit_code, 0) << log;
+  std::string log;
+  ASSERT_NO_FATAL_FAILURE(list_ports_of_drone_2("drone_px4.yaml", log));
   EXPECT_NE(log.find("running 9 component(s)"), std::string::npos) << log;
   for (const char* port :
        {"px4_bridge <- /fmu/out/vehicle_odometry px4_msgs/msg/VehicleOdometry [sensor]",
