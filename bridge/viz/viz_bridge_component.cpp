@@ -53,7 +53,7 @@ class VizBridge : public Component {
 
  private:
   void count(viz::Input r, const char* what) {
-    if (r != viz::Input::kAccepted) drop(std::string(what) + "_" + viz::to_string(r));
+    if (r != viz::Input::kOk) drop(std::string(what) + "_" + viz::to_string(r));
   }
   void tick() {
     auto a = builder_.build(now());

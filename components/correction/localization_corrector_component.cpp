@@ -128,7 +128,7 @@ class LocalizationCorrector : public Component {
       s.drift = {d.drift().x(), d.drift().y(), d.drift().z()};
       for (int i = 0; i < 9; ++i) s.covariance(i / 3, i % 3) = d.covariance()[i];
       const auto v = corrector_.offer(s, now());
-      if (v == correction::DriftVerdict::kAccepted)
+      if (v == correction::DriftVerdict::kOk)
         ++drifts_accepted_;
       else
         drop(std::string("drift_") + correction::to_string(v),

@@ -133,18 +133,6 @@ class LocalMapper : public Component {
     mapping::PinholeIntrinsics K;
   };
 
-  /// Drop reason of a failed insert ("insert_bad_pose", ...): no spaces, unlike to_string().
-  static std::string insert_reason(mapping::InsertError e) {
-    switch (e) {
-      case mapping::InsertError::kNone: return "insert_ok";
-      case mapping::InsertError::kEmptyImage: return "insert_empty_image";
-      case mapping::InsertError::kUnsupportedType: return "insert_unsupported_type";
-      case mapping::InsertError::kBadIntrinsics: return "insert_bad_intrinsics";
-      case mapping::InsertError::kBadPose: return "insert_bad_pose";
-    }
-    return "insert_error";
-  }
-
   static int64_t to_ns(const builtin_interfaces::msg::Time& s) {
     return static_cast<int64_t>(s.sec()) * 1000000000LL + s.nanosec();
   }
@@ -202,7 +190,7 @@ class LocalMapper : public Component {
     }
     if (r.pixels_invalid > 0)
       drop("invalid_points", std::to_string(r.pixels_invalid) + " NaN/Inf points skipped");
-    if (!r.ok()) return drop(insert_reason(r.error), std::string("cloud not inserted: ") + mapping::to_string(r.error));
+    if (!r.ok()) return drop({r.error, std::string("cloud not inserted: ") + mapping::describe(r.error)});
     ++stats_.clouds;
     stats_.cloud_points += r.points_inserted;
   }
@@ -216,7 +204,7 @@ class LocalMapper : public Component {
     if (!have_info_) return drop("no_camera_info", "depth image before any camera_info");
     const auto w = perception::wrap_image(perception::ImageKind::kDepth, m.encoding(), m.width(), m.height(),
                                           m.step(), m.is_bigendian(), m.data().data(), m.data().size());
-    if (!w.ok()) return drop(perception::reason(w.error), w.message);
+    if (!w.ok()) return drop({w.error, w.message});
     if (w.mat.cols != info_K_.width || w.mat.rows != info_K_.height)
       return drop("camera_info_mismatch", "depth " + std::to_string(w.mat.cols) + "x" + std::to_string(w.mat.rows) +
                                               ", camera_info " + std::to_string(info_K_.width) + "x" +
@@ -298,7 +286,7 @@ class LocalMapper : public Component {
     }
     const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
     if (!r.ok())
-      return drop(insert_reason(r.error), std::string("depth image not inserted: ") + mapping::to_string(r.error));
+      return drop({r.error, std::string("depth image not inserted: ") + mapping::describe(r.error)});
     ++stats_.depth_frames;
     if (boxes && !boxes->empty()) ++stats_.depth_masked_frames;
     stats_.depth_points += r.points_inserted;

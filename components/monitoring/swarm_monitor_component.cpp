@@ -52,7 +52,7 @@ class SwarmMonitorComponent : public Component {
     const auto& p = s.pose().position();
     const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) && std::isfinite(s.yaw());
     switch (monitor_.on_state(s.drone_id(), s.seq(), from_msg_time(s.header().stamp()), finite, now())) {
-      case monitoring::StateVerdict::kAccepted: {
+      case monitoring::StateVerdict::kOk: {
         const auto& peer = monitor_.peers().at(s.drone_id());
         if (peer.received == 1) log()->info("hearing drone_{}", s.drone_id());
         break;

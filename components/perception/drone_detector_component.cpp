@@ -201,13 +201,13 @@ class DroneDetectorComponent : public Component {
     const auto depth = perception::wrap_image(perception::ImageKind::kDepth, depth_msg.encoding(), depth_msg.width(),
                                               depth_msg.height(), depth_msg.step(), depth_msg.is_bigendian(),
                                               depth_msg.data().data(), depth_msg.data().size());
-    if (!depth.ok()) return drop(perception::reason(depth.error), depth.message);
+    if (!depth.ok()) return drop({depth.error, depth.message});
     cv::Mat gray;
     if (gray_msg) {
       const auto g = perception::wrap_image(perception::ImageKind::kGray, gray_msg->encoding(), gray_msg->width(),
                                             gray_msg->height(), gray_msg->step(), gray_msg->is_bigendian(),
                                             gray_msg->data().data(), gray_msg->data().size());
-      if (!g.ok()) return drop(perception::reason(g.error), g.message);
+      if (!g.ok()) return drop({g.error, g.message});
       gray = g.mat;
     } else {
       // The backend does not read gray, but the pipeline checks for one of
@@ -230,9 +230,9 @@ class DroneDetectorComponent : public Component {
     const perception::FrameResult r = detector_.process(depth.mat, gray, K_);
     ++stats_.processed;
     stats_.boxes = detector_.counters().boxes;
-    if (!r.ok()) return drop(perception::reason_code(r.status), r.message);
+    if (!r.ok()) return drop({r.status, r.message});
     for (const auto& rej : r.rejected)
-      drop(perception::reason_code(rej.reason),
+      drop(perception::to_string(rej.reason),
            "box " + std::to_string(rej.box.width) + "x" + std::to_string(rej.box.height) + " at (" +
                std::to_string(rej.box.x) + ", " + std::to_string(rej.box.y) + ")");
     if (r.detections.empty()) return;

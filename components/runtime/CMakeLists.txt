@@ -32,7 +32,7 @@ set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN" INSTAL
 
 swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp
-          test/container_config_test.cpp test/parameters_test.cpp
+          test/container_config_test.cpp test/parameters_test.cpp test/discovery_hub_test.cpp
   LIBS swarmsight_runtime)
 
 # The component author's header includes no Fast DDS (issue 13): DDS entities are

@@ -44,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t* p = buf.data() + misalign;
   const auto w = sp::wrap_image(kind, enc, width, height, step, big, n ? p : nullptr, n);
   if (!w.ok()) {
-    if (w.message.empty() || std::string(sp::reason(w.error)) == "ok") __builtin_trap();
+    if (w.message.empty() || std::string(sp::to_string(w.error)) == "ok") __builtin_trap();
     return 0;
   }
   if (w.mat.rows != static_cast<int>(height) || w.mat.cols != static_cast<int>(width)) __builtin_trap();

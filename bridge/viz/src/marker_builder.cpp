@@ -42,7 +42,7 @@ std_msgs::msg::ColorRGBA color(float r, float g, float b, float a) {
 
 const char* to_string(Input i) {
   switch (i) {
-    case Input::kAccepted:
+    case Input::kOk:
       return "accepted";
     case Input::kNonFinite:
       return "non_finite";
@@ -78,7 +78,7 @@ Input MarkerBuilder::on_state(const swarmsight_msgs::msg::DroneState& s, double 
   auto& d = drones_[s.drone_id()];
   d.p_vio = v;
   d.stamp = now;
-  return Input::kAccepted;
+  return Input::kOk;
 }
 
 Input MarkerBuilder::on_drift(const swarmsight_msgs::msg::DriftEstimate& e) {
@@ -97,7 +97,7 @@ Input MarkerBuilder::on_drift(const swarmsight_msgs::msg::DriftEstimate& e) {
     d.drift = {dd.drift().x(), dd.drift().y(), dd.drift().z()};
     for (int i = 0; i < 9; ++i) d.cov(i / 3, i % 3) = dd.covariance()[i];
   }
-  return Input::kAccepted;
+  return Input::kOk;
 }
 
 void MarkerBuilder::on_task(const swarmsight_msgs::msg::ObservationTask& t, double now) {

@@ -76,7 +76,7 @@ TEST(MarkerBuilder, EllipsoidSitsAtTheCorrectedPositionWithDiameterScale) {
   b.on_state(state(3, 10.0, 2.0), 100.0);
   swarmsight_msgs::msg::DriftEstimate e;
   e.drifts().push_back(drift(3, {0.5, -0.25, 0.0}, Eigen::Vector3d(0.09, 0.04, 0.01).asDiagonal()));
-  ASSERT_EQ(b.on_drift(e), Input::kAccepted);
+  ASSERT_EQ(b.on_drift(e), Input::kOk);
   const auto a = b.build(100.1);
   const auto* m = find(a, "swarmsight/ellipsoid", 3);
   ASSERT_NE(m, nullptr);

@@ -15,8 +15,8 @@ struct Sample {
 
 TEST(StampedHistory, KeepsSamplesSortedWithUniqueStamps) {
   StampedHistory<Sample> h;
-  EXPECT_EQ(h.insert({1.0, 1}), StampedHistory<Sample>::Insert::kAppended);
-  EXPECT_EQ(h.insert({3.0, 3}), StampedHistory<Sample>::Insert::kAppended);
+  EXPECT_EQ(h.insert({1.0, 1}), StampedHistory<Sample>::Insert::kOk);
+  EXPECT_EQ(h.insert({3.0, 3}), StampedHistory<Sample>::Insert::kOk);
   EXPECT_EQ(h.insert({2.0, 2}), StampedHistory<Sample>::Insert::kOutOfOrder);
   EXPECT_EQ(h.insert({2.0, 20}), StampedHistory<Sample>::Insert::kReplaced);
   ASSERT_EQ(h.size(), 3u);

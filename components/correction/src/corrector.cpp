@@ -6,7 +6,7 @@ namespace swarmsight::correction {
 
 const char* to_string(DriftVerdict v) {
   switch (v) {
-    case DriftVerdict::kAccepted: return "accepted";
+    case DriftVerdict::kOk: return "accepted";
     case DriftVerdict::kOlderTerm: return "older_term";
     case DriftVerdict::kOlderSeq: return "older_seq";
     case DriftVerdict::kInvalid: return "invalid";
@@ -28,7 +28,7 @@ DriftVerdict Corrector::offer(const DriftSample& s, double now) {
   }
   if (!bound_.admit(s.leader_term, now)) return DriftVerdict::kTermJump;
   current_ = s;
-  return DriftVerdict::kAccepted;
+  return DriftVerdict::kOk;
 }
 
 Eigen::Vector3d Corrector::correct(const Eigen::Vector3d& p_WB_vio) const {

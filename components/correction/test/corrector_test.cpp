@@ -21,7 +21,7 @@ TEST(Corrector, PassesVioThroughBeforeTheFirstEstimate) {
 
 TEST(Corrector, SubtractsTheDrift) {
   Corrector sut;
-  ASSERT_EQ(sut.offer(sample(1, 1, 0.5)), DriftVerdict::kAccepted);
+  ASSERT_EQ(sut.offer(sample(1, 1, 0.5)), DriftVerdict::kOk);
   EXPECT_TRUE(sut.correct({1, 2, 3}).isApprox(Eigen::Vector3d(0.5, 2, 3)));
   EXPECT_NEAR(sut.corrected_covariance(Eigen::Matrix3d::Identity() * 0.02)(0, 0), 0.03, 1e-15);
 }
@@ -31,7 +31,7 @@ TEST(Corrector, IgnoresAnOlderTermAndAnOlderSeq) {
   sut.offer(sample(2, 10, 0.5));
   EXPECT_EQ(sut.offer(sample(1, 99, 9.0)), DriftVerdict::kOlderTerm);
   EXPECT_EQ(sut.offer(sample(2, 9, 9.0)), DriftVerdict::kOlderSeq);
-  EXPECT_EQ(sut.offer(sample(3, 1, 0.7)), DriftVerdict::kAccepted);  // new leader restarts seq
+  EXPECT_EQ(sut.offer(sample(3, 1, 0.7)), DriftVerdict::kOk);  // new leader restarts seq
   EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.7);
 }
 
@@ -39,12 +39,12 @@ TEST(Corrector, IgnoresAnOlderTermAndAnOlderSeq) {
 // would make every honest estimate older_term for ever; it is refused.
 TEST(Corrector, RefusesAForgedHighTermAndKeepsTakingTheHonestLeadersEstimates) {
   Corrector sut;
-  ASSERT_EQ(sut.offer(sample(1, 1, 0.5), 1.0), DriftVerdict::kAccepted);
+  ASSERT_EQ(sut.offer(sample(1, 1, 0.5), 1.0), DriftVerdict::kOk);
   EXPECT_EQ(sut.offer(sample(uint64_t{1} << 63, 1, 1000.0), 1.1), DriftVerdict::kTermJump);
-  EXPECT_EQ(sut.offer(sample(1, 2, 0.6), 1.2), DriftVerdict::kAccepted);
+  EXPECT_EQ(sut.offer(sample(1, 2, 0.6), 1.2), DriftVerdict::kOk);
   EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.6);
   // A failover 30 s later (term 2) and even ten of them are within the bound.
-  EXPECT_EQ(sut.offer(sample(12, 1, 0.7), 31.0), DriftVerdict::kAccepted);
+  EXPECT_EQ(sut.offer(sample(12, 1, 0.7), 31.0), DriftVerdict::kOk);
 }
 
 TEST(Corrector, RejectsNanAndNonSymmetricCovariance) {

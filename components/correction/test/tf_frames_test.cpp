@@ -19,7 +19,7 @@ TEST(TfFrames, SwarmToBaseThroughTheDriftEqualsTheCorrectedOdometry) {
   DriftSample d;
   d.seq = 1;
   d.drift = {0.75, -0.5, 0.125};
-  ASSERT_EQ(sut.offer(d), DriftVerdict::kAccepted);
+  ASSERT_EQ(sut.offer(d), DriftVerdict::kOk);
   const Eigen::Vector3d p_WB(10.0, 2.0, 1.5);
   const auto X_SW = swarm_to_odom(3, d.drift, 1.0);
   const auto X_WB = odom_to_base(3, p_WB, yaw(0.7), 1.0);

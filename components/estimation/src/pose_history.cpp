@@ -36,7 +36,7 @@ PoseInsertOutcome PoseHistory::insert(const PoseSample& s) {
     case common::StampedHistory<PoseSample>::Insert::kOutOfOrder:
       ++counters_.out_of_order;
       break;
-    case common::StampedHistory<PoseSample>::Insert::kAppended:
+    case common::StampedHistory<PoseSample>::Insert::kOk:
       break;
   }
   samples_.prune(samples_.back().t - params_.max_age, static_cast<std::size_t>(params_.capacity), 2);

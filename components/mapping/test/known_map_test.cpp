@@ -186,7 +186,8 @@ TEST(KnownMap, RejectsBadImagesWithoutTouchingTheMap) {
                                      2.0 * forward_camera(), {0, 0, 1});
   EXPECT_EQ(empty.error, InsertError::kEmptyImage);
   EXPECT_EQ(bytes.error, InsertError::kUnsupportedType);
-  EXPECT_STREQ(to_string(bytes.error), "unsupported depth type (need CV_32FC1 or CV_16UC1)");
+  EXPECT_STREQ(to_string(bytes.error), "insert_unsupported_type");
+  EXPECT_STREQ(describe(bytes.error), "unsupported depth type (need CV_32FC1 or CV_16UC1)");
   EXPECT_EQ(intr.error, InsertError::kBadIntrinsics);
   EXPECT_EQ(pose.error, InsertError::kBadPose);
   EXPECT_EQ(sut.leaf_count(), 0u);

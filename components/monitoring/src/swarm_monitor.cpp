@@ -38,7 +38,7 @@ StateVerdict SwarmMonitor::on_state(uint32_t id, uint64_t seq, double stamp, boo
   ++p.received;
   p.last_seq = seq;
   p.last_rx = now;
-  return StateVerdict::kAccepted;
+  return StateVerdict::kOk;
 }
 
 std::vector<uint32_t> SwarmMonitor::check_liveness(double now) {

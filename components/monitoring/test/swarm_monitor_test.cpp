@@ -43,7 +43,7 @@ TEST(SwarmMonitor, SilentPeerIsLostOnceAndRejoins) {
 TEST(SwarmMonitor, RestartCountsFromOneAgain) {
   SwarmMonitor sut({}, 1.0, 5.0);
   for (uint64_t s = 1; s <= 10; ++s) sut.on_state(2, s, 0.1 * s, true, 0.1 * s);
-  EXPECT_EQ(sut.on_state(2, 1, 2.0, true, 2.0), StateVerdict::kAccepted);
+  EXPECT_EQ(sut.on_state(2, 1, 2.0, true, 2.0), StateVerdict::kOk);
   EXPECT_EQ(sut.peers().at(2).restarts, 1u);
   EXPECT_EQ(sut.peers().at(2).lost, 0u);
 }

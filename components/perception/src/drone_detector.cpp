@@ -10,29 +10,6 @@ namespace swarmsight::perception {
 const char* to_string(FrameStatus s) {
   switch (s) {
     case FrameStatus::kOk: return "ok";
-    case FrameStatus::kEmptyImage: return "empty image";
-    case FrameStatus::kUnsupportedEncoding: return "unsupported encoding";
-    case FrameStatus::kSizeMismatch: return "size mismatch";
-    case FrameStatus::kBadIntrinsics: return "bad intrinsics";
-    case FrameStatus::kBackendError: return "backend error";
-    case FrameStatus::kCount: break;
-  }
-  return "?";
-}
-
-const char* to_string(BoxRejection r) {
-  switch (r) {
-    case BoxRejection::kBoxOutsideImage: return "box outside image";
-    case BoxRejection::kNoValidDepth: return "no valid depth in box";
-    case BoxRejection::kNonFinite: return "non-finite position";
-    case BoxRejection::kCount: break;
-  }
-  return "?";
-}
-
-const char* reason_code(FrameStatus s) {
-  switch (s) {
-    case FrameStatus::kOk: return "ok";
     case FrameStatus::kEmptyImage: return "empty_image";
     case FrameStatus::kUnsupportedEncoding: return "unsupported_encoding";
     case FrameStatus::kSizeMismatch: return "image_size_mismatch";
@@ -43,7 +20,7 @@ const char* reason_code(FrameStatus s) {
   return "unknown_frame_status";
 }
 
-const char* reason_code(BoxRejection r) {
+const char* to_string(BoxRejection r) {
   switch (r) {
     case BoxRejection::kBoxOutsideImage: return "box_outside_image";
     case BoxRejection::kNoValidDepth: return "box_no_valid_depth";

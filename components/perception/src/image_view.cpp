@@ -4,7 +4,7 @@
 
 namespace swarmsight::perception {
 
-const char* reason(ImageError e) {
+const char* to_string(ImageError e) {
   switch (e) {
     case ImageError::kOk: return "ok";
     case ImageError::kEmpty: return "empty_image";

@@ -4,7 +4,7 @@
 
 namespace swarmsight::perception {
 
-const char* reason(TruthError e) {
+const char* to_string(TruthError e) {
   switch (e) {
     case TruthError::kOk: return "ok";
     case TruthError::kNonFinite: return "nan_truth";

@@ -50,7 +50,7 @@ TEST(WrapImage, RejectsDataSizeThatIsNotStepTimesHeight) {
   bytes.pop_back();
   const ImageWrap sut = wrap_image(ImageKind::kDepth, "32FC1", 4, 3, 16, 0, bytes.data(), bytes.size());
   EXPECT_EQ(sut.error, ImageError::kBadSize);
-  EXPECT_STREQ(reason(sut.error), "bad_image_size");
+  EXPECT_STREQ(to_string(sut.error), "bad_image_size");
   EXPECT_THAT(sut.message, HasSubstr("47 data bytes, step * height = 48"));
 }
 
@@ -66,7 +66,7 @@ TEST(WrapImage, RejectsBigEndianDepthUnknownEncodingAndEmptyImage) {
   std::vector<uint8_t> bytes(16, 0);
   const ImageWrap be = wrap_image(ImageKind::kDepth, "32FC1", 2, 2, 8, 1, bytes.data(), bytes.size());
   EXPECT_EQ(be.error, ImageError::kBigEndian);
-  EXPECT_STREQ(reason(be.error), "big_endian");
+  EXPECT_STREQ(to_string(be.error), "big_endian");
   const ImageWrap enc = wrap_image(ImageKind::kDepth, "mono8", 2, 2, 2, 0, bytes.data(), 4);
   EXPECT_EQ(enc.error, ImageError::kUnsupportedEncoding);
   EXPECT_THAT(enc.message, HasSubstr("depth encoding 'mono8'"));
@@ -74,7 +74,7 @@ TEST(WrapImage, RejectsBigEndianDepthUnknownEncodingAndEmptyImage) {
             ImageError::kUnsupportedEncoding);
   const ImageWrap empty = wrap_image(ImageKind::kGray, "mono8", 0, 2, 0, 0, bytes.data(), 0);
   EXPECT_EQ(empty.error, ImageError::kEmpty);
-  EXPECT_STREQ(reason(empty.error), "empty_image");
+  EXPECT_STREQ(to_string(empty.error), "empty_image");
 }
 
 TEST(WrapImage, CopiesMisalignedFloatBytes) {

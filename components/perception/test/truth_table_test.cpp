@@ -50,10 +50,10 @@ TEST(TruthTable, RefusesBadSamplesWithTheirReason) {
   ASSERT_EQ(sut.update(truth(1, 1.0)), TruthError::kOk);
   EXPECT_EQ(sut.update(truth(1, 0.5)), TruthError::kOutOfOrder);
   EXPECT_EQ(sut.size(), 1u);
-  EXPECT_STREQ(reason(TruthError::kNonFinite), "nan_truth");
-  EXPECT_STREQ(reason(TruthError::kUnknownDrone), "unknown_drone");
-  EXPECT_STREQ(reason(TruthError::kOutOfOrder), "out_of_order_truth");
-  EXPECT_STREQ(reason(TruthError::kBadOrientation), "bad_orientation");
+  EXPECT_STREQ(to_string(TruthError::kNonFinite), "nan_truth");
+  EXPECT_STREQ(to_string(TruthError::kUnknownDrone), "unknown_drone");
+  EXPECT_STREQ(to_string(TruthError::kOutOfOrder), "out_of_order_truth");
+  EXPECT_STREQ(to_string(TruthError::kBadOrientation), "bad_orientation");
 }
 
 TEST(TruthTable, WithoutADroneCountEveryNonNegativeIdIsKnown) {

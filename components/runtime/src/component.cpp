@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <sstream>
 #include <stdexcept>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -14,6 +13,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "guid_bytes.hpp"
 #include "swarmsight/runtime/qos.hpp"
 #include "swarmsight/runtime/topic_cache.hpp"
 
@@ -47,15 +47,6 @@ dds::Topic* TopicCache::get(const std::string& dds_name, dds::TypeSupport type) 
   return t;
 }
 
-namespace {
-EndpointGuid to_endpoint_guid(const eprosima::fastrtps::rtps::GUID_t& g) {
-  EndpointGuid out{};
-  std::memcpy(out.data(), g.guidPrefix.value, 12);
-  std::memcpy(out.data() + 12, g.entityId.value, 4);
-  return out;
-}
-}  // namespace
-
 /// The DDS side of a subscription: Fast DDS calls this listener on its own
 /// threads; it only tells the subscription, which posts a drain job.
 struct Component::ReaderPort : public dds::DataReaderListener {
@@ -82,7 +73,7 @@ size_t PublisherBase::matched() const {
   return static_cast<size_t>(std::max(0, st.current_count));
 }
 
-SubscriptionBase::SubscriptionBase(Executor* ex, const std::array<uint8_t, 12>& self_prefix)
+SubscriptionBase::SubscriptionBase(Executor* ex, const GuidPrefix& self_prefix)
     : executor_(ex), self_(self_prefix) {}
 
 SubscriptionBase::~SubscriptionBase() = default;
@@ -103,8 +94,8 @@ bool SubscriptionBase::take(void* sample, MessageInfo* info) {
   while (!closed_ && reader->take_next_sample(sample, &si) == ReturnCode_t::RETCODE_OK) {
     if (!si.valid_data) continue;  // a dispose / unregister notice, no sample
     info->source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
-    info->from_self = std::memcmp(si.sample_identity.writer_guid().guidPrefix.value, self_.data(), 12) == 0;
-    std::memcpy(info->sender.data(), si.sample_identity.writer_guid().guidPrefix.value, 12);
+    info->sender = to_prefix_bytes(si.sample_identity.writer_guid().guidPrefix);
+    info->from_self = info->sender == self_;
     return true;
   }
   return false;
@@ -114,16 +105,14 @@ bool Component::sent_by_drone(const MessageInfo& info, uint32_t id) const {
   if (!ctx_.bind_senders) return true;
   if (info.from_self) return id == ctx_.drone_id;
   if (!ctx_.discovery) return false;
-  const auto who = ctx_.discovery->identity_of(info.sender_text());
+  const auto who = ctx_.discovery->identity_of(info.sender);
   return who && who->role == "drone" && who->drone_id == id;
 }
 
 std::string MessageInfo::sender_text() const {
   eprosima::fastrtps::rtps::GuidPrefix_t prefix;
-  std::memcpy(prefix.value, sender.data(), 12);
-  std::ostringstream ss;
-  ss << prefix;  // the same operator<< DiscoveryListener uses for PeerEvent::guid_prefix
-  return ss.str();
+  std::memcpy(prefix.value, sender.data(), sender.size());
+  return prefix_text(prefix);  // the form DiscoveryListener gives PeerEvent::guid_prefix
 }
 
 Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(std::make_shared<NodeParameters>()) {
@@ -207,11 +196,7 @@ void Component::drop(const std::string& reason, const std::string& detail) {
     ctx_.logger->warn("dropped input ({}, {} so far){}{}", reason, n, detail.empty() ? "" : ": ", detail);
 }
 
-std::array<uint8_t, 12> Component::self_prefix() const {
-  std::array<uint8_t, 12> out{};
-  std::memcpy(out.data(), ctx_.participant->guid().guidPrefix.value, 12);
-  return out;
-}
+GuidPrefix Component::self_prefix() const { return to_prefix_bytes(ctx_.participant->guid().guidPrefix); }
 
 dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset preset,
                                         dds::TopicDataType* type_support, const std::string& ros_type) {

@@ -9,6 +9,7 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
+#include "guid_bytes.hpp"
 #include "swarmsight/runtime/parameter_server.hpp"
 #include "swarmsight/runtime/registry.hpp"
 #include "swarmsight/runtime/ros_discovery.hpp"
@@ -441,11 +442,9 @@ void Container::publish_status() {
 
 namespace {
 std::vector<eprosima::fastrtps::rtps::GUID_t> to_guids(const std::vector<EndpointGuid>& in) {
-  std::vector<eprosima::fastrtps::rtps::GUID_t> out(in.size());
-  for (size_t k = 0; k < in.size(); ++k) {
-    std::memcpy(out[k].guidPrefix.value, in[k].data(), 12);
-    std::memcpy(out[k].entityId.value, in[k].data() + 12, 4);
-  }
+  std::vector<eprosima::fastrtps::rtps::GUID_t> out;
+  out.reserve(in.size());
+  for (const auto& g : in) out.push_back(to_rtps_guid(g));
   return out;
 }
 }  // namespace

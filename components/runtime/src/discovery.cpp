@@ -3,10 +3,9 @@
 #include <chrono>
 #include <map>
 #include <mutex>
-#include <sstream>
-
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
+#include "guid_bytes.hpp"
 #include "swarmsight/runtime/discovery_listener.hpp"
 
 namespace swarmsight::runtime {
@@ -23,13 +22,13 @@ std::map<std::string, ParticipantIdentity> DiscoveryHub::live_peers() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::map<std::string, ParticipantIdentity> out;
   for (const auto& [k, e] : live_)
-    if (e.identity) out[k] = *e.identity;
+    if (e.identity) out[e.guid_prefix] = *e.identity;
   return out;
 }
 
-std::optional<ParticipantIdentity> DiscoveryHub::identity_of(const std::string& guid_prefix) const {
+std::optional<ParticipantIdentity> DiscoveryHub::identity_of(const GuidPrefix& prefix) const {
   std::lock_guard<std::mutex> lock(mu_);
-  const auto it = live_.find(guid_prefix);
+  const auto it = live_.find(prefix);
   if (it == live_.end()) return std::nullopt;
   return it->second.identity;
 }
@@ -60,9 +59,8 @@ void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainP
     default:
       return;  // ignored participants carry no liveness news
   }
-  std::ostringstream ss;
-  ss << info.info.m_guid.guidPrefix;
-  e.guid_prefix = ss.str();
+  e.prefix = to_prefix_bytes(info.info.m_guid.guidPrefix);
+  e.guid_prefix = prefix_text(info.info.m_guid.guidPrefix);
   e.name = info.info.m_participantName.to_string();
   const auto& ud = info.info.m_userData;
   e.identity = decode_user_data(std::vector<uint8_t>(ud.begin(), ud.end()));
@@ -81,16 +79,16 @@ void DiscoveryHub::handle(PeerEvent e, bool refresh, double peer_lease_s) {
     // new DISCOVERED (both for the same GUID), which would erase a live peer
     // for good (seen with 48 containers at load ~30). Ignore it.
     const auto now = std::chrono::steady_clock::now();
-    if (e.kind == PeerEvent::Kind::kDiscovered && !refresh) discovered_at_[e.guid_prefix] = now;
+    if (e.kind == PeerEvent::Kind::kDiscovered && !refresh) discovered_at_[e.prefix] = now;
     if (e.kind == PeerEvent::Kind::kDropped) {
-      const auto it = discovered_at_.find(e.guid_prefix);
+      const auto it = discovered_at_.find(e.prefix);
       if (it != discovered_at_.end() && now - it->second < std::chrono::duration<double>(peer_lease_s)) return;
     }
-    const bool known = live_.count(e.guid_prefix) > 0;
+    const bool known = live_.count(e.prefix) > 0;
     if (e.kind == PeerEvent::Kind::kDiscovered)
-      live_[e.guid_prefix] = e;
+      live_[e.prefix] = e;
     else
-      live_.erase(e.guid_prefix);
+      live_.erase(e.prefix);
     if (refresh && known) return;  // nothing new for the subscribers
     cbs = callbacks_;
   }

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "guid_bytes.hpp"
 #include "swarmsight/runtime/component.hpp"
 
 namespace swarmsight::runtime {
@@ -15,20 +16,18 @@ using eprosima::fastrtps::types::ReturnCode_t;
 using eprosima::fastdds::dds::DataReaderListener;
 
 rmw_dds_common::msg::Gid to_gid(const rtps::GUID_t& guid) {
-  static_assert(rtps::GuidPrefix_t::size + rtps::EntityId_t::size == 16, "a GUID is 16 bytes");
   rmw_dds_common::msg::Gid g;
-  auto& d = g.data();
+  auto& d = g.data();  // 16 bytes of GUID, zero padded to the layout's size
   d.fill(0);
-  std::memcpy(d.data(), guid.guidPrefix.value, rtps::GuidPrefix_t::size);
-  std::memcpy(d.data() + rtps::GuidPrefix_t::size, guid.entityId.value, rtps::EntityId_t::size);
+  const EndpointGuid bytes = to_endpoint_guid(guid);
+  std::copy(bytes.begin(), bytes.end(), d.begin());
   return g;
 }
 
 rtps::GUID_t from_gid(const rmw_dds_common::msg::Gid& gid) {
-  rtps::GUID_t guid;
-  std::memcpy(guid.guidPrefix.value, gid.data().data(), rtps::GuidPrefix_t::size);
-  std::memcpy(guid.entityId.value, gid.data().data() + rtps::GuidPrefix_t::size, rtps::EntityId_t::size);
-  return guid;
+  EndpointGuid bytes{};
+  std::copy_n(gid.data().begin(), bytes.size(), bytes.begin());
+  return to_rtps_guid(bytes);
 }
 
 RosDiscoveryLayout ros_discovery_layout_from_string(const std::string& s) {
@@ -219,9 +218,8 @@ class RosDiscoveryPublisher::Listener : public dds::DataReaderListener {
     dds::SampleInfo si;
     while (r->take_next_sample(&raw, &si) == ReturnCode_t::RETCODE_OK) {
       if (!si.valid_data) continue;
-      std::ostringstream ss;
-      ss << si.sample_identity.writer_guid().guidPrefix;
-      if (const auto l = detect_gid_layout(raw.bytes.data(), raw.bytes.size())) owner_.on_remote(ss.str(), *l);
+      if (const auto l = detect_gid_layout(raw.bytes.data(), raw.bytes.size()))
+        owner_.on_remote(prefix_text(si.sample_identity.writer_guid().guidPrefix), *l);
     }
   }
 
@@ -270,9 +268,7 @@ RosDiscoveryPublisher::~RosDiscoveryPublisher() {
 }
 
 void RosDiscoveryPublisher::on_remote(const std::string& prefix, RosDiscoveryLayout l) {
-  std::ostringstream own;
-  own << pub_->get_participant()->guid().guidPrefix;
-  if (prefix == own.str() || (is_own_kind_ && is_own_kind_(prefix))) return;
+  if (prefix == prefix_text(pub_->get_participant()->guid().guidPrefix) || (is_own_kind_ && is_own_kind_(prefix))) return;
   std::lock_guard<std::mutex> lock(mu_);
   const bool first = seen_.empty();
   seen_[prefix] = l;

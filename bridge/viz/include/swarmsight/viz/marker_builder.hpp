@@ -65,7 +65,7 @@ struct Ellipsoid {
 bool confidence_ellipsoid(const Eigen::Matrix3d& P, double chi2, Ellipsoid* out);
 
 /// What a drop means for the caller's counters.
-enum class Input { kAccepted, kNonFinite, kBadCovariance, kStale };
+enum class Input { kOk, kNonFinite, kBadCovariance, kStale };
 const char* to_string(Input i);
 
 class MarkerBuilder {

@@ -23,7 +23,7 @@ namespace swarmsight::common {
 template <class T>
 class StampedHistory {
  public:
-  enum class Insert { kAppended, kOutOfOrder, kReplaced };
+  enum class Insert { kOk, kOutOfOrder, kReplaced };
   /// The samples around a time: before.t <= t <= after.t (either may be null).
   struct Bracket {
     const T* before = nullptr;
@@ -33,7 +33,7 @@ class StampedHistory {
   Insert insert(const T& s) {
     if (samples_.empty() || samples_.back().t < s.t) {
       samples_.push_back(s);
-      return Insert::kAppended;
+      return Insert::kOk;
     }
     auto it = std::lower_bound(samples_.begin(), samples_.end(), s.t, [](const T& a, double t) { return a.t < t; });
     if (it != samples_.end() && it->t == s.t) {

@@ -25,7 +25,7 @@ struct DriftSample {
 };
 
 enum class DriftVerdict {
-  kAccepted,
+  kOk,
   kOlderTerm,
   kOlderSeq,
   kInvalid,

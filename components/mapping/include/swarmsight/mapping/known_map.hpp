@@ -87,16 +87,20 @@ struct PinholeIntrinsics {
 enum class Occupancy { kUnknown, kFree, kOccupied };
 
 /// Why an insert did nothing. Bad sensor data is never a crash.
-enum class InsertError { kNone, kEmptyImage, kUnsupportedType, kBadIntrinsics, kBadPose };
+enum class InsertError { kOk, kEmptyImage, kUnsupportedType, kBadIntrinsics, kBadPose };
+/// The drop reason (common::Status): "insert_empty_image", "insert_unsupported_type",
+/// "insert_bad_intrinsics", "insert_bad_pose" ("ok" for kOk).
 const char* to_string(InsertError e);
+/// What went wrong, for the log ("bad pose (non-finite or non-rotation R_WC)").
+const char* describe(InsertError e);
 
 struct InsertResult {
-  InsertError error = InsertError::kNone;
+  InsertError error = InsertError::kOk;
   std::size_t points_inserted = 0;  ///< rays given to OctoMap (hits and max-range rays)
   std::size_t pixels_masked = 0;    ///< sampled pixels inside a drone box
   std::size_t pixels_invalid = 0;   ///< sampled pixels with NaN/Inf/too small depth
   std::size_t no_return_rays = 0;   ///< invalid pixels of depth 0 inserted as free rays (no_return_free_range)
-  bool ok() const { return error == InsertError::kNone; }
+  bool ok() const { return error == InsertError::kOk; }
 };
 
 class KnownMap {

@@ -26,7 +26,7 @@ struct PeerStats {
   }
 };
 
-enum class StateVerdict { kAccepted, kStale, kInvalid, kUnexpected, kReordered, kDuplicate };
+enum class StateVerdict { kOk, kStale, kInvalid, kUnexpected, kReordered, kDuplicate };
 
 class SwarmMonitor {
  public:

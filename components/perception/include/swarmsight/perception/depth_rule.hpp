@@ -38,14 +38,14 @@ struct DepthRuleParams {
   }
 };
 
-enum class DepthRuleError { kNone, kBoxOutsideImage, kNoValidDepth };
+enum class DepthRuleError { kOk, kBoxOutsideImage, kNoValidDepth };
 
 struct DepthRuleResult {
-  DepthRuleError error = DepthRuleError::kNone;
+  DepthRuleError error = DepthRuleError::kOk;
   double surface_depth = 0.0;             ///< [m] mean of the smallest-quantile depths
   int valid_pixels = 0;
   Eigen::Vector3d p_CT_C = Eigen::Vector3d::Zero();  ///< [m] drone centre in C
-  bool ok() const { return error == DepthRuleError::kNone; }
+  bool ok() const { return error == DepthRuleError::kOk; }
 };
 
 /// depth_m: CV_32FC1 metres. mask: empty or CV_8UC1 of the box's size. The box

@@ -46,11 +46,10 @@ enum class FrameStatus : uint8_t {
   kBackendError,         ///< the box backend threw for this frame
   kCount
 };
-const char* to_string(FrameStatus s);
-/// snake_case code for counters and drop reasons: "empty_image",
+/// snake_case name for counters and drop reasons (common::Status): "empty_image",
 /// "unsupported_encoding", "image_size_mismatch", "bad_intrinsics",
 /// "backend_error" ("ok" for kOk).
-const char* reason_code(FrameStatus s);
+const char* to_string(FrameStatus s);
 
 enum class BoxRejection : uint8_t {
   kBoxOutsideImage = 0,  ///< the backend returned a box not overlapping the image
@@ -58,9 +57,8 @@ enum class BoxRejection : uint8_t {
   kNonFinite,            ///< the position came out NaN/Inf
   kCount
 };
+/// "box_outside_image", "box_no_valid_depth", "box_non_finite" (drop reasons).
 const char* to_string(BoxRejection r);
-/// "box_outside_image", "box_no_valid_depth", "box_non_finite".
-const char* reason_code(BoxRejection r);
 
 struct DetectorCounters {
   uint64_t frames = 0;

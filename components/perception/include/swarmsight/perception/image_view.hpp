@@ -33,7 +33,7 @@ enum class ImageError : uint8_t {
 
 /// Drop reason of an error: "empty_image", "unsupported_encoding",
 /// "big_endian", "bad_image_size" ("ok" for kOk).
-const char* reason(ImageError e);
+const char* to_string(ImageError e);
 
 struct ImageWrap {
   cv::Mat mat;  ///< header over the caller's bytes (or an owned copy, see `copied`)

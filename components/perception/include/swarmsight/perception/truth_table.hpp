@@ -29,7 +29,7 @@ struct DroneTruth {
   Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();     ///< [m/s] in W
 };
 
-/// Why update() refused a sample; reason() gives the drop reason string.
+/// Why update() refused a sample; to_string() gives the drop reason string.
 enum class TruthError : uint8_t {
   kOk = 0,
   kNonFinite,       ///< NaN/Inf in stamp, position, orientation or velocity
@@ -38,7 +38,7 @@ enum class TruthError : uint8_t {
   kOutOfOrder,      ///< older than the latest sample of that drone
 };
 /// "nan_truth", "bad_orientation", "unknown_drone", "out_of_order_truth" ("ok").
-const char* reason(TruthError e);
+const char* to_string(TruthError e);
 
 class TruthTable {
  public:

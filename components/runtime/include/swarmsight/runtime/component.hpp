@@ -40,6 +40,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "swarmsight/common/params.hpp"
+#include "swarmsight/common/status.hpp"
 #include "swarmsight/msg_types.hpp"
 #include "swarmsight/runtime/blackboard.hpp"
 #include "swarmsight/runtime/clock.hpp"
@@ -120,8 +121,8 @@ struct SharedInfo {
 struct MessageInfo {
   double source_time = 0.0;  ///< writer's source timestamp [s] (system time)
   bool from_self = false;    ///< written by this container's participant
-  /// The writer's participant GUID prefix (compare with PeerEvent::guid_prefix via sender_text()).
-  std::array<uint8_t, 12> sender{};
+  /// The writer's participant GUID prefix (the key of DiscoveryHub::identity_of).
+  GuidPrefix sender{};
   /// The sender's GUID prefix in PeerEvent::guid_prefix's text form.
   std::string sender_text() const;
 };
@@ -164,7 +165,7 @@ class Publisher : public PublisherBase {
 /// "drain" job; samples are taken and handed to the callback on the executor.
 class SubscriptionBase : public std::enable_shared_from_this<SubscriptionBase> {
  public:
-  SubscriptionBase(Executor* ex, const std::array<uint8_t, 12>& self_prefix);
+  SubscriptionBase(Executor* ex, const GuidPrefix& self_prefix);
   virtual ~SubscriptionBase();
   SubscriptionBase(const SubscriptionBase&) = delete;
   SubscriptionBase& operator=(const SubscriptionBase&) = delete;
@@ -181,7 +182,7 @@ class SubscriptionBase : public std::enable_shared_from_this<SubscriptionBase> {
   /// metadata; false when none is left (or the port is closed).
   bool take(void* sample, MessageInfo* info);
   Executor* executor_;
-  std::array<uint8_t, 12> self_;  ///< this participant's GUID prefix (from_self)
+  GuidPrefix self_;  ///< this participant's GUID prefix (from_self)
   std::atomic<eprosima::fastdds::dds::DataReader*> reader_{nullptr};
   std::atomic<bool> pending_{false};
   std::atomic<bool> closed_{false};
@@ -192,7 +193,7 @@ template <class Msg>
 class Subscription : public SubscriptionBase {
  public:
   using Callback = std::function<void(const Msg&, const MessageInfo&)>;
-  Subscription(Executor* ex, const std::array<uint8_t, 12>& self_prefix, Callback cb)
+  Subscription(Executor* ex, const GuidPrefix& self_prefix, Callback cb)
       : SubscriptionBase(ex, self_prefix), cb_(std::move(cb)) {}
   void drain() override {
     pending_ = false;
@@ -326,6 +327,11 @@ class Component {
 
   /// Counts a dropped input by reason and logs it, rate-limited per reason.
   void drop(const std::string& reason, const std::string& detail = "");
+  /// The same for a library's result: counts status.reason(), logs its detail.
+  /// Precondition: !status.ok() (an ok status is not a drop; it is ignored).
+  void drop(const common::Status& status) {
+    if (!status.ok()) drop(status.reason(), status.detail());
+  }
 
   Clock& clock() { return *ctx_.clock; }
   double now() const { return ctx_.clock->now(); }
@@ -343,7 +349,7 @@ class Component {
                                                   eprosima::fastdds::dds::TopicDataType* type,
                                                   const std::string& ros_type,
                                                   std::shared_ptr<SubscriptionBase> subscription);
-  std::array<uint8_t, 12> self_prefix() const;
+  GuidPrefix self_prefix() const;
 
   ComponentContext ctx_;
   std::vector<PortInfo> ports_;
