@@ -104,6 +104,7 @@ class LocalizationCorrector : public Component {
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
     return {{"published", out_->published()},
             {"drifts_accepted", drifts_accepted_},
+            {"drifts_for_others", drifts_for_others_},
             {"tf_published", tf_ ? tf_->published() : 0}};
   }
 
@@ -135,8 +136,10 @@ class LocalizationCorrector : public Component {
              "drift estimate (term " + std::to_string(m.leader_term()) + ", seq " + std::to_string(m.seq()) + ")");
       return;
     }
-    drop("drift_without_this_drone", "drift estimate from leader " + std::to_string(m.leader_id()) +
-                                          " does not list drone " + std::to_string(drone_id()));
+    // The leader lists only drones whose estimate is news (DriftSendPolicy):
+    // a message without this drone is normal, not a drop. Every drone of the
+    // filter is listed at least every drift_refresh_s.
+    ++drifts_for_others_;
   }
 
   void on_vio(const nav_msgs::msg::Odometry& m) {
@@ -210,6 +213,7 @@ class LocalizationCorrector : public Component {
   std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> vio_;
   std::shared_ptr<Subscription<swarmsight_msgs::msg::DriftEstimate>> drift_;
   uint64_t drifts_accepted_ = 0;
+  uint64_t drifts_for_others_ = 0;  ///< drift messages that do not list this drone (no news for it)
   bool have_last_ = false;
   double last_out_t_ = 0.0;
   std::shared_ptr<election::ElectedLeader> elected_;  ///< nullptr until found (or none in this container)

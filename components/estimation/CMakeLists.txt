@@ -4,7 +4,7 @@
 # replay; the drift_estimator component (DDS glue) at the end.
 swarmsight_add_library(NAME swarmsight_drift_filter
   SOURCES src/drift_filter.cpp src/pose_history.cpp src/swarm_pose_history.cpp src/association.cpp
-    src/leader_fusion.cpp
+    src/leader_fusion.cpp src/drift_send_policy.cpp
     src/replay.cpp
   LIBS swarmsight_common Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp)
 
@@ -23,6 +23,9 @@ swarmsight_add_gtest(NAME association_test
   LIBS swarmsight_drift_filter)
 swarmsight_add_gtest(NAME leader_fusion_test
   SOURCES test/leader_fusion_test.cpp
+  LIBS swarmsight_drift_filter)
+swarmsight_add_gtest(NAME drift_send_policy_test
+  SOURCES test/drift_send_policy_test.cpp
   LIBS swarmsight_drift_filter)
 swarmsight_add_gtest(NAME replay_test
   SOURCES test/replay_test.cpp

@@ -4,7 +4,7 @@
 //   in:  /swarm/states           swarmsight_msgs/DroneState      [state]     pose history, propagation
 //   in:  /swarm/detections       swarmsight_msgs/DetectionArray  [event]     updates (named / anonymous)
 //   in:  /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  other leaders' (failover)
-//   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  after updates, >= drift_rate_hz
+//   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  after updates, >= drift_rate_hz; news only
 //   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz
 //   shares: drift_estimator.filter  estimation::SharedDriftFilter  (blackboard; read by yaw_planner)
 //   @endcomponent
@@ -21,6 +21,11 @@
 // detections travel separately over the radio). Every rejection is counted by
 // reason with drop(): gate, invalid, unknown_drone, same_drone, too_old,
 // too_new, unassociated.
+//
+// Drift messages list only the drones whose estimate is news
+// (DriftSendPolicy: moved beyond drift_tolerance_m, σ changed beyond
+// drift_sigma_tolerance, or not listed for drift_refresh_s); a timer tick with
+// no news publishes nothing. A new term lists every drone again.
 //
 // Failover: the newest foreign snapshot (by term, then seq) is kept while
 // inactive and imported on activation; the next state of each drone then
@@ -48,6 +53,7 @@
 
 #include "swarmsight/common/term_bound.hpp"
 #include "swarmsight/estimation/drift_estimator_params.hpp"
+#include "swarmsight/estimation/drift_send_policy.hpp"
 #include "swarmsight/estimation/fusion_msg.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/shared_filter.hpp"
@@ -75,6 +81,7 @@ class DriftEstimator : public Component {
   explicit DriftEstimator(ComponentContext ctx) : Component(std::move(ctx)) {
     params_ = load_params<DriftEstimatorParams>();
     fusion_ = estimation::LeaderFusion(estimation::leader_fusion_params(params_));
+    send_policy_ = estimation::DriftSendPolicy(params_.send);
     shared_ = std::make_shared<estimation::SharedDriftFilter>();
     shared_->filter = estimation::DriftFilter(params_.filter);
     share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
@@ -115,6 +122,7 @@ class DriftEstimator : public Component {
     if (best_snapshot_ && (!imported_ || best_key() > *imported_) && best_key().first >= own_term_)
       import_best("on activation");
     own_term_ = leader_term();
+    send_policy_.reset();  // a new term: every corrector gets every drone at once
     publish_drift();
   }
 
@@ -242,16 +250,14 @@ class DriftEstimator : public Component {
     {
       std::string error;
       const auto s = from_msg(m, error);
-      estimation::Status st;
+      common::Status st = common::Status::error("invalid_snapshot", error);
       if (s) {
         estimation::DriftFilter trial(params_.filter);
         st = trial.import_snapshot(*s);
-      } else {
-        st.error = error;
       }
       if (!st.ok())
-        return drop("invalid_snapshot", "leader " + std::to_string(m.leader_id()) + " term " +
-                                            std::to_string(m.leader_term()) + ": " + st.error);
+        return drop(st.with_context("leader " + std::to_string(m.leader_id()) + " term " +
+                                    std::to_string(m.leader_term())));
     }
     if (!snapshot_terms_.admit(m.leader_term(), now()))
       return drop("snapshot_term_jump", "snapshot of leader " + std::to_string(m.leader_id()) + " with term " +
@@ -276,16 +282,13 @@ class DriftEstimator : public Component {
     const FilterSnapshot& m = *best_snapshot_;
     std::string error;
     auto s = from_msg(m, error);
-    estimation::Status st;
+    common::Status st = common::Status::error("invalid_snapshot", "filter snapshot refused: " + error);
     if (s) {
       std::lock_guard<std::mutex> lock(shared_->mu);
       st = shared_->filter.import_snapshot(*s);
-    } else {
-      st.error = "filter snapshot refused: " + error;
     }
     if (!st.ok()) {
-      drop("invalid_snapshot", "leader " + std::to_string(m.leader_id()) + " term " +
-                                   std::to_string(m.leader_term()) + ": " + st.error);
+      drop(st.with_context("leader " + std::to_string(m.leader_id()) + " term " + std::to_string(m.leader_term())));
       best_snapshot_.reset();
       return;
     }
@@ -313,24 +316,28 @@ class DriftEstimator : public Component {
   // ---- drift -------------------------------------------------------------
   void publish_drift() {
     DriftEstimate m;
+    const double t = now();
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
       const auto& f = shared_->filter;
       if (f.size() == 0) return;
-      m.drifts().reserve(f.size());
-      for (DroneId id : f.drone_ids()) {
+      std::vector<estimation::DriftSendPolicy::Entry> all;
+      all.reserve(f.size());
+      for (DroneId id : f.drone_ids()) all.push_back({id, *f.drift(id), *f.drift_covariance(id)});
+      const auto listed = send_policy_.select(all, t);
+      if (listed.empty()) return;  // no news
+      m.drifts().reserve(listed.size());
+      for (const std::size_t k : listed) {
         swarmsight_msgs::msg::DroneDrift d;
-        d.drone_id(id);
-        const Eigen::Vector3d x = *f.drift(id);
-        const Eigen::Matrix3d P = *f.drift_covariance(id);
-        d.drift().x(x.x());
-        d.drift().y(x.y());
-        d.drift().z(x.z());
-        for (int k = 0; k < 9; ++k) d.covariance()[k] = P(k / 3, k % 3);
+        d.drone_id(all[k].id);
+        d.drift().x(all[k].x.x());
+        d.drift().y(all[k].x.y());
+        d.drift().z(all[k].x.z());
+        for (int r = 0; r < 9; ++r) d.covariance()[r] = all[k].P(r / 3, r % 3);
         m.drifts().push_back(d);
       }
     }
-    m.header().stamp(to_msg_time(now()));
+    m.header().stamp(to_msg_time(t));
     m.header().frame_id("swarm");
     m.leader_id(drone_id());
     m.leader_term(leader_term());
@@ -340,6 +347,7 @@ class DriftEstimator : public Component {
 
   DriftEstimatorParams params_;
   estimation::LeaderFusion fusion_;
+  estimation::DriftSendPolicy send_policy_{estimation::DriftSendParams{}};
   std::shared_ptr<estimation::SharedDriftFilter> shared_;
   std::shared_ptr<Publisher<DriftEstimate>> drift_out_;
   std::shared_ptr<Publisher<FilterSnapshot>> snapshot_out_;

@@ -68,7 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto st = filter.import_snapshot(*s);
   if (!st.ok()) {
     // Refused: unchanged.
-    if (st.error.empty() || filter.state() != x_before || filter.covariance() != P_before) __builtin_trap();
+    if (st.detail().empty() || filter.state() != x_before || filter.covariance() != P_before) __builtin_trap();
     return 0;
   }
   const Eigen::MatrixXd P = filter.covariance();

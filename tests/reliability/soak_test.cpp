@@ -169,7 +169,6 @@ TEST(SOAK_SUITE, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBounded
   // arrive. Steady: what the filter and its inputs refuse by design.
   const std::set<std::string> startup = {
       "localization_corrector/drop.no_drift_yet",                   // VIO before the leader's first estimate
-      "localization_corrector/drop.drift_without_this_drone",       // estimates before this drone joined the filter
       "localization_corrector/drop.drift_not_from_elected_leader",  // before this drone's election follows the leader
       "observation_executor/drop.stale_odometry",                   // ticks before the first VIO sample
       "state_publisher/drop.vio_stalled",                           // the sim clock starts after the containers

@@ -440,10 +440,10 @@ DriftFilterSnapshot DriftFilter::export_snapshot() const {
   return s;
 }
 
-Status DriftFilter::import_snapshot(const DriftFilterSnapshot& s) {
+common::Status DriftFilter::import_snapshot(const DriftFilterSnapshot& s) {
   const std::size_t n = s.drone_ids.size();
   const std::size_t n3 = 3 * n;
-  auto fail = [](const std::string& what) { return Status{"filter snapshot refused: " + what}; };
+  auto fail = [](const std::string& what) { return common::Status::error("invalid_snapshot", "filter snapshot refused: " + what); };
   std::unordered_set<DroneId> seen;
   for (DroneId id : s.drone_ids)
     if (!seen.insert(id).second) return fail("drone id " + std::to_string(id) + " appears twice");
@@ -494,7 +494,7 @@ Status DriftFilter::import_snapshot(const DriftFilterSnapshot& s) {
   P_.swap(P);
   G_.resize(static_cast<Index>(n3), 3);
   counters_ = s.counters;
-  return Status{};
+  return {};
 }
 
 }  // namespace swarmsight::estimation

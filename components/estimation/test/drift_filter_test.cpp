@@ -689,8 +689,9 @@ class DriftFilterSnapshotImport : public ::testing::Test {
 TEST_F(DriftFilterSnapshotImport, RefusesWrongCovarianceSize) {
   DriftFilterSnapshot s = good;
   s.covariance_upper.pop_back();
-  const Status st = sut.import_snapshot(s);
-  EXPECT_EQ(st.error, "filter snapshot refused: covariance_upper has 20 numbers, expected 3n(3n+1)/2 = 21");
+  const common::Status st = sut.import_snapshot(s);
+  EXPECT_STREQ(st.reason(), "invalid_snapshot");
+  EXPECT_EQ(st.detail(), "filter snapshot refused: covariance_upper has 20 numbers, expected 3n(3n+1)/2 = 21");
 }
 
 TEST_F(DriftFilterSnapshotImport, RefusesNaNDrift) {
@@ -714,8 +715,8 @@ TEST_F(DriftFilterSnapshotImport, RefusesNegativeVariance) {
 TEST_F(DriftFilterSnapshotImport, RefusesCovarianceThatIsNotPsd) {
   DriftFilterSnapshot s = good;
   s.covariance_upper[1] = 0.9;  // P(0,1) > sqrt(0.5 * 0.5)
-  const Status st = sut.import_snapshot(s);
-  EXPECT_NE(st.error.find("not positive semi-definite"), std::string::npos) << st.error;
+  const common::Status st = sut.import_snapshot(s);
+  EXPECT_NE(st.detail().find("not positive semi-definite"), std::string::npos) << st.message();
 }
 
 TEST_F(DriftFilterSnapshotImport, RefusesWrongLastOdometryCount) {

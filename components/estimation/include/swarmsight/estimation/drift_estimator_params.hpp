@@ -4,6 +4,7 @@
 // component's rates and the wait for late states.
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/drift_send_policy.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/pose_history.hpp"
 
@@ -13,6 +14,7 @@ struct DriftEstimatorParams {
   estimation::DriftFilterParams filter;    ///< q_distance, q_time, gate_probability, initial_variance
   estimation::PoseHistoryParams history;   ///< max_age, capacity, future_tolerance
   estimation::VioResetParams vio_reset;    ///< vio_reset_jump_m, vio_reset_accel, vio_reset_variance
+  estimation::DriftSendParams send;        ///< drift_tolerance_m, drift_sigma_tolerance, drift_refresh_s
   double drift_rate_hz = 10.0;     ///< [Hz] /swarm/drift at least this often (also after every update)
   double snapshot_rate_hz = 1.0;   ///< [Hz] /swarm/filter_snapshot (failover)
   /// [s] a detection newer than a drone's newest state waits this long (component clock) for
@@ -33,6 +35,7 @@ struct DriftEstimatorParams {
     filter.visit(v);
     history.visit(v);
     vio_reset.visit(v);
+    send.visit(v);
     v("drift_rate_hz", drift_rate_hz, "Hz", "drift estimates published at least this often",
       params::range(0.1, 1000));
     v("snapshot_rate_hz", snapshot_rate_hz, "Hz", "filter snapshots published per second (failover)",

@@ -27,6 +27,7 @@
 #include <Eigen/Geometry>
 
 #include "swarmsight/common/params.hpp"
+#include "swarmsight/common/status.hpp"
 
 namespace swarmsight::estimation {
 
@@ -164,12 +165,6 @@ struct DriftFilterSnapshot {
   DriftFilterCounters counters;
 };
 
-/// Result of a fallible call that has no value: ok() or a message.
-struct Status {
-  std::string error;  ///< empty = ok
-  bool ok() const { return error.empty(); }
-};
-
 /// Not thread-safe: the component must serialise calls (DDS callbacks run on
 /// listener threads). update() reuses an internal scratch buffer, so even
 /// concurrent const-looking use of one instance is not allowed.
@@ -252,8 +247,8 @@ class DriftFilter {
   DriftFilterSnapshot export_snapshot() const;
   /// Replaces the whole state by the snapshot after validating it (sizes,
   /// unique ids, finite numbers, non-negative diagonal). On error the filter
-  /// is unchanged and the message says what is wrong.
-  Status import_snapshot(const DriftFilterSnapshot& s);
+  /// is unchanged and the status is reason "invalid_snapshot" with what is wrong.
+  common::Status import_snapshot(const DriftFilterSnapshot& s);
 
  private:
   // kApplied if m may be applied, else the rejection reason (not counted).
