@@ -373,6 +373,8 @@ SeedRun fly_seed(const sim::Scenario& base, std::int64_t seed, double threshold,
   run.collisions_active = act.summary.collisions();
   run.detections_active = act.detections_used.value_or(0);
   if (act.extra.contains("association")) run.association_error_active = act.extra["association"]["error_rate"];
+  if (act.extra.contains("cannot_stop_in_known_map"))
+    run.cannot_stop_ticks_active = act.extra["cannot_stop_in_known_map"]["ticks"];
   if (act.tasks) {
     run.tasks_sent = act.tasks->sent;
     run.tasks_completed = act.tasks->completed;
@@ -445,7 +447,8 @@ nlohmann::json to_json(const SeedStudy& s) {
                       {"tasks_rejected_visibility", r.tasks_rejected_visibility},
                       {"tasks_aborted", r.tasks_aborted},
                       {"detections_used_active", r.detections_active},
-                      {"association_error_rate_active", r.association_error_active}};
+                      {"association_error_rate_active", r.association_error_active},
+                      {"cannot_stop_ticks_active", r.cannot_stop_ticks_active}};
     if (std::isfinite(r.rpe_passive)) {
       rj["rpe_paper_final_passive"] = r.rpe_passive;
       rj["rpe_paper_mean_passive"] = r.mean_rpe_passive;

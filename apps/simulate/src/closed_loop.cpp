@@ -113,6 +113,13 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   mapping::KnownMap map(mp);
   // Realistic: each drone's own map, in its own estimated frame, from its own camera.
   const bool own_maps = mode == Mode::kActive && !s.header.ideal();
+  // The map grows from the camera: while the path ahead stays inside its FoV
+  // (less the angle the safety neighbourhood, one voxel wide, subtends at the
+  // camera's range) the frontier keeps its distance and turning is not blind.
+  // Ideal: the map is given, not seen, so every turned second counts (0).
+  if (own_maps)
+    ep.forward_view_half_angle =
+        std::max(0.0, 0.5 * det.fov_horizontal - std::atan2(ep.safety_radius + mp.resolution, s.realism.map_range));
   std::vector<mapping::KnownMap> maps;
   if (mode == Mode::kActive) {
     for (int i = 0; i < n; ++i) executors.emplace_back(ep, static_cast<planning::DroneId>(i));
@@ -172,6 +179,7 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
     score_new_associations();
   };
   sim::TaskCounts tasks;
+  std::int64_t unsafe_ticks = 0, safety_ticks = 0;
   std::int64_t used = 0;
   double next_frame = 0.0, next_plan = 0.0, next_exec = 0.0, next_progress = 0.0;
   auto report_progress = [&](const sim::SimWorld& w) {
@@ -311,6 +319,15 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
             traj.push_back({p.t, p.p_W, p.v_W});
         }
         received[k] = false;
+        if (own_maps) {
+          // The invariant the safety check protects: the drone can still brake
+          // to a stop inside its own known map (counted, not enforced).
+          execution::Trajectory full;
+          for (const sim::TrajectorySample& p : w.planned_trajectory(i, 10.0, 0.2, sim::PlanFrame::kEstimated))
+            full.push_back({p.t, p.p_W, p.v_W});
+          if (!execution::check_safety(t, 0.0, st, full, maps[k], ep).ok) ++unsafe_ticks;
+          ++safety_ticks;
+        }
         const execution::TickOutput out = ex.tick(t, st, own_maps ? maps[k] : map, traj);
         for (const planning::TaskStatus& status : out.statuses) {
           switch (status.status) {
@@ -360,7 +377,10 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   }
   if (mode == Mode::kActive) {
     r.tasks = tasks;
-    if (own_maps) r.extra["map_inserts"] = map_inserts;
+    if (own_maps) {
+      r.extra["map_inserts"] = map_inserts;
+      r.extra["cannot_stop_in_known_map"] = {{"ticks", unsafe_ticks}, {"of", safety_ticks}};
+    }
     r.extra["planner_tasks_created"] = planner.counters().tasks_created;
   }
   char line[200];

@@ -104,9 +104,10 @@ TEST(ClosedLoopRunner, RealisticFidelityAssociatesAnonymousDetectionsAndReportsT
   opt.progress = [](const std::string&) {};
   const sim::ModeReport active = run_mode(s, Mode::kActive, opt);
   const sim::ModeReport omni = run_mode(s, Mode::kOmni, opt);
-  // omni must associate detections; the active flight may get none on this
-  // short flight (every task rejected for safety: docs/experiments.md), but
-  // its accounting must hold.
+  // omni must associate detections; so must the active flight, whose tasks
+  // fit its own 5 m map since the executor counts only the part of a turn
+  // that no longer sees the path ahead as blind (forward_view_half_angle;
+  // before it nearly every task was rejected for safety: docs/experiments.md).
   ASSERT_TRUE(omni.extra.contains("association"));
   EXPECT_GT(omni.extra["association"]["applied"].get<std::int64_t>(), 0);
   EXPECT_GT(omni.extra["detector"]["detected"].get<std::int64_t>(), 0);
@@ -124,6 +125,12 @@ TEST(ClosedLoopRunner, RealisticFidelityAssociatesAnonymousDetectionsAndReportsT
   EXPECT_GT(active.extra["map_inserts"].get<std::int64_t>(), 0);
   ASSERT_TRUE(active.tasks.has_value());
   EXPECT_GT(active.tasks->sent, 0);
+  EXPECT_GT(active.tasks->completed, 0);
+  EXPECT_GT(active.tasks->completed, active.tasks->rejected_safety);
+  EXPECT_GT(active.extra["association"]["applied"].get<std::int64_t>(), 0);
+  // What the safety check protects: every drone could always brake to a stop inside its own map.
+  EXPECT_GT(active.extra["cannot_stop_in_known_map"]["of"].get<std::int64_t>(), 0);
+  EXPECT_EQ(active.extra["cannot_stop_in_known_map"]["ticks"].get<std::int64_t>(), 0);
   EXPECT_FALSE(omni.tasks.has_value());
   // omni sees every pair in range whatever the yaw: more detections than the active flight.
   EXPECT_GT(*omni.detections_used, *active.detections_used);

@@ -153,9 +153,11 @@ void ObservationExecutor::handle_new_(const ObservationTask& t, double t_now,
     }
   }
   TaskReason reason = TaskReason::kNone;
-  const std::string why =
-      check_(t_now, blind_time(state.yaw, t.desired_yaw, t.hold_time, params_), t.target_position,
-             state, map, traj, reason);
+  // forward_view_half_angle 0: the paper's 2|Δψ|/ω (+ hold), as before it existed.
+  const double t_blind = params_.forward_view_half_angle > 0.0
+                             ? remaining_blind_time(state.yaw, state.flight_yaw, t.desired_yaw, t.hold_time, params_)
+                             : blind_time(state.yaw, t.desired_yaw, t.hold_time, params_);
+  const std::string why = check_(t_now, t_blind, t.target_position, state, map, traj, reason);
   if (!why.empty()) {
     reject(reason, why);
     return;
@@ -193,10 +195,7 @@ TickOutput ObservationExecutor::tick(double t_now, const DroneState& state,
       const ObservationTask& t = *task_;
       // Re-check with what is left: the rest of the turn, the hold and the
       // way back to the flight heading.
-      const double t_blind =
-          (std::abs(angle_diff(t.desired_yaw, state.yaw)) +
-           std::abs(angle_diff(state.flight_yaw, t.desired_yaw))) / params_.omega +
-          (params_.hold_counts_as_blind ? t.hold_time : 0.0);
+      const double t_blind = remaining_blind_time(state.yaw, state.flight_yaw, t.desired_yaw, t.hold_time, params_);
       TaskReason reason = TaskReason::kNone;
       const std::string why =
           check_(t_now, t_blind, state.p_W + target_offset_W_, state, map, traj, reason);
@@ -216,8 +215,7 @@ TickOutput ObservationExecutor::tick(double t_now, const DroneState& state,
     case Phase::kHolding: {
       const ObservationTask& t = *task_;
       const double hold_left = std::max(0.0, t.hold_time - (t_now - t_phase_));
-      const double t_blind = std::abs(angle_diff(state.flight_yaw, t.desired_yaw)) / params_.omega +
-                             (params_.hold_counts_as_blind ? hold_left : 0.0);
+      const double t_blind = remaining_blind_time(t.desired_yaw, state.flight_yaw, t.desired_yaw, hold_left, params_);
       const SafetyResult s = check_safety(t_now, t_blind, state, traj, map, params_);
       if (!s.ok) {
         abort_(TaskReason::kSafety, "safety lost while holding", out);

@@ -1,5 +1,6 @@
 #include "swarmsight/execution/validity_checks.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace swarmsight::execution {
@@ -8,6 +9,27 @@ double blind_time(double current_yaw, double desired_yaw, double hold_time,
                   const ExecutorParams& params) {
   const double t_turn = 2.0 * std::abs(angle_diff(desired_yaw, current_yaw)) / params.omega;
   return t_turn + (params.hold_counts_as_blind ? hold_time : 0.0);
+}
+
+double remaining_blind_time(double yaw, double flight_yaw, double desired_yaw, double hold_left,
+                            const ExecutorParams& params) {
+  const double alpha = std::clamp(params.forward_view_half_angle, 0.0, kPi);
+  // The ramp to the desired yaw sweeps e from e_a to e_a + delta (unwrapped,
+  // |delta| <= pi); it sees the path ahead where e is within alpha of 2*pi*k.
+  const double e_a = angle_diff(yaw, flight_yaw);
+  const double delta = angle_diff(desired_yaw, yaw);
+  const double lo = std::min(e_a, e_a + delta), hi = std::max(e_a, e_a + delta);
+  double seen = 0.0;
+  for (int k = -1; k <= 1; ++k) {
+    const double c = 2.0 * kPi * k;
+    seen += std::max(0.0, std::min(hi, c + alpha) - std::max(lo, c - alpha));
+  }
+  // alpha = 0: exactly |delta| (the executor's re-checks before alpha existed).
+  const double turn_blind = alpha > 0.0 ? std::max(0.0, (hi - lo) - seen) : std::abs(delta);
+  const double e_d = std::abs(angle_diff(flight_yaw, desired_yaw));
+  const double return_blind = std::max(0.0, e_d - alpha);
+  const bool hold_blind = params.hold_counts_as_blind && (alpha <= 0.0 || e_d > alpha);
+  return (turn_blind + return_blind) / params.omega + (hold_blind ? std::max(0.0, hold_left) : 0.0);
 }
 
 double time_out_of_known_map(double t_now, const DroneState& state, const Trajectory& trajectory,

@@ -183,6 +183,47 @@ TEST(ObservationExecutor, AcceptsTheSameTurnWithAKnownMapFarAhead) {
   EXPECT_EQ(out.statuses[0].status, TaskState::kAccepted);
 }
 
+TEST(ObservationExecutor, AForwardViewMakesAPartialTurnFitTheKnownMap) {
+  // Known free 4.4 m ahead (a 5 m mapping camera less the safety cube); a 60°
+  // turn with a 1.5 s hold. Counted blind from the first degree, t_blind =
+  // 2 + 1.5 s leaves a_max·(t_out − t_blind) ≈ 0.8 m/s < 1 m/s. With the
+  // camera still seeing the path up to 33° off, only 2·27° of the turn and
+  // the hold are blind (2.4 s) and the drone can brake inside the map.
+  const auto map = corridor(4.4);
+  auto t = task(9, 60);
+  t.target_position = {1.25, 2.17, 1.5};
+  ObservationExecutor paper({}, kSelf);
+  paper.receive(t);
+  const auto rejected = paper.tick(0.0, flying_state(0.0), map, straight(0.0, 10.0));
+  ASSERT_EQ(rejected.statuses.size(), 1u);
+  EXPECT_EQ(rejected.statuses[0].status, TaskState::kRejected);
+  EXPECT_EQ(rejected.statuses[0].reason, TaskReason::kSafety);
+
+  ExecutorParams p;
+  p.forward_view_half_angle = deg(33);
+  ObservationExecutor sut(p, kSelf);
+  sut.receive(t);
+  const auto accepted = sut.tick(0.0, flying_state(0.0), map, straight(0.0, 10.0));
+  ASSERT_EQ(accepted.statuses.size(), 1u);
+  EXPECT_EQ(accepted.statuses[0].status, TaskState::kAccepted);
+}
+
+TEST(ObservationExecutor, AForwardViewStillRejectsALongBlindTurn) {
+  // Known free 3 m ahead: a 90° turn is blind for 2·57° / 60°/s + 1.5 s = 3.4 s
+  // even with a 33° forward view, longer than the map lasts.
+  const auto map = corridor(3.0);
+  ExecutorParams p;
+  p.forward_view_half_angle = deg(33);
+  ObservationExecutor sut(p, kSelf);
+  auto t = task(9, 90);
+  t.target_position = {0.0, 2.5, 1.5};
+  sut.receive(t);
+  const auto out = sut.tick(0.0, flying_state(0.0), map, straight(0.0, 10.0));
+  ASSERT_EQ(out.statuses.size(), 1u);
+  EXPECT_EQ(out.statuses[0].status, TaskState::kRejected);
+  EXPECT_EQ(out.statuses[0].reason, TaskReason::kSafety);
+}
+
 TEST(ObservationExecutor, RejectsForVisibilityBehindAWall) {
   Room w;
   w.map.set_box({1.0, -2.0, 0.0}, {1.2, 2.0, 3.0}, true);

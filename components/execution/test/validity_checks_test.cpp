@@ -25,6 +25,47 @@ TEST(BlindTime, UsesTheWrappedTurn) {
               2.0 * (20.0 * kPi / 180) / (kPi / 3), 1e-12);
 }
 
+double deg(double d) { return d * kPi / 180.0; }
+
+TEST(RemainingBlindTime, WithoutAForwardViewIsThePapersTurnPlusHold) {
+  ExecutorParams p;  // forward_view_half_angle = 0
+  EXPECT_NEAR(remaining_blind_time(0.0, 0.0, kPi / 2, 1.5, p), blind_time(0.0, kPi / 2, 1.5, p), 1e-12);
+  // Half-way through the turn: the rest of it and the way back.
+  EXPECT_NEAR(remaining_blind_time(kPi / 4, 0.0, kPi / 2, 1.5, p), (kPi / 4 + kPi / 2) / (kPi / 3) + 1.5, 1e-12);
+}
+
+TEST(RemainingBlindTime, OnlyTheYawBeyondTheForwardViewIsBlind) {
+  ExecutorParams p;
+  p.forward_view_half_angle = deg(30);
+  // 70° turn: 40° blind there, 40° back, plus the hold (the target is outside the view).
+  EXPECT_NEAR(remaining_blind_time(0.0, 0.0, deg(70), 1.5, p), 2.0 * deg(40) / p.omega + 1.5, 1e-12);
+  // The same to the right.
+  EXPECT_NEAR(remaining_blind_time(0.0, 0.0, deg(-70), 1.5, p), 2.0 * deg(40) / p.omega + 1.5, 1e-12);
+  // A turn that stays within the view is not blind at all, hold included.
+  EXPECT_NEAR(remaining_blind_time(0.0, 0.0, deg(25), 1.5, p), 0.0, 1e-12);
+  // Already 50° turned (returning from an earlier task) toward 70°: 20° + 40° back.
+  EXPECT_NEAR(remaining_blind_time(deg(50), 0.0, deg(70), 1.5, p), deg(60) / p.omega + 1.5, 1e-12);
+  // Holding at 70° (the turn done): the way back and what is left of the hold.
+  EXPECT_NEAR(remaining_blind_time(deg(70), 0.0, deg(70), 0.5, p), deg(40) / p.omega + 0.5, 1e-12);
+  p.hold_counts_as_blind = false;
+  EXPECT_NEAR(remaining_blind_time(0.0, 0.0, deg(70), 1.5, p), 2.0 * deg(40) / p.omega, 1e-12);
+}
+
+TEST(RemainingBlindTime, CrossingTheFlightHeadingSeesTheViewOnTheWay) {
+  ExecutorParams p;
+  p.forward_view_half_angle = deg(30);
+  // From −50° (an earlier task's return) to +70°: the sweep crosses [−30°, 30°]
+  // (60° seen) so 20° + 40° of it are blind, then 40° back.
+  EXPECT_NEAR(remaining_blind_time(deg(-50), 0.0, deg(70), 0.0, p), deg(100) / p.omega, 1e-12);
+}
+
+TEST(RemainingBlindTime, WrapsAroundPi) {
+  ExecutorParams p;
+  p.forward_view_half_angle = deg(30);
+  // Flight heading 170°, turn to −120° (= 240°, 70° to the left across ±180°).
+  EXPECT_NEAR(remaining_blind_time(deg(170), deg(170), deg(-120), 0.0, p), 2.0 * deg(40) / p.omega, 1e-12);
+}
+
 TEST(TimeOutOfKnownMap, IsWhenTheTrajectoryNearsTheEndOfKnownSpace) {
   const auto map = corridor(10.0);
   // Samples are checked with a one-voxel neighbourhood: the first sample whose

@@ -92,6 +92,9 @@ struct SeedRun {
   std::int64_t detections_active = 0;
   /// Wrong associations / applied anonymous detections of the active flight (0 with fidelity ideal).
   double association_error_active = 0.0;
+  /// Executor ticks (realistic active) at which the drone could not brake to a
+  /// stop inside its own known map: what the safety check is there to prevent.
+  std::int64_t cannot_stop_ticks_active = 0;
   /// paper-RPE over time [m] per mode, sampled at the scenario's metrics rate (for the time plot).
   std::vector<double> t_s, series_vio, series_passive, series_active, series_omni;
   /// 1 - active / vio (0.8 = 80% lower than vio).

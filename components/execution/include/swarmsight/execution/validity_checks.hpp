@@ -56,6 +56,17 @@ SafetyResult check_safety(double t_now, double t_blind, const DroneState& state,
 double blind_time(double current_yaw, double desired_yaw, double hold_time,
                   const ExecutorParams& params);
 
+/// The time without a view of the path ahead for the rest of an observation
+/// that is now at `yaw`: ramp at ω to `desired_yaw`, hold it `hold_left`,
+/// ramp back to `flight_yaw`. With e(t) = ψ(t) − ψ_f (wrapped) and
+/// α = forward_view_half_angle, only the time with |e| > α is blind:
+///   t_blind = (|{e on the ramp ψ → ψ_d} \ [−α, α]| + max(0, |e_d| − α))/ω
+///             + [|e_d| > α]·hold_left   (hold only if hold_counts_as_blind)
+/// with e_d = ψ_d − ψ_f. α = 0 gives (|ψ_d − ψ| + |e_d|)/ω + hold_left, the
+/// paper's 2|Δψ|/ω + hold when the turn starts at the flight heading.
+double remaining_blind_time(double yaw, double flight_yaw, double desired_yaw, double hold_left,
+                            const ExecutorParams& params);
+
 enum class VisibilityVerdict { kVisible, kOutOfRange, kBlocked, kInvalid };
 struct VisibilityResult {
   VisibilityVerdict verdict = VisibilityVerdict::kInvalid;
