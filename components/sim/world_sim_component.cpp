@@ -9,9 +9,9 @@
 //   out: /clock                       rosgraph_msgs/Clock             [clock]   after every step
 //   out: /drone_<i>/vio/odometry      nav_msgs/Odometry               [sensor]  every VIO tick (vio.rate_hz)
 //   out: /sim/ground_truth            swarmsight_msgs/DroneState      [state]   TRUE poses, frame "world", ground_truth_rate_hz
-//   out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric detections, one per observer per frame
+//   out: /swarm/detections            swarmsight_msgs/DetectionArray  [event]   geometric, per observer per frame (realistic: anonymous, late)
 //   out: /drone_<i>/planned_path      nav_msgs/Path                   [sensor]  active mode, VIO frame, path_rate_hz
-//   out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]  active mode, geometric, VIO frame, obstacle_rate_hz
+//   out: /drone_<i>/obstacles         sensor_msgs/PointCloud2         [sensor]  active mode, geometric, VIO frame (realistic: own camera)
 //   in:  /drone_<i>/odometry          nav_msgs/Odometry               [sensor]  corrected; what the controller flies on
 //   in:  /drone_<i>/yaw_command       swarmsight_msgs/YawCommand      [command] active mode: yaw set-point / back to heading
 //   in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask [command] counted (tasks sent)
@@ -124,8 +124,8 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
               r.counters.emplace_back(m.counter_names()[k], m.counter_values()[k]);
             run_.on_component_status(r);
           });
-    log()->info("scenario '{}' ({} drones, seed {}), mode {}, speed {}x, detections {}", sc.name(), n, sc.header.seed,
-                mode, params_.speed, params_.detections);
+    log()->info("scenario '{}' ({} drones, seed {}), mode {}, speed {}x, detections {}, fidelity {}", sc.name(), n,
+                sc.header.seed, mode, params_.speed, params_.detections, sc.header.fidelity);
     create_timer(params_.step_period_s, [this] {
       run_.set_drop_total(drops().total());
       run_.tick(std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
@@ -201,9 +201,9 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
   void truth(uint32_t drone, const sim::DroneTruth& tr, double stamp, uint64_t seq, double flight_yaw) override {
     truth_out_->publish(sim::truth_state(drone, tr, stamp, seq, flight_yaw));
   }
-  void detections(uint32_t observer, double stamp, uint64_t seq,
-                  const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& z_B, double sigma) override {
-    if (det_out_) det_out_->publish(sim::detection_array(observer, stamp, seq, z_B, sigma));
+  void detections(uint32_t observer, double stamp, uint64_t seq, const std::vector<sim::SimDetection>& z,
+                  bool anonymous) override {
+    if (det_out_) det_out_->publish(sim::detection_array(observer, stamp, seq, z, anonymous));
   }
   void path(std::size_t i, const std::vector<sim::TrajectorySample>& plan, const Eigen::Vector3d& shift, double stamp,
             double clock_offset) override {

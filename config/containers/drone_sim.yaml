@@ -41,11 +41,12 @@ components:
       sensing_range: 3                       # scenario detection.range
       horizontal_fov: 1.3962634015954636     # scenario detection.fov_horizontal
       omega: 1.0471975511965976              # scenario flight.max_yaw_rate
-  # ~/obstacles (the simulator's depth-like ray fan) + ~/vio/odometry -> known map (OctoMap)
+  # ~/obstacles (fidelity realistic: the drone's own camera view, depth_scan; ideal: the
+  # simulator's ray fan) + ~/vio/odometry -> known map (OctoMap)
   - component: local_mapper
     params:
       resolution: 0.29999999999999999
-      max_range: 8
+      max_range: 5                           # realistic: scenario realism.map_range (ideal: 8, the ray fan's range)
       input: cloud                           # --perception rendered: depth (camera_sim's images)
   # tasks + ~/vio/odometry + ~/planned_path + known map -> ~/yaw_command, /swarm/task_status
   - component: observation_executor

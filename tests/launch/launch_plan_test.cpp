@@ -54,6 +54,34 @@ TEST(LaunchPlan, DroneComponentsDependOnTheMode) {
   EXPECT_THROW(drone_container_config(s, "fast", o), std::invalid_argument);
 }
 
+// Fidelity (issue 14): realistic (line4's) maps from the drone's own camera to
+// realism.map_range; --fidelity ideal gives the ray fan's obstacle_range and
+// reaches the simulator; omni flies the passive stack.
+TEST(LaunchPlan, FidelitySetsTheMapRangeAndReachesTheSimulator) {
+  auto mapper_range = [](const YAML::Node& cfg) {
+    for (const auto& c : cfg["components"])
+      if (c["component"].as<std::string>() == "local_mapper") return c["params"]["max_range"].as<double>();
+    return -1.0;
+  };
+  LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  ASSERT_FALSE(s.header.ideal());
+  EXPECT_DOUBLE_EQ(mapper_range(drone_container_config(s, "active", o)), s.realism.map_range);
+  EXPECT_FALSE(sim_container_config(s, "active", o, "r.json")["components"][0]["params"]["fidelity"])
+      << "no override: the simulator reads the scenario's";
+  o.fidelity = "ideal";
+  const sim::Scenario si = load_effective_scenario(o);
+  EXPECT_TRUE(si.header.ideal());
+  EXPECT_DOUBLE_EQ(mapper_range(drone_container_config(si, "active", o)), o.obstacle_range);
+  const auto simc = runtime::ContainerConfig::from_yaml(
+      YAML::Load(to_yaml_text(sim_container_config(si, "active", o, "r.json"), "x")), "sim.yaml", 0);
+  EXPECT_EQ(simc.components[0].params["fidelity"].as<std::string>(), "ideal");
+  o.fidelity.clear();
+  EXPECT_EQ(component_names(drone_container_config(s, "omni", o)),
+            component_names(drone_container_config(s, "passive", o)));
+  EXPECT_EQ(sim_container_config(s, "omni", o, "r.json")["components"][0]["params"]["mode"].as<std::string>(), "omni");
+}
+
 TEST(LaunchPlan, DetectorOptionSelectsTheDroneDetectorBackend) {
   LaunchOptions o = line4_options();
   o.perception = "rendered";

@@ -146,7 +146,17 @@ TEST_F(LaunchTest, ModeOrderingOnShortLine4) {
                active = r["modes"]["active"]["rpe_paper_final"];
   EXPECT_GE(vio, passive - 1e-9) << launch_log();
   EXPECT_GT(passive, active) << launch_log();
+  // test_line4_short has the default fidelity, realistic: every detection the
+  // simulator sent was anonymous (target_id -1) and late, so each one the
+  // leader's filter applied was associated by the leader's drift_estimator.
+  for (const char* m : {"passive", "active"}) {
+    EXPECT_EQ(r["modes"][m]["fidelity"], "realistic") << m;
+    EXPECT_GT(r["modes"][m]["world_sim"]["detections_published"].get<int>(), 0) << m;
+    EXPECT_TRUE(r["modes"][m]["fusion_drops"].is_object()) << m;
+  }
   EXPECT_GT(r["modes"]["active"]["detections_used"].get<int>(), 0);
+  EXPECT_LE(r["modes"]["active"]["detections_used"].get<int>(),
+            r["modes"]["active"]["world_sim"]["detections_published"].get<int>());
   EXPECT_GT(r["modes"]["active"]["tasks"]["sent"].get<int>(), 0);
   EXPECT_GT(r["modes"]["active"]["tasks"]["completed"].get<int>(), 0);
   EXPECT_EQ(r["modes"]["active"]["collisions"], 0);

@@ -21,8 +21,11 @@ using runtime::QosPreset;
 
 class WorldSimComponent : public testing::ContainerTest {
  protected:
-  std::string sim_config(const std::string& mode, double start_timeout_s, bool wait_for_swarm = false) {
+  // fidelity ideal (true ids, a frame per observer at every camera tick) unless a test asks for realistic.
+  std::string sim_config(const std::string& mode, double start_timeout_s, bool wait_for_swarm = false,
+                         const std::string& fidelity = "ideal") {
     result_ = dir_ + "/result.json";
+    // clang-format off
     return write_config("sim.yaml",
                         "container: {use_sim_time: false, leader: \"off\", can_lead: false, status_period_s: 0, "
                         "role: sim}\n"
@@ -32,7 +35,8 @@ class WorldSimComponent : public testing::ContainerTest {
                         "    params: {scenario: " + testing::source_dir() + "/config/scenarios/test_pair_short.yaml, "
                         "mode: " + mode + ", speed: 4, progress_period_s: 1, drain_s: 0.2, start_timeout_s: " +
                         std::to_string(start_timeout_s) + ", wait_for_swarm: " +
-                        (wait_for_swarm ? "true" : "false") + ", result: " + result_ + "}\n");
+                        (wait_for_swarm ? "true" : "false") + ", fidelity: " + fidelity + ", result: " + result_ + "}\n");
+    // clang-format on
   }
   nlohmann::json result() { return nlohmann::json::parse(testing::read_file(result_)); }
   std::string result_;
@@ -120,6 +124,41 @@ TEST_F(WorldSimComponent, PublishesTheWorldAndFliesOnTheCorrection) {
     EXPECT_NEAR(t * 200.0, std::round(t * 200.0), 1e-3);
     for (const auto& d : a.detections()) EXPECT_EQ(d.target_id(), 1 - static_cast<int>(a.observer_id()));
   }
+}
+
+// Realistic fidelity on the wire: anonymous detections (target_id -1, what the
+// leader's drift_estimator associates), stamped at image times, with the
+// detector's range-dependent covariance (not sigma² I). omni: the pair abreast sees each other.
+TEST_F(WorldSimComponent, RealisticDetectionsAreAnonymousOnTheWire) {
+  testing::TestParticipant tp;
+  using Odom = nav_msgs::msg::Odometry;
+  testing::Probe<Odom> vio0(tp, "/drone_0/vio/odometry", QosPreset::kSensor);
+  testing::Probe<Odom> vio1(tp, "/drone_1/vio/odometry", QosPreset::kSensor);
+  testing::Probe<swarmsight_msgs::msg::DetectionArray> det_a(tp, runtime::topics::kDetections, QosPreset::kEvent);
+  testing::Probe<swarmsight_msgs::msg::DetectionArray> det_b(tp, runtime::topics::kDetections, QosPreset::kEvent);
+  start_drone(0, sim_config("omni", 30.0, false, "realistic"));
+  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(result_); }, 40s)) << log_of(0);
+  const auto r = result();
+  ASSERT_FALSE(r.contains("error")) << r.dump();
+  EXPECT_EQ(r["extra"]["fidelity"], "realistic");
+  const auto dets = det_a.samples();
+  ASSERT_GT(dets.size(), 40u) << "omni at 2 m: most frames of both drones see the other";
+  size_t n = 0, anisotropic = 0;
+  for (const auto& a : dets) {
+    const double t = runtime::from_msg_time(a.header().stamp());
+    EXPECT_NEAR(t * 200.0, std::round(t * 200.0), 1e-3) << "stamped at an image (VIO tick) time";
+    for (const auto& d : a.detections()) {
+      EXPECT_EQ(d.target_id(), -1) << "anonymous";
+      const auto& c = d.covariance();
+      EXPECT_NEAR(c[1], c[3], 1e-12) << "symmetric";
+      anisotropic += std::abs(c[0] - c[4]) > 1e-6 || std::abs(c[0] - c[8]) > 1e-6;
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 40u);
+  EXPECT_GT(anisotropic, n / 2) << "depth and lateral stds differ: the detector's nominal covariance";
+  EXPECT_EQ(r["extra"]["world_sim"]["detections_published"].get<size_t>(), n)
+      << "every detection the simulator counts reached the reader";
 }
 
 swarmsight_msgs::msg::ComponentStatus status_of(uint32_t drone, const std::string& component, bool active,

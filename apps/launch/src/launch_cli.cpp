@@ -241,7 +241,10 @@ int launch_main(int argc, char** argv) {
   std::string mode = "all", out_dir = "out/launch";
   int domain = -1;
   app.add_option("file", o.scenario_path, "scenario YAML file")->required();
-  app.add_option("--mode", mode, "active|passive|vio|all")->check(CLI::IsMember({"active", "passive", "vio", "all"}));
+  app.add_option("--mode", mode, "active|passive|vio|omni|all (all = vio, passive, active)")
+      ->check(CLI::IsMember({"active", "passive", "vio", "omni", "all"}));
+  app.add_option("--fidelity", o.fidelity, "override the scenario's fidelity: realistic | ideal")
+      ->check(CLI::IsMember({"realistic", "ideal"}));
   app.add_option("--seed", o.seed, "override the scenario seed")->check(CLI::Range(0LL, 9000000000000000LL));
   app.add_option("--speed", o.speed, "sim time per wall time (default 4; as far as the CPUs allow)")
       ->check(CLI::Range(0.01, 1000.0));
@@ -288,6 +291,11 @@ int launch_main(int argc, char** argv) {
       std::fprintf(stderr, "error: --foxglove %s: not a TCP port (0..65535)\n", foxglove_port.c_str());
       return 2;
     }
+  }
+  if (mode == "omni" && o.perception == "rendered") {
+    std::fprintf(stderr,
+                 "error: --mode omni needs --perception geometric (an omnidirectional camera is not rendered)\n");
+    return 2;
   }
   o.domain = domain >= 0 ? domain : default_domain(static_cast<long>(getpid()));
   const std::string domain_source = domain >= 0 ? "--domain" : default_domain_source();

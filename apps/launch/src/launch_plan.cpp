@@ -61,8 +61,8 @@ YAML::Node component(const std::string& name, const YAML::Node& params, const si
 }  // namespace
 
 void check_mode(const std::string& mode) {
-  if (mode != "vio" && mode != "passive" && mode != "active")
-    throw std::invalid_argument("unknown mode '" + mode + "' (vio|passive|active|all)");
+  if (mode != "vio" && mode != "passive" && mode != "active" && mode != "omni")
+    throw std::invalid_argument("unknown mode '" + mode + "' (vio|passive|active|omni|all)");
 }
 
 sim::Scenario load_effective_scenario(const LaunchOptions& o) {
@@ -70,6 +70,7 @@ sim::Scenario load_effective_scenario(const LaunchOptions& o) {
   if (o.seed >= 0) s.header.seed = o.seed;
   if (o.duration_s > 0.0) s.header.duration_s = o.duration_s;
   if (o.distance > 0.0) s.flight.distance = o.distance;
+  if (!o.fidelity.empty()) s.header.fidelity = o.fidelity;
   return s;
 }
 
@@ -91,6 +92,7 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   p["result"] = result_path;
   p["progress_period_s"] = o.progress_period_s;
   p["obstacle_range"] = o.obstacle_range;
+  if (!o.fidelity.empty()) p["fidelity"] = o.fidelity;
   if (o.vio == "px4") p["vio_output"] = "px4";
   // With loss the drones' last ComponentStatus (best effort: the planners'
   // timeouts and drift_estimator's count for the report) may be dropped: a
@@ -201,7 +203,10 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   comps.push_back(component("yaw_planner", yp, s));
   YAML::Node lm;
   lm["resolution"] = 0.3;  // as closed_loop's known map
-  lm["max_range"] = o.obstacle_range;
+  // Geometric realistic: the simulator sends the drone's own camera view to
+  // realism.map_range (no-return rays end beyond it and only clear), as simulate maps.
+  const bool own_camera = o.perception == "geometric" && !s.header.ideal();
+  lm["max_range"] = own_camera ? s.realism.map_range : o.obstacle_range;
   // Rendered perception maps from the camera's depth images (drones masked by
   // their detections); geometric from the simulator's obstacle rays.
   lm["input"] = o.perception == "rendered" ? "depth" : "cloud";

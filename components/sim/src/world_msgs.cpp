@@ -84,21 +84,22 @@ swarmsight_msgs::msg::DroneState truth_state(uint32_t id, const DroneTruth& tr, 
 }
 
 swarmsight_msgs::msg::DetectionArray detection_array(uint32_t observer, double stamp, uint64_t seq,
-                                                     const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& z_B,
-                                                     double sigma) {
+                                                     const std::vector<SimDetection>& z, bool anonymous) {
   swarmsight_msgs::msg::DetectionArray a;
   a.header().stamp(runtime::to_msg_time(stamp));
   a.header().frame_id(drone_frame(observer, "/base_link"));
   a.observer_id(observer);
   a.seq(seq);
-  for (const auto& [target, z] : z_B) {
+  for (const SimDetection& s : z) {
     swarmsight_msgs::msg::Detection d;
-    d.target_id(target);
-    d.position_body().x(z.x());
-    d.position_body().y(z.y());
-    d.position_body().z(z.z());
+    d.target_id(anonymous ? -1 : s.truth_id);
+    d.position_body().x(s.p_OT_O.x());
+    d.position_body().y(s.p_OT_O.y());
+    d.position_body().z(s.p_OT_O.z());
     std::array<double, 9> cov{};
-    for (std::size_t k = 0; k < 3; ++k) cov[k * 4] = sigma * sigma;
+    for (std::size_t r = 0; r < 3; ++r)
+      for (std::size_t c = 0; c < 3; ++c)
+        cov[r * 3 + c] = s.N_O(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c));  // row-major
     d.covariance(cov);
     d.confidence(1.0f);
     a.detections().push_back(d);

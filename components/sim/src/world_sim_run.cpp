@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "swarmsight/common/params.hpp"
+#include "swarmsight/sim/depth_scan.hpp"
 #include "swarmsight/sim/mode_report_io.hpp"
 #include "swarmsight/sim/report.hpp"
 
@@ -25,6 +26,7 @@ Scenario load_world_scenario(const WorldSimParams& params, const std::string& ow
   if (params.seed >= 0) s.header.seed = params.seed;
   if (params.duration_s > 0.0) s.header.duration_s = params.duration_s;
   if (params.distance > 0.0) s.flight.distance = params.distance;
+  if (!params.fidelity.empty()) s.header.fidelity = params.fidelity;
   return s;
 }
 
@@ -36,6 +38,8 @@ WorldSimRun::WorldSimRun(const WorldSimParams& params, Scenario scenario, WorldS
       log_(std::move(log)),
       world_(std::make_unique<SimWorld>(scenario_)),
       noise_(scenario_.seed() * 7919u + 99u),  // closed_loop's detection noise stream
+      realistic_(!scenario_.header.ideal()),
+      detector_(scenario_.detection, scenario_.realism, derive_seed(scenario_.seed(), 5000)),  // closed_loop's
       pacer_(params_.speed, params_.max_step_s, world_->tick_period()),
       gate_({static_cast<uint32_t>(scenario_.drones()), params_.mode, params_.detections == "rendered",
              params_.wait_for_swarm, params_.start_timeout_s}),
@@ -91,8 +95,13 @@ void WorldSimRun::on_component_status(const StatusRecord& r) {
   if (r.component == "yaw_planner")
     ledger_.on_planner_status(r.drone_id, r.active, value("timeouts_no_ack"), value("timeouts_no_result"),
                               value("active_tasks"));
-  if (r.component == "drift_estimator" && r.active)
+  if (r.component == "drift_estimator" && r.active) {
     updates_applied_ = std::max<std::int64_t>(updates_applied_, static_cast<std::int64_t>(value("updates_applied")));
+    // Its fusion drops (gate, unassociated, too_old, ...), cumulative per drone's component.
+    auto& drops = fusion_drops_[r.drone_id];
+    for (const auto& [k, v] : r.counters)
+      if (k.rfind("drop.", 0) == 0) drops[k.substr(5)] = v;
+  }
 }
 
 // ---- the loop -----------------------------------------------------------------
@@ -106,6 +115,7 @@ void WorldSimRun::tick(double w) {
     case Phase::kDraining: {
       const double t = pacer_.drain_time(w, drain_wall_start_, end_time_, params_.drain_s);
       out_.clock(t + t0_);
+      send_due_frames(t);  // the last frames' latency ends in the drain
       if (t >= end_time_ + params_.drain_s - 1e-9) finish();
       return;
     }
@@ -214,10 +224,19 @@ void WorldSimRun::publish_outputs() {
   if (due(t, next_truth_, params_.ground_truth_rate_hz))
     for (std::size_t i = 0; i < n; ++i)
       out_.truth(static_cast<uint32_t>(i), world_->truth(i), stamp, ++truth_seq_, world_->flight_heading());
-  if (params_.mode != "vio" && params_.detections == "geometric" && due(t, next_frame_, scenario_.detection.rate_hz))
-    publish_detections();
+  if (params_.mode != "vio" && params_.detections == "geometric") {
+    if (due(t, next_frame_, scenario_.detection.rate_hz)) {
+      if (realistic_)
+        publish_realistic_detections();
+      else
+        publish_detections();
+    }
+    send_due_frames(t);  // a zero latency goes out at once
+  }
   if (params_.mode != "active") return;
-  const bool path = due(t, next_path_, params_.path_rate_hz), cloud = due(t, next_cloud_, params_.obstacle_rate_hz);
+  // Realistic: the drone's own camera at the rate closed_loop maps at.
+  const double cloud_rate = realistic_ ? scenario_.realism.map_rate_hz : params_.obstacle_rate_hz;
+  const bool path = due(t, next_path_, params_.path_rate_hz), cloud = due(t, next_cloud_, cloud_rate);
   for (std::size_t i = 0; i < n; ++i) {
     // The drone's map and plan live in its drifting VIO frame: shift by p_vio − p_true now.
     const Eigen::Vector3d shift = world_->latest_vio(i).p_W - world_->truth(i).p_WB;
@@ -227,12 +246,29 @@ void WorldSimRun::publish_outputs() {
       if (!plan.empty()) out_.path(i, plan, shift, stamp, t0_);
     }
     if (cloud && out_.has_cloud(i)) {
-      const DroneTruth& tr = world_->truth(i);
-      std::vector<Eigen::Vector3d> ends = obstacle_ray_ends(world_->forest(), tr.p_WB, tr.yaw, fan());
-      for (Eigen::Vector3d& p : ends) p += shift;
-      out_.cloud(i, ends, world_->latest_vio(i).t + t0_);
+      std::vector<Eigen::Vector3d> points = cloud_points(i);
+      for (Eigen::Vector3d& p : points) p += shift;
+      out_.cloud(i, points, world_->latest_vio(i).t + t0_);
     }
   }
+}
+
+/// Drone i's obstacle points, world frame, seen from its true pose. Ideal: the
+/// ray fan (obstacle_range, obstacle_fov_v). Realistic: closed_loop's own-map
+/// camera (sim::depth_scan over the detection camera's FoV to realism.map_range:
+/// hits, and no-return points beyond the mapper's max_range that only clear),
+/// so space the camera has not seen stays unknown in the drone's map.
+std::vector<Eigen::Vector3d> WorldSimRun::cloud_points(std::size_t i) const {
+  const DroneTruth& tr = world_->truth(i);
+  if (!realistic_) return obstacle_ray_ends(world_->forest(), tr.p_WB, tr.yaw, fan());
+  DepthScanParams scan;
+  scan.fov_horizontal = scenario_.detection.fov_horizontal;
+  scan.fov_vertical = scenario_.detection.fov_vertical;
+  scan.max_depth = scenario_.realism.map_range;
+  DepthScan d = depth_scan(world_->forest(), tr.p_WB, tr.yaw, scan);
+  std::vector<Eigen::Vector3d> pts = std::move(d.no_return_W);  // closed_loop's order: no-returns, then hits
+  pts.insert(pts.end(), d.hits_W.begin(), d.hits_W.end());
+  return pts;
 }
 
 ObstacleFan WorldSimRun::fan() const {
@@ -250,15 +286,49 @@ void WorldSimRun::publish_vio(const VioSample& v, double stamp) {
 }
 
 void WorldSimRun::publish_detections() {
+  // Ideal: true ids, sigma per axis, no latency (omni: no horizontal FoV limit, as closed_loop).
+  DetectionParams det = scenario_.detection;
+  if (params_.mode == "omni") det.fov_horizontal = 2.0 * kPi;
+  const Eigen::Matrix3d N = scenario_.detection.sigma * scenario_.detection.sigma * Eigen::Matrix3d::Identity();
   for (int i = 0; i < scenario_.drones(); ++i) {
     const CameraTruth view = world_->camera_truth(i);
-    std::vector<std::pair<uint32_t, Eigen::Vector3d>> z;
+    std::vector<SimDetection> z;
     for (const DronePose& o : view.others)
-      if (const auto z_B = geometric_detection(view, o, scenario_.detection, noise_))
-        z.emplace_back(static_cast<uint32_t>(o.drone), *z_B);
+      if (const auto z_B = geometric_detection(view, o, det, noise_)) z.push_back({o.drone, *z_B, N});
     counters_.detections_published += z.size();
-    out_.detections(static_cast<uint32_t>(i), view.t + t0_, ++det_seq_, z, scenario_.detection.sigma);
+    out_.detections(static_cast<uint32_t>(i), view.t + t0_, ++det_seq_, z, false);
   }
+}
+
+void WorldSimRun::publish_realistic_detections() {
+  // closed_loop's realistic frames: same detector stream, same draws in the same order
+  // (detect per observer, then the latency of each non-empty frame).
+  for (int i = 0; i < scenario_.drones(); ++i) {
+    const CameraTruth view = world_->camera_truth(i);
+    std::vector<SimDetection> z = detector_.detect(view, params_.mode == "omni");
+    if (z.empty()) continue;
+    PendingFrame f;
+    f.send_at = view.t + detector_.draw_delay();
+    f.t_image = view.t;
+    f.observer = static_cast<uint32_t>(i);
+    f.seq = ++det_seq_;
+    f.z = std::move(z);
+    pending_.push_back(std::move(f));
+  }
+}
+
+void WorldSimRun::send_due_frames(double t) {
+  // Arrival order: the jitter may swap frames, as the radio would.
+  std::stable_sort(pending_.begin(), pending_.end(),
+                   [](const PendingFrame& a, const PendingFrame& b) { return a.send_at < b.send_at; });
+  std::size_t k = 0;
+  for (; k < pending_.size() && pending_[k].send_at <= t + 1e-9; ++k) {
+    const PendingFrame& f = pending_[k];
+    counters_.detections_published += f.z.size();
+    for (const SimDetection& d : f.z) counters_.false_positives_published += d.truth_id < 0 ? 1 : 0;
+    out_.detections(f.observer, f.t_image + t0_, f.seq, f.z, true);  // stamped at the image time
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
 }
 
 // ---- the end ------------------------------------------------------------------------
@@ -274,6 +344,27 @@ void WorldSimRun::finish() {
     for (const auto& [reason, count] : ledger_.rejected_by_reason()) other[std::to_string(reason)] = count;
     r.extra["rejected_by_reason_code"] = other;
     r.extra["task_closure"] = ledger_.closure();
+  }
+  r.extra["fidelity"] = scenario_.header.fidelity;
+  if (realistic_ && mode != "vio" && params_.detections == "geometric") {
+    const DetectorCounters& dc = detector_.counters();
+    r.extra["detector"] = {{"detected", dc.detected},
+                           {"missed_random", dc.missed_random},
+                           {"missed_edge", dc.missed_edge},
+                           {"occluded_by_tree", dc.occluded_by_tree},
+                           {"occluded_by_drone", dc.occluded_by_drone},
+                           {"false_positives", dc.false_positives}};
+    // The leader's associations are not on the wire, so they cannot be scored
+    // against the truth here (simulate scores them in process).
+    r.extra["association"] = {{"scored", false},
+                              {"published", counters_.detections_published},
+                              {"false_positives_published", counters_.false_positives_published}};
+  }
+  if (mode != "vio") {
+    std::map<std::string, uint64_t> drops;
+    for (const auto& [drone, by_reason] : fusion_drops_)
+      for (const auto& [reason, n] : by_reason) drops[reason] += n;
+    r.extra["fusion_drops"] = drops;
   }
   r.extra["world_sim"] = {{"sim_time_s", end_time_},
                           {"preflight_wall_s", flight_wall0_ - wait_start_},

@@ -29,16 +29,39 @@ TEST(WorldMsgs, VioOdometryIsInTheDronesOdomFrameWithTheTwistInTheBody) {
 }
 
 TEST(WorldMsgs, DetectionsCarryTargetIdsAndSigmaSquaredCovariance) {
-  const auto a = detection_array(1, 3.0, 7, {{0, Eigen::Vector3d(2, 0.5, 0)}, {3, Eigen::Vector3d(1, -1, 0.2)}}, 0.3);
+  const Eigen::Matrix3d N = 0.09 * Eigen::Matrix3d::Identity();  // the ideal model: sigma 0.3 m per axis
+  const auto a =
+      detection_array(1, 3.0, 7, {{0, Eigen::Vector3d(2, 0.5, 0), N}, {3, Eigen::Vector3d(1, -1, 0.2), N}}, false);
   EXPECT_EQ(a.observer_id(), 1u);
   EXPECT_EQ(a.seq(), 7u);
   EXPECT_EQ(a.header().frame_id(), "drone_1/base_link");
   ASSERT_EQ(a.detections().size(), 2u);
-  EXPECT_EQ(a.detections()[1].target_id(), 3u);
+  EXPECT_EQ(a.detections()[1].target_id(), 3);
   EXPECT_DOUBLE_EQ(a.detections()[1].position_body().z(), 0.2);
   EXPECT_DOUBLE_EQ(a.detections()[0].covariance()[0], 0.09);
   EXPECT_DOUBLE_EQ(a.detections()[0].covariance()[4], 0.09);
   EXPECT_DOUBLE_EQ(a.detections()[0].covariance()[1], 0.0);
+}
+
+TEST(WorldMsgs, RealisticDetectionsAreAnonymousWithTheirOwnCovariance) {
+  swarmsight::sim::SimDetection d;
+  d.truth_id = 1;
+  d.p_OT_O = Eigen::Vector3d(2.0, 0.5, 0.0);
+  d.N_O << 0.09, 0.01, 0.0, 0.01, 0.02, 0.003, 0.0, 0.003, 0.01;
+  swarmsight::sim::SimDetection fp = d;
+  fp.truth_id = -1;  // a trunk
+  const auto a = detection_array(2, 4.5, 9, {d, fp}, true);
+  EXPECT_EQ(a.observer_id(), 2u);
+  EXPECT_EQ(a.seq(), 9u);
+  EXPECT_DOUBLE_EQ(runtime::from_msg_time(a.header().stamp()), 4.5);
+  ASSERT_EQ(a.detections().size(), 2u);
+  for (const auto& m : a.detections()) {
+    EXPECT_EQ(m.target_id(), -1) << "no truth id on the wire";
+    for (int k = 0; k < 9; ++k) EXPECT_DOUBLE_EQ(m.covariance()[k], d.N_O(k / 3, k % 3)) << "row-major, k = " << k;
+  }
+  EXPECT_DOUBLE_EQ(a.detections()[0].position_body().y(), 0.5);
+  const auto named = detection_array(2, 4.5, 9, {d}, false);
+  EXPECT_EQ(named.detections()[0].target_id(), 1) << "not anonymous: the truth id";
 }
 
 TEST(WorldMsgs, PlannedPathPosesAreShiftedAndStampedAtPlannedClockTimes) {

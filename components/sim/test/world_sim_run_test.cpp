@@ -20,18 +20,36 @@ class FakeOutputs : public ss::WorldSimOutputs {
   std::vector<double> clock_stamps;
   std::vector<std::pair<ss::VioSample, double>> vio_sent;
   std::size_t truths = 0, detection_frames = 0, paths = 0, clouds = 0;
+  struct Frame {
+    uint32_t observer = 0;
+    double stamp = 0.0, sent_at = 0.0;  ///< [s] the frame's stamp, the clock when it was sent
+    uint64_t seq = 0;
+    std::vector<ss::SimDetection> z;
+    bool anonymous = false;
+  };
+  std::vector<Frame> frames;
+  struct Cloud {
+    std::size_t drone = 0;
+    double stamp = 0.0;
+    std::vector<Eigen::Vector3d> points;
+  };
+  std::vector<Cloud> cloud_sent;
 
   void clock(double t) override { clock_stamps.push_back(t); }
   void vio(const ss::VioSample& v, double stamp) override { vio_sent.emplace_back(v, stamp); }
   void truth(uint32_t, const ss::DroneTruth&, double, uint64_t, double) override { ++truths; }
-  void detections(uint32_t, double, uint64_t, const std::vector<std::pair<uint32_t, Eigen::Vector3d>>&,
-                  double) override {
+  void detections(uint32_t observer, double stamp, uint64_t seq, const std::vector<ss::SimDetection>& z,
+                  bool anonymous) override {
     ++detection_frames;
+    frames.push_back({observer, stamp, clock_stamps.empty() ? 0.0 : clock_stamps.back(), seq, z, anonymous});
   }
   void path(std::size_t, const std::vector<ss::TrajectorySample>&, const Eigen::Vector3d&, double, double) override {
     ++paths;
   }
-  void cloud(std::size_t, const std::vector<Eigen::Vector3d>&, double) override { ++clouds; }
+  void cloud(std::size_t i, const std::vector<Eigen::Vector3d>& points, double stamp) override {
+    ++clouds;
+    cloud_sent.push_back({i, stamp, points});
+  }
   bool has_cloud(std::size_t) const override { return true; }
   std::string missing_readers() const override { return ready ? "" : "no VIO reader of drone 0; "; }
 };
@@ -65,7 +83,9 @@ struct Flight {
 }  // namespace
 
 TEST(WorldSimRun, WaitsForTheReadersThenFliesDrainsAndReports) {
-  Flight f(pair_params("passive"));
+  ss::WorldSimParams p = pair_params("passive");
+  p.fidelity = "ideal";  // an (often empty) frame per drone at every camera tick
+  Flight f(p);
   f.tick_until([] { return false; }, 1.0);  // 1 s of wall time without readers
   EXPECT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kWaiting);
   ASSERT_FALSE(f.out.clock_stamps.empty());
@@ -147,4 +167,124 @@ TEST(WorldSimRun, TaskStatusesBeforeTheFlightAreNotCounted) {
   f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kFlying; });
   f.run.on_task(1, 5);
   EXPECT_EQ(f.run.on_task_status(1, 5, 200, 0), "bad_task_status");
+}
+
+// ---- fidelity ---------------------------------------------------------------------
+
+namespace {
+double yaw_of(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+}  // namespace
+
+TEST(WorldSimRun, IdealFramesCarryTheTrueIdsAndGoOutAtOnce) {
+  ss::WorldSimParams p = pair_params("omni");  // omni: the pair (2 m abreast) sees each other
+  p.fidelity = "ideal";
+  Flight f(p);
+  f.out.ready = true;
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDone; });
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDone);
+  std::size_t seen = 0;
+  for (const auto& fr : f.out.frames) {
+    EXPECT_FALSE(fr.anonymous);
+    EXPECT_DOUBLE_EQ(fr.sent_at, fr.stamp) << "no latency in the ideal model";
+    for (const auto& d : fr.z) {
+      EXPECT_EQ(d.truth_id, 1 - static_cast<int>(fr.observer));
+      EXPECT_TRUE(d.N_O.isApprox(0.04 * Eigen::Matrix3d::Identity())) << "sigma 0.2 m per axis";
+      ++seen;
+    }
+  }
+  EXPECT_GT(seen, 60u) << "omni at 2 m: nearly every frame of the 3 s sees the other drone";
+  EXPECT_EQ(f.run.result()["extra"]["fidelity"], "ideal");
+}
+
+// Realistic: the frames of sim::RealisticDetector, ANONYMOUS (the leader
+// associates), sent the detector's latency after the image but stamped at the
+// image time, with the detector's nominal covariance.
+TEST(WorldSimRun, RealisticFramesAreAnonymousLateAndStampedAtTheImageTime) {
+  ss::WorldSimParams p = pair_params("omni");
+  Flight f(p);
+  const ss::Scenario& sc = f.run.scenario();
+  ASSERT_FALSE(sc.header.ideal()) << "realistic is the default fidelity";
+  f.out.ready = true;
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDone; });
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDone);
+  const double t0 = f.run.result()["extra"]["world_sim"]["preflight_clock_s"].get<double>();
+  const double frame = 1.0 / sc.detection.rate_hz, tick = f.run.world().tick_period();
+  const ss::RealisticDetector nominal(sc.detection, sc.realism, 1);  // covariance is a pure function
+  ASSERT_GT(f.out.frames.size(), 60u);
+  double sum_delay = 0.0, max_delay = 0.0;
+  std::size_t true_hits = 0, reordered = 0;
+  for (std::size_t k = 0; k < f.out.frames.size(); ++k) {
+    const auto& fr = f.out.frames[k];
+    EXPECT_TRUE(fr.anonymous) << "frame " << k << ": realistic frames carry no target id";
+    ASSERT_FALSE(fr.z.empty()) << "empty frames are not sent (as closed_loop)";
+    // The stamp is the image time: on the camera's 15 Hz schedule (within one world tick) ...
+    const double img = fr.stamp - t0;
+    const double phase = img - std::floor(img / frame + 1e-9) * frame;
+    EXPECT_LT(phase, tick + 1e-6) << "frame " << k << " stamped " << img << " s: not an image time";
+    // ... and the frame went out later, by the latency.
+    const double delay = fr.sent_at - fr.stamp;
+    EXPECT_GE(delay, -1e-9) << "frame " << k;
+    sum_delay += delay;
+    max_delay = std::max(max_delay, delay);
+    if (k > 0 && fr.seq < f.out.frames[k - 1].seq) ++reordered;
+    for (const auto& d : fr.z) {
+      EXPECT_TRUE(d.N_O.isApprox(nominal.nominal_covariance(d.p_OT_O), 1e-12)) << "the detector's nominal covariance";
+      if (d.truth_id == 1 - static_cast<int>(fr.observer)) ++true_hits;
+    }
+  }
+  const double mean_delay = sum_delay / static_cast<double>(f.out.frames.size());
+  // delay_mean 0.08 s, jitter 0.03 s; the frame goes out at the first world tick after its latency.
+  EXPECT_NEAR(mean_delay, sc.realism.delay_mean + 0.5 * tick, 0.015) << "mean latency";
+  EXPECT_GT(max_delay, sc.realism.delay_mean + sc.realism.delay_jitter) << "jittered";
+  EXPECT_GT(true_hits, 50u);
+  const nlohmann::json& extra = f.run.result()["extra"];
+  EXPECT_EQ(extra["fidelity"], "realistic");
+  EXPECT_EQ(extra["detector"]["detected"].get<int64_t>() + extra["detector"]["false_positives"].get<int64_t>(),
+            static_cast<int64_t>(f.run.counters().detections_published))
+      << "every detection made was sent (the drain carries the last frames' latency)";
+  (void)reordered;  // frames may overtake each other (jitter > frame spacing / 2 is rare at 0.03 s)
+}
+
+// Realistic, active: each drone's obstacle cloud is its own camera's view
+// (depth_scan over the camera FoV to realism.map_range; rays without a
+// surface end at twice that, beyond the mapper's range, and only clear).
+TEST(WorldSimRun, RealisticCloudsAreTheDronesOwnCameraView) {
+  for (const std::string fidelity : {"realistic", "ideal"}) {
+    ss::WorldSimParams p = pair_params("active");
+    p.fidelity = fidelity;
+    Flight f(p);
+    const ss::Scenario& sc = f.run.scenario();
+    f.out.ready = true;
+    f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDone; });
+    ASSERT_GT(f.out.cloud_sent.size(), 4u) << fidelity;
+    std::size_t outside = 0, beyond_range = 0, points = 0;
+    for (const auto& c : f.out.cloud_sent) {
+      // The VIO sample the cloud is stamped with: the camera's (VIO-frame) pose.
+      const ss::VioSample* at = nullptr;
+      for (const auto& [v, stamp] : f.out.vio_sent)
+        if (static_cast<std::size_t>(v.drone) == c.drone && std::abs(stamp - c.stamp) < 1e-9) at = &v;
+      ASSERT_NE(at, nullptr);
+      const double yaw = yaw_of(at->q_WB);
+      for (const Eigen::Vector3d& q : c.points) {
+        const Eigen::Vector3d d = q - at->p_W;
+        const double bearing = std::remainder(std::atan2(d.y(), d.x()) - yaw, 2.0 * M_PI);
+        if (std::abs(bearing) > 0.5 * sc.detection.fov_horizontal + 1e-6) ++outside;
+        const double r = d.norm();
+        const bool hit = r <= sc.realism.map_range + 1e-6, no_return = std::abs(r - 2.0 * sc.realism.map_range) < 1e-6;
+        if (!hit && !no_return) ++beyond_range;
+        ++points;
+      }
+    }
+    EXPECT_EQ(outside, 0u) << fidelity << ": every point inside the camera's horizontal FoV";
+    if (fidelity == "realistic") {
+      EXPECT_EQ(beyond_range, 0u) << "hits within map_range, no-returns at 2 map_range";
+      const double per_second = static_cast<double>(f.out.cloud_sent.size()) / (2.0 * 3.0);
+      EXPECT_NEAR(per_second, sc.realism.map_rate_hz, 0.7) << "map_rate_hz per drone";
+    } else {
+      EXPECT_GT(beyond_range, points / 2) << "the ideal fan's free rays end at obstacle_range + 1 m = 9 m";
+    }
+  }
 }

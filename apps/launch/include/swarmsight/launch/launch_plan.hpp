@@ -35,6 +35,7 @@ struct LaunchOptions {
   double speed = 4.0;                 ///< sim seconds per wall second
   double duration_s = 0.0;            ///< 0 = the scenario's duration_s
   double distance = 0.0;              ///< 0 = the scenario's flight.distance
+  std::string fidelity;               ///< --fidelity: "" = the scenario's; realistic | ideal
   int domain = 0;                     ///< DDS domain of the run
   std::string perception = "geometric";  ///< geometric | rendered
   /// nav_msgs: world_sim publishes ~/vio/odometry; px4: world_sim plays a PX4 per
@@ -45,7 +46,9 @@ struct LaunchOptions {
   /// classical (depth components) | yolo (the shipped learned model).
   std::string detector = "classical";
   double progress_period_s = 10.0;    ///< [s] sim time between progress lines
-  double obstacle_range = 8.0;        ///< [m] obstacle rays of the simulator = local_mapper max_range
+  /// [m] obstacle rays of the simulator = local_mapper max_range (fidelity ideal;
+  /// realistic: the drone's own camera to realism.map_range, as simulate).
+  double obstacle_range = 8.0;
   /// --dds-loss [%]: the Fast DDS test transport drops this share of every
   /// container's outgoing UDP datagrams (DdsConfig::loss_percent); 0 = none.
   double dds_loss_percent = 0.0;

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "swarmsight/msgs.hpp"
+#include "swarmsight/sim/realistic_detector.hpp"
 #include "swarmsight/sim/sim_world.hpp"
 
 namespace swarmsight::sim {
@@ -36,11 +37,11 @@ std::uint64_t px4_stamp_us(double stamp);
 swarmsight_msgs::msg::DroneState truth_state(uint32_t id, const DroneTruth& tr, double stamp, uint64_t seq,
                                              double flight_yaw);
 
-/// One frame of geometric detections of `observer` (body frame, known
-/// target ids), each with covariance sigma² I.
+/// One frame of detections of `observer` (body frame, each with its covariance
+/// N_O): target_id -1 when `anonymous` (the leader associates; realistic
+/// fidelity), else each detection's truth_id.
 swarmsight_msgs::msg::DetectionArray detection_array(uint32_t observer, double stamp, uint64_t seq,
-                                                     const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& z_B,
-                                                     double sigma);
+                                                     const std::vector<SimDetection>& z, bool anonymous);
 
 /// A planned trajectory as nav_msgs/Path in `frame`, each pose shifted by
 /// `shift` [m] and stamped at its planned time plus `clock_offset` [s].

@@ -13,7 +13,8 @@ struct WorldSimParams {
   std::int64_t seed = -1;           ///< [1] override of the scenario seed (-1 = the scenario's)
   double duration_s = 0.0;          ///< [s] override of duration_s (0 = the scenario's)
   double distance = 0.0;            ///< [m] override of flight.distance (0 = the scenario's)
-  std::string mode = "active";      ///< vio | passive | active
+  std::string mode = "active";      ///< vio | passive | active | omni (passive with an omnidirectional camera)
+  std::string fidelity;             ///< override of the scenario's fidelity ("" = the scenario's; realistic | ideal)
   std::string detections = "geometric";  ///< geometric: produced here | rendered: camera_sim + drone_detector
   double speed = 4.0;               ///< [1] sim time per wall time
   std::string result;               ///< where the mode's report JSON goes ("" = nowhere)
@@ -42,7 +43,10 @@ struct WorldSimParams {
     v("seed", seed, "1", "override of the scenario seed (-1: keep)", params::range(-1, 9.0e15));
     v("duration_s", duration_s, "s", "override of duration_s (0: keep)", params::non_negative());
     v("distance", distance, "m", "override of flight.distance (0: keep)", params::non_negative());
-    v("mode", mode, "", "which flight", params::one_of({"vio", "passive", "active"}));
+    v("mode", mode, "", "which flight (omni: passive with every pair in range seen whatever the yaw)",
+      params::one_of({"vio", "passive", "active", "omni"}));
+    v("fidelity", fidelity, "", "override of the scenario's fidelity (empty: keep)",
+      params::one_of({"", "realistic", "ideal"}));
     v("detections", detections, "", "who produces /swarm/detections", params::one_of({"geometric", "rendered"}));
     v("speed", speed, "1", "sim seconds per wall second", params::range(0.01, 1000));
     v("result", result, "", "path of the mode report JSON written at the end");

@@ -9,8 +9,18 @@
 //
 // The phases, the pre-flight and the start gate: docs/simulation.md, "The
 // world_sim component".
+//
+// Fidelity (the scenario's, or the `fidelity` param): ideal publishes
+// geometric detections with the true ids, sigma per axis, at once, and the
+// obstacle ray fan; realistic (issue 14, as apps/simulate's closed_loop)
+// publishes sim::RealisticDetector's frames ANONYMOUS (target id -1, the
+// leader's drift_estimator associates them), with the detector's nominal
+// covariance, sent draw_delay() after the image but stamped at the image
+// time, and each drone's obstacle cloud from its own camera (depth_scan over
+// the camera FoV to realism.map_range) at realism.map_rate_hz.
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -23,6 +33,7 @@
 #include "swarmsight/common/stamped_history.hpp"
 #include "swarmsight/sim/metrics.hpp"
 #include "swarmsight/sim/obstacle_rays.hpp"
+#include "swarmsight/sim/realistic_detector.hpp"
 #include "swarmsight/sim/rng.hpp"
 #include "swarmsight/sim/scenario.hpp"
 #include "swarmsight/sim/sim_pacer.hpp"
@@ -41,9 +52,11 @@ class WorldSimOutputs {
   /// A VIO sample of drone v.drone, stamped `stamp`.
   virtual void vio(const VioSample& v, double stamp) = 0;
   virtual void truth(uint32_t drone, const DroneTruth& tr, double stamp, uint64_t seq, double flight_yaw) = 0;
-  /// One frame of geometric detections (body frame, true target ids) of `observer`.
-  virtual void detections(uint32_t observer, double stamp, uint64_t seq,
-                          const std::vector<std::pair<uint32_t, Eigen::Vector3d>>& z_B, double sigma) = 0;
+  /// One frame of geometric detections of `observer`, stamped `stamp` (the IMAGE time; with
+  /// realistic fidelity the frame is sent the detector's latency later). Body frame, each with
+  /// its covariance N_O; `anonymous`: send target id -1 (the leader associates), else truth_id.
+  virtual void detections(uint32_t observer, double stamp, uint64_t seq, const std::vector<SimDetection>& z,
+                          bool anonymous) = 0;
   /// Drone i's plan in its VIO frame: each pose shifted by `shift`, stamped plan time + clock_offset.
   virtual void path(std::size_t drone, const std::vector<TrajectorySample>& plan, const Eigen::Vector3d& shift,
                     double stamp, double clock_offset) = 0;
@@ -57,6 +70,7 @@ class WorldSimOutputs {
 /// Counters the component publishes on /swarm/status.
 struct WorldSimCounters {
   uint64_t detections_published = 0, corrections = 0, yaw_commands = 0;
+  uint64_t false_positives_published = 0;  ///< realistic: of detections_published, trunks (truth id -1)
 };
 
 class WorldSimRun {
@@ -103,6 +117,9 @@ class WorldSimRun {
   void publish_outputs();
   void publish_vio(const VioSample& v, double stamp);
   void publish_detections();
+  void publish_realistic_detections();
+  void send_due_frames(double t);
+  std::vector<Eigen::Vector3d> cloud_points(std::size_t i) const;
   void finish();
   void write_result(nlohmann::json j);
   ObstacleFan fan() const;
@@ -114,6 +131,19 @@ class WorldSimRun {
   std::unique_ptr<SimWorld> world_;
   std::unique_ptr<MetricsAccumulator> metrics_;
   Rng noise_;
+  bool realistic_ = false;  ///< scenario fidelity realistic (not ideal)
+  RealisticDetector detector_;
+  /// Realistic: frames waiting out their latency (world time of sending, in image order).
+  struct PendingFrame {
+    double send_at = 0.0;  ///< [s] world time
+    double t_image = 0.0;  ///< [s] world time of the image
+    uint32_t observer = 0;
+    uint64_t seq = 0;
+    std::vector<SimDetection> z;
+  };
+  std::vector<PendingFrame> pending_;
+  /// Latest drop.<reason> counters of each drone's active drift_estimator (its fusion drops).
+  std::map<uint32_t, std::map<std::string, uint64_t>> fusion_drops_;
   SimPacer pacer_;
   StartGate gate_;
   TaskLedger ledger_;
