@@ -260,13 +260,16 @@ TEST(WorldSimRun, RealisticCloudsAreTheDronesOwnCameraView) {
     f.out.ready = true;
     f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDone; });
     ASSERT_GT(f.out.cloud_sent.size(), 4u) << fidelity;
-    std::size_t outside = 0, beyond_range = 0, points = 0;
+    std::size_t outside = 0, beyond_range = 0, points = 0, unmatched = 0;
     for (const auto& c : f.out.cloud_sent) {
       // The VIO sample the cloud is stamped with: the camera's (VIO-frame) pose.
       const ss::VioSample* at = nullptr;
       for (const auto& [v, stamp] : f.out.vio_sent)
         if (static_cast<std::size_t>(v.drone) == c.drone && std::abs(stamp - c.stamp) < 1e-9) at = &v;
-      ASSERT_NE(at, nullptr);
+      if (!at) {  // the clouds sent at the start, before the first flight VIO tick
+        ++unmatched;
+        continue;
+      }
       const double yaw = yaw_of(at->q_WB);
       for (const Eigen::Vector3d& q : c.points) {
         const Eigen::Vector3d d = q - at->p_W;
@@ -278,6 +281,8 @@ TEST(WorldSimRun, RealisticCloudsAreTheDronesOwnCameraView) {
         ++points;
       }
     }
+    EXPECT_LE(unmatched, 2u) << fidelity;
+    EXPECT_GT(points, 1000u) << fidelity;
     EXPECT_EQ(outside, 0u) << fidelity << ": every point inside the camera's horizontal FoV";
     if (fidelity == "realistic") {
       EXPECT_EQ(beyond_range, 0u) << "hits within map_range, no-returns at 2 map_range";
