@@ -128,12 +128,17 @@ class LaunchTest : public ::testing::Test {
   runtime::ProcessGroup group_;
 };
 
-// The three modes on a 30 s line4 flight with the same seed. In a line
-// abreast a drone rarely has a neighbour in its forward FoV, so passive often
-// EQUALS vio exactly (no detection happens); asserted: vio >= passive > active
-// on the final paper RPE, and active used detections and completed tasks.
+// The three modes on a 30 s line4 flight with the same seed, with the ideal
+// model (--fidelity ideal: true ids, the ray-fan map): with the realistic
+// default every task of this flight is rejected for safety (27 of 27, as in
+// `simulate`: the 5 m camera map, docs/experiments.md) and no detection
+// happens, so there is no ordering to check. In a line abreast a drone rarely
+// has a neighbour in its forward FoV, so passive often EQUALS vio exactly (no
+// detection happens); asserted: vio >= passive > active on the final paper
+// RPE, and active used detections and completed tasks.
 TEST_F(LaunchTest, ModeOrderingOnShortLine4) {
-  const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "all", "--seed", "1", "--speed", "8"});
+  const size_t l = start_launch(
+      {scenario("test_line4_short.yaml"), "--mode", "all", "--seed", "1", "--speed", "8", "--fidelity", "ideal"});
   const int rc = wait_launch(l, 200s);
   ASSERT_EQ(rc, 0) << launch_log();
   const auto r = report();
@@ -146,23 +151,39 @@ TEST_F(LaunchTest, ModeOrderingOnShortLine4) {
                active = r["modes"]["active"]["rpe_paper_final"];
   EXPECT_GE(vio, passive - 1e-9) << launch_log();
   EXPECT_GT(passive, active) << launch_log();
-  // test_line4_short has the default fidelity, realistic: every detection the
-  // simulator sent was anonymous (target_id -1) and late, so each one the
-  // leader's filter applied was associated by the leader's drift_estimator.
-  for (const char* m : {"passive", "active"}) {
-    EXPECT_EQ(r["modes"][m]["fidelity"], "realistic") << m;
-    EXPECT_GT(r["modes"][m]["world_sim"]["detections_published"].get<int>(), 0) << m;
-    EXPECT_TRUE(r["modes"][m]["fusion_drops"].is_object()) << m;
-  }
+  EXPECT_EQ(r["modes"]["active"]["fidelity"], "ideal");
   EXPECT_GT(r["modes"]["active"]["detections_used"].get<int>(), 0);
-  EXPECT_LE(r["modes"]["active"]["detections_used"].get<int>(),
-            r["modes"]["active"]["world_sim"]["detections_published"].get<int>());
   EXPECT_GT(r["modes"]["active"]["tasks"]["sent"].get<int>(), 0);
   EXPECT_GT(r["modes"]["active"]["tasks"]["completed"].get<int>(), 0);
   EXPECT_EQ(r["modes"]["active"]["collisions"], 0);
   for (const char* f : {"rpe.csv", "summary.md"}) EXPECT_TRUE(fs::exists(out_ + "/" + f)) << f;
   for (const auto& e : read_pids(out_)) EXPECT_FALSE(alive(e.pid)) << e.name;
   EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});
+}
+
+// The realistic default over DDS (issue 14): test_line4_short in omni mode
+// (every pair in range seen whatever the yaw, so detections happen in a line
+// abreast). Every detection the simulator sent was anonymous (target_id -1)
+// and late (stamped at the image time), so each one the leader's filter
+// applied was associated by the leader's drift_estimator; the correction it
+// gives must beat the uncorrected VIO (10.80 m final paper RPE for seed 1:
+// the vio flight is deterministic, bit-identical to `simulate`).
+TEST_F(LaunchTest, RealisticOmniFlightIsAssociatedByTheLeader) {
+  const size_t l = start_launch({scenario("test_line4_short.yaml"), "--mode", "omni", "--seed", "1", "--speed", "8"});
+  const int rc = wait_launch(l, 120s);
+  ASSERT_EQ(rc, 0) << launch_log();
+  const auto r = report();
+  EXPECT_TRUE(r["failures"].empty()) << r["failures"].dump();
+  const auto& m = r["modes"]["omni"];
+  EXPECT_EQ(m["fidelity"], "realistic");
+  const int published = m["world_sim"]["detections_published"].get<int>(), used = m["detections_used"].get<int>();
+  EXPECT_GT(published, 500) << "4 drones, 15 Hz, 30 s, neighbours at 2 m";
+  EXPECT_GT(used, published / 2) << "most anonymous detections associated and applied";
+  EXPECT_LE(used, published);
+  EXPECT_GT(m["detector"]["detected"].get<int>(), 0);
+  EXPECT_TRUE(m["fusion_drops"].is_object());
+  EXPECT_LT(m["rpe_paper_final"].get<double>(), 0.5 * 10.80) << launch_log();
+  EXPECT_EQ(m["collisions"], 0);
 }
 
 // Also --viz: the viz container's viz_bridge draws the launched swarm on
