@@ -289,12 +289,12 @@ void WorldSimRun::publish_detections() {
   // Ideal: true ids, sigma per axis, no latency (omni: no horizontal FoV limit, as closed_loop).
   DetectionParams det = scenario_.detection;
   if (params_.mode == "omni") det.fov_horizontal = 2.0 * kPi;
-  const Eigen::Matrix3d N = scenario_.detection.sigma * scenario_.detection.sigma * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d N_O = scenario_.detection.sigma * scenario_.detection.sigma * Eigen::Matrix3d::Identity();
   for (int i = 0; i < scenario_.drones(); ++i) {
     const CameraTruth view = world_->camera_truth(i);
     std::vector<SimDetection> z;
     for (const DronePose& o : view.others)
-      if (const auto z_B = geometric_detection(view, o, det, noise_)) z.push_back({o.drone, *z_B, N});
+      if (const auto z_B = geometric_detection(view, o, det, noise_)) z.push_back({o.drone, *z_B, N_O});
     counters_.detections_published += z.size();
     out_.detections(static_cast<uint32_t>(i), view.t + t0_, ++det_seq_, z, false);
   }

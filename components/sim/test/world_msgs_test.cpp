@@ -29,9 +29,9 @@ TEST(WorldMsgs, VioOdometryIsInTheDronesOdomFrameWithTheTwistInTheBody) {
 }
 
 TEST(WorldMsgs, DetectionsCarryTargetIdsAndSigmaSquaredCovariance) {
-  const Eigen::Matrix3d N = 0.09 * Eigen::Matrix3d::Identity();  // the ideal model: sigma 0.3 m per axis
+  const Eigen::Matrix3d N_O = 0.09 * Eigen::Matrix3d::Identity();  // the ideal model: sigma 0.3 m per axis
   const auto a =
-      detection_array(1, 3.0, 7, {{0, Eigen::Vector3d(2, 0.5, 0), N}, {3, Eigen::Vector3d(1, -1, 0.2), N}}, false);
+      detection_array(1, 3.0, 7, {{0, Eigen::Vector3d(2, 0.5, 0), N_O}, {3, Eigen::Vector3d(1, -1, 0.2), N_O}}, false);
   EXPECT_EQ(a.observer_id(), 1u);
   EXPECT_EQ(a.seq(), 7u);
   EXPECT_EQ(a.header().frame_id(), "drone_1/base_link");
