@@ -130,9 +130,9 @@ class LaunchTest : public ::testing::Test {
 
 // The three modes on a 30 s line4 flight with the same seed, with the ideal
 // model (--fidelity ideal: true ids, the ray-fan map): with the realistic
-// default every task of this flight is rejected for safety (27 of 27, as in
-// `simulate`: the 5 m camera map, docs/experiments.md) and no detection
-// happens, so there is no ordering to check. In a line abreast a drone rarely
+// default `simulate` rejects all 27 tasks of this flight for safety (the 5 m
+// camera map, docs/experiments.md), `launch` uses no detection either, and all
+// three modes end at vio's RPE, so there is no ordering to check. In a line abreast a drone rarely
 // has a neighbour in its forward FoV, so passive often EQUALS vio exactly (no
 // detection happens); asserted: vio >= passive > active on the final paper
 // RPE, and active used detections and completed tasks.
