@@ -35,11 +35,14 @@ LaunchRun launch_active(const std::string& scenario, double loss_percent, double
                                    "_loss" + std::to_string(static_cast<int>(loss_percent)));
   const std::string out = dir + "/out";
   runtime::ProcessGroup group;
+  // --fidelity ideal: a transport test; with the realistic default the forward
+  // 5 m camera map rejects (nearly) every task and no detection happens
+  // (docs/experiments.md, issue 14), which would leave nothing to measure here.
   const size_t l = group.spawn(
       "launch",
-      {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/" + scenario, "--mode", "active", "--seed",
-       "1", "--speed", std::to_string(speed), "--dds-loss", std::to_string(loss_percent), "--dds-loss-seed", "3",
-       "--out", out, "--domain", std::to_string(unique_domain())},
+      {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/" + scenario, "--mode", "active", "--seed", "1",
+       "--speed", std::to_string(speed), "--dds-loss", std::to_string(loss_percent), "--dds-loss-seed", "3", "--out",
+       out, "--domain", std::to_string(unique_domain()), "--fidelity", "ideal"},
       {}, dir + "/launch.log");
   LaunchRun r;
   if (wait_until([&] {

@@ -21,11 +21,14 @@ TEST(Px4Launch, ShortLine4FliesThroughPx4BridgeWithTheSameModeOrdering) {
   const std::string dir = temp_dir("px4_launch");
   const std::string out = dir + "/out";
   runtime::ProcessGroup group;
-  const size_t l = group.spawn(
-      "launch",
-      {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/test_line4_short.yaml", "--mode", "all",
-       "--seed", "1", "--speed", "8", "--vio", "px4", "--out", out, "--domain", std::to_string(unique_domain())},
-      {}, dir + "/launch.log");
+  // --fidelity ideal: a transport test; with the realistic default the forward
+  // 5 m camera map rejects (nearly) every task and no detection happens
+  // (docs/experiments.md, issue 14), which would leave nothing to measure here.
+  const size_t l = group.spawn("launch",
+                               {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/test_line4_short.yaml",
+                                "--mode", "all", "--seed", "1", "--speed", "8", "--vio", "px4", "--out", out,
+                                "--domain", std::to_string(unique_domain()), "--fidelity", "ideal"},
+                               {}, dir + "/launch.log");
   ASSERT_TRUE(wait_until(
       [&] {
         group.poll();

@@ -54,11 +54,14 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
   HostilePeer peer(4, 17);                 // an outsider (role tool)
   HostilePeer insider(4, 18, kInsiderId);  // a drone with valid credentials gone rogue
   runtime::ProcessGroup group;
-  const size_t l = group.spawn(
-      "launch",
-      {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/test_line4_short.yaml", "--mode", "active",
-       "--seed", "1", "--speed", "1", "--duration", "75", "--out", out, "--domain", std::to_string(unique_domain())},
-      {}, dir + "/launch.log");
+  // --fidelity ideal: a transport test; with the realistic default the forward
+  // 5 m camera map rejects (nearly) every task and no detection happens
+  // (docs/experiments.md, issue 14), which would leave nothing to measure here.
+  const size_t l = group.spawn("launch",
+                               {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/test_line4_short.yaml",
+                                "--mode", "active", "--seed", "1", "--speed", "1", "--duration", "75", "--out", out,
+                                "--domain", std::to_string(unique_domain()), "--fidelity", "ideal"},
+                               {}, dir + "/launch.log");
   auto running = [&] {
     group.poll();
     return group.children()[l].running;

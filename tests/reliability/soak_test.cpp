@@ -88,12 +88,17 @@ TEST(SOAK_SUITE, LaunchedFlightKeepsMemoryFlatCountsOnlyExplainedDropsAndBounded
   runtime::ProcessGroup group;
   // Straight on past the forest's 100 m: distance = speed x flight time, so
   // the flight lasts the whole soak.
+  // --fidelity ideal: a transport test; with the realistic default the forward
+  // 5 m camera map rejects (nearly) every task and no detection happens
+  // (docs/experiments.md, issue 14), which would leave nothing to measure here.
+  // clang-format off
   const size_t l = group.spawn(
       "launch",
       {swarmsight_binary(), "launch", source_dir() + "/config/scenarios/line4.yaml", "--mode", "active", "--seed", "1",
        "--speed", "1", "--duration", std::to_string(kFlightS), "--distance", std::to_string(kFlightS * 1.0 + 20.0),
-       "--progress", "60", "--out", out, "--domain", std::to_string(unique_domain())},
+       "--progress", "60", "--out", out, "--domain", std::to_string(unique_domain()), "--fidelity", "ideal"},
       {}, dir + "/launch.log");
+  // clang-format on
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(static_cast<int>(kFlightS * 3 + 180));
   bool ended = false;
   // The watch time of the last sample before the simulator wrote its result:
