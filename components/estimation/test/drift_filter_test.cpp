@@ -697,19 +697,19 @@ TEST_F(DriftFilterSnapshotImport, RefusesWrongCovarianceSize) {
 TEST_F(DriftFilterSnapshotImport, RefusesNaNDrift) {
   DriftFilterSnapshot s = good;
   s.drift[4] = std::nan("");
-  EXPECT_EQ(sut.import_snapshot(s).error, "filter snapshot refused: drift[4] is not finite");
+  EXPECT_EQ(sut.import_snapshot(s).detail(), "filter snapshot refused: drift[4] is not finite");
 }
 
 TEST_F(DriftFilterSnapshotImport, RefusesDuplicateDroneId) {
   DriftFilterSnapshot s = good;
   s.drone_ids[1] = 1;
-  EXPECT_EQ(sut.import_snapshot(s).error, "filter snapshot refused: drone id 1 appears twice");
+  EXPECT_EQ(sut.import_snapshot(s).detail(), "filter snapshot refused: drone id 1 appears twice");
 }
 
 TEST_F(DriftFilterSnapshotImport, RefusesNegativeVariance) {
   DriftFilterSnapshot s = good;
   s.covariance_upper[0] = -0.1;
-  EXPECT_EQ(sut.import_snapshot(s).error, "filter snapshot refused: covariance diagonal 0 is negative");
+  EXPECT_EQ(sut.import_snapshot(s).detail(), "filter snapshot refused: covariance diagonal 0 is negative");
 }
 
 TEST_F(DriftFilterSnapshotImport, RefusesCovarianceThatIsNotPsd) {
@@ -722,7 +722,7 @@ TEST_F(DriftFilterSnapshotImport, RefusesCovarianceThatIsNotPsd) {
 TEST_F(DriftFilterSnapshotImport, RefusesWrongLastOdometryCount) {
   DriftFilterSnapshot s = good;
   s.last_odometry.pop_back();
-  EXPECT_EQ(sut.import_snapshot(s).error, "filter snapshot refused: last_odometry has 1 entries, expected 2");
+  EXPECT_EQ(sut.import_snapshot(s).detail(), "filter snapshot refused: last_odometry has 1 entries, expected 2");
 }
 
 TEST_F(DriftFilterSnapshotImport, LeavesFilterUnchangedWhenRefused) {
