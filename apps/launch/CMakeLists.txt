@@ -2,7 +2,7 @@
 # "Multi-process launch"). launch_plan is the pure config generation.
 swarmsight_add_library(NAME swarmsight_launch_plan
   SOURCES src/launch_plan.cpp
-  LIBS swarmsight_world_sim yaml-cpp)
+  LIBS swarmsight_world_sim swarmsight_observation_executor yaml-cpp)
 
 if(NOT SWARMSIGHT_WITH_DDS)
   return()

@@ -163,8 +163,8 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
   }
 
   /// Counts an input the run refused (reason "" = taken).
-  void count(const std::string& reason, const std::string& what) {
-    if (!reason.empty()) drop(reason, what);
+  void count(const common::Status& s, const std::string& what) {
+    if (!s.ok()) drop(s.with_context(what));
   }
 
   void on_corrected(int i, const nav_msgs::msg::Odometry& m) {

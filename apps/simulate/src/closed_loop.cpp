@@ -114,12 +114,12 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   // Realistic: each drone's own map, in its own estimated frame, from its own camera.
   const bool own_maps = mode == Mode::kActive && !s.header.ideal();
   // The map grows from the camera: while the path ahead stays inside its FoV
-  // (less the angle the safety neighbourhood, one voxel wide, subtends at the
-  // camera's range) the frontier keeps its distance and turning is not blind.
-  // Ideal: the map is given, not seen, so every turned second counts (0).
+  // the frontier keeps its distance and turning is not blind
+  // (execution::own_camera_forward_view). Ideal: the map is given, not seen,
+  // so every turned second counts (0).
   if (own_maps)
     ep.forward_view_half_angle =
-        std::max(0.0, 0.5 * det.fov_horizontal - std::atan2(ep.safety_radius + mp.resolution, s.realism.map_range));
+        execution::own_camera_forward_view(det.fov_horizontal, ep.safety_radius, mp.resolution, s.realism.map_range);
   std::vector<mapping::KnownMap> maps;
   if (mode == Mode::kActive) {
     for (int i = 0; i < n; ++i) executors.emplace_back(ep, static_cast<planning::DroneId>(i));
@@ -252,7 +252,7 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
           m.p_WT_vio = w.latest_vio(static_cast<std::size_t>(o.drone)).p_W;
           m.p_OT_O = *z;
           m.N_O = det.sigma * det.sigma * Eigen::Matrix3d::Identity();
-          if (filter.update(m).outcome == estimation::UpdateOutcome::kApplied) ++used;
+          if (filter.update(m).outcome == estimation::UpdateOutcome::kOk) ++used;
         }
       }
     }

@@ -76,7 +76,7 @@ BagOfFlight make_bag(const std::string& tag, int steps, bool anonymous, double i
       m.p_WT_vio = f.p_vio(j, t_img);
       m.p_OT_O = Eigen::Vector3d(d.position_body().x(), d.position_body().y(), d.position_body().z());
       for (int c = 0; c < 9; ++c) m.N_O(c / 3, c % 3) = d.covariance()[c];
-      EXPECT_EQ(out.ref.update(m).outcome, estimation::UpdateOutcome::kApplied);
+      EXPECT_EQ(out.ref.update(m).outcome, estimation::UpdateOutcome::kOk);
       ++j;
     }
     put(drift, encode_cdr(estimate_of(out.ref, drift_offset)));

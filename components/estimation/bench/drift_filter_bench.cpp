@@ -34,7 +34,7 @@ void BM_DriftFilterUpdate(benchmark::State& state) {
     // O(1) next to the update; kept in the timed loop (Pause/ResumeTiming
     // would cost more than the update at small n).
     const RelativeMeasurement m = consistent_measurement(f, i, j);
-    applied += f.update(m).outcome == UpdateOutcome::kApplied;
+    applied += f.update(m).outcome == UpdateOutcome::kOk;
   }
   if (applied != static_cast<int>(state.iterations())) state.SkipWithError("an update was not applied");
   state.counters["n"] = n;

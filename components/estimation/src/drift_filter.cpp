@@ -32,7 +32,7 @@ bool is_covariance(const Eigen::Matrix3d& N) {
 
 const char* to_string(UpdateOutcome o) {
   switch (o) {
-    case UpdateOutcome::kApplied: return "applied";
+    case UpdateOutcome::kOk: return "applied";
     case UpdateOutcome::kGated: return "gated";
     case UpdateOutcome::kInvalid: return "invalid";
     case UpdateOutcome::kUnknownDrone: return "unknown_drone";
@@ -43,7 +43,7 @@ const char* to_string(UpdateOutcome o) {
 
 const char* to_string(PropagateOutcome o) {
   switch (o) {
-    case PropagateOutcome::kApplied: return "applied";
+    case PropagateOutcome::kOk: return "applied";
     case PropagateOutcome::kFirstOdometry: return "first_odometry";
     case PropagateOutcome::kInvalid: return "invalid";
     case PropagateOutcome::kNonIncreasingTime: return "non_increasing_time";
@@ -221,7 +221,7 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
   last.t = t;
   last.p_WB_vio = p_WB_vio;
   ++counters_.propagations_applied;
-  return PropagateOutcome::kApplied;
+  return PropagateOutcome::kOk;
 }
 
 // ---------------------------------------------------------------------------
@@ -229,7 +229,7 @@ PropagateOutcome DriftFilter::propagate(DroneId id, double t, const Eigen::Vecto
 // ---------------------------------------------------------------------------
 
 std::optional<DriftFilter::Innovation> DriftFilter::innovation(const RelativeMeasurement& m) const {
-  if (check(m) != UpdateOutcome::kApplied) return std::nullopt;
+  if (check(m) != UpdateOutcome::kOk) return std::nullopt;
   const auto ia = index_.find(m.observer);
   const auto ib = index_.find(m.target);
   const Eigen::Matrix3d R = m.q_WO_vio.normalized().toRotationMatrix();
@@ -269,7 +269,7 @@ UpdateOutcome DriftFilter::check(const RelativeMeasurement& m) const {
   if (!m.p_WO_vio.allFinite() || !m.p_WT_vio.allFinite() || !m.p_OT_O.allFinite() ||
       !m.q_WO_vio.coeffs().allFinite() || m.q_WO_vio.norm() < 1e-6 || !is_covariance(m.N_O))
     return UpdateOutcome::kInvalid;
-  return UpdateOutcome::kApplied;  // i.e. "may be applied"
+  return UpdateOutcome::kOk;  // i.e. "may be applied"
 }
 
 UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
@@ -348,7 +348,7 @@ UpdateResult DriftFilter::update(const RelativeMeasurement& m) {
     if (P_(c, c) < 0.0) P_(c, c) = 0.0;
 
   ++counters_.updates_applied;
-  res.outcome = UpdateOutcome::kApplied;
+  res.outcome = UpdateOutcome::kOk;
   return res;
 }
 

@@ -74,7 +74,7 @@ bool LeaderFusion::on_state(const FusionState& s, DriftFilter* filter, FusionRep
   switch (poses_.insert(s.id, p)) {
     case PoseInsertOutcome::kInvalid: drop(r, "invalid_state", who + " with a zero quaternion"); return false;
     case PoseInsertOutcome::kTooOld: drop(r, "stale_state", who + " older than the pose history"); return false;
-    case PoseInsertOutcome::kInserted:
+    case PoseInsertOutcome::kOk:
     case PoseInsertOutcome::kReplaced: break;
   }
   if (prev == newest_.end() || s.t > prev->second.t) newest_[s.id] = Newest{s.t, s.p_WB, s.v_WB, s.vio_reset_count};
@@ -238,7 +238,7 @@ void LeaderFusion::associate_and_apply(const FusionFrame& f, const std::vector<A
 bool LeaderFusion::apply(const RelativeMeasurement& rm, const std::string& frame, DriftFilter& filter,
                          FusionReport& r) {
   const UpdateResult u = filter.update(rm);
-  if (u.outcome == UpdateOutcome::kApplied) {
+  if (u.outcome == UpdateOutcome::kOk) {
     ++r.updates_applied;
     return true;
   }

@@ -5,6 +5,16 @@
 
 namespace swarmsight::estimation {
 
+const char* to_string(PoseInsertOutcome o) {
+  switch (o) {
+    case PoseInsertOutcome::kOk: return "ok";
+    case PoseInsertOutcome::kReplaced: return "replaced";
+    case PoseInsertOutcome::kInvalid: return "invalid_state";
+    case PoseInsertOutcome::kTooOld: return "stale_state";
+  }
+  return "?";
+}
+
 const char* to_string(PoseLookupOutcome o) {
   switch (o) {
     case PoseLookupOutcome::kOk: return "ok";
@@ -41,7 +51,7 @@ PoseInsertOutcome PoseHistory::insert(const PoseSample& s) {
   }
   samples_.prune(samples_.back().t - params_.max_age, static_cast<std::size_t>(params_.capacity), 2);
   ++counters_.inserted;
-  return PoseInsertOutcome::kInserted;
+  return PoseInsertOutcome::kOk;
 }
 
 PoseLookup PoseHistory::count(PoseLookup l) {

@@ -10,7 +10,7 @@ PoseInsertOutcome SwarmPoseHistory::insert(DroneId id, const PoseSample& s) {
     // it were merely late, instead of counting it unknown at once.
     PoseHistory h(params_);
     const PoseInsertOutcome r = h.insert(s);
-    if (r == PoseInsertOutcome::kInserted || r == PoseInsertOutcome::kReplaced) histories_.emplace(id, std::move(h));
+    if (r == PoseInsertOutcome::kOk || r == PoseInsertOutcome::kReplaced) histories_.emplace(id, std::move(h));
     return r;
   }
   return it->second.insert(s);

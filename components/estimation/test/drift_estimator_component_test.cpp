@@ -160,7 +160,7 @@ class DriftEstimatorComponent : public ::testing::Test {
         if (j == o) continue;
         const Det d = flight_.detection(o, j, t_img, rng);
         frame.detections().push_back(Flight::to_msg(d, anonymous ? -1 : j));
-        ASSERT_EQ(ref.update(flight_.measurement(o, j, t_img, d)).outcome, estimation::UpdateOutcome::kApplied);
+        ASSERT_EQ(ref.update(flight_.measurement(o, j, t_img, d)).outcome, estimation::UpdateOutcome::kOk);
       }
       detections_->publish(frame);
       ASSERT_TRUE(wait_match(probe, ref, step, "update of a frame")) << "frame at step " << k;
@@ -331,7 +331,7 @@ TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromIt
       const int o = (k / 10) % Flight::kN;
       const int j = (o + 1) % Flight::kN;
       const Det d = flight_.detection(o, j, t - kImageLag, rng);
-      ASSERT_EQ(ref.update(flight_.measurement(o, j, t - kImageLag, d)).outcome, estimation::UpdateOutcome::kApplied);
+      ASSERT_EQ(ref.update(flight_.measurement(o, j, t - kImageLag, d)).outcome, estimation::UpdateOutcome::kOk);
     }
   }
   FilterSnapshot snap;
@@ -369,7 +369,7 @@ TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromIt
   frame.header().stamp(runtime::to_msg_time(t));
   frame.observer_id(2);
   frame.detections().push_back(Flight::to_msg(d, 0));
-  ASSERT_EQ(ref.update(flight_.measurement(2, 0, t, d)).outcome, estimation::UpdateOutcome::kApplied);
+  ASSERT_EQ(ref.update(flight_.measurement(2, 0, t, d)).outcome, estimation::UpdateOutcome::kOk);
   detections_->publish(frame);
   ASSERT_TRUE(wait_match(drift, ref, step, "update after the resume"));
   EXPECT_THAT(log(), HasSubstr("imported filter snapshot"));

@@ -85,7 +85,7 @@ TEST(PoseHistory, SortsOutOfOrderInserts) {
   PoseHistory sut;
   sut.insert(sample(1.0, 0.0, 0.0));
   sut.insert(sample(3.0, 4.0, 0.0));
-  EXPECT_EQ(sut.insert(sample(2.0, 10.0, 0.0)), PoseInsertOutcome::kInserted);
+  EXPECT_EQ(sut.insert(sample(2.0, 10.0, 0.0)), PoseInsertOutcome::kOk);
 
   EXPECT_NEAR(sut.at(1.5).pose.p_WB.x(), 5.0, 1e-12);
   EXPECT_NEAR(sut.at(2.5).pose.p_WB.x(), 7.0, 1e-12);

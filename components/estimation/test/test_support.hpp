@@ -76,7 +76,7 @@ class TwinDriver {
     m.N_O = A * A.transpose() + 0.01 * Eigen::Matrix3d::Identity();
     const UpdateOutcome o = sut.update(m).outcome;
     const bool ref_applied = ref.update(i, j, m.p_WO_vio, m.q_WO_vio, m.p_WT_vio, m.p_OT_O, m.N_O);
-    EXPECT_EQ(o == UpdateOutcome::kApplied, ref_applied);
+    EXPECT_EQ(o == UpdateOutcome::kOk, ref_applied);
     return o;
   }
 

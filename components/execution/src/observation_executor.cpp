@@ -26,6 +26,16 @@ bool finite_task(const ObservationTask& t) {
 
 }  // namespace
 
+const char* to_string(ReceiveOutcome o) {
+  switch (o) {
+    case ReceiveOutcome::kOk: return "ok";
+    case ReceiveOutcome::kNotForMe: return "not_for_me";
+    case ReceiveOutcome::kDuplicate: return "duplicate_task";
+    case ReceiveOutcome::kInvalid: return "invalid_task";
+  }
+  return "?";
+}
+
 const char* to_string(Phase p) {
   switch (p) {
     case Phase::kIdle: return "idle";
@@ -56,7 +66,7 @@ ReceiveOutcome ObservationExecutor::receive(const ObservationTask& t) {
   if (recent_ids_.size() > kRecentIds) recent_ids_.erase(recent_ids_.begin());
   ++counters_.received;
   pending_.push_back(t);
-  return ReceiveOutcome::kQueued;
+  return ReceiveOutcome::kOk;
 }
 
 TaskStatus ObservationExecutor::status_(const ObservationTask& t, TaskState s, TaskReason r,

@@ -11,6 +11,10 @@ double blind_time(double current_yaw, double desired_yaw, double hold_time,
   return t_turn + (params.hold_counts_as_blind ? hold_time : 0.0);
 }
 
+double own_camera_forward_view(double fov_horizontal, double safety_radius, double resolution, double map_range) {
+  return std::max(0.0, 0.5 * fov_horizontal - std::atan2(safety_radius + resolution, map_range));
+}
+
 double remaining_blind_time(double yaw, double flight_yaw, double desired_yaw, double hold_left,
                             const ExecutorParams& params) {
   const double alpha = std::clamp(params.forward_view_half_angle, 0.0, kPi);

@@ -59,7 +59,7 @@ TEST(ObservationExecutor, HugeFiniteYawsNeverGiveANonFiniteCommand) {
 TEST(ObservationExecutor, AcceptsAFeasibleTaskAndStartsTurning) {
   Room w;
   ObservationExecutor sut({}, kSelf);
-  ASSERT_EQ(sut.receive(task(9, 90)), ReceiveOutcome::kQueued);
+  ASSERT_EQ(sut.receive(task(9, 90)), ReceiveOutcome::kOk);
   const auto out = sut.tick(0.0, w.state, w.map, w.traj);
   ASSERT_EQ(out.statuses.size(), 1u);
   EXPECT_EQ(out.statuses[0].status, TaskState::kAccepted);
@@ -301,7 +301,7 @@ TEST(ObservationExecutor, IgnoresTasksForOtherDronesAndDuplicates) {
   auto other = task(9, 90);
   other.observer_id = 8;
   EXPECT_EQ(sut.receive(other), ReceiveOutcome::kNotForMe);
-  EXPECT_EQ(sut.receive(task(10, 90)), ReceiveOutcome::kQueued);
+  EXPECT_EQ(sut.receive(task(10, 90)), ReceiveOutcome::kOk);
   EXPECT_EQ(sut.receive(task(10, 90)), ReceiveOutcome::kDuplicate);
   EXPECT_EQ(sut.counters().duplicates, 1u);
 }

@@ -42,7 +42,7 @@ bool finite_drone(const DroneInput& d) {
 
 const char* to_string(StatusOutcome o) {
   switch (o) {
-    case StatusOutcome::kApplied: return "applied";
+    case StatusOutcome::kOk: return "applied";
     case StatusOutcome::kUnknownTask: return "unknown task";
     case StatusOutcome::kStaleTerm: return "stale leader term";
     case StatusOutcome::kWrongObserver: return "observer does not match the task";
@@ -448,7 +448,7 @@ StatusOutcome YawPlanner::on_status(double t_now, const TaskStatus& s) {
       break;
   }
   ++counters_.status_applied;
-  return StatusOutcome::kApplied;
+  return StatusOutcome::kOk;
 }
 
 }  // namespace swarmsight::planning

@@ -161,7 +161,7 @@ TEST(YawPlanner, BusyObserverIsNotGivenAnotherTask) {
   const std::vector<DroneInput> d = {drone(1, 0, 0, 0.0), drone(2, 2, 0, 0.0)};
   const auto first = sut.plan(0.0, d, independent({kHigh, kHigh}));
   ASSERT_EQ(first.size(), 1u);
-  EXPECT_EQ(sut.on_status(0.1, status_of(first[0], TaskState::kAccepted)), StatusOutcome::kApplied);
+  EXPECT_EQ(sut.on_status(0.1, status_of(first[0], TaskState::kAccepted)), StatusOutcome::kOk);
   EXPECT_TRUE(sut.is_observing(1));
   EXPECT_TRUE(sut.plan(0.2, d, independent({kHigh, kHigh})).empty());
 }
@@ -237,7 +237,7 @@ TEST(YawPlanner, IgnoresStatusFromAnotherTermOrTaskOrObserver) {
   EXPECT_EQ(sut.on_status(0.1, wrong), StatusOutcome::kWrongObserver);
   EXPECT_STREQ(to_string(StatusOutcome::kWrongObserver), "observer does not match the task");
   EXPECT_TRUE(sut.is_observing(1));
-  EXPECT_EQ(sut.on_status(0.1, status_of(t[0], TaskState::kAccepted)), StatusOutcome::kApplied);
+  EXPECT_EQ(sut.on_status(0.1, status_of(t[0], TaskState::kAccepted)), StatusOutcome::kOk);
   EXPECT_EQ(sut.on_status(0.2, status_of(t[0], TaskState::kAccepted)), StatusOutcome::kDuplicate);
 }
 

@@ -24,7 +24,7 @@ TaskLedger::Result TaskLedger::on_status(uint64_t leader_term, uint64_t task_id,
     case ts::kDone: ++counts_.completed; break;
     case ts::kAborted: ++counts_.aborted; break;
   }
-  return Result::kCounted;
+  return Result::kOk;
 }
 
 void TaskLedger::on_planner_status(uint32_t drone_id, bool active, uint64_t timeouts_no_ack,
@@ -47,6 +47,15 @@ nlohmann::json TaskLedger::closure() const {
           {"planner_timeouts", timeouts},
           {"planner_active_at_end", holding},
           {"unresolved", std::max<std::int64_t>(0, open - timeouts - holding)}};
+}
+
+const char* to_string(TaskLedger::Result r) {
+  switch (r) {
+    case TaskLedger::Result::kOk: return "ok";
+    case TaskLedger::Result::kDuplicate: return "duplicate_task_status";
+    case TaskLedger::Result::kBadStatus: return "bad_task_status";
+  }
+  return "?";
 }
 
 }  // namespace swarmsight::sim

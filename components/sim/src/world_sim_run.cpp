@@ -50,39 +50,39 @@ WorldSimRun::WorldSimRun(const WorldSimParams& params, Scenario scenario, WorldS
 
 // ---- inputs ------------------------------------------------------------------
 
-std::string WorldSimRun::on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat) {
-  if (phase_ != Phase::kFlying) return "";
-  if (i < 0 || i >= scenario_.drones()) return "unknown_drone";
-  if (!p_hat.allFinite() || !std::isfinite(stamp)) return "bad_odometry";
+common::Status WorldSimRun::on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat) {
+  if (phase_ != Phase::kFlying) return {};
+  if (i < 0 || i >= scenario_.drones()) return common::Status::error("unknown_drone");
+  if (!p_hat.allFinite() || !std::isfinite(stamp)) return common::Status::error("bad_odometry");
   // Finite but absurd (1e300 m) would make the RPE inf: no corrector sends it.
-  if (p_hat.cwiseAbs().maxCoeff() > 1e5) return "bad_odometry";
+  if (p_hat.cwiseAbs().maxCoeff() > 1e5) return common::Status::error("bad_odometry");
   // The VIO sample the corrector corrected (same stamp, to the nanosecond of the wire format).
   const SentVio* v = sent_vio_[static_cast<std::size_t>(i)].nearest(stamp, 1e-6);
-  if (!v) return "correction_unmatched";
+  if (!v) return common::Status::error("correction_unmatched");
   if (world_->set_drift_estimate(i, v->p_W - p_hat) == InputResult::kOk) ++counters_.corrections;
-  return "";
+  return {};
 }
 
-std::string WorldSimRun::on_yaw(int i, double yaw, uint64_t task_id) {
-  if (phase_ != Phase::kFlying) return "";
-  if (i < 0 || i >= scenario_.drones()) return "unknown_drone";
-  if (!std::isfinite(yaw)) return "bad_yaw_command";
+common::Status WorldSimRun::on_yaw(int i, double yaw, uint64_t task_id) {
+  if (phase_ != Phase::kFlying) return {};
+  if (i < 0 || i >= scenario_.drones()) return common::Status::error("unknown_drone");
+  if (!std::isfinite(yaw)) return common::Status::error("bad_yaw_command");
   ++counters_.yaw_commands;
   if (task_id != 0)
     world_->set_yaw_setpoint(i, yaw);
   else
     world_->clear_yaw_setpoint(i);
-  return "";
+  return {};
 }
 
 void WorldSimRun::on_task(uint64_t leader_term, uint64_t task_id) {
   if (phase_ != Phase::kWaiting) ledger_.on_task(leader_term, task_id);  // pre-flight: not the flight's
 }
 
-std::string WorldSimRun::on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason) {
-  if (phase_ == Phase::kWaiting) return "";
-  return ledger_.on_status(leader_term, task_id, status, reason) == TaskLedger::Result::kBadStatus ? "bad_task_status"
-                                                                                                   : "";
+common::Status WorldSimRun::on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason) {
+  if (phase_ == Phase::kWaiting) return {};
+  const auto r = ledger_.on_status(leader_term, task_id, status, reason);
+  return r == TaskLedger::Result::kBadStatus ? common::Status(r) : common::Status();  // a duplicate is no drop
 }
 
 void WorldSimRun::on_component_status(const StatusRecord& r) {

@@ -20,11 +20,11 @@ TEST(TaskLedger, CountsOutcomesAndRejectionReasonsOnce) {
   sut.on_task(1, 1);
   sut.on_task(1, 2);
   sut.on_task(1, 3);
-  EXPECT_EQ(sut.on_status(1, 1, ts::kAccepted, 0), TaskLedger::Result::kCounted);
+  EXPECT_EQ(sut.on_status(1, 1, ts::kAccepted, 0), TaskLedger::Result::kOk);
   EXPECT_EQ(sut.on_status(1, 1, ts::kAccepted, 0), TaskLedger::Result::kDuplicate);
-  EXPECT_EQ(sut.on_status(1, 1, ts::kDone, 0), TaskLedger::Result::kCounted);
-  EXPECT_EQ(sut.on_status(1, 2, ts::kRejected, ts::kReasonSafety), TaskLedger::Result::kCounted);
-  EXPECT_EQ(sut.on_status(1, 3, ts::kRejected, 5), TaskLedger::Result::kCounted);
+  EXPECT_EQ(sut.on_status(1, 1, ts::kDone, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(1, 2, ts::kRejected, ts::kReasonSafety), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(1, 3, ts::kRejected, 5), TaskLedger::Result::kOk);
   EXPECT_EQ(sut.on_status(1, 3, 99, 0), TaskLedger::Result::kBadStatus);
   EXPECT_EQ(sut.counts().accepted, 1);
   EXPECT_EQ(sut.counts().completed, 1);

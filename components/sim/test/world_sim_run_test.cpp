@@ -120,29 +120,29 @@ TEST(WorldSimRun, CorrectedOdometryMatchesTheVioSampleItCorrects) {
   ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kFlying);
   const auto [v, stamp] = f.out.vio_sent.back();
   const Eigen::Vector3d drift(0.3, -0.2, 0.1);
-  EXPECT_EQ(f.run.on_corrected(v.drone, stamp, v.p_W - drift), "");
+  EXPECT_TRUE(f.run.on_corrected(v.drone, stamp, v.p_W - drift).ok());
   EXPECT_EQ(f.run.counters().corrections, 1u);
   // The stamp as the wire carries it back (whole ns) still matches.
-  EXPECT_EQ(f.run.on_corrected(v.drone, std::floor(stamp * 1e9) * 1e-9, v.p_W), "");
-  EXPECT_EQ(f.run.on_corrected(v.drone, stamp + 1e-3, v.p_W), "correction_unmatched");
-  EXPECT_EQ(f.run.on_corrected(v.drone, stamp - 10.0, v.p_W), "correction_unmatched");
+  EXPECT_TRUE(f.run.on_corrected(v.drone, std::floor(stamp * 1e9) * 1e-9, v.p_W).ok());
+  EXPECT_STREQ(f.run.on_corrected(v.drone, stamp + 1e-3, v.p_W).reason(), "correction_unmatched");
+  EXPECT_STREQ(f.run.on_corrected(v.drone, stamp - 10.0, v.p_W).reason(), "correction_unmatched");
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(nan, 0, 0)), "bad_odometry");
-  EXPECT_EQ(f.run.on_corrected(7, stamp, v.p_W), "unknown_drone");
-  EXPECT_EQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(1e300, 0, 0)), "bad_odometry") << "finite but absurd";
+  EXPECT_STREQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(nan, 0, 0)).reason(), "bad_odometry");
+  EXPECT_STREQ(f.run.on_corrected(7, stamp, v.p_W).reason(), "unknown_drone");
+  EXPECT_STREQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(1e300, 0, 0)).reason(), "bad_odometry") << "finite but absurd";
   EXPECT_EQ(f.run.counters().corrections, 2u);
 }
 
 TEST(WorldSimRun, RefusesBadYawCommandsAndCountsGoodOnes) {
   Flight f(pair_params("active"));
-  EXPECT_EQ(f.run.on_yaw(0, 0.5, 1), "") << "before the flight: ignored, not an error";
+  EXPECT_TRUE(f.run.on_yaw(0, 0.5, 1).ok()) << "before the flight: ignored, not an error";
   EXPECT_EQ(f.run.counters().yaw_commands, 0u);
   f.out.ready = true;
   f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kFlying; });
-  EXPECT_EQ(f.run.on_yaw(0, std::numeric_limits<double>::infinity(), 1), "bad_yaw_command");
-  EXPECT_EQ(f.run.on_yaw(-1, 0.5, 1), "unknown_drone");
-  EXPECT_EQ(f.run.on_yaw(1, 0.5, 3), "");
-  EXPECT_EQ(f.run.on_yaw(1, 0.0, 0), "");
+  EXPECT_STREQ(f.run.on_yaw(0, std::numeric_limits<double>::infinity(), 1).reason(), "bad_yaw_command");
+  EXPECT_STREQ(f.run.on_yaw(-1, 0.5, 1).reason(), "unknown_drone");
+  EXPECT_TRUE(f.run.on_yaw(1, 0.5, 3).ok());
+  EXPECT_TRUE(f.run.on_yaw(1, 0.0, 0).ok());
   EXPECT_EQ(f.run.counters().yaw_commands, 2u);
   f.tick_until([&] { return f.out.paths > 0 && f.out.clouds > 0; }, 2.0);
   EXPECT_GT(f.out.paths, 0u) << "active mode sends planned paths";
@@ -162,11 +162,11 @@ TEST(WorldSimRun, ASwarmThatNeverComesUpEndsWithAnErrorResult) {
 
 TEST(WorldSimRun, TaskStatusesBeforeTheFlightAreNotCounted) {
   Flight f(pair_params("active"));
-  EXPECT_EQ(f.run.on_task_status(1, 1, 200, 0), "") << "pre-flight: ignored";
+  EXPECT_TRUE(f.run.on_task_status(1, 1, 200, 0).ok()) << "pre-flight: ignored";
   f.out.ready = true;
   f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kFlying; });
   f.run.on_task(1, 5);
-  EXPECT_EQ(f.run.on_task_status(1, 5, 200, 0), "bad_task_status");
+  EXPECT_STREQ(f.run.on_task_status(1, 5, 200, 0).reason(), "bad_task_status");
 }
 
 // ---- fidelity ---------------------------------------------------------------------

@@ -101,7 +101,7 @@ struct RelativeMeasurement {
 };
 
 enum class UpdateOutcome {
-  kApplied,
+  kOk,
   kGated,         ///< Mahalanobis distance above the χ²(3) gate
   kInvalid,       ///< NaN/Inf, non-symmetric/non-PSD N, zero quaternion, S not positive definite
   kUnknownDrone,  ///< observer or target not in the filter
@@ -116,13 +116,15 @@ struct UpdateResult {
 };
 
 enum class PropagateOutcome {
-  kApplied,           ///< P_ii += Q_i
+  kOk,                ///< applied: P_ii += Q_i
   kFirstOdometry,     ///< first odometry of this drone: remembered, adds nothing
   kInvalid,           ///< NaN/Inf time or position, or a step whose Q would make P_ii infinite
   kNonIncreasingTime, ///< t <= previous odometry time of this drone
   kUnknownDrone,
 };
 const char* to_string(PropagateOutcome o);
+/// Both kOk and kFirstOdometry are successes (common::Status).
+inline bool succeeded(PropagateOutcome o) { return o == PropagateOutcome::kOk || o == PropagateOutcome::kFirstOdometry; }
 
 /// Counters by reason; exported in snapshots so a new leader continues them.
 struct DriftFilterCounters {
@@ -251,7 +253,7 @@ class DriftFilter {
   common::Status import_snapshot(const DriftFilterSnapshot& s);
 
  private:
-  // kApplied if m may be applied, else the rejection reason (not counted).
+  // kOk if m may be applied, else the rejection reason (not counted).
   UpdateOutcome check(const RelativeMeasurement& m) const;
   // N_W = R N_B Rᵀ + the VIO pose noise (observer and target position,
   // observer attitude) in W: everything in S but H P Hᵀ.

@@ -37,11 +37,14 @@ struct PoseHistoryParams {
 using PoseSample = common::StampedPose;
 
 enum class PoseInsertOutcome {
-  kInserted,
+  kOk,
   kReplaced,   ///< a sample with the same t existed: replaced
   kInvalid,    ///< NaN/Inf or zero quaternion
   kTooOld,     ///< older than newest − max_age: would be pruned at once
 };
+const char* to_string(PoseInsertOutcome o);
+/// Both kOk and kReplaced are successes (common::Status).
+inline bool succeeded(PoseInsertOutcome o) { return o == PoseInsertOutcome::kOk || o == PoseInsertOutcome::kReplaced; }
 
 enum class PoseLookupOutcome {
   kOk,        ///< interpolated (or exact / held within the future tolerance)

@@ -41,7 +41,9 @@ using planning::YawCommand;
 enum class Phase { kIdle, kTurning, kHolding, kReturning };
 const char* to_string(Phase p);
 
-enum class ReceiveOutcome { kQueued, kNotForMe, kDuplicate, kInvalid };
+enum class ReceiveOutcome { kOk, kNotForMe, kDuplicate, kInvalid };
+/// "ok", "not_for_me", "duplicate_task", "invalid_task".
+const char* to_string(ReceiveOutcome o);
 
 struct ExecutorCounters {
   std::uint64_t received = 0;

@@ -64,6 +64,15 @@ double blind_time(double current_yaw, double desired_yaw, double hold_time,
 ///             + [|e_d| > α]·hold_left   (hold only if hold_counts_as_blind)
 /// with e_d = ψ_d − ψ_f. α = 0 gives (|ψ_d − ψ| + |e_d|)/ω + hold_left, the
 /// paper's 2|Δψ|/ω + hold when the turn starts at the flight heading.
+/// The forward_view_half_angle α of a drone whose known map is built by its
+/// own camera (horizontal field of view `fov_horizontal` [rad], mapping range
+/// `map_range` [m], voxel `resolution` [m]): while the path ahead stays inside
+/// the field of view, less the angle the safety neighbourhood (one voxel wider)
+/// subtends at the mapping range, the map's frontier keeps its distance ahead:
+///   α = max(0, fov/2 − atan2(safety_radius + resolution, map_range)).
+/// A map that is given rather than seen (ideal fidelity) has α = 0.
+double own_camera_forward_view(double fov_horizontal, double safety_radius, double resolution, double map_range);
+
 double remaining_blind_time(double yaw, double flight_yaw, double desired_yaw, double hold_left,
                             const ExecutorParams& params);
 

@@ -39,7 +39,7 @@ struct DroneInput {
 /// drones at positions i and j of the input list.
 using RelativeCovarianceFn = std::function<Eigen::Matrix3d(std::size_t i, std::size_t j)>;
 
-enum class StatusOutcome { kApplied, kUnknownTask, kStaleTerm, kWrongObserver, kDuplicate };
+enum class StatusOutcome { kOk, kUnknownTask, kStaleTerm, kWrongObserver, kDuplicate };
 const char* to_string(StatusOutcome o);
 
 struct PlannerCounters {

@@ -28,7 +28,7 @@ inline constexpr uint8_t kReasonSafety = 1, kReasonVisibility = 2;
 
 class TaskLedger {
  public:
-  enum class Result { kCounted, kDuplicate, kBadStatus };
+  enum class Result { kOk, kDuplicate, kBadStatus };
 
   /// A task seen on /swarm/observation_tasks; counted once per (term, id).
   void on_task(uint64_t leader_term, uint64_t task_id);
@@ -57,5 +57,8 @@ class TaskLedger {
   std::map<uint32_t, Planner> planners_;
   std::map<int, std::int64_t> rejected_by_reason_;
 };
+
+/// "ok", "duplicate_task_status", "bad_task_status" (drop reasons).
+const char* to_string(TaskLedger::Result r);
 
 }  // namespace swarmsight::sim

@@ -31,6 +31,7 @@
 #include <spdlog/spdlog.h>
 
 #include "swarmsight/common/stamped_history.hpp"
+#include "swarmsight/common/status.hpp"
 #include "swarmsight/sim/metrics.hpp"
 #include "swarmsight/sim/obstacle_rays.hpp"
 #include "swarmsight/sim/realistic_detector.hpp"
@@ -84,13 +85,13 @@ class WorldSimRun {
   /// Advances by wall time `wall_s` [s] (a steady clock): call it periodically.
   void tick(double wall_s);
 
-  // ---- inputs; each returns "" or the reason it was dropped (the caller counts it)
+  // ---- inputs; each returns ok or the reason it was dropped (the caller counts it)
   /// Corrected odometry of drone i: p_hat at clock time `stamp`, matched to the VIO sample it corrects.
-  std::string on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat);
+  common::Status on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat);
   /// A yaw command for drone i (task_id 0: back to the flight heading).
-  std::string on_yaw(int i, double yaw, uint64_t task_id);
+  common::Status on_yaw(int i, double yaw, uint64_t task_id);
   void on_task(uint64_t leader_term, uint64_t task_id);
-  std::string on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
+  common::Status on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
   void on_component_status(const StatusRecord& r);
 
   Phase phase() const { return phase_; }
