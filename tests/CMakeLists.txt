@@ -1,6 +1,6 @@
 # Integration, multi-process, stress and fault tests (unit tests sit beside the code).
-add_library(swarmsight_test_support STATIC support/test_support.cpp support/synthetic_flight.cpp
-  support/drone_player.cpp)
+add_library(swarmsight_test_support STATIC support/test_support.cpp support/test_domain.cpp
+  support/synthetic_flight.cpp support/drone_player.cpp)
 target_include_directories(swarmsight_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 # drift_filter: the synthetic flight's reference filter (synthetic_flight.hpp).
 target_link_libraries(swarmsight_test_support PUBLIC swarmsight_runtime swarmsight_drift_filter Eigen3::Eigen)
@@ -33,6 +33,12 @@ swarmsight_add_gtest(NAME multi_process_test
   TIMEOUT 120)
 add_dependencies(multi_process_test swarmsight fake_throwing)
 target_compile_definitions(multi_process_test PRIVATE SWARMSIGHT_FAKE_COMPONENT_DIR="${fake_dir}")
+
+# Test domains are locked per process (tests/support/test_domain.hpp).
+swarmsight_add_gtest(NAME test_domain_test
+  SOURCES integration/test_domain_test.cpp
+  LIBS swarmsight_test_support
+  LABELS unit)
 
 # Code, @component blocks and docs/ports.md agree (issue 13 item 5).
 swarmsight_add_gtest(NAME ports_docs_test

@@ -9,6 +9,10 @@ swarmsight_add_gtest(NAME observation_executor_test
           test/planner_executor_loop_test.cpp
   LIBS swarmsight_observation_executor)
 
+# Who may issue tasks (pure, header only): its own test target, apart from the state machine's.
+swarmsight_add_gtest(NAME task_issuer_test SOURCES test/task_issuer_test.cpp
+  LIBS swarmsight_observation_executor)
+
 swarmsight_add_gtest(NAME planner_docs_test
   SOURCES test/planner_docs_test.cpp
   LIBS swarmsight_observation_executor)
@@ -19,4 +23,4 @@ if(NOT SWARMSIGHT_WITH_DDS)
   return()
 endif()
 swarmsight_add_component(NAME observation_executor SOURCES observation_executor_component.cpp
-  LIBS swarmsight_observation_executor)
+  LIBS swarmsight_observation_executor swarmsight_election)

@@ -9,6 +9,7 @@
 //   out: ~/yaw_command             swarmsight_msgs/YawCommand       [command]  every tick
 //   out: /swarm/task_status        swarmsight_msgs/TaskStatus       [event]
 //   uses:   local_mapper.known_map  mapping::SharedKnownMap          (blackboard; the drone's own map)
+//   uses:   leader_election.leader  election::ElectedLeader          (blackboard; tasks only from the elected leader, if present)
 //   @endcomponent
 //
 // Runs execution::ObservationExecutor (the pure state machine) every
@@ -26,16 +27,23 @@
 // `heading_min_speed`, else the yaw the drone had when it last was idle.
 // No tick runs (no command) until odometry has arrived, or when it is older
 // than `odometry_max_age` (counted as a drop: a stale state must not command).
+// A task counts only from the leader and term this container's
+// leader_election follows (execution/task_issuer.hpp; refusals are drops
+// task_not_from_elected_leader, task_term_mismatch, task_no_elected_leader);
+// without a leader_election in the container every issuer is taken.
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <Eigen/Geometry>
 
 #include "swarmsight/common/angles.hpp"
+#include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/execution/observation_executor.hpp"
 #include "swarmsight/execution/observation_executor_params.hpp"
+#include "swarmsight/execution/task_issuer.hpp"
 #include "swarmsight/mapping/shared_known_map.hpp"
 #include "swarmsight/planning/task_msg.hpp"
 #include "swarmsight/runtime/registry.hpp"
@@ -56,6 +64,7 @@ class ObservationExecutorComponent : public Component {
         exec_(params_.executor, drone_id()) {
     frame_ = drone_ns(drone_id()) + "/odom";
     uses_shared(mapping::kSharedKnownMap, "mapping::SharedKnownMap");  // looked up lazily (load order)
+    uses_shared(election::kElectedLeader, "election::ElectedLeader");   // likewise
     cmd_out_ = create_publisher<swarmsight_msgs::msg::YawCommand>(topics::kYawCommand, QosPreset::kCommand);
     status_out_ = create_publisher<swarmsight_msgs::msg::TaskStatus>(topics::kTaskStatus, QosPreset::kEvent);
     tasks_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(
@@ -65,6 +74,12 @@ class ObservationExecutorComponent : public Component {
           if (!sent_by_drone(info, m.leader_id()))
             return drop("task_sender_mismatch",
                         "task of leader " + std::to_string(m.leader_id()) + " from participant " + info.sender_text());
+          const auto v = ex::judge_task_issuer(elected_view(), m.leader_id(), m.leader_term());
+          if (v != ex::IssuerVerdict::kAccepted)
+            return drop(ex::drop_reason(v), "task " + std::to_string(m.task_id()) + " of leader " +
+                                                std::to_string(m.leader_id()) + " (term " +
+                                                std::to_string(m.leader_term()) +
+                                                "), which this container's election does not follow");
           on_task(m);
         });
     odom_ = create_subscription<nav_msgs::msg::Odometry>(
@@ -187,6 +202,15 @@ class ObservationExecutorComponent : public Component {
     t_path_ = stamp > 0.0 && std::isfinite(stamp) ? stamp : path_.front().t;
   }
 
+  /// What this container's leader_election follows; nullopt without one
+  /// (looked up lazily: load order does not matter).
+  std::optional<ex::ElectedView> elected_view() {
+    if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
+    if (!elected_) return std::nullopt;
+    std::lock_guard<std::mutex> l(elected_->mu);
+    return ex::ElectedView{elected_->id, elected_->term};
+  }
+
   bool lookup_map() {
     if (!map_) map_ = blackboard().get<mapping::SharedKnownMap>(mapping::kSharedKnownMap);
     return map_ != nullptr;
@@ -256,6 +280,7 @@ class ObservationExecutorComponent : public Component {
   std::shared_ptr<Subscription<nav_msgs::msg::Odometry>> odom_;
   std::shared_ptr<Subscription<nav_msgs::msg::Path>> path_sub_;
   std::shared_ptr<mapping::SharedKnownMap> map_;
+  std::shared_ptr<election::ElectedLeader> elected_;  ///< nullptr until found (or none in this container)
   mapping::KnownMap empty_map_;
   ex::DroneState state_;
   double t_state_ = 0.0;

@@ -33,22 +33,16 @@ if(TARGET net_discovery_server_test)
 endif()
 net_test(net_load_test load_test.cpp)
 # Issue 18: 48 containers (stress: 100) discover each other completely.
-# The 48-container build is out of the default suite (label stress) until its shutdown
-# failure is found: in a clean-clone CI run one container exited at SIGTERM with
-# "terminate called without an active exception" (exit -1) after complete discovery
-# (issue 18 note). Run both with ctest -L stress.
-swarmsight_add_gtest(NAME net_discovery_scale_test SOURCES discovery_scale_test.cpp LIBS swarmsight_net_harness
-  LABELS stress TIMEOUT 300)
-swarmsight_add_gtest(NAME net_discovery_scale_test_stress SOURCES discovery_scale_test.cpp
-  LIBS swarmsight_net_harness LABELS stress TIMEOUT 1800)
-if(TARGET net_discovery_scale_test)
-  target_compile_definitions(net_discovery_scale_test_stress PRIVATE NET_STRESS=1)
-  add_dependencies(net_discovery_scale_test ${net_components})
-  add_dependencies(net_discovery_scale_test_stress ${net_components})
-endif()
+net_test(net_discovery_scale_test discovery_scale_test.cpp)
 if(TARGET net_discovery_scale_test)
   add_dependencies(net_discovery_scale_test swarmsight_component_state_publisher)
   add_dependencies(net_discovery_scale_test_stress swarmsight_component_state_publisher)
+endif()
+# Issue 18: SIGTERM at any moment of a container's life (stress: more rounds).
+net_test(net_shutdown_test shutdown_test.cpp)
+if(TARGET net_shutdown_test)
+  add_dependencies(net_shutdown_test swarmsight_component_state_publisher)
+  add_dependencies(net_shutdown_test_stress swarmsight_component_state_publisher)
 endif()
 # Needs root (network namespaces, nftables); skipped otherwise.
 swarmsight_add_gtest(NAME net_partition_test SOURCES partition_test.cpp LIBS swarmsight_net_harness

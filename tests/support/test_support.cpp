@@ -1,5 +1,9 @@
 #include "test_support.hpp"
 
+#include <stdexcept>
+
+#include "test_domain.hpp"
+
 #include <fstream>
 #include <sstream>
 #include <filesystem>
@@ -10,9 +14,16 @@ namespace swarmsight::testing {
 
 int unique_domain() {
   static const int d = [] {
-    const int dom = 20 + static_cast<int>(getpid() % 200);
-    setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(dom).c_str(), 1);
-    return dom;
+    // Starting at the pid spreads concurrent processes over the range, so
+    // most take the first domain they try (test_domain.hpp).
+    const auto dom = lock_free_domain(kTestDomainFirst, kTestDomainCount, static_cast<int>(getpid()));
+    if (!dom)
+      throw std::runtime_error("unique_domain: all " + std::to_string(kTestDomainCount) + " test domains " +
+                               std::to_string(kTestDomainFirst) + ".." +
+                               std::to_string(kTestDomainFirst + kTestDomainCount - 1) +
+                               " are locked by running processes (" + domain_lock_path(kTestDomainFirst) + ", ...)");
+    setenv("SWARMSIGHT_DOMAIN_ID", std::to_string(*dom).c_str(), 1);
+    return *dom;
   }();
   return d;
 }

@@ -20,8 +20,9 @@
 namespace swarmsight::testing {
 
 /// A DDS domain id of this test process's own, so tests running in parallel
-/// (ctest -j) never hear each other. Also exported as SWARMSIGHT_DOMAIN_ID for
-/// the containers the test starts.
+/// (ctest -j, or several checkouts' suites) never hear each other: locked for
+/// the process's life (test_domain.hpp). Also exported as SWARMSIGHT_DOMAIN_ID
+/// for the containers the test starts.
 int unique_domain();
 
 /// build/bin/swarmsight

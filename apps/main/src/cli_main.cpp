@@ -1,6 +1,11 @@
 // build/bin/swarmsight: dispatches to the registered subcommands.
+#include <execinfo.h>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -12,11 +17,35 @@ void usage() {
   for (const auto& [name, cmd] : swarmsight::cli::registry())
     std::printf("  %-12s %s\n", name.c_str(), cmd.summary.c_str());
 }
+/// std::terminate with the cause and a backtrace on stderr (then abort, as
+/// the default handler): libstdc++'s own handler says only "terminate called
+/// without an active exception", which does not tell which thread object or
+/// function it was (issue 18: a container at SIGTERM, seen once in CI).
+/// Addresses in build/bin/swarmsight resolve with `addr2line -e`.
+[[noreturn]] void on_terminate() {
+  if (const auto e = std::current_exception()) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const std::exception& x) {
+      std::fprintf(stderr, "swarmsight: std::terminate: uncaught exception: %s\n", x.what());
+    } catch (...) {
+      std::fprintf(stderr, "swarmsight: std::terminate: uncaught exception of an unknown type\n");
+    }
+  } else {
+    std::fprintf(stderr,
+                 "swarmsight: std::terminate without an active exception (a joinable std::thread destroyed "
+                 "or assigned to?); backtrace:\n");
+  }
+  std::fflush(stderr);
+  void* frames[64];
+  backtrace_symbols_fd(frames, backtrace(frames, 64), STDERR_FILENO);
+  std::abort();
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
-      !std::strcmp(argv[1], "help")) {
+  std::set_terminate(on_terminate);
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage();
     return argc < 2 ? 2 : 0;
   }

@@ -555,10 +555,16 @@ void Container::shutdown() {
   parameter_events_.reset();
   topics_.reset();
   if (participant_) {
-    participant_->delete_publisher(publisher_);
-    participant_->delete_subscriber(subscriber_);
+    // A participant that cannot be deleted (an entity left in it) would live
+    // on, with its threads, into the static destructors at exit: say so.
+    const auto rc_pub = participant_->delete_publisher(publisher_);
+    const auto rc_sub = participant_->delete_subscriber(subscriber_);
     participant_->set_listener(nullptr);
-    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    const auto rc = dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    if (rc != ReturnCode_t::RETCODE_OK || rc_pub != ReturnCode_t::RETCODE_OK || rc_sub != ReturnCode_t::RETCODE_OK)
+      logger_->error("DDS participant not deleted cleanly (publisher {}, subscriber {}, participant {}): an entity "
+                     "is left in it",
+                     rc_pub(), rc_sub(), rc());
     participant_ = nullptr;
   }
 }
