@@ -52,7 +52,8 @@ class StatePublisher : public Component {
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
     return {{"published", states_->published()},
             {"vio_received", vio_received_},
-            {"vio_stalled", uint64_t{vio_stalled_.load() ? 1u : 0u}}};
+            {"vio_stalled", uint64_t{vio_stalled_.load() ? 1u : 0u}},
+            {"ticks_without_new_vio", no_new_vio_}};
   }
   std::string summary() const override {
     return "published " + std::to_string(states_->published()) + " states (source " + params_.source + ")";
@@ -110,6 +111,18 @@ class StatePublisher : public Component {
         --seq_;
         return;  // VIO silent: publish nothing rather than an old state
       }
+      // Each VIO sample is shared once: a tick with no new sample since the
+      // last one sends nothing. Re-sending the last one gave the leader two
+      // states of one stamp (drop.state_out_of_order, ~0.3/s in launched
+      // flights): with sim time the timer fires as /clock advances, and when
+      // the simulator catches up after a stall it sends several VIO ticks and
+      // clocks at once, so a tick can run before that burst's VIO is taken.
+      if (last_vio_t_ <= shared_vio_t_) {
+        --seq_;
+        ++no_new_vio_;
+        return;
+      }
+      shared_vio_t_ = last_vio_t_;
       s.header().stamp(latest_.header().stamp());
       s.pose(latest_.pose().pose());
       s.velocity(latest_.twist().twist().linear());
@@ -130,6 +143,8 @@ class StatePublisher : public Component {
   bool have_vio_ = false;
   double last_vio_t_ = 0.0;
   double last_vio_rx_ = 0.0;
+  double shared_vio_t_ = -1e300;  ///< [s] stamp of the last VIO sample shared
+  uint64_t no_new_vio_ = 0;
   uint64_t seq_ = 0;
   uint64_t vio_received_ = 0;
   StreamWatchdog vio_watchdog_;

@@ -168,6 +168,7 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       "drift_estimator/drop.future_detection",                      // image times 10^6 s ahead
       "leader_election/drop.term_jump",                             // LeaderState term 2^63 and 2^64 - 1
       "localization_corrector/drop.drift_not_from_elected_leader",  // drift of "leader 5"
+      "observation_executor/drop.task_not_from_elected_leader",     // tasks of "leader 5"
       "localization_corrector/drop.future_odometry",                // VIO stamped 10^6 s ahead
       "yaw_planner/drop.bad_status",                                // status code 200, reason 250
       // Both, on the per-drone topics (no sender binding there).
@@ -178,8 +179,12 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       "local_mapper/drop.nan_odometry",
   };
   for (const char* k : expected) EXPECT_GT(by_reason[k], 0u) << k << "\n" << watch.board().describe();
-  // Tasks of NaN or of term 2^63 are refused with a status (reason NONE), not fused.
-  EXPECT_GT(watch.board().counter(1, "observation_executor", "rejected.NONE").value_or(0), 0u);
+  // No forged task reached an executor's state machine: the insider's are
+  // refused as not from the elected leader, the outsider's at the sender
+  // binding, and the honest leader sends no task of NaN or of a wild term
+  // (which the state machine would reject with reason NONE).
+  for (uint32_t id = 0; id < 4; ++id)
+    EXPECT_EQ(watch.board().counter(id, "observation_executor", "rejected.NONE").value_or(0), 0u) << "drone " << id;
   // The simulator (no /swarm/status) took no yaw command, odometry, task or status from the peer.
   EXPECT_GT(report["modes"]["active"]["world_sim"]["dropped_inputs"].get<int>(), 0);
 

@@ -1,5 +1,7 @@
 // build/bin/swarmsight: dispatches to the registered subcommands.
 #include <execinfo.h>
+#include <pthread.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -43,8 +45,26 @@ void usage() {
 }
 }  // namespace
 
+/// Commands that block SIGINT/SIGTERM themselves and take them with
+/// sigtimedwait to stop cleanly. A launcher (runtime::ProcessGroup) starts this
+/// binary with both blocked, so a stop during start-up waits for them; every
+/// other command gets them unblocked at once (a pending one then ends it, as
+/// the default action always did).
+bool waits_for_stop_signals(const char* command) {
+  for (const char* c : {"container", "swarm", "launch", "record"})
+    if (!std::strcmp(command, c)) return true;
+  return false;
+}
+
 int main(int argc, char** argv) {
   std::set_terminate(on_terminate);
+  if (argc < 2 || !waits_for_stop_signals(argv[1])) {
+    sigset_t stop;
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGINT);
+    sigaddset(&stop, SIGTERM);
+    pthread_sigmask(SIG_UNBLOCK, &stop, nullptr);
+  }
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage();
     return argc < 2 ? 2 : 0;

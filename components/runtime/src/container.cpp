@@ -500,23 +500,33 @@ void Container::shutdown() {
   // races a callback; then stop everything.
   if (started_) {
     for (auto& c : components_) {
-      std::mutex mu;
-      std::condition_variable cv;
-      bool done = false;
+      // Shared with the posted job, not on this stack: when the wait times
+      // out (a busy executor on a loaded host) the job may still run later
+      // and must not touch a dead frame (it used to signal the next
+      // component's wait through the reused stack slot).
+      struct Done {
+        std::mutex mu;
+        std::condition_variable cv;
+        bool done = false;
+      };
+      auto d = std::make_shared<Done>();
       Executor& ex = c->context().executor ? *c->context().executor : *main_executor_;
       Component* raw = c.get();
-      ex.post([&, raw] {
+      Logger log = logger_;
+      ex.post([d, raw, log] {
         try {
           raw->on_shutdown();
         } catch (const std::exception& e) {
-          logger_->error("component '{}' on_shutdown threw: {}", raw->name(), e.what());
+          log->error("component '{}' on_shutdown threw: {}", raw->name(), e.what());
         }
-        std::lock_guard<std::mutex> l(mu);
-        done = true;
-        cv.notify_all();
+        std::lock_guard<std::mutex> l(d->mu);
+        d->done = true;
+        d->cv.notify_all();
       });
-      std::unique_lock<std::mutex> l(mu);
-      cv.wait_for(l, std::chrono::milliseconds(500), [&] { return done; });
+      std::unique_lock<std::mutex> l(d->mu);
+      if (!d->cv.wait_for(l, std::chrono::milliseconds(500), [&] { return d->done; }))
+        logger_->warn("component '{}': on_shutdown not run within 0.5 s (executor busy); stopping anyway",
+                      raw->name());
     }
   }
   for (auto& c : components_) c->close_ports();

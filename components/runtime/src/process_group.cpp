@@ -52,10 +52,21 @@ size_t ProcessGroup::spawn(const std::string& name, const std::vector<std::strin
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
   // Own process group: a Ctrl-C in the terminal reaches the launcher only, which
-  // then stops the children in order. Children start with default signal masks.
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);
+  // then stops the children in order. Children start with default signal masks,
+  // except our own binary: it starts with SIGINT and SIGTERM blocked, so a stop
+  // that arrives while it is still loading (0.2-0.5 s of dynamic linking and
+  // static initialisers on a loaded host, before main() can block them) stays
+  // pending until the command takes it with sigtimedwait and stops cleanly,
+  // instead of killing it by the default action (issue 18,
+  // ContainerShutdown.*). swarmsight's main() unblocks them again for every
+  // command that does not wait for them (apps/main/src/cli_main.cpp).
+  sigset_t mask;
+  sigemptyset(&mask);
+  if (std::filesystem::path(argv[0]).filename() == "swarmsight") {
+    sigaddset(&mask, SIGINT);
+    sigaddset(&mask, SIGTERM);
+  }
+  posix_spawnattr_setsigmask(&attr, &mask);
   sigset_t def;
   sigemptyset(&def);
   sigaddset(&def, SIGINT);
