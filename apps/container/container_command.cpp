@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <regex>
 #include <set>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "swarmsight/apps/cli.hpp"
@@ -197,6 +199,20 @@ int run_container(int argc, char** argv) {
     std::fprintf(stderr, "swarmsight container: drone %u: %s\n", drone_id, e.what());
     rc = 1;
   }
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  // The container is shut down: its participant is deleted and every thread
+  // of ours joined. Skip the static destructors: what is left there is Fast
+  // DDS 2.9's singletons (log thread, shared-memory watchdog, participant
+  // factory), which tear down threads at exit without a common order. A
+  // thread object destroyed while joinable there is exactly "terminate called
+  // without an active exception", seen once at SIGTERM in a 48-container run
+  // (issue 18; not reproduced, see docs/networking.md). Logs are flushed
+  // first. The sanitizer builds keep the normal exit (LeakSanitizer's check
+  // runs there).
+  eprosima::fastdds::dds::Log::Flush();
+  std::fflush(nullptr);
+  std::_Exit(rc);
+#endif
   return rc;
 }
 

@@ -90,7 +90,18 @@ class DriftEstimator : public Component {
         });
     detections_ = create_subscription<DetectionArray>(
         topics::kDetections, QosPreset::kEvent,
-        [this](const DetectionArray& m, const MessageInfo&) { on_detections(m); });
+        [this](const DetectionArray& m, const MessageInfo& info) {
+          // A frame speaks for its observer: from that drone's participant, or
+          // the simulator's (geometric detections of every drone). Without it
+          // a peer could fuse detections in an honest observer's name: in the
+          // hostile-peer test forged "0 sees 1 at 1 m" frames were gated
+          // until the pair's covariance grew, then one passed and moved the
+          // drifts by metres (docs/reliability.md, "Hostile peer").
+          if (!sent_by_drone_or(info, m.observer_id(), "sim"))
+            return drop("detection_sender_mismatch", "detections of drone " + std::to_string(m.observer_id()) +
+                                                         " from participant " + info.sender_text());
+          on_detections(m);
+        });
     snapshots_ = create_subscription<FilterSnapshot>(
         topics::kFilterSnapshot, QosPreset::kSnapshot,
         [this](const FilterSnapshot& m, const MessageInfo& info) { on_snapshot(m, info); });

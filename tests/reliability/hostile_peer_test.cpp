@@ -156,6 +156,7 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       // The outsider: every sample claiming a drone, refused by the sender binding.
       "drift_estimator/drop.state_sender_mismatch",  // states in honest and invented drones' names, the flood
       "drift_estimator/drop.snapshot_sender_mismatch",
+      "drift_estimator/drop.detection_sender_mismatch",  // detection frames in honest observers' names
       "leader_election/drop.leader_sender_mismatch",
       "localization_corrector/drop.drift_sender_mismatch",
       "observation_executor/drop.task_sender_mismatch",

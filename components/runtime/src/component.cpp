@@ -118,6 +118,13 @@ bool Component::sent_by_drone(const MessageInfo& info, uint32_t id) const {
   return who && who->role == "drone" && who->drone_id == id;
 }
 
+bool Component::sent_by_drone_or(const MessageInfo& info, uint32_t id, const std::string& role) const {
+  if (sent_by_drone(info, id)) return true;
+  if (info.from_self || !ctx_.discovery) return false;
+  const auto who = ctx_.discovery->identity_of(info.sender_text());
+  return who && who->role == role;
+}
+
 std::string MessageInfo::sender_text() const {
   eprosima::fastrtps::rtps::GuidPrefix_t prefix;
   std::memcpy(prefix.value, sender.data(), 12);

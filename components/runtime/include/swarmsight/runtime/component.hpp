@@ -242,6 +242,9 @@ class Component {
   /// `id`, or its participant announces role "drone" and drone id `id` in
   /// USER_DATA (docs/security.md, "A malicious peer with valid credentials").
   bool sent_by_drone(const MessageInfo& info, uint32_t id) const;
+  /// Like sent_by_drone, but a participant announcing role `role` (e.g. "sim":
+  /// the simulator renders every drone's camera) may speak for any drone.
+  bool sent_by_drone_or(const MessageInfo& info, uint32_t id, const std::string& role) const;
   /// Extra counters a component reports besides drops (published on /swarm/status).
   virtual std::vector<std::pair<std::string, uint64_t>> counters() const { return {}; }
   /// One line of what the component saw (printed at shutdown, on /swarm/status).
