@@ -56,7 +56,8 @@ class StatePublisher : public Component {
             {"ticks_without_new_vio", no_new_vio_}};
   }
   std::string summary() const override {
-    return "published " + std::to_string(states_->published()) + " states (source " + params_.source + ")";
+    return "published " + std::to_string(states_->published()) + " states (source " + params_.source + "), " +
+           std::to_string(no_new_vio_) + " ticks without a new VIO sample";
   }
 
  private:

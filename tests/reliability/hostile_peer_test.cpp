@@ -33,6 +33,7 @@ using swarmsight_msgs::msg::DriftEstimate;
 constexpr double kAttackS = 40.0;      // [s] wall
 constexpr uint32_t kInsiderId = 5;     // not one of the swarm's 0..3
 constexpr double kRssBoundMib = 64.0;  // [MiB] growth of any container over its RSS before the attack
+constexpr double kRpeMeanBoundM = 3.5;  // [m] RPE(paper) mean of the flight: 1.5 x the clean runs' largest (2.33)
 
 bool honest(const DriftEstimate& m) { return m.header().frame_id() != "hostile"; }
 
@@ -242,6 +243,13 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
   EXPECT_GT(a["detections_used"].get<int>(), 0);
   EXPECT_EQ(a["collisions"].get<int>(), 0);
   EXPECT_TRUE(std::isfinite(a["rpe_paper_final"].get<double>()));
+  // 6. The corrected relative error stays that of an unattacked flight. Clean
+  // runs of this launch (same command, no peers; docs/reliability.md): RPE(paper)
+  // mean 2.04-2.15 m in three runs, 2.27-2.33 m in two earlier ones. The bound
+  // is 1.5 x the largest (a loaded host and the attack's CPU cost the flight
+  // some detections); what it catches is the failure this test found: forged
+  // tasks and detections took the mean to 7-12 m.
+  EXPECT_LE(a["rpe_paper_mean"].get<double>(), kRpeMeanBoundM);
 }
 
 }  // namespace
