@@ -7,7 +7,7 @@
 //   in:  /swarm/leader   swarmsight_msgs/LeaderState  [reliable_state]
 //   out: /swarm/leader   swarmsight_msgs/LeaderState  [reliable_state]  (while leader)
 //   in:  participant discovery (the container's participant)
-//   shares: leader_election.leader  election::ElectedLeader  (blackboard; read by localization_corrector)
+//   shares: leader_election.leader  election::ElectedLeader  (blackboard; read by the corrector and executor)
 //   @endcomponent
 //
 // On a change it calls the container's set_leader(leader, term), which

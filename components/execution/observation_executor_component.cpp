@@ -9,7 +9,7 @@
 //   out: ~/yaw_command             swarmsight_msgs/YawCommand       [command]  every tick
 //   out: /swarm/task_status        swarmsight_msgs/TaskStatus       [event]
 //   uses:   local_mapper.known_map  mapping::SharedKnownMap          (blackboard; the drone's own map)
-//   uses:   leader_election.leader  election::ElectedLeader          (blackboard; tasks only from the elected leader, if present)
+//   uses:   leader_election.leader  election::ElectedLeader          (blackboard; tasks only from it, if present)
 //   @endcomponent
 //
 // Runs execution::ObservationExecutor (the pure state machine) every

@@ -247,8 +247,9 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
   // runs of this launch (same command, no peers; docs/reliability.md): RPE(paper)
   // mean 2.04-2.15 m in three runs, 2.27-2.33 m in two earlier ones. The bound
   // is 1.5 x the largest (a loaded host and the attack's CPU cost the flight
-  // some detections); what it catches is the failure this test found: forged
-  // tasks and detections took the mean to 7-12 m.
+  // some detections); under attack 2.51-2.83 m in three runs. What it catches
+  // is the failure this test found: forged tasks and detections took the mean
+  // to 4.8-13.8 m.
   EXPECT_LE(a["rpe_paper_mean"].get<double>(), kRpeMeanBoundM);
 }
 
