@@ -35,12 +35,12 @@ net_test(net_load_test load_test.cpp)
 # Issue 18: 48 containers (stress: 100) discover each other completely.
 # The 48-container build stays out of the default suite (label stress, as
 # net_test's stress build): with the SIGTERM path hardened (shutdown_test.cpp)
-# it was run 5 times on this branch and once on main at 13:14-13:41 UTC
+# it was run 6 times on this branch and once on main at 13:14-13:52 UTC
 # 2026-12-24 with other sessions' builds and launches beside it (load 50-96
-# during the runs, 3.5 at the start of one): all 6 failed before the SIGTERM,
-# 15-48 of 48 containers not knowing or not hearing every other within its
-# 96 s (docs/networking.md). It passed at load 13-43 before. Run it with
-# ctest -L stress on a quiet machine.
+# during the runs, 3.5-4 at the start of two): all 7 failed before the
+# SIGTERM, 14-48 of 48 containers not knowing or not hearing every other
+# within its 96 s (lease expiries in starved processes, docs/networking.md).
+# It passed at load 13-43 before. Run it with ctest -L stress on a quiet machine.
 swarmsight_add_gtest(NAME net_discovery_scale_test SOURCES discovery_scale_test.cpp LIBS swarmsight_net_harness
   LABELS stress TIMEOUT 300)
 swarmsight_add_gtest(NAME net_discovery_scale_test_stress SOURCES discovery_scale_test.cpp
