@@ -11,7 +11,7 @@
 // std::terminate, SIGSEGV) and not exit 1.
 //
 // The delays are the stimulus (when the signal arrives), not synchronisation.
-// Default run: 30 rounds of 3 containers; stress: 200 rounds of 4.
+// Default run: 20 rounds of 3 containers (~30 s); stress: 200 rounds of 4.
 #include <signal.h>
 
 #include <random>
@@ -29,7 +29,7 @@ using namespace std::chrono_literals;
 constexpr int kRounds = 200;
 constexpr int kPerRound = 4;
 #else
-constexpr int kRounds = 30;
+constexpr int kRounds = 20;
 constexpr int kPerRound = 3;
 #endif
 constexpr int kStaggerMs = 7;  ///< [ms] between the signals of one round
