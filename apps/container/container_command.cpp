@@ -16,9 +16,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "swarmsight/apps/cli.hpp"
-#include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/runtime/container.hpp"
 #include "swarmsight/runtime/participant.hpp"
+#include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::runtime {

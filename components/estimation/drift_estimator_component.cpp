@@ -89,8 +89,7 @@ class DriftEstimator : public Component {
           on_state(m);
         });
     detections_ = create_subscription<DetectionArray>(
-        topics::kDetections, QosPreset::kEvent,
-        [this](const DetectionArray& m, const MessageInfo& info) {
+        topics::kDetections, QosPreset::kEvent, [this](const DetectionArray& m, const MessageInfo& info) {
           // A frame speaks for its observer: from that drone's participant, or
           // the simulator's (geometric detections of every drone). Without it
           // a peer could fuse detections in an honest observer's name: in the

@@ -64,7 +64,7 @@ class ObservationExecutorComponent : public Component {
         exec_(params_.executor, drone_id()) {
     frame_ = drone_ns(drone_id()) + "/odom";
     uses_shared(mapping::kSharedKnownMap, "mapping::SharedKnownMap");  // looked up lazily (load order)
-    uses_shared(election::kElectedLeader, "election::ElectedLeader");   // likewise
+    uses_shared(election::kElectedLeader, "election::ElectedLeader");  // likewise
     cmd_out_ = create_publisher<swarmsight_msgs::msg::YawCommand>(topics::kYawCommand, QosPreset::kCommand);
     status_out_ = create_publisher<swarmsight_msgs::msg::TaskStatus>(topics::kTaskStatus, QosPreset::kEvent);
     tasks_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(

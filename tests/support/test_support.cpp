@@ -1,14 +1,13 @@
 #include "test_support.hpp"
 
-#include <stdexcept>
-
-#include "test_domain.hpp"
-
+#include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <filesystem>
+#include <stdexcept>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include "test_domain.hpp"
 
 namespace swarmsight::testing {
 

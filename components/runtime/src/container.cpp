@@ -525,8 +525,7 @@ void Container::shutdown() {
       });
       std::unique_lock<std::mutex> l(d->mu);
       if (!d->cv.wait_for(l, std::chrono::milliseconds(500), [&] { return d->done; }))
-        logger_->warn("component '{}': on_shutdown not run within 0.5 s (executor busy); stopping anyway",
-                      raw->name());
+        logger_->warn("component '{}': on_shutdown not run within 0.5 s (executor busy); stopping anyway", raw->name());
     }
   }
   for (auto& c : components_) c->close_ports();
@@ -572,9 +571,10 @@ void Container::shutdown() {
     participant_->set_listener(nullptr);
     const auto rc = dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     if (rc != ReturnCode_t::RETCODE_OK || rc_pub != ReturnCode_t::RETCODE_OK || rc_sub != ReturnCode_t::RETCODE_OK)
-      logger_->error("DDS participant not deleted cleanly (publisher {}, subscriber {}, participant {}): an entity "
-                     "is left in it",
-                     rc_pub(), rc_sub(), rc());
+      logger_->error(
+          "DDS participant not deleted cleanly (publisher {}, subscriber {}, participant {}): an entity "
+          "is left in it",
+          rc_pub(), rc_sub(), rc());
     participant_ = nullptr;
   }
 }
