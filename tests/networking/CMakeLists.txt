@@ -33,10 +33,14 @@ if(TARGET net_discovery_server_test)
 endif()
 net_test(net_load_test load_test.cpp)
 # Issue 18: 48 containers (stress: 100) discover each other completely.
-# The 48-container build is out of the default suite (label stress) until its shutdown
-# failure is found: in a clean-clone CI run one container exited at SIGTERM with
-# "terminate called without an active exception" (exit -1) after complete discovery
-# (issue 18 note). Run both with ctest -L stress.
+# The 48-container build stays out of the default suite (label stress, as
+# net_test's stress build): with the SIGTERM path hardened (shutdown_test.cpp)
+# it was run 6 times on this branch and once on main at 13:14-13:52 UTC
+# 2026-12-24 with other sessions' builds and launches beside it (load 50-96
+# during the runs, 3.5-4 at the start of two): all 7 failed before the
+# SIGTERM, 14-48 of 48 containers not knowing or not hearing every other
+# within its 96 s (lease expiries in starved processes, docs/networking.md).
+# It passed at load 13-43 before. Run it with ctest -L stress on a quiet machine.
 swarmsight_add_gtest(NAME net_discovery_scale_test SOURCES discovery_scale_test.cpp LIBS swarmsight_net_harness
   LABELS stress TIMEOUT 300)
 swarmsight_add_gtest(NAME net_discovery_scale_test_stress SOURCES discovery_scale_test.cpp
@@ -49,6 +53,12 @@ endif()
 if(TARGET net_discovery_scale_test)
   add_dependencies(net_discovery_scale_test swarmsight_component_state_publisher)
   add_dependencies(net_discovery_scale_test_stress swarmsight_component_state_publisher)
+endif()
+# Issue 18: SIGTERM at any moment of a container's life (stress: more rounds).
+net_test(net_shutdown_test shutdown_test.cpp)
+if(TARGET net_shutdown_test)
+  add_dependencies(net_shutdown_test swarmsight_component_state_publisher)
+  add_dependencies(net_shutdown_test_stress swarmsight_component_state_publisher)
 endif()
 # Needs root (network namespaces, nftables); skipped otherwise.
 swarmsight_add_gtest(NAME net_partition_test SOURCES partition_test.cpp LIBS swarmsight_net_harness

@@ -33,6 +33,7 @@ using swarmsight_msgs::msg::DriftEstimate;
 constexpr double kAttackS = 40.0;      // [s] wall
 constexpr uint32_t kInsiderId = 5;     // not one of the swarm's 0..3
 constexpr double kRssBoundMib = 64.0;  // [MiB] growth of any container over its RSS before the attack
+constexpr double kRpeMeanBoundM = 3.5;  // [m] RPE(paper) mean of the flight: 1.5 x the clean runs' largest (2.33)
 
 bool honest(const DriftEstimate& m) { return m.header().frame_id() != "hostile"; }
 
@@ -159,6 +160,7 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       // The outsider: every sample claiming a drone, refused by the sender binding.
       "drift_estimator/drop.state_sender_mismatch",  // states in honest and invented drones' names, the flood
       "drift_estimator/drop.snapshot_sender_mismatch",
+      "drift_estimator/drop.detection_sender_mismatch",  // detection frames in honest observers' names
       "leader_election/drop.leader_sender_mismatch",
       "localization_corrector/drop.drift_sender_mismatch",
       "observation_executor/drop.task_sender_mismatch",
@@ -171,6 +173,7 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       "drift_estimator/drop.future_detection",                      // image times 10^6 s ahead
       "leader_election/drop.term_jump",                             // LeaderState term 2^63 and 2^64 - 1
       "localization_corrector/drop.drift_not_from_elected_leader",  // drift of "leader 5"
+      "observation_executor/drop.task_not_from_elected_leader",     // tasks of "leader 5"
       "localization_corrector/drop.future_odometry",                // VIO stamped 10^6 s ahead
       "yaw_planner/drop.bad_status",                                // status code 200, reason 250
       // Both, on the per-drone topics (no sender binding there).
@@ -181,8 +184,12 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
       "local_mapper/drop.nan_odometry",
   };
   for (const char* k : expected) EXPECT_GT(by_reason[k], 0u) << k << "\n" << watch.board().describe();
-  // Tasks of NaN or of term 2^63 are refused with a status (reason NONE), not fused.
-  EXPECT_GT(watch.board().counter(1, "observation_executor", "rejected.NONE").value_or(0), 0u);
+  // No forged task reached an executor's state machine: the insider's are
+  // refused as not from the elected leader, the outsider's at the sender
+  // binding, and the honest leader sends no task of NaN or of a wild term
+  // (which the state machine would reject with reason NONE).
+  for (uint32_t id = 0; id < 4; ++id)
+    EXPECT_EQ(watch.board().counter(id, "observation_executor", "rejected.NONE").value_or(0), 0u) << "drone " << id;
   // The simulator (no /swarm/status) took no yaw command, odometry, task or status from the peer.
   EXPECT_GT(report["modes"]["active"]["world_sim"]["dropped_inputs"].get<int>(), 0);
 
@@ -239,6 +246,14 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
   EXPECT_GT(a["detections_used"].get<int>(), 0);
   EXPECT_EQ(a["collisions"].get<int>(), 0);
   EXPECT_TRUE(std::isfinite(a["rpe_paper_final"].get<double>()));
+  // 6. The corrected relative error stays that of an unattacked flight. Clean
+  // runs of this launch (same command, no peers; docs/reliability.md): RPE(paper)
+  // mean 2.04-2.15 m in three runs, 2.27-2.33 m in two earlier ones. The bound
+  // is 1.5 x the largest (a loaded host and the attack's CPU cost the flight
+  // some detections); under attack 2.51-2.83 m in three runs. What it catches
+  // is the failure this test found: forged tasks and detections took the mean
+  // to 4.8-13.8 m.
+  EXPECT_LE(a["rpe_paper_mean"].get<double>(), kRpeMeanBoundM);
 }
 
 }  // namespace
