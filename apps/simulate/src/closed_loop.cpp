@@ -361,12 +361,7 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
                               {"unassociated", score.unassociated},
                               {"error_rate", score.rate()}};
     r.extra["fusion_drops"] = drops;
-    r.extra["detector"] = {{"detected", dc.detected},
-                           {"missed_random", dc.missed_random},
-                           {"missed_edge", dc.missed_edge},
-                           {"occluded_by_tree", dc.occluded_by_tree},
-                           {"occluded_by_drone", dc.occluded_by_drone},
-                           {"false_positives", dc.false_positives}};
+    r.extra["detector"] = dc;
   }
   r.extra["fidelity"] = s.header.fidelity;
   if (mode != Mode::kVio) {

@@ -80,7 +80,7 @@ TEST(DriftFilter, KeepsCovarianceSymmetricAndPsdAfterHundredThousandUpdates) {
     m.q_WO_vio = yaw_quaternion(0.001 * k);
     m.p_OT_O = m.q_WO_vio.conjugate() * m.p_OT_O;
     m.N_O = Eigen::Matrix3d(Eigen::Vector3d(1e-4, 1e-2, 1e-6).asDiagonal());  // badly conditioned
-    ASSERT_EQ(sut.update(m).outcome, UpdateOutcome::kApplied) << k;
+    ASSERT_EQ(sut.update(m).outcome, UpdateOutcome::kOk) << k;
   }
   const Eigen::MatrixXd P = sut.covariance();
   EXPECT_EQ(max_abs_diff(P, P.transpose()), 0.0);
@@ -99,8 +99,8 @@ TEST(DriftFilter, ResetDroneReinitialisesOnlyThatDrone) {
   raw.distance_smoothing_s = 0.0;
   raw.distance_step = 0.0;
   DriftFilter sut = three_moved_drones(raw);
-  ASSERT_EQ(sut.update(measurement(0, 1, sut)).outcome, UpdateOutcome::kApplied);
-  ASSERT_EQ(sut.update(measurement(1, 2, sut)).outcome, UpdateOutcome::kApplied);
+  ASSERT_EQ(sut.update(measurement(0, 1, sut)).outcome, UpdateOutcome::kOk);
+  ASSERT_EQ(sut.update(measurement(1, 2, sut)).outcome, UpdateOutcome::kOk);
   const Eigen::MatrixXd P = sut.covariance();
   const Eigen::VectorXd x = sut.state();
   ASSERT_GT(sut.cross_covariance(0, 1)->norm(), 1e-6);
@@ -120,7 +120,7 @@ TEST(DriftFilter, ResetDroneReinitialisesOnlyThatDrone) {
   EXPECT_EQ(sut.state().tail<3>(), x.tail<3>());
   // Propagation restarts at the given odometry: 1 m later adds q_distance·1 m.
   EXPECT_EQ(sut.last_odometry(1)->p_WB_vio, Eigen::Vector3d(50, 0, 0));
-  ASSERT_EQ(sut.propagate(1, 3.0, Eigen::Vector3d(51, 0, 0)), PropagateOutcome::kApplied);
+  ASSERT_EQ(sut.propagate(1, 3.0, Eigen::Vector3d(51, 0, 0)), PropagateOutcome::kOk);
   EXPECT_NEAR((*sut.drift_covariance(1))(0, 0), 4.0 + 0.004 + 1e-5, 1e-12);
 }
 
@@ -259,7 +259,7 @@ TEST(DriftFilter, PropagationWithRawSamplesAddsDistanceAndTimeVariance) {
   sut.add_drone(5, 0.0);
   sut.propagate(5, 10.0, Eigen::Vector3d(0, 0, 0));
 
-  EXPECT_EQ(sut.propagate(5, 12.0, Eigen::Vector3d(3, 4, 0)), PropagateOutcome::kApplied);
+  EXPECT_EQ(sut.propagate(5, 12.0, Eigen::Vector3d(3, 4, 0)), PropagateOutcome::kOk);
 
   // |Δp| = 5 m, Δt = 2 s.
   const Eigen::Matrix3d expected = Eigen::Vector3d(0.004 * 5 + 1e-3 * 2, 0.003 * 5 + 2e-3 * 2,
@@ -456,7 +456,7 @@ TEST(DriftFilter, VioPositionNoiseWidensTheGate) {
     RelativeMeasurement m = measurement(0, 1, sut);
     m.p_OT_O += Eigen::Vector3d(0.6, 0.0, 0.0);
     const UpdateResult res = sut.update(m);
-    EXPECT_EQ(res.outcome, sigma_p > 0.0 ? UpdateOutcome::kApplied : UpdateOutcome::kGated) << sigma_p;
+    EXPECT_EQ(res.outcome, sigma_p > 0.0 ? UpdateOutcome::kOk : UpdateOutcome::kGated) << sigma_p;
     EXPECT_NEAR(res.mahalanobis_sq, sigma_p > 0.0 ? 4.0 : 36.0, 1e-9);
   }
 }
@@ -537,7 +537,7 @@ TEST(DriftFilter, RejectsAFiniteOdometryStepThatWouldMakeTheCovarianceInfinite) 
   sut.propagate(1, 1.0, Eigen::Vector3d(-1e300, -1e300, -1e300));
   EXPECT_EQ(sut.propagate(1, 2.0, Eigen::Vector3d(1e300, 1e300, 1e300)), PropagateOutcome::kInvalid);
   // Δp = 0, Δt ~ 1e308: Q = q_time·Δt ~ 1e303 is huge but finite, so applied.
-  EXPECT_EQ(sut.propagate(1, 1e308, Eigen::Vector3d(-1e300, -1e300, -1e300)), PropagateOutcome::kApplied);
+  EXPECT_EQ(sut.propagate(1, 1e308, Eigen::Vector3d(-1e300, -1e300, -1e300)), PropagateOutcome::kOk);
   EXPECT_EQ(sut.counters().propagations_invalid, 1u);
   EXPECT_TRUE(sut.covariance().allFinite());
   EXPECT_TRUE(sut.state().allFinite());
@@ -613,7 +613,7 @@ TEST(DriftFilter, CorrectsDroneNotInObservationThroughCorrelation) {
   RelativeMeasurement m = measurement(1, 2, sut);
   m.p_OT_O += Eigen::Vector3d(0.4, 0.0, 0.0);
 
-  ASSERT_EQ(sut.update(m).outcome, UpdateOutcome::kApplied);
+  ASSERT_EQ(sut.update(m).outcome, UpdateOutcome::kOk);
 
   const Eigen::Vector3d d0 = *sut.drift(0);
   EXPECT_GT(std::abs(d0.x() - d0_before.x()), 0.01);
@@ -666,8 +666,8 @@ TEST(DriftFilter, SnapshotRoundTripResumesIdentically) {
   m.p_OT_O += Eigen::Vector3d(0.1, 0.2, 0.0);
   const auto t_next = d.sut.last_odometry(1)->t + 0.1;
   for (DriftFilter* f : {&d.sut, &resumed}) {
-    EXPECT_EQ(f->propagate(1, t_next, Eigen::Vector3d(3, 3, 3)), PropagateOutcome::kApplied);
-    EXPECT_EQ(f->update(m).outcome, UpdateOutcome::kApplied);
+    EXPECT_EQ(f->propagate(1, t_next, Eigen::Vector3d(3, 3, 3)), PropagateOutcome::kOk);
+    EXPECT_EQ(f->update(m).outcome, UpdateOutcome::kOk);
   }
   EXPECT_EQ(max_abs_diff(resumed.state(), d.sut.state()), 0.0);
   EXPECT_EQ(max_abs_diff(resumed.covariance(), d.sut.covariance()), 0.0);

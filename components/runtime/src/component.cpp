@@ -112,7 +112,7 @@ bool Component::sent_by_drone(const MessageInfo& info, uint32_t id) const {
 bool Component::sent_by_drone_or(const MessageInfo& info, uint32_t id, const std::string& role) const {
   if (sent_by_drone(info, id)) return true;
   if (info.from_self || !ctx_.discovery) return false;
-  const auto who = ctx_.discovery->identity_of(info.sender_text());
+  const auto who = ctx_.discovery->identity_of(info.sender);
   return who && who->role == role;
 }
 

@@ -347,13 +347,7 @@ void WorldSimRun::finish() {
   }
   r.extra["fidelity"] = scenario_.header.fidelity;
   if (realistic_ && mode != "vio" && params_.detections == "geometric") {
-    const DetectorCounters& dc = detector_.counters();
-    r.extra["detector"] = {{"detected", dc.detected},
-                           {"missed_random", dc.missed_random},
-                           {"missed_edge", dc.missed_edge},
-                           {"occluded_by_tree", dc.occluded_by_tree},
-                           {"occluded_by_drone", dc.occluded_by_drone},
-                           {"false_positives", dc.false_positives}};
+    r.extra["detector"] = detector_.counters();
     // The leader's associations are not on the wire, so they cannot be scored
     // against the truth here (simulate scores them in process).
     r.extra["association"] = {{"scored", false},

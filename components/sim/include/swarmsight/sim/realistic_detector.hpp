@@ -35,6 +35,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "swarmsight/sim/rng.hpp"
 #include "swarmsight/sim/sim_params.hpp"
@@ -57,6 +58,15 @@ struct DetectorCounters {
   std::int64_t occluded_by_drone = 0;
   std::int64_t false_positives = 0;
 };
+/// The report's "detector" block (simulate and launch write the same keys).
+inline void to_json(nlohmann::json& j, const DetectorCounters& c) {
+  j = {{"detected", c.detected},
+       {"missed_random", c.missed_random},
+       {"missed_edge", c.missed_edge},
+       {"occluded_by_tree", c.occluded_by_tree},
+       {"occluded_by_drone", c.occluded_by_drone},
+       {"false_positives", c.false_positives}};
+}
 
 class RealisticDetector {
  public:
