@@ -4,7 +4,7 @@
 //   in:  /swarm/states           swarmsight_msgs/DroneState      [state]     pose history, propagation
 //   in:  /swarm/detections       swarmsight_msgs/DetectionArray  [event]     updates (named / anonymous)
 //   in:  /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  other leaders' (failover)
-//   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  after updates, >= drift_rate_hz; news only
+//   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  news: updates, drift_rate_hz
 //   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz
 //   shares: drift_estimator.filter  estimation::SharedDriftFilter  (blackboard; read by yaw_planner)
 //   @endcomponent
@@ -266,8 +266,8 @@ class DriftEstimator : public Component {
         st = trial.import_snapshot(*s);
       }
       if (!st.ok())
-        return drop(st.with_context("leader " + std::to_string(m.leader_id()) + " term " +
-                                    std::to_string(m.leader_term())));
+        return drop(
+            st.with_context("leader " + std::to_string(m.leader_id()) + " term " + std::to_string(m.leader_term())));
     }
     if (!snapshot_terms_.admit(m.leader_term(), now()))
       return drop("snapshot_term_jump", "snapshot of leader " + std::to_string(m.leader_id()) + " with term " +

@@ -285,8 +285,7 @@ class LocalMapper : public Component {
       }
     }
     const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
-    if (!r.ok())
-      return drop({r.error, std::string("depth image not inserted: ") + mapping::describe(r.error)});
+    if (!r.ok()) return drop({r.error, std::string("depth image not inserted: ") + mapping::describe(r.error)});
     ++stats_.depth_frames;
     if (boxes && !boxes->empty()) ++stats_.depth_masked_frames;
     stats_.depth_points += r.points_inserted;

@@ -120,8 +120,8 @@ class CameraSimComponent : public Component {
     s.v_WB = Eigen::Vector3d(m.velocity().x(), m.velocity().y(), m.velocity().z());
     const perception::TruthError e = truth_.update(s);
     if (e != perception::TruthError::kOk)
-      drop(perception::to_string(e), "ground truth of drone " + std::to_string(m.drone_id()) + " at t = " +
-                                      std::to_string(s.t) + " s");
+      drop(perception::to_string(e),
+           "ground truth of drone " + std::to_string(m.drone_id()) + " at t = " + std::to_string(s.t) + " s");
   }
 
   void tick() {

@@ -232,9 +232,9 @@ class DroneDetectorComponent : public Component {
     stats_.boxes = detector_.counters().boxes;
     if (!r.ok()) return drop({r.status, r.message});
     for (const auto& rej : r.rejected)
-      drop(perception::to_string(rej.reason),
-           "box " + std::to_string(rej.box.width) + "x" + std::to_string(rej.box.height) + " at (" +
-               std::to_string(rej.box.x) + ", " + std::to_string(rej.box.y) + ")");
+      drop(perception::to_string(rej.reason), "box " + std::to_string(rej.box.width) + "x" +
+                                                  std::to_string(rej.box.height) + " at (" + std::to_string(rej.box.x) +
+                                                  ", " + std::to_string(rej.box.y) + ")");
     if (r.detections.empty()) return;
     ++stats_.with_detections;
     stats_.detections += r.detections.size();

@@ -3,12 +3,11 @@
 // mode and the scenario's parameters) and the lossless mode-report JSON.
 #include "swarmsight/launch/launch_plan.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <set>
 
 #include <gtest/gtest.h>
-
-#include <cmath>
 
 #include "swarmsight/perception/drone_detector_params.hpp"
 #include "swarmsight/runtime/container.hpp"
@@ -77,7 +76,8 @@ TEST(LaunchPlan, FidelitySetsTheMapRangeAndReachesTheSimulator) {
   };
   // Its own camera's map: turning is blind only past the forward view, as in simulate
   // (80° FoV, 0.25 m + one 0.3 m voxel at 5 m: 40° − 6.3°).
-  EXPECT_NEAR(forward_view(drone_container_config(s, "active", o)), 0.5 * s.detection.fov_horizontal - std::atan2(0.55, s.realism.map_range), 1e-12);
+  EXPECT_NEAR(forward_view(drone_container_config(s, "active", o)),
+              0.5 * s.detection.fov_horizontal - std::atan2(0.55, s.realism.map_range), 1e-12);
   EXPECT_GT(forward_view(drone_container_config(s, "active", o)), 0.5);
   EXPECT_FALSE(sim_container_config(s, "active", o, "r.json")["components"][0]["params"]["fidelity"])
       << "no override: the simulator reads the scenario's";
@@ -85,7 +85,8 @@ TEST(LaunchPlan, FidelitySetsTheMapRangeAndReachesTheSimulator) {
   const sim::Scenario si = load_effective_scenario(o);
   EXPECT_TRUE(si.header.ideal());
   EXPECT_DOUBLE_EQ(mapper_range(drone_container_config(si, "active", o)), o.obstacle_range);
-  EXPECT_EQ(forward_view(drone_container_config(si, "active", o)), 0.0) << "ideal: the map is given, every turned second is blind";
+  EXPECT_EQ(forward_view(drone_container_config(si, "active", o)), 0.0)
+      << "ideal: the map is given, every turned second is blind";
   const auto simc = runtime::ContainerConfig::from_yaml(
       YAML::Load(to_yaml_text(sim_container_config(si, "active", o, "r.json"), "x")), "sim.yaml", 0);
   EXPECT_EQ(simc.components[0].params["fidelity"].as<std::string>(), "ideal");

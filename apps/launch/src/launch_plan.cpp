@@ -223,8 +223,9 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   // As simulate: a map the drone's own camera builds is not blind while the
   // path ahead stays in view (docs/algorithms_planner.md, "Forward view").
   if (own_camera)
-    ex["forward_view_half_angle"] = execution::own_camera_forward_view(
-        det.fov_horizontal, execution::ExecutorParams{}.safety_radius, lm["resolution"].as<double>(), s.realism.map_range);
+    ex["forward_view_half_angle"] =
+        execution::own_camera_forward_view(det.fov_horizontal, execution::ExecutorParams{}.safety_radius,
+                                           lm["resolution"].as<double>(), s.realism.map_range);
   comps.push_back(component("observation_executor", ex, s));
   return root;
 }

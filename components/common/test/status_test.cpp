@@ -7,18 +7,24 @@ namespace fake_lib {
 enum class LookupOutcome { kOk, kTooOld, kTooNew };
 inline const char* to_string(LookupOutcome o) {
   switch (o) {
-    case LookupOutcome::kOk: return "ok";
-    case LookupOutcome::kTooOld: return "too_old";
-    case LookupOutcome::kTooNew: return "too_new";
+    case LookupOutcome::kOk:
+      return "ok";
+    case LookupOutcome::kTooOld:
+      return "too_old";
+    case LookupOutcome::kTooNew:
+      return "too_new";
   }
   return "?";
 }
 enum class InsertOutcome { kOk, kReplaced, kInvalid };
 inline const char* to_string(InsertOutcome o) {
   switch (o) {
-    case InsertOutcome::kOk: return "ok";
-    case InsertOutcome::kReplaced: return "replaced";
-    case InsertOutcome::kInvalid: return "invalid";
+    case InsertOutcome::kOk:
+      return "ok";
+    case InsertOutcome::kReplaced:
+      return "replaced";
+    case InsertOutcome::kInvalid:
+      return "invalid";
   }
   return "?";
 }

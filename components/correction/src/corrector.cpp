@@ -6,7 +6,8 @@ namespace swarmsight::correction {
 
 const char* to_string(DriftVerdict v) {
   switch (v) {
-    case DriftVerdict::kOk: return "accepted";
+    case DriftVerdict::kOk:
+      return "accepted";
     case DriftVerdict::kOlderTerm: return "older_term";
     case DriftVerdict::kOlderSeq: return "older_seq";
     case DriftVerdict::kInvalid: return "invalid";

@@ -32,7 +32,8 @@ bool is_covariance(const Eigen::Matrix3d& N) {
 
 const char* to_string(UpdateOutcome o) {
   switch (o) {
-    case UpdateOutcome::kOk: return "applied";
+    case UpdateOutcome::kOk:
+      return "applied";
     case UpdateOutcome::kGated: return "gated";
     case UpdateOutcome::kInvalid: return "invalid";
     case UpdateOutcome::kUnknownDrone: return "unknown_drone";
@@ -43,7 +44,8 @@ const char* to_string(UpdateOutcome o) {
 
 const char* to_string(PropagateOutcome o) {
   switch (o) {
-    case PropagateOutcome::kOk: return "applied";
+    case PropagateOutcome::kOk:
+      return "applied";
     case PropagateOutcome::kFirstOdometry: return "first_odometry";
     case PropagateOutcome::kInvalid: return "invalid";
     case PropagateOutcome::kNonIncreasingTime: return "non_increasing_time";
@@ -443,7 +445,9 @@ DriftFilterSnapshot DriftFilter::export_snapshot() const {
 common::Status DriftFilter::import_snapshot(const DriftFilterSnapshot& s) {
   const std::size_t n = s.drone_ids.size();
   const std::size_t n3 = 3 * n;
-  auto fail = [](const std::string& what) { return common::Status::error("invalid_snapshot", "filter snapshot refused: " + what); };
+  auto fail = [](const std::string& what) {
+    return common::Status::error("invalid_snapshot", "filter snapshot refused: " + what);
+  };
   std::unordered_set<DroneId> seen;
   for (DroneId id : s.drone_ids)
     if (!seen.insert(id).second) return fail("drone id " + std::to_string(id) + " appears twice");

@@ -7,10 +7,14 @@ namespace swarmsight::estimation {
 
 const char* to_string(PoseInsertOutcome o) {
   switch (o) {
-    case PoseInsertOutcome::kOk: return "ok";
-    case PoseInsertOutcome::kReplaced: return "replaced";
-    case PoseInsertOutcome::kInvalid: return "invalid_state";
-    case PoseInsertOutcome::kTooOld: return "stale_state";
+    case PoseInsertOutcome::kOk:
+      return "ok";
+    case PoseInsertOutcome::kReplaced:
+      return "replaced";
+    case PoseInsertOutcome::kInvalid:
+      return "invalid_state";
+    case PoseInsertOutcome::kTooOld:
+      return "stale_state";
   }
   return "?";
 }

@@ -232,7 +232,9 @@ class Replayer {
 
   void count(UpdateOutcome o) {
     switch (o) {
-      case UpdateOutcome::kOk: ++out_.updates_applied; break;
+      case UpdateOutcome::kOk:
+        ++out_.updates_applied;
+        break;
       case UpdateOutcome::kGated: ++out_.rejected_gate; break;
       case UpdateOutcome::kUnknownDrone: ++out_.rejected_unknown_drone; break;
       case UpdateOutcome::kInvalid:

@@ -1,8 +1,8 @@
 #include "swarmsight/estimation/drift_send_policy.hpp"
 
-#include <gtest/gtest.h>
-
 #include <limits>
+
+#include <gtest/gtest.h>
 
 namespace swarmsight::estimation {
 namespace {
@@ -30,7 +30,7 @@ TEST(DriftSendPolicy, ByDefaultAMessageGoesOutOnlyWithNewsAndThenListsEveryDrone
   EXPECT_TRUE(p.select(a, 0.1).empty());  // no news: no message
   a[2].x.x() += 0.05;
   EXPECT_EQ(p.select(a, 0.2), (Indices{0, 1, 2}));  // news of drone 2: a complete message
-  a[1].x.x() += 0.006;                             // sent at 0.2 with the rest: not news now
+  a[1].x.x() += 0.006;                              // sent at 0.2 with the rest: not news now
   EXPECT_TRUE(p.select(a, 0.3).empty());
   EXPECT_EQ(p.listed(), 6u);
   EXPECT_EQ(p.skipped(), 6u);

@@ -28,10 +28,14 @@ bool finite_task(const ObservationTask& t) {
 
 const char* to_string(ReceiveOutcome o) {
   switch (o) {
-    case ReceiveOutcome::kOk: return "ok";
-    case ReceiveOutcome::kNotForMe: return "not_for_me";
-    case ReceiveOutcome::kDuplicate: return "duplicate_task";
-    case ReceiveOutcome::kInvalid: return "invalid_task";
+    case ReceiveOutcome::kOk:
+      return "ok";
+    case ReceiveOutcome::kNotForMe:
+      return "not_for_me";
+    case ReceiveOutcome::kDuplicate:
+      return "duplicate_task";
+    case ReceiveOutcome::kInvalid:
+      return "invalid_task";
   }
   return "?";
 }

@@ -25,18 +25,24 @@ Eigen::Vector3d to_e(const octomap::point3d& p) { return {p.x(), p.y(), p.z()}; 
 
 const char* to_string(InsertError e) {
   switch (e) {
-    case InsertError::kOk: return "ok";
-    case InsertError::kEmptyImage: return "insert_empty_image";
-    case InsertError::kUnsupportedType: return "insert_unsupported_type";
-    case InsertError::kBadIntrinsics: return "insert_bad_intrinsics";
-    case InsertError::kBadPose: return "insert_bad_pose";
+    case InsertError::kOk:
+      return "ok";
+    case InsertError::kEmptyImage:
+      return "insert_empty_image";
+    case InsertError::kUnsupportedType:
+      return "insert_unsupported_type";
+    case InsertError::kBadIntrinsics:
+      return "insert_bad_intrinsics";
+    case InsertError::kBadPose:
+      return "insert_bad_pose";
   }
   return "insert_error";
 }
 
 const char* describe(InsertError e) {
   switch (e) {
-    case InsertError::kOk: return "inserted";
+    case InsertError::kOk:
+      return "inserted";
     case InsertError::kEmptyImage: return "empty image";
     case InsertError::kUnsupportedType: return "unsupported depth type (need CV_32FC1 or CV_16UC1)";
     case InsertError::kBadIntrinsics: return "bad intrinsics (need finite fx, fy > 0)";

@@ -42,7 +42,8 @@ bool finite_drone(const DroneInput& d) {
 
 const char* to_string(StatusOutcome o) {
   switch (o) {
-    case StatusOutcome::kOk: return "applied";
+    case StatusOutcome::kOk:
+      return "applied";
     case StatusOutcome::kUnknownTask: return "unknown task";
     case StatusOutcome::kStaleTerm: return "stale leader term";
     case StatusOutcome::kWrongObserver: return "observer does not match the task";

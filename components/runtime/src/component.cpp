@@ -73,8 +73,7 @@ size_t PublisherBase::matched() const {
   return static_cast<size_t>(std::max(0, st.current_count));
 }
 
-SubscriptionBase::SubscriptionBase(Executor* ex, const GuidPrefix& self_prefix)
-    : executor_(ex), self_(self_prefix) {}
+SubscriptionBase::SubscriptionBase(Executor* ex, const GuidPrefix& self_prefix) : executor_(ex), self_(self_prefix) {}
 
 SubscriptionBase::~SubscriptionBase() = default;
 

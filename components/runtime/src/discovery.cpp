@@ -3,6 +3,7 @@
 #include <chrono>
 #include <map>
 #include <mutex>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 
 #include "guid_bytes.hpp"

@@ -268,7 +268,8 @@ RosDiscoveryPublisher::~RosDiscoveryPublisher() {
 }
 
 void RosDiscoveryPublisher::on_remote(const std::string& prefix, RosDiscoveryLayout l) {
-  if (prefix == prefix_text(pub_->get_participant()->guid().guidPrefix) || (is_own_kind_ && is_own_kind_(prefix))) return;
+  if (prefix == prefix_text(pub_->get_participant()->guid().guidPrefix) || (is_own_kind_ && is_own_kind_(prefix)))
+    return;
   std::lock_guard<std::mutex> lock(mu_);
   const bool first = seen_.empty();
   seen_[prefix] = l;

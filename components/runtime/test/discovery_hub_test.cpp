@@ -1,9 +1,9 @@
 // DiscoveryHub without DDS: events in as the container's listener makes them.
-#include "swarmsight/runtime/discovery.hpp"
+#include <vector>
 
 #include <gtest/gtest.h>
 
-#include <vector>
+#include "swarmsight/runtime/discovery.hpp"
 
 namespace swarmsight::runtime {
 namespace {

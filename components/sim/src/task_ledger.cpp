@@ -51,9 +51,12 @@ nlohmann::json TaskLedger::closure() const {
 
 const char* to_string(TaskLedger::Result r) {
   switch (r) {
-    case TaskLedger::Result::kOk: return "ok";
-    case TaskLedger::Result::kDuplicate: return "duplicate_task_status";
-    case TaskLedger::Result::kBadStatus: return "bad_task_status";
+    case TaskLedger::Result::kOk:
+      return "ok";
+    case TaskLedger::Result::kDuplicate:
+      return "duplicate_task_status";
+    case TaskLedger::Result::kBadStatus:
+      return "bad_task_status";
   }
   return "?";
 }

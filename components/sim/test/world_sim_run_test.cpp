@@ -129,7 +129,8 @@ TEST(WorldSimRun, CorrectedOdometryMatchesTheVioSampleItCorrects) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_STREQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(nan, 0, 0)).reason(), "bad_odometry");
   EXPECT_STREQ(f.run.on_corrected(7, stamp, v.p_W).reason(), "unknown_drone");
-  EXPECT_STREQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(1e300, 0, 0)).reason(), "bad_odometry") << "finite but absurd";
+  EXPECT_STREQ(f.run.on_corrected(v.drone, stamp, Eigen::Vector3d(1e300, 0, 0)).reason(), "bad_odometry")
+      << "finite but absurd";
   EXPECT_EQ(f.run.counters().corrections, 2u);
 }
 

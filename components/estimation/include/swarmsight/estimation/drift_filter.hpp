@@ -116,15 +116,17 @@ struct UpdateResult {
 };
 
 enum class PropagateOutcome {
-  kOk,                ///< applied: P_ii += Q_i
-  kFirstOdometry,     ///< first odometry of this drone: remembered, adds nothing
-  kInvalid,           ///< NaN/Inf time or position, or a step whose Q would make P_ii infinite
-  kNonIncreasingTime, ///< t <= previous odometry time of this drone
+  kOk,                 ///< applied: P_ii += Q_i
+  kFirstOdometry,      ///< first odometry of this drone: remembered, adds nothing
+  kInvalid,            ///< NaN/Inf time or position, or a step whose Q would make P_ii infinite
+  kNonIncreasingTime,  ///< t <= previous odometry time of this drone
   kUnknownDrone,
 };
 const char* to_string(PropagateOutcome o);
 /// Both kOk and kFirstOdometry are successes (common::Status).
-inline bool succeeded(PropagateOutcome o) { return o == PropagateOutcome::kOk || o == PropagateOutcome::kFirstOdometry; }
+inline bool succeeded(PropagateOutcome o) {
+  return o == PropagateOutcome::kOk || o == PropagateOutcome::kFirstOdometry;
+}
 
 /// Counters by reason; exported in snapshots so a new leader continues them.
 struct DriftFilterCounters {

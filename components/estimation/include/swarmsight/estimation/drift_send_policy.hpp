@@ -41,10 +41,9 @@ struct DriftSendParams {
     v("drift_tolerance_m", tolerance_m, "m",
       "a drone's drift is sent again when it moved more than this (0: every drone in every message)",
       params::non_negative());
-    v("drift_sigma_tolerance", sigma_tolerance, "1",
-      "... or when sqrt(trace P) changed by more than this fraction", params::non_negative());
-    v("drift_refresh_s", refresh_s, "s", "every drone's drift is sent at least this often",
-      params::range(0.01, 3600));
+    v("drift_sigma_tolerance", sigma_tolerance, "1", "... or when sqrt(trace P) changed by more than this fraction",
+      params::non_negative());
+    v("drift_refresh_s", refresh_s, "s", "every drone's drift is sent at least this often", params::range(0.01, 3600));
     v("drift_partial", partial, "", "list only drones whose estimate is news (readers merge per drone)");
   }
 };

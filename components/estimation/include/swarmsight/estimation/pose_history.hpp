@@ -38,9 +38,9 @@ using PoseSample = common::StampedPose;
 
 enum class PoseInsertOutcome {
   kOk,
-  kReplaced,   ///< a sample with the same t existed: replaced
-  kInvalid,    ///< NaN/Inf or zero quaternion
-  kTooOld,     ///< older than newest − max_age: would be pruned at once
+  kReplaced,  ///< a sample with the same t existed: replaced
+  kInvalid,   ///< NaN/Inf or zero quaternion
+  kTooOld,    ///< older than newest − max_age: would be pruned at once
 };
 const char* to_string(PoseInsertOutcome o);
 /// Both kOk and kReplaced are successes (common::Status).
