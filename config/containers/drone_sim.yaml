@@ -54,3 +54,4 @@ components:
       omega: 1.0471975511965976              # flight.max_yaw_rate
       a_max: 1.5                             # flight.max_accel
       max_range: 4                           # detection.range + 1 m (as swarmsight simulate)
+      forward_view_half_angle: 0.58857217402378748  # fov/2 - atan2(0.25 + 0.3, map_range): its own camera maps (realistic)

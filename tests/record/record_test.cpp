@@ -183,9 +183,11 @@ TEST_F(Record, ALiveSwarmIsRecordedAsARosbag2BagAndReplaysToTheLeadersDrift) {
     ASSERT_TRUE(drift.wait_for([&](const auto& v) { return v.size() > n; }, 5s)) << log_of(kLeaderId);
   }
   // The live leader applied every frame (two detections each): its last estimate is final.
+  // Drift goes out only with news or as the 1 s refresh (DriftSendPolicy): two more
+  // messages mean a whole refresh after anything still pending.
   const size_t frames = sent_frames.size();
   const size_t n_before = drift.samples().size();
-  ASSERT_TRUE(drift.wait_for([&](const auto& v) { return v.size() > n_before + 5; }, 5s));
+  ASSERT_TRUE(drift.wait_for([&](const auto& v) { return v.size() > n_before + 2; }, 5s));
   const DriftEstimate live = drift.samples().back();
 
   group_.signal(rec, SIGINT);
