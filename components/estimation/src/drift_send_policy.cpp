@@ -4,13 +4,17 @@
 #include <cmath>
 
 namespace swarmsight::estimation {
+namespace {
+/// [m] σ = √tr P, the uncertainty whose change is news.
+double sigma_of(const Eigen::Matrix3d& P) { return std::sqrt(std::max(0.0, P.trace())); }
+}  // namespace
 
 std::vector<std::size_t> DriftSendPolicy::select(const std::vector<Entry>& current, double t) {
   std::vector<std::size_t> out;
   out.reserve(current.size());
   for (std::size_t k = 0; k < current.size(); ++k) {
     const Entry& e = current[k];
-    const double sigma = std::sqrt(std::max(0.0, e.P.trace()));
+    const double sigma = sigma_of(e.P);
     const auto it = sent_.find(e.id);
     bool send = it == sent_.end() || p_.tolerance_m <= 0.0;
     if (!send) {
@@ -28,7 +32,7 @@ std::vector<std::size_t> DriftSendPolicy::select(const std::vector<Entry>& curre
   }
   for (const std::size_t k : out) {
     const Entry& e = current[k];
-    sent_[e.id] = {e.x, std::sqrt(std::max(0.0, e.P.trace())), t};
+    sent_[e.id] = {e.x, sigma_of(e.P), t};
   }
   listed_ += out.size();
   skipped_ += current.size() - out.size();

@@ -42,7 +42,6 @@ class Status {
   Status(E outcome, std::string detail = {})  // NOLINT(google-explicit-constructor): meant to convert
       : ok_(is_success(outcome)), reason_(ok_ ? "" : to_string(outcome)), detail_(std::move(detail)) {}
 
-  static Status ok_status() { return {}; }
   /// `reason`: a stable snake_case name (a static string: drop counters keep it).
   static Status error(const char* reason, std::string detail = {}) {
     Status s;
