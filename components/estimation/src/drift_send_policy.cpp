@@ -6,7 +6,7 @@
 namespace swarmsight::estimation {
 namespace {
 /// [m] σ = √tr P, the uncertainty whose change is news.
-double sigma_of(const Eigen::Matrix3d& P) { return std::sqrt(std::max(0.0, P.trace())); }
+double sigma_of(const Eigen::Matrix3d& cov) { return std::sqrt(std::max(0.0, cov.trace())); }
 }  // namespace
 
 std::vector<std::size_t> DriftSendPolicy::select(const std::vector<Entry>& current, double t) {
