@@ -109,10 +109,12 @@ bool Component::sent_by_drone(const MessageInfo& info, uint32_t id) const {
 }
 
 bool Component::sent_by_drone_or(const MessageInfo& info, uint32_t id, const std::string& role) const {
-  if (sent_by_drone(info, id)) return true;
-  if (info.from_self || !ctx_.discovery) return false;
+  if (!ctx_.bind_senders) return true;
+  if (info.from_self) return id == ctx_.drone_id;
+  if (!ctx_.discovery) return false;
+  // One lookup per sample (a simulator's frames arrive at the detection rate).
   const auto who = ctx_.discovery->identity_of(info.sender);
-  return who && who->role == role;
+  return who && ((who->role == "drone" && who->drone_id == id) || who->role == role);
 }
 
 std::string MessageInfo::sender_text() const {
