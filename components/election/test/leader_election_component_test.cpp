@@ -94,12 +94,22 @@ TEST_F(LeaderElectionComponent, RestartedLowerIdDoesNotTakeOverFromTheIncumbent)
   ASSERT_TRUE(leader.wait_for([](const auto& v) { return has(v, 1); }, 20s));
   group_.signal(d1, SIGKILL);
   ASSERT_TRUE(leader.wait_for([](const auto& v) { return has(v, 2); }, 10s));
-  const uint64_t term2 = leader.samples().back().term();
+  // Only what is announced after the restart counts. Drone 1's announcements
+  // from before the kill are in the probe's history too, and drone 2 may take
+  // over with the same term 1: when drone 1 is killed right after its first
+  // announcement, drone 2 can lose its lease without ever having heard that
+  // term (seen under load), so a term bound would match those old samples.
+  const size_t before_restart = leader.samples().size();
+  const auto announced_by_1_since_restart = [&](const std::vector<Leader>& v) {
+    for (size_t i = before_restart; i < v.size(); ++i)
+      if (v[i].leader_id() == 1u) return true;
+    return false;
+  };
   start(1);  // drone 1 comes back
   ASSERT_TRUE(leader.wait_for([](const auto& v) { return !v.empty() && v.back().members().size() == 2; }, 10s));
   // An observation window longer than drone 1's start-up grace plus a few
   // announcement periods: it must not announce itself as leader in it.
-  EXPECT_FALSE(leader.wait_for([&](const auto& v) { return has(v, 1, term2); }, 2500ms));
+  EXPECT_FALSE(leader.wait_for(announced_by_1_since_restart, 2500ms));
   EXPECT_EQ(leader.samples().back().leader_id(), 2u);
 }
 
