@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -49,16 +50,27 @@ std::map<std::string, pid_t> read_launch_pids(const std::string& out_dir) {
   return out;
 }
 
-double ls_slope(const std::vector<double>& x, const std::vector<double>& y) {
+SlopeFit ls_slope(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = std::min(x.size(), y.size());
-  if (n < 2) return 0.0;
+  if (n < 2) return {};
   double mx = 0, my = 0;
   for (size_t i = 0; i < n; ++i) mx += x[i], my += y[i];
   mx /= static_cast<double>(n);
   my /= static_cast<double>(n);
   double sxy = 0, sxx = 0;
   for (size_t i = 0; i < n; ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
-  return sxx > 0 ? sxy / sxx : 0.0;
+  if (!(sxx > 0)) return {};
+  SlopeFit f;
+  f.slope = sxy / sxx;
+  if (n >= 3) {
+    double ssr = 0;  // residual sum of squares
+    for (size_t i = 0; i < n; ++i) {
+      const double r = y[i] - (my + f.slope * (x[i] - mx));
+      ssr += r * r;
+    }
+    f.se = std::sqrt(ssr / static_cast<double>(n - 2) / sxx);
+  }
+  return f;
 }
 
 // ---------------------------------------------------------------------------
@@ -202,12 +214,13 @@ std::vector<std::string> SwarmWatch::processes() const {
   return {s.begin(), s.end()};
 }
 
-std::optional<double> SwarmWatch::rss_slope_mib_per_10min(const std::string& process, double warmup_s) const {
+std::optional<SlopeFit> SwarmWatch::rss_slope_mib_per_10min(const std::string& process, double warmup_s) const {
   std::vector<double> x, y;
   for (const auto& r : of(process))
     if (r.t_s >= warmup_s) x.push_back(r.t_s), y.push_back(r.rss_mib);
   if (x.size() < 3) return std::nullopt;
-  return ls_slope(x, y) * 600.0;
+  const SlopeFit f = ls_slope(x, y);
+  return SlopeFit{f.slope * 600.0, f.se * 600.0};
 }
 
 std::vector<std::string> SwarmWatch::write(const std::string& dir, const std::string& name) const {

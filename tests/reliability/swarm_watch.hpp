@@ -32,8 +32,14 @@ std::optional<ProcSample> read_proc(pid_t pid);
 /// The launcher's pids.txt ("<mode> <name> <pid>" per line): name -> pid.
 std::map<std::string, pid_t> read_launch_pids(const std::string& out_dir);
 
+/// A least-squares line's slope and the slope's standard error (from the
+/// residuals; 0 with fewer than 3 points).
+struct SlopeFit {
+  double slope = 0.0;
+  double se = 0.0;
+};
 /// The least-squares slope of y over x (0 with fewer than 2 points).
-double ls_slope(const std::vector<double>& x, const std::vector<double>& y);
+SlopeFit ls_slope(const std::vector<double>& x, const std::vector<double>& y);
 
 /// The newest ComponentStatus of every (drone id, component), from a probe.
 class StatusBoard {
@@ -76,8 +82,9 @@ class SwarmWatch {
   /// Rows of one process, in time order.
   std::vector<WatchRow> of(const std::string& process) const;
   std::vector<std::string> processes() const;
-  /// RSS slope of `process` after `warmup_s` [MiB per 10 min] (nullopt: < 3 samples).
-  std::optional<double> rss_slope_mib_per_10min(const std::string& process, double warmup_s) const;
+  /// RSS slope of `process` after `warmup_s` and its standard error [MiB per
+  /// 10 min] (nullopt: < 3 samples).
+  std::optional<SlopeFit> rss_slope_mib_per_10min(const std::string& process, double warmup_s) const;
   /// "component/drop.reason" (summed over processes) -> growth between the
   /// first sample at or after `t_s` and the last sample.
   std::map<std::string, uint64_t> drops_after(double t_s) const { return drops_between(t_s, 1e300); }
