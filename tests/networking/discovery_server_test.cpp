@@ -26,8 +26,13 @@ class DiscoveryServer : public ContainerTest {
  protected:
   void SetUp() override {
     ContainerTest::SetUp();
-    // Ports of this test run only (tests of other runs may use others).
-    port0_ = 30000 + static_cast<int>(getpid() % 10000) * 2;
+    // The servers' ports lie in the port block of the DDS domain this test
+    // process holds (locked: test_domain.hpp), so no other test's participants
+    // or servers use them: 7400 + 250 d is the block, DDS takes +0/+1
+    // (multicast) and +10 + 2 p / +11 + 2 p for participant p, and this test
+    // starts fewer than 10. (pid-derived ports, 30000 + 2 (pid mod 10000),
+    // could land in another running test's domain block.)
+    port0_ = 7400 + 250 * unique_domain() + 240;
     port1_ = port0_ + 1;
   }
   size_t start_server(int id, int port, bool backup) {
