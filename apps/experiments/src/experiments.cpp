@@ -117,6 +117,7 @@ double time_per_call_us(F&& f, double min_time_s) {
 // ------------------------------------------------------------------ robustness
 
 double RobustnessCell::mean_active() const { return mean(rpe_active); }
+double RobustnessCell::spread_active() const { return stats_of(rpe_active).spread; }
 double RobustnessCell::mean_vio() const { return mean(rpe_vio); }
 
 RobustnessResult run_robustness(const sim::Scenario& base, const RobustnessOptions& opt, const ProgressFn& progress) {
@@ -202,8 +203,12 @@ nlohmann::json to_json(const RobustnessResult& r) {
   j["sigma_d_m"] = r.options.sigma_d;
   j["cells"] = nlohmann::json::array();
   for (const auto& c : r.cells) {
-    nlohmann::json cj{{"sigma_v_m", c.sigma_v}, {"sigma_d_m", c.sigma_d}, {"rpe_paper_final_active", c.rpe_active},
-                      {"mean_active", c.mean_active()}, {"collisions_active", c.collisions}};
+    nlohmann::json cj{{"sigma_v_m", c.sigma_v},
+                      {"sigma_d_m", c.sigma_d},
+                      {"rpe_paper_final_active", c.rpe_active},
+                      {"mean_active", c.mean_active()},
+                      {"spread_active", c.spread_active()},
+                      {"collisions_active", c.collisions}};
     if (!c.rpe_vio.empty()) {
       cj["rpe_paper_final_vio"] = c.rpe_vio;
       cj["mean_vio"] = c.mean_vio();
@@ -225,7 +230,9 @@ std::string robustness_markdown(const RobustnessResult& r) {
     << "Scenario `" << r.scenario << "` (" << r.drones << " drones, " << fmt(r.distance_m, 0)
     << " m), mean over seeds";
   for (std::size_t k = 0; k < r.options.seeds.size(); ++k) o << (k ? ", " : " ") << r.options.seeds[k];
-  o << ". Rows: sigma_v (VIO white position noise per axis); columns: sigma_d (detection noise per axis).";
+  o << ". Rows: sigma_v (VIO white position noise per axis); columns: sigma_d (detection noise per axis)";
+  if (r.options.seeds.size() > 1) o << "; each cell mean ± spread (population std over the seeds)";
+  o << '.';
   if (r.options.with_vio_baseline) o << " Last column: the same flights without correction (vio).";
   o << "\n\n| sigma_v \\ sigma_d |";
   for (double d : r.options.sigma_d) o << ' ' << fmt(d, 2) << " m |";
@@ -235,8 +242,18 @@ std::string robustness_markdown(const RobustnessResult& r) {
   o << '\n';
   for (std::size_t iv = 0; iv < r.options.sigma_v.size(); ++iv) {
     o << "| " << fmt(r.options.sigma_v[iv], 2) << " m |";
-    for (std::size_t id = 0; id < r.options.sigma_d.size(); ++id) o << ' ' << fmt(r.cell(iv, id).mean_active()) << " |";
-    if (r.options.with_vio_baseline) o << ' ' << fmt(r.cell(iv, 0).mean_vio()) << " |";
+    for (std::size_t id = 0; id < r.options.sigma_d.size(); ++id) {
+      const RobustnessCell& c = r.cell(iv, id);
+      o << ' ' << fmt(c.mean_active());
+      if (c.rpe_active.size() > 1) o << " ± " << fmt(c.spread_active());
+      o << " |";
+    }
+    if (r.options.with_vio_baseline) {
+      const RobustnessCell& c = r.cell(iv, 0);
+      o << ' ' << fmt(c.mean_vio());
+      if (c.rpe_vio.size() > 1) o << " ± " << fmt(stats_of(c.rpe_vio).spread);
+      o << " |";
+    }
     o << '\n';
   }
   if (!r.turn_sweep.empty()) {
@@ -306,16 +323,10 @@ double SeedStudy::mean_rpe_active() const {
   return mean(v);
 }
 
-ModeStats SeedStudy::stats(const std::string& mode, bool over_flight) const {
+ModeStats stats_of(const std::vector<double>& values) {
   std::vector<double> v;
-  for (const auto& r : runs) {
-    double x = std::numeric_limits<double>::quiet_NaN();
-    if (mode == "vio") x = over_flight ? r.mean_rpe_vio : r.rpe_vio;
-    else if (mode == "passive") x = over_flight ? r.mean_rpe_passive : r.rpe_passive;
-    else if (mode == "active") x = over_flight ? r.mean_rpe_active : r.rpe_active;
-    else if (mode == "omni") x = over_flight ? r.mean_rpe_omni : r.rpe_omni;
+  for (double x : values)
     if (std::isfinite(x)) v.push_back(x);
-  }
   ModeStats st;
   if (v.empty()) {
     st.mean = st.worst = st.spread = std::numeric_limits<double>::quiet_NaN();
@@ -327,6 +338,48 @@ ModeStats SeedStudy::stats(const std::string& mode, bool over_flight) const {
   for (double x : v) ss += (x - st.mean) * (x - st.mean);
   st.spread = std::sqrt(ss / static_cast<double>(v.size()));
   return st;
+}
+
+std::vector<ModeStats> SeedStudy::rmse_stats(const std::string& mode) const {
+  auto of = [&](const SeedRun& r) -> const std::vector<double>& {
+    if (mode == "vio") return r.rmse_vio;
+    if (mode == "active") return r.rmse_active;
+    if (mode == "omni") return r.rmse_omni;
+    throw std::invalid_argument("rmse_stats: mode '" + mode + "' is not vio|active|omni");
+  };
+  std::vector<ModeStats> out;
+  if (runs.empty()) return out;
+  std::size_t n = std::numeric_limits<std::size_t>::max();
+  for (const auto& r : runs) n = std::min(n, of(r).size());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> v;
+    for (const auto& r : runs) v.push_back(of(r)[i]);
+    out.push_back(stats_of(v));
+  }
+  return out;
+}
+
+double SeedStudy::mean_path_length() const {
+  std::vector<double> v;
+  for (const auto& r : runs) v.insert(v.end(), r.path_length.begin(), r.path_length.end());
+  return mean(v);
+}
+
+ModeStats SeedStudy::stats(const std::string& mode, bool over_flight) const {
+  std::vector<double> v;
+  for (const auto& r : runs) {
+    double x = std::numeric_limits<double>::quiet_NaN();
+    if (mode == "vio")
+      x = over_flight ? r.mean_rpe_vio : r.rpe_vio;
+    else if (mode == "passive")
+      x = over_flight ? r.mean_rpe_passive : r.rpe_passive;
+    else if (mode == "active")
+      x = over_flight ? r.mean_rpe_active : r.rpe_active;
+    else if (mode == "omni")
+      x = over_flight ? r.mean_rpe_omni : r.rpe_omni;
+    v.push_back(x);
+  }
+  return stats_of(v);
 }
 
 namespace {
@@ -363,12 +416,14 @@ SeedRun fly_seed(const sim::Scenario& base, std::int64_t seed, double threshold,
       run.rpe_omni = omni.summary.rpe_paper_final;
       run.mean_rpe_omni = omni.summary.rpe_paper_mean;
       run.series_omni = series_of(omni);
+      run.rmse_omni = omni.summary.rmse_m;
     }
   }
   const sim::ModeReport act = closed_loop::run_mode(s, closed_loop::Mode::kActive, quiet(threshold));
   run.rpe_active = act.summary.rpe_paper_final;
   run.mean_rpe_active = act.summary.rpe_paper_mean;
   run.rmse_active = act.summary.rmse_m;
+  run.path_length = act.summary.path_length_m;
   run.series_active = series_of(act);
   run.collisions_active = act.summary.collisions();
   run.detections_active = act.detections_used.value_or(0);
@@ -429,6 +484,10 @@ nlohmann::json to_json(const SeedStudy& s) {
       j["modes"][m] = {{"final_mean", f.mean}, {"final_worst", f.worst}, {"final_spread", f.spread},
                        {"over_flight_mean", o.mean}, {"over_flight_worst", o.worst}, {"over_flight_spread", o.spread}};
   }
+  j["mean_path_length_m"] = s.mean_path_length();
+  for (const char* m : {"vio", "active", "omni"})
+    for (const ModeStats& d : s.rmse_stats(m))
+      j["rmse_per_drone"][m].push_back({{"mean", d.mean}, {"worst", d.worst}, {"spread", d.spread}});
   j["runs"] = nlohmann::json::array();
   for (const auto& r : s.runs) {
     nlohmann::json rj{{"seed", r.seed},
@@ -439,6 +498,7 @@ nlohmann::json to_json(const SeedStudy& s) {
                       {"reduction", r.reduction()},
                       {"rmse_m_vio", r.rmse_vio},
                       {"rmse_m_active", r.rmse_active},
+                      {"path_length_m_active", r.path_length},
                       {"drones_improved", r.drones_improved()},
                       {"collisions_active", r.collisions_active},
                       {"tasks_sent", r.tasks_sent},
@@ -454,6 +514,7 @@ nlohmann::json to_json(const SeedStudy& s) {
       rj["rpe_paper_mean_passive"] = r.mean_rpe_passive;
     }
     if (std::isfinite(r.rpe_omni)) {
+      rj["rmse_m_omni"] = r.rmse_omni;
       rj["rpe_paper_final_omni"] = r.rpe_omni;
       rj["rpe_paper_mean_omni"] = r.mean_rpe_omni;
     }
@@ -461,6 +522,38 @@ nlohmann::json to_json(const SeedStudy& s) {
   }
   return j;
 }
+
+namespace {
+
+/// The paper's indoor table (Tab. RMSE): per drone, the RMSE of its estimated
+/// position against the truth over the whole flight, VIO beside the method.
+std::string per_drone_rmse_markdown(const SeedStudy& s) {
+  const std::vector<ModeStats> vio = s.rmse_stats("vio"), act = s.rmse_stats("active"), omni = s.rmse_stats("omni");
+  if (vio.empty() || act.size() != vio.size()) return "";
+  const bool with_omni = omni.size() == vio.size();
+  std::ostringstream o;
+  o << "\nPer-drone RMSE sqrt(mean_t ‖x − x̂‖²) [m] over the flight (true path " << fmt(s.mean_path_length(), 1)
+    << " m per drone, mean), mean ± spread (population std) over " << s.runs.size() << " seeds:\n\n"
+    << "| drone | vio | active |" << (with_omni ? " omni |" : "") << " seeds with active < vio |\n"
+    << "|---|---|---|" << (with_omni ? "---|" : "") << "---|\n";
+  auto cell = [](const ModeStats& m) { return fmt(m.mean) + " ± " + fmt(m.spread); };
+  std::vector<double> mv, ma, mo;
+  for (std::size_t i = 0; i < vio.size(); ++i) {
+    int better = 0;
+    for (const auto& r : s.runs) better += r.rmse_active[i] < r.rmse_vio[i];
+    o << "| " << i << " | " << cell(vio[i]) << " | " << cell(act[i]) << " |";
+    if (with_omni) o << ' ' << cell(omni[i]) << " |";
+    o << ' ' << better << "/" << s.runs.size() << " |\n";
+    mv.push_back(vio[i].mean);
+    ma.push_back(act[i].mean);
+    if (with_omni) mo.push_back(omni[i].mean);
+  }
+  o << "| mean | " << fmt(mean(mv)) << " | " << fmt(mean(ma)) << " |" << (with_omni ? " " + fmt(mean(mo)) + " |" : "")
+    << " |\n";
+  return o.str();
+}
+
+}  // namespace
 
 std::string seeds_markdown(const SeedStudy& s) {
   std::ostringstream o;
@@ -486,6 +579,7 @@ std::string seeds_markdown(const SeedStudy& s) {
   }
   o << "\nMean over " << s.runs.size() << " seeds: active " << fmt(100.0 * s.mean_reduction(), 1)
     << "% lower than vio (1 − mean active / mean vio); worst seed " << fmt(100.0 * s.min_reduction(), 1) << "%.\n";
+  o << per_drone_rmse_markdown(s);
   return o.str();
 }
 

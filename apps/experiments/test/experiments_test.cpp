@@ -1,6 +1,8 @@
 // The experiment runners on short flights: grid shape, determinism, files,
 // bad input. (Whether the method meets its targets is closed_loop's and the
 // 20-seed study's business, see docs/experiments.md.)
+#include "swarmsight/experiments/experiments.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,7 +10,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "swarmsight/experiments/experiments.hpp"
 #include "swarmsight/sim/report.hpp"
 
 namespace fs = std::filesystem;
@@ -106,6 +107,24 @@ TEST(Robustness, RejectsBadGrids) {
   EXPECT_THROW(run_robustness(short_line4(), o, no_progress), std::invalid_argument);
 }
 
+TEST(Robustness, CellsGiveTheSpreadOverTheirSeeds) {
+  RobustnessOptions o;
+  o.sigma_v = {0.0};
+  o.sigma_d = {0.2};
+  o.seeds = {1, 2};
+  const RobustnessResult r = run_robustness(short_line4(), o, no_progress);
+  ASSERT_EQ(r.cells.size(), 1u);
+  const RobustnessCell& c = r.cells[0];
+  ASSERT_EQ(c.rpe_active.size(), 2u);
+  ASSERT_NE(c.rpe_active[0], c.rpe_active[1]) << "two seeds must differ for the spread to be a test";
+  EXPECT_NEAR(c.spread_active(), 0.5 * std::abs(c.rpe_active[0] - c.rpe_active[1]), 1e-12);
+  EXPECT_NEAR(to_json(r)["cells"][0]["spread_active"].get<double>(), c.spread_active(), 1e-12);
+  const std::string md = robustness_markdown(r);
+  char cell[64];
+  std::snprintf(cell, sizeof cell, "%.3f ± %.3f", c.mean_active(), c.spread_active());
+  EXPECT_NE(md.find(cell), std::string::npos) << md;
+}
+
 TEST(Seeds, ReductionAndFiles) {
   // The study's bookkeeping with the ideal sensors, where the active drones
   // surely turn and detect (the realistic default is measured, not tested here).
@@ -136,6 +155,37 @@ TEST(Seeds, ReductionAndFiles) {
   EXPECT_NEAR(omni.spread, 0.5 * std::abs(s.runs[0].rpe_omni - s.runs[1].rpe_omni), 1e-12);
   EXPECT_NEAR(j["modes"]["omni"]["final_mean"].get<double>(), omni.mean, 1e-12);
   EXPECT_TRUE(j["runs"][0].contains("association_error_rate_active"));
+  // The paper's per-drone RMSE table: per drone, over the seeds.
+  for (const char* mode : {"vio", "active", "omni"}) {
+    const std::vector<ModeStats> per = s.rmse_stats(mode);
+    ASSERT_EQ(per.size(), 4u) << mode;
+    ASSERT_EQ(j["rmse_per_drone"][mode].size(), 4u) << mode;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const auto& r0 = s.runs[0];
+      const auto& r1 = s.runs[1];
+      const double x0 = std::string(mode) == "vio"      ? r0.rmse_vio[i]
+                        : std::string(mode) == "active" ? r0.rmse_active[i]
+                                                        : r0.rmse_omni[i];
+      const double x1 = std::string(mode) == "vio"      ? r1.rmse_vio[i]
+                        : std::string(mode) == "active" ? r1.rmse_active[i]
+                                                        : r1.rmse_omni[i];
+      EXPECT_NEAR(per[i].mean, 0.5 * (x0 + x1), 1e-12) << mode << " drone " << i;
+      EXPECT_NEAR(per[i].spread, 0.5 * std::abs(x0 - x1), 1e-12) << mode << " drone " << i;
+      EXPECT_NEAR(per[i].worst, std::max(x0, x1), 1e-12) << mode << " drone " << i;
+      EXPECT_NEAR(j["rmse_per_drone"][mode][i]["mean"].get<double>(), per[i].mean, 1e-12);
+    }
+  }
+  EXPECT_NE(s.rmse_stats("active")[0].mean, s.rmse_stats("vio")[0].mean) << "the method changes the RMSE";
+  EXPECT_THROW(s.rmse_stats("passive"), std::invalid_argument);
+  // The flight's true path per drone, as the paper's "Traj Length": ~15 m here.
+  EXPECT_NEAR(s.mean_path_length(), 15.0, 2.0);
+  EXPECT_NEAR(j["mean_path_length_m"].get<double>(), s.mean_path_length(), 1e-12);
+  const std::string md = seeds_markdown(s);
+  EXPECT_NE(md.find("Per-drone RMSE"), std::string::npos) << md;
+  char row[96];
+  std::snprintf(row, sizeof row, "| 0 | %.3f ± %.3f | %.3f ± %.3f |", s.rmse_stats("vio")[0].mean,
+                s.rmse_stats("vio")[0].spread, s.rmse_stats("active")[0].mean, s.rmse_stats("active")[0].spread);
+  EXPECT_NE(md.find(row), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(d / "rpe_over_time.dat"));
   if (sim::gnuplot_available()) EXPECT_GT(fs::file_size(d / "rpe_over_time.png"), 1000u);
   fs::remove_all(d);

@@ -53,6 +53,7 @@ struct RobustnessCell {
   std::vector<double> rpe_active;   ///< final paper-RPE per seed [m]
   std::vector<double> rpe_vio;      ///< same seeds, no correction (empty without baseline)
   double mean_active() const;
+  double spread_active() const;     ///< population std of rpe_active over the seeds [m]
   double mean_vio() const;          ///< NaN without baseline
   int collisions = 0;               ///< over all seeds, active
 };
@@ -86,6 +87,8 @@ struct SeedRun {
   double mean_rpe_vio = 0.0, mean_rpe_passive = std::numeric_limits<double>::quiet_NaN(), mean_rpe_active = 0.0,
          mean_rpe_omni = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> rmse_vio, rmse_active;                   ///< per drone [m]
+  std::vector<double> rmse_omni;                               ///< per drone [m] (empty: not flown)
+  std::vector<double> path_length;                             ///< per drone true path of the active flight [m]
   int collisions_active = 0;
   std::int64_t tasks_sent = 0, tasks_completed = 0;
   std::int64_t tasks_rejected_safety = 0, tasks_rejected_visibility = 0, tasks_aborted = 0;
@@ -107,6 +110,8 @@ struct SeedRun {
 struct ModeStats {
   double mean = 0.0, worst = 0.0, spread = 0.0;
 };
+/// Mean, worst and spread (population std) of the finite values (all NaN when there is none).
+ModeStats stats_of(const std::vector<double>& values);
 
 struct SeedStudy {
   std::string scenario;
@@ -118,6 +123,11 @@ struct SeedStudy {
   double mean_rpe_active() const;
   /// "vio" | "passive" | "active" | "omni"; `over_flight`: the mean-over-flight RPE instead of the final one.
   ModeStats stats(const std::string& mode, bool over_flight = false) const;
+  /// Per drone: its RMSE sqrt(mean_t ‖x − x̂‖²) over the seeds, "vio" | "active" | "omni" (the
+  /// paper's indoor table, per-drone RMSE of VIO vs the method). Empty for a mode not flown.
+  std::vector<ModeStats> rmse_stats(const std::string& mode) const;
+  /// Mean over seeds and drones of the true path length of the active flight [m] (the table's "Traj Length").
+  double mean_path_length() const;
 };
 
 /// Flies vio, passive, omni and active per seed (passive and omni skipped when with_passive = false).
