@@ -1,13 +1,16 @@
 // drift_estimator: the leader's swarm drift filter (paper section IV) on DDS.
 //
+// clang-format off
 //   @component drift_estimator  [leader-only]
 //   in:  /swarm/states           swarmsight_msgs/DroneState      [state]     pose history, propagation
 //   in:  /swarm/detections       swarmsight_msgs/DetectionArray  [event]     updates (named / anonymous)
 //   in:  /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  other leaders' (failover)
 //   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  news: updates, drift_rate_hz
 //   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz
+//   out: /swarm/associations     swarmsight_msgs/DetectionArray  [event]     publish_associations only: per fused anonymous frame
 //   shares: drift_estimator.filter  estimation::SharedDriftFilter  (blackboard; read by yaw_planner)
 //   @endcomponent
+// clang-format on
 //
 // Every state, active or not, goes into the per-drone VIO pose history and
 // SharedDriftFilter::latest, so a drone that becomes leader can fuse late
@@ -26,6 +29,15 @@
 // (DriftSendPolicy: moved beyond drift_tolerance_m, σ changed beyond
 // drift_sigma_tolerance, or not listed for drift_refresh_s); a timer tick with
 // no news publishes nothing. A new term lists every drone again.
+//
+// Associations (publish_associations, evaluation only): after each fused
+// frame with an applied anonymous detection, one DetectionArray with the
+// frame's stamp (image time), observer_id and seq and one entry per detection
+// of the frame, in the frame's order: target_id = the drone the detection was
+// associated with and applied to, -1 for one not applied (unassociated,
+// gated, invalid, named). Positions and covariances are not repeated (zero):
+// a reader matches entries to the /swarm/detections frame by (seq, index).
+// world_sim scores them against the truth it drew the frame from.
 //
 // Failover: the newest foreign snapshot (by term, then seq) is kept while
 // inactive and imported on activation; the next state of each drone then
@@ -88,6 +100,8 @@ class DriftEstimator : public Component {
 
     drift_out_ = create_publisher<DriftEstimate>(topics::kDrift, QosPreset::kReliableState);
     snapshot_out_ = create_publisher<FilterSnapshot>(topics::kFilterSnapshot, QosPreset::kSnapshot);
+    if (params_.publish_associations)
+      associations_out_ = create_publisher<DetectionArray>(topics::kAssociations, QosPreset::kEvent);
     states_ = create_subscription<DroneState>(
         topics::kStates, QosPreset::kState, [this](const DroneState& m, const MessageInfo& info) {
           if (!sent_by_drone(info, m.drone_id()))
@@ -239,9 +253,35 @@ class DriftEstimator : public Component {
   void report(const estimation::FusionReport& r) {
     for (const auto& [id, n] : r.joined) log()->info("drone {} joined the filter ({} drone(s))", id, n);
     for (const auto& d : r.drops) drop(d.reason, d.detail);
+    if (associations_out_) publish_associations(r.associations);
     if (r.updates_applied > 0) {
       updates_since_activation_ += r.updates_applied;
       publish_drift();
+    }
+  }
+
+  /// One message per frame with an applied association (a frame's
+  /// associations are consecutive: a frame is fused in one call).
+  void publish_associations(const std::vector<estimation::FusionAssociation>& all) {
+    for (std::size_t k = 0; k < all.size();) {
+      std::size_t end = k;
+      bool any_applied = false;
+      for (; end < all.size() && all[end].observer == all[k].observer && all[end].seq == all[k].seq; ++end)
+        if (all[end].applied) any_applied = true;
+      if (any_applied) {
+        DetectionArray m;
+        m.header().stamp(to_msg_time(all[k].t));
+        m.header().frame_id(drone_ns(all[k].observer) + "/base_link");
+        m.observer_id(all[k].observer);
+        m.seq(all[k].seq);
+        m.detections().resize(all[k].frame_size);
+        for (auto& d : m.detections()) d.target_id(-1);
+        for (std::size_t a = k; a < end; ++a)
+          if (all[a].applied && all[a].index < m.detections().size())
+            m.detections()[all[a].index].target_id(static_cast<int32_t>(all[a].target));
+        associations_out_->publish(m);
+      }
+      k = end;
     }
   }
 
@@ -361,6 +401,7 @@ class DriftEstimator : public Component {
   std::shared_ptr<estimation::SharedDriftFilter> shared_;
   std::shared_ptr<Publisher<DriftEstimate>> drift_out_;
   std::shared_ptr<Publisher<FilterSnapshot>> snapshot_out_;
+  std::shared_ptr<Publisher<DetectionArray>> associations_out_;  ///< publish_associations only
   std::shared_ptr<Subscription<DroneState>> states_;
   std::shared_ptr<Subscription<DetectionArray>> detections_;
   std::shared_ptr<Subscription<FilterSnapshot>> snapshots_;

@@ -17,6 +17,7 @@
 //   in:  /swarm/observation_tasks     swarmsight_msgs/ObservationTask [command] counted (tasks sent)
 //   in:  /swarm/task_status           swarmsight_msgs/TaskStatus      [event]   counted (accepted, rejected, done, aborted)
 //   in:  /swarm/status                swarmsight_msgs/ComponentStatus [status]  drift_estimator's updates_applied, yaw_planner's timeouts
+//   in:  /swarm/associations          swarmsight_msgs/DetectionArray  [event]   score_associations: the leader's, scored against the truth
 //   @endcomponent
 // clang-format on
 //
@@ -123,6 +124,23 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
             for (std::size_t k = 0; k < m.counter_names().size() && k < m.counter_values().size(); ++k)
               r.counters.emplace_back(m.counter_names()[k], m.counter_values()[k]);
             run_.on_component_status(r);
+          });
+    if (params_.score_associations)
+      associations_in_ = create_subscription<swarmsight_msgs::msg::DetectionArray>(
+          topics::kAssociations, QosPreset::kEvent,
+          [this](const swarmsight_msgs::msg::DetectionArray& m, const MessageInfo& info) {
+            // Only a drone's container (the leader's drift_estimator) speaks here.
+            bool from_a_drone = false;
+            for (std::size_t i = 0; i < drones_.size() && !from_a_drone; ++i)
+              from_a_drone = sent_by_drone(info, static_cast<uint32_t>(i));
+            if (!from_a_drone)
+              return drop("not_from_drone", "associations of frame " + std::to_string(m.seq()) + " from participant " +
+                                                info.sender_text());
+            std::vector<std::int64_t> targets;
+            targets.reserve(m.detections().size());
+            for (const auto& d : m.detections()) targets.push_back(d.target_id());
+            count(run_.on_associations(m.observer_id(), m.seq(), targets),
+                  "associations of frame " + std::to_string(m.seq()) + " of drone " + std::to_string(m.observer_id()));
           });
     log()->info("scenario '{}' ({} drones, seed {}), mode {}, speed {}x, detections {}, fidelity {}", sc.name(), n,
                 sc.header.seed, mode, params_.speed, params_.detections, sc.header.fidelity);
@@ -243,6 +261,7 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
   std::shared_ptr<Publisher<swarmsight_msgs::msg::DetectionArray>> det_out_;
   std::shared_ptr<Subscription<swarmsight_msgs::msg::ObservationTask>> tasks_in_;
   std::shared_ptr<Subscription<swarmsight_msgs::msg::TaskStatus>> status_in_;
+  std::shared_ptr<Subscription<swarmsight_msgs::msg::DetectionArray>> associations_in_;
   std::shared_ptr<Subscription<swarmsight_msgs::msg::ComponentStatus>> comp_status_in_;
 };
 

@@ -30,7 +30,7 @@ components:
   # leader only: /swarm/states + /swarm/detections -> /swarm/drift (the swarm drift filter)
   - component: drift_estimator
     params:
-      {}
+      publish_associations: true   # realistic: its associations -> /swarm/associations, scored by world_sim
   # ~/vio/odometry + /swarm/drift -> ~/odometry (corrected; the simulated flight controller flies on it)
   - component: localization_corrector
     params:

@@ -16,6 +16,7 @@ components:
     params: {source: vio}
   - component: leader_election
   - component: drift_estimator
+    params: {publish_associations: true}   # its optional evaluation port too
   - component: localization_corrector
   - component: yaw_planner
   - component: observation_executor
@@ -29,5 +30,5 @@ components:
   - component: foxglove_bridge
     params: {port: 0, drones: 1}
   - component: world_sim
-    params: {scenario: config/scenarios/test_pair_short.yaml, mode: active, detections: geometric}
+    params: {scenario: config/scenarios/test_pair_short.yaml, mode: active, detections: geometric, score_associations: true}
   - component: camera_sim

@@ -44,4 +44,5 @@ components:
       result: out/launch/active/result.json
       progress_period_s: 10
       obstacle_range: 8   # = the drones' local_mapper max_range
+      score_associations: true   # realistic: the leader's /swarm/associations against the truth of each frame
     name: world           # the ROS 2 node /sim/world

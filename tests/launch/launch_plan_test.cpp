@@ -96,6 +96,39 @@ TEST(LaunchPlan, FidelitySetsTheMapRangeAndReachesTheSimulator) {
   EXPECT_EQ(sim_container_config(s, "omni", o, "r.json")["components"][0]["params"]["mode"].as<std::string>(), "omni");
 }
 
+// Issue 14: the leader's associations of realistic geometric frames are scored
+// by world_sim: both sides are switched on together, and only where world_sim
+// knows the truth of each anonymous frame.
+TEST(LaunchPlan, AssociationsAreScoredWhereTheSimulatorKnowsTheTruth) {
+  auto publishes = [](const YAML::Node& cfg) {
+    for (const auto& c : cfg["components"])
+      if (c["component"].as<std::string>() == "drift_estimator")
+        return c["params"]["publish_associations"] && c["params"]["publish_associations"].as<bool>();
+    return false;
+  };
+  auto scores = [](const YAML::Node& cfg) {
+    const YAML::Node p = cfg["components"][0]["params"];
+    return p["score_associations"] && p["score_associations"].as<bool>();
+  };
+  LaunchOptions o = line4_options();
+  const sim::Scenario s = load_effective_scenario(o);
+  ASSERT_FALSE(s.header.ideal());
+  for (const char* mode : {"passive", "active", "omni"}) {
+    EXPECT_TRUE(publishes(drone_container_config(s, mode, o))) << mode;
+    EXPECT_TRUE(scores(sim_container_config(s, mode, o, "r.json"))) << mode;
+    EXPECT_TRUE(scores_associations(s, mode, o)) << mode;
+  }
+  EXPECT_FALSE(scores(sim_container_config(s, "vio", o, "r.json"))) << "vio: no leader";
+  o.fidelity = "ideal";
+  const sim::Scenario si = load_effective_scenario(o);
+  EXPECT_FALSE(publishes(drone_container_config(si, "active", o))) << "ideal frames carry the true ids";
+  EXPECT_FALSE(scores(sim_container_config(si, "active", o, "r.json")));
+  o.fidelity.clear();
+  o.perception = "rendered";
+  EXPECT_FALSE(publishes(drone_container_config(s, "active", o))) << "rendered: no truth per detection here";
+  EXPECT_FALSE(scores(sim_container_config(s, "active", o, "r.json")));
+}
+
 TEST(LaunchPlan, DetectorOptionSelectsTheDroneDetectorBackend) {
   LaunchOptions o = line4_options();
   o.perception = "rendered";

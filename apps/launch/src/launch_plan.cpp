@@ -62,6 +62,12 @@ YAML::Node component(const std::string& name, const YAML::Node& params, const si
 
 }  // namespace
 
+bool scores_associations(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
+  // Realistic geometric frames are anonymous (the leader associates them); rendered ones come from
+  // drone_detector, whose boxes world_sim has no truth for.
+  return mode != "vio" && o.perception == "geometric" && !s.header.ideal();
+}
+
 void check_mode(const std::string& mode) {
   if (mode != "vio" && mode != "passive" && mode != "active" && mode != "omni")
     throw std::invalid_argument("unknown mode '" + mode + "' (vio|passive|active|omni|all)");
@@ -96,6 +102,7 @@ YAML::Node sim_container_config(const sim::Scenario& s, const std::string& mode,
   p["obstacle_range"] = o.obstacle_range;
   if (!o.fidelity.empty()) p["fidelity"] = o.fidelity;
   if (o.vio == "px4") p["vio_output"] = "px4";
+  if (scores_associations(s, mode, o)) p["score_associations"] = true;
   // With loss the drones' last ComponentStatus (best effort: the planners'
   // timeouts and drift_estimator's count for the report) may be dropped: a
   // longer drain gives each drone a few more.
@@ -184,7 +191,10 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   // needs little sim time to see them all.
   le["startup_grace_s"] = 0.2;
   comps.push_back(component("leader_election", le, s));
-  comps.push_back(component("drift_estimator", YAML::Node(YAML::NodeType::Map), s));
+  YAML::Node de(YAML::NodeType::Map);
+  // The leader's associations go to world_sim, which knows the truth of each frame.
+  if (scores_associations(s, mode, o)) de["publish_associations"] = true;
+  comps.push_back(component("drift_estimator", de, s));
   YAML::Node lc;
   lc["max_rate_hz"] = 50.0;
   // /tf_static's camera mount = the simulated camera's (a scenario may move it).

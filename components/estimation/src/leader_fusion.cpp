@@ -231,7 +231,7 @@ void LeaderFusion::associate_and_apply(const FusionFrame& f, const std::vector<A
     rm.p_OT_O = dets[k].p_OT_O;
     rm.N_O = dets[k].N_O;
     const bool applied = apply(rm, frame, filter, r);
-    r.associations.push_back({f.observer, f.seq, index[k], rm.target, applied});
+    r.associations.push_back({f.observer, f.seq, index[k], rm.target, applied, f.t, f.detections.size()});
   }
 }
 

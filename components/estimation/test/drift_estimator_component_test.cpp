@@ -272,12 +272,45 @@ TEST_F(DriftEstimatorComponent, AnonymousDetectionsAreAssociatedToTheRightDrones
   // anonymous detections, must reach the same numbers.
   DriftFilter ref(ref_params());
   const int steps = 300;
+  testing::Probe<DetectionArray> associations(tp, runtime::topics::kAssociations, QosPreset::kEvent);
   fly(drift, ref, steps, /*anonymous=*/true);
   if (HasFatalFailure()) return;
   expect_relative_drifts_converged(ref, flight_.t0 + steps * flight_.dt);
+  EXPECT_EQ(associations.samples().size(), 0u) << "publish_associations is off by default";
   group_.stop_all(3s);
   EXPECT_THAT(log(), ::testing::Not(HasSubstr("unassociated"))) << "every detection must find its drone";
   EXPECT_THAT(log(), HasSubstr("60 update(s) applied"));
+}
+
+// publish_associations (evaluation, issue 14): per fused anonymous frame the
+// drone each detection went to, in the frame's order, for world_sim to score.
+TEST_F(DriftEstimatorComponent, PublishesWhereEachAnonymousDetectionWentWhenAsked) {
+  start_container("on", ", publish_associations: true");
+  auto& tp = make_ports();
+  testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
+  testing::Probe<DetectionArray> associations(tp, runtime::topics::kAssociations, QosPreset::kEvent);
+  ASSERT_TRUE(testing::wait_until([&] { return states_->matched() > 0 && detections_->matched() > 0; }, 15s)) << log();
+  DriftFilter ref(ref_params());
+  const int steps = 100;  // frames at steps 10, 20, ..., 100: observer (k / 10) % 3
+  fly(drift, ref, steps, /*anonymous=*/true);
+  if (HasFatalFailure()) return;
+  const std::size_t frames = steps / 10;
+  ASSERT_TRUE(associations.wait_for([&](const auto& v) { return v.size() >= frames; }, 5s)) << log();
+  const auto v = associations.samples();
+  ASSERT_EQ(v.size(), frames);
+  for (std::size_t k = 0; k < frames; ++k) {
+    const int step = static_cast<int>(10 * (k + 1));
+    const uint32_t o = static_cast<uint32_t>((step / 10) % Flight::kN);
+    EXPECT_EQ(v[k].seq(), k + 1);
+    EXPECT_EQ(v[k].observer_id(), o);
+    EXPECT_NEAR(runtime::from_msg_time(v[k].header().stamp()), flight_.t0 + step * flight_.dt - kImageLag, 1e-6)
+        << "stamped at the image time";
+    std::vector<int32_t> targets, truth;
+    for (const auto& d : v[k].detections()) targets.push_back(d.target_id());
+    for (int j = 0; j < Flight::kN; ++j)
+      if (j != static_cast<int>(o)) truth.push_back(j);  // the frame's order (fly())
+    EXPECT_EQ(targets, truth) << "frame " << k + 1;
+  }
 }
 
 TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {

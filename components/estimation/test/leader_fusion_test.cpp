@@ -207,6 +207,8 @@ TEST_F(LeaderFusionTest, ReportsWhereEachAnonymousDetectionWent) {
   EXPECT_EQ(r.associations[0].index, 2u);
   EXPECT_EQ(r.associations[0].target, 2u);
   EXPECT_TRUE(r.associations[0].applied);
+  EXPECT_EQ(r.associations[0].frame_size, 3u) << "index 2 of the frame's three detections";
+  EXPECT_DOUBLE_EQ(r.associations[0].t, 0.5) << "the image time";
   EXPECT_EQ(r.updates_applied, 2u);
 }
 

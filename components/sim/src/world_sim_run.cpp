@@ -85,6 +85,27 @@ common::Status WorldSimRun::on_task_status(uint64_t leader_term, uint64_t task_i
   return r == TaskLedger::Result::kBadStatus ? common::Status(r) : common::Status();  // a duplicate is no drop
 }
 
+common::Status WorldSimRun::on_associations(uint32_t observer, uint64_t seq, const std::vector<std::int64_t>& targets) {
+  // The drain carries the last frames' latency (and their fusion) too.
+  if (phase_ != Phase::kFlying && phase_ != Phase::kDraining) return {};
+  if (!params_.score_associations) return common::Status::error("associations_not_scored");
+  const auto it = sent_frames_.find(seq);
+  if (it == sent_frames_.end()) return common::Status::error("association_unknown_frame");
+  SentFrame& f = it->second;
+  if (f.observer != observer || f.truth.size() != targets.size())
+    return common::Status::error("association_frame_mismatch");
+  if (f.scored) return common::Status::error("association_repeated");
+  f.scored = true;
+  ++association_.frames;
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    if (targets[k] < 0) continue;  // not applied
+    ++association_.applied;
+    if (f.truth[k] < 0) ++association_.false_positive_applied;
+    if (f.truth[k] != targets[k]) ++association_.wrong;
+  }
+  return {};
+}
+
 void WorldSimRun::on_component_status(const StatusRecord& r) {
   gate_.on_status(r);
   auto value = [&](const char* name) {
@@ -326,6 +347,11 @@ void WorldSimRun::send_due_frames(double t) {
     const PendingFrame& f = pending_[k];
     counters_.detections_published += f.z.size();
     for (const SimDetection& d : f.z) counters_.false_positives_published += d.truth_id < 0 ? 1 : 0;
+    if (params_.score_associations) {
+      SentFrame& sent = sent_frames_[f.seq];
+      sent.observer = f.observer;
+      for (const SimDetection& d : f.z) sent.truth.push_back(d.truth_id);
+    }
     out_.detections(f.observer, f.t_image + t0_, f.seq, f.z, true);  // stamped at the image time
   }
   pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
@@ -348,11 +374,24 @@ void WorldSimRun::finish() {
   r.extra["fidelity"] = scenario_.header.fidelity;
   if (realistic_ && mode != "vio" && params_.detections == "geometric") {
     r.extra["detector"] = detector_.counters();
-    // The leader's associations are not on the wire, so they cannot be scored
-    // against the truth here (simulate scores them in process).
-    r.extra["association"] = {{"scored", false},
+    r.extra["association"] = {{"scored", params_.score_associations},
                               {"published", counters_.detections_published},
                               {"false_positives_published", counters_.false_positives_published}};
+    if (params_.score_associations) {
+      // As simulate's AssociationScore: wrong / applied anonymous detections.
+      std::int64_t unassociated = 0;
+      for (const auto& [drone, by_reason] : fusion_drops_) {
+        const auto u = by_reason.find("unassociated");
+        if (u != by_reason.end()) unassociated += static_cast<std::int64_t>(u->second);
+      }
+      const AssociationTally& a = association_;
+      r.extra["association"].update({{"applied", a.applied},
+                                     {"wrong", a.wrong},
+                                     {"false_positives_applied", a.false_positive_applied},
+                                     {"unassociated", unassociated},
+                                     {"frames_scored", a.frames},
+                                     {"error_rate", a.applied > 0 ? static_cast<double>(a.wrong) / a.applied : 0.0}});
+    }
   }
   if (mode != "vio") {
     std::map<std::string, uint64_t> drops;

@@ -247,6 +247,62 @@ TEST(WorldSimRun, RealisticFramesAreAnonymousLateAndStampedAtTheImageTime) {
             static_cast<int64_t>(f.run.counters().detections_published))
       << "every detection made was sent (the drain carries the last frames' latency)";
   (void)reordered;  // frames may overtake each other (jitter > frame spacing / 2 is rare at 0.03 s)
+  EXPECT_FALSE(extra["association"]["scored"].get<bool>()) << "score_associations is off by default";
+}
+
+// Issue 14 in launch: the leader's association of each frame (what
+// /swarm/associations carries) is scored against the truth the frame was
+// drawn from, as simulate scores LeaderFusion's in process.
+TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
+  ss::WorldSimParams p = pair_params("omni");
+  p.score_associations = true;
+  Flight f(p);
+  f.out.ready = true;
+  std::size_t fed = 0;
+  std::int64_t applied = 0, wrong = 0, false_positives = 0;
+  std::map<std::string, int> refused;
+  f.tick_until([&] {
+    for (; fed < f.out.frames.size(); ++fed) {
+      const auto& fr = f.out.frames[fed];
+      std::vector<std::int64_t> targets;
+      for (const auto& d : fr.z) {
+        const std::int64_t other = 1 - static_cast<std::int64_t>(fr.observer);
+        std::int64_t target = d.truth_id < 0 ? other : d.truth_id;           // a trunk can only go to the other drone
+        if (fed % 5 == 0) target = d.truth_id < 0 ? other : d.truth_id + 7;  // wrong (an id nobody has)
+        if (fed % 7 == 3) target = -1;                                       // not applied
+        targets.push_back(target);
+        if (target < 0) continue;
+        ++applied;
+        if (d.truth_id < 0) ++false_positives;
+        if (target != d.truth_id) ++wrong;
+      }
+      EXPECT_TRUE(f.run.on_associations(fr.observer, fr.seq, targets).ok()) << "frame " << fed;
+      // Refused: a repeat, another observer, another size, a frame never sent.
+      for (const auto& st : {f.run.on_associations(fr.observer, fr.seq, targets),
+                             f.run.on_associations(1 - fr.observer, fr.seq, targets),
+                             f.run.on_associations(fr.observer, fr.seq, std::vector<std::int64_t>(fr.z.size() + 1, -1)),
+                             f.run.on_associations(fr.observer, fr.seq + 1000000, targets)})
+        ++refused[st.ok() ? "ok" : st.reason()];
+    }
+    return f.run.phase() == ss::WorldSimRun::Phase::kDone;
+  });
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDone);
+  ASSERT_GT(fed, 60u);
+  // (test_pair_short has no trunk within the 3 m detection range, so no false
+  // positive here: false_positives_applied is checked by equality only.)
+  const nlohmann::json& a = f.run.result()["extra"]["association"];
+  EXPECT_TRUE(a["scored"].get<bool>());
+  EXPECT_EQ(a["applied"].get<std::int64_t>(), applied);
+  EXPECT_EQ(a["wrong"].get<std::int64_t>(), wrong);
+  EXPECT_EQ(a["false_positives_applied"].get<std::int64_t>(), false_positives);
+  EXPECT_EQ(a["frames_scored"].get<std::int64_t>(), static_cast<std::int64_t>(fed));
+  EXPECT_NEAR(a["error_rate"].get<double>(), static_cast<double>(wrong) / static_cast<double>(applied), 1e-12);
+  EXPECT_GT(a["error_rate"].get<double>(), 0.1);
+  EXPECT_LT(a["error_rate"].get<double>(), 0.5);
+  EXPECT_EQ(refused["ok"], 0);
+  EXPECT_EQ(refused["association_repeated"], static_cast<int>(fed));
+  EXPECT_EQ(refused["association_frame_mismatch"], static_cast<int>(2 * fed));
+  EXPECT_EQ(refused["association_unknown_frame"], static_cast<int>(fed));
 }
 
 // Realistic, active: each drone's obstacle cloud is its own camera's view

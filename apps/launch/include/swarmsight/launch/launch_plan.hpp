@@ -66,6 +66,11 @@ constexpr int kSimLossSeedOffset = 1000;
 /// "vio" | "passive" | "active" (throws std::invalid_argument otherwise).
 void check_mode(const std::string& mode);
 
+/// Whether the run scores the leader's associations against the truth: the
+/// sim's world_sim score_associations and the drones' drift_estimator
+/// publish_associations (realistic geometric frames, every mode but vio).
+bool scores_associations(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options);
+
 /// The scenario as the run uses it (seed/duration/distance overrides applied).
 /// Throws params::ParamError naming the file and key.
 sim::Scenario load_effective_scenario(const LaunchOptions& options);

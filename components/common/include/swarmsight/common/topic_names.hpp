@@ -7,6 +7,9 @@
 namespace swarmsight::topics {
 inline constexpr const char* kStates = "/swarm/states";
 inline constexpr const char* kDetections = "/swarm/detections";
+// Evaluation only (drift_estimator publish_associations): the leader's
+// association of each fused anonymous frame, for a simulator to score.
+inline constexpr const char* kAssociations = "/swarm/associations";
 inline constexpr const char* kObservationTasks = "/swarm/observation_tasks";
 inline constexpr const char* kTaskStatus = "/swarm/task_status";
 inline constexpr const char* kDrift = "/swarm/drift";

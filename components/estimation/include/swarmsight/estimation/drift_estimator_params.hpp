@@ -29,6 +29,11 @@ struct DriftEstimatorParams {
   /// is dropped (future_state): one far-future stamp of an honest drone's id
   /// would make all its real states "too old" for ever.
   double max_state_future_s = 1.0;
+  /// Evaluation: publish, per fused anonymous frame, the drone each applied
+  /// detection was associated with (/swarm/associations), so a simulator
+  /// that knows the truth can score the association (`swarmsight launch`).
+  /// Off on a real swarm: nobody there knows the truth, and it costs radio.
+  bool publish_associations = false;
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +54,8 @@ struct DriftEstimatorParams {
       params::range(1, 100000));
     v("max_state_future_s", max_state_future_s, "s",
       "a state stamped further ahead of this container's clock is dropped", params::positive());
+    v("publish_associations", publish_associations, "",
+      "evaluation: publish the association of each fused anonymous frame on /swarm/associations");
   }
 };
 

@@ -142,6 +142,8 @@ struct FusionAssociation {
   std::size_t index = 0;     ///< the detection's index in the frame
   DroneId target = 0;        ///< the drone it was associated with
   bool applied = false;      ///< the filter update was applied (not gated/invalid)
+  double t = 0.0;            ///< [s] the frame's image time
+  std::size_t frame_size = 0;  ///< detections in the frame (index < frame_size)
 };
 
 /// What one call did. Calls append (one report may collect several calls).

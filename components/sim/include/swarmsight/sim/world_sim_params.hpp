@@ -36,6 +36,10 @@ struct WorldSimParams {
   /// nav_msgs: VIO on /drone_<i>/vio/odometry; px4: as a simulated PX4 on
   /// /drone_<i>/fmu/out/vehicle_odometry (+ vehicle_status_v1, offboard) for px4_bridge.
   std::string vio_output = "nav_msgs";
+  /// Realistic geometric frames: score the leader's associations
+  /// (/swarm/associations, drift_estimator publish_associations) against the
+  /// truth of each frame sent, as simulate does in process.
+  bool score_associations = false;
 
   template <class V>
   void visit(V& v) {
@@ -71,6 +75,8 @@ struct WorldSimParams {
     v("drain_s", drain_s, "s", "sim time the clock runs on after the flight", params::range(0, 60));
     v("vio_output", vio_output, "", "nav_msgs: ~/vio/odometry; px4: PX4's VehicleOdometry + VehicleStatus per drone",
       params::one_of({"nav_msgs", "px4"}));
+    v("score_associations", score_associations, "",
+      "score the leader's associations (/swarm/associations) against the truth of the realistic frames sent");
   }
 };
 

@@ -93,6 +93,12 @@ class WorldSimRun {
   void on_task(uint64_t leader_term, uint64_t task_id);
   common::Status on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
   void on_component_status(const StatusRecord& r);
+  /// The leader's association of realistic frame `seq` of `observer`: per
+  /// detection of the frame, in its order, the drone it was associated with
+  /// and applied to (-1: not applied). Scored against the truth of the frame
+  /// as sent (params score_associations); refused: unknown or repeated frame,
+  /// other observer or size, or before/after the flight.
+  common::Status on_associations(uint32_t observer, uint64_t seq, const std::vector<std::int64_t>& targets);
 
   Phase phase() const { return phase_; }
   const Scenario& scenario() const { return scenario_; }
@@ -143,6 +149,19 @@ class WorldSimRun {
     std::vector<SimDetection> z;
   };
   std::vector<PendingFrame> pending_;
+  /// Realistic frames sent, by seq: observer and true id per detection (-1: a trunk).
+  struct SentFrame {
+    uint32_t observer = 0;
+    std::vector<int> truth;
+    bool scored = false;
+  };
+  std::map<uint64_t, SentFrame> sent_frames_;
+  /// Applied anonymous detections of the leader scored against the truth (score_associations).
+  struct AssociationTally {
+    std::int64_t applied = 0, wrong = 0, false_positive_applied = 0;
+    std::int64_t frames = 0;  ///< association messages scored
+  };
+  AssociationTally association_;
   /// Latest drop.<reason> counters of each drone's active drift_estimator (its fusion drops).
   std::map<uint32_t, std::map<std::string, uint64_t>> fusion_drops_;
   SimPacer pacer_;
