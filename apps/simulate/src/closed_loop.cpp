@@ -145,7 +145,9 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
   // Realistic fidelity (issue 14): the detector model, latency and the leader's association.
   const bool realistic = !s.header.ideal();
   sim::RealisticDetector detector(det, s.realism, sim::derive_seed(s.seed(), 5000));
-  estimation::LeaderFusion fusion;
+  estimation::LeaderFusionParams fusion_params;
+  fusion_params.vio_position_noise = fp.vio_position_noise;  // the reset test allows for it, as the filter does
+  estimation::LeaderFusion fusion(fusion_params);
   estimation::FusionReport fusion_report;
   struct InFlight {
     double deliver_at = 0.0;

@@ -1,5 +1,6 @@
 #include "swarmsight/estimation/leader_fusion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -105,7 +106,13 @@ std::optional<Eigen::Vector3d> LeaderFusion::reset_jump(const Newest& prev, cons
   // moves the drift by what it is.
   if (reported) return jump;
   if (!(q.jump_m > 0.0)) return std::nullopt;
-  if (jump.norm() <= q.jump_m + 0.5 * q.accel * dt * dt) return std::nullopt;
+  // White VIO noise: the jump of two samples has a per-axis std of √2·σ_v;
+  // 6 of it leaves P(|χ₃| > 6) ≈ 1e-7 per sample. Without this margin σ_v =
+  // 0.2 m at 200 Hz took ~440 samples per 100 s flight for resets, each
+  // re-joining the drone and moving its drift by the noise (docs/experiments.md).
+  const double sigma_v = *std::max_element(params_.vio_position_noise.begin(), params_.vio_position_noise.end());
+  const double noise_margin = 6.0 * std::sqrt(2.0) * std::max(0.0, sigma_v);
+  if (jump.norm() <= q.jump_m + 0.5 * q.accel * dt * dt + noise_margin) return std::nullopt;
   return jump;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -384,6 +385,31 @@ TEST_F(VioFaultTest, AccelerationAndLossGapsAreNotAReset) {
   EXPECT_TRUE(r.drops.empty()) << r.drops.front().detail;
 }
 
+// White VIO noise (σ_v = 0.2 m per sample, the robustness grid's largest)
+// is not a reset: two samples differ by |N(0, 2σ_v²)| per axis, often more
+// than vio_reset_jump_m = 1 m in 3-D. The test allows 6·√2·σ_v for it when
+// told the noise, and a real reset of metres is still one.
+TEST_F(VioFaultTest, WhiteVioNoiseIsNotTakenForAReset) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01;
+  auto noisy = [&](double t) { return flying(1, t, 0.2 * Eigen::Vector3d(n01(rng), n01(rng), n01(rng))); };
+  std::size_t without = 0;
+  {
+    LeaderFusion untold(params());  // not told the noise (vio_position_noise 0)
+    FusionReport q;
+    for (int k = 0; k <= 4000; ++k) untold.on_state(noisy(0.005 * k), nullptr, q);
+    without = count(q, "vio_reset");
+  }
+  EXPECT_GT(without, 3u) << "untold, the noise does trip the 1 m test (this is what the margin is for)";
+  LeaderFusionParams p = params();
+  p.vio_position_noise = {0.2, 0.2, 0.2};
+  LeaderFusion told(p);
+  for (int k = 0; k <= 4000; ++k) ASSERT_TRUE(told.on_state(noisy(0.005 * k), &filter, r));
+  EXPECT_EQ(count(r, "vio_reset"), 0u) << "4000 noisy samples at 200 Hz";
+  ASSERT_TRUE(told.on_state(flying(1, 20.01, Eigen::Vector3d(0, 0, 5)), &filter, r));
+  EXPECT_EQ(count(r, "vio_reset"), 1u) << "a 5 m jump is a reset whatever the noise";
+}
+
 TEST_F(VioFaultTest, ResetDetectionCanBeSwitchedOff) {
   LeaderFusionParams p = params();
   p.vio_reset.jump_m = 0.0;
@@ -455,14 +481,17 @@ TEST(LeaderFusionParamsTest, TakesTheFusionFieldsOfAParameterStruct) {
     VioResetParams vio_reset;
     double detection_wait_s = 0.7;
     int max_pending_frames = 5;
+    DriftFilterParams filter;
   } o;
   o.history.future_tolerance = 0.05;
+  o.filter.vio_position_noise = {0.1, 0.2, 0.3};
   o.vio_reset.jump_m = 2.5;
   const LeaderFusionParams p = leader_fusion_params(o);
   EXPECT_EQ(p.vio_reset.jump_m, 2.5);
   EXPECT_EQ(p.detection_wait_s, 0.7);
   EXPECT_EQ(p.max_pending_frames, 5);
   EXPECT_EQ(p.history.future_tolerance, 0.05);
+  EXPECT_EQ(p.vio_position_noise[2], 0.3) << "the filter's VIO noise, for the reset test";
 }
 
 }  // namespace

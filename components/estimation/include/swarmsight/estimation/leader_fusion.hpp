@@ -39,6 +39,7 @@
 // (no logging or publishing under the filter's lock), and the planner never
 // sees half a frame fused. The pose history and the queue are this object's
 // alone (its owner calls it from one thread at a time).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -111,6 +112,10 @@ struct VioResetParams {
 struct LeaderFusionParams {
   PoseHistoryParams history;
   VioResetParams vio_reset;
+  /// [m] per-axis std of the white noise on each VIO position (the filter's
+  /// vio_position_noise): the reset test allows 6·√2·max of it on top of
+  /// vio_reset_jump_m, so two noisy samples are not taken for a reset.
+  std::array<double, 3> vio_position_noise{0.0, 0.0, 0.0};
   /// [s] a frame newer than a drone's newest state waits this long (caller's
   /// time) for the states that bracket its image time; 0: never waits.
   double detection_wait_s = 0.3;
@@ -126,6 +131,7 @@ LeaderFusionParams leader_fusion_params(const P& p) {
   f.vio_reset = p.vio_reset;
   f.detection_wait_s = p.detection_wait_s;
   f.max_pending_frames = p.max_pending_frames;
+  f.vio_position_noise = p.filter.vio_position_noise;
   return f;
 }
 
