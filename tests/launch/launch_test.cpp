@@ -184,6 +184,15 @@ TEST_F(LaunchTest, RealisticOmniFlightIsAssociatedByTheLeader) {
   EXPECT_TRUE(m["fusion_drops"].is_object());
   EXPECT_LT(m["rpe_paper_final"].get<double>(), 0.5 * 10.80) << launch_log();
   EXPECT_EQ(m["collisions"], 0);
+  // The leader's associations, scored by world_sim against each frame's truth
+  // (/swarm/associations): every applied detection is scored, few are wrong.
+  const auto& a = m["association"];
+  ASSERT_TRUE(a["scored"].get<bool>()) << a.dump();
+  // (detections_used is drift_estimator's count from its last /swarm/status, 1 s apart: it may lag.)
+  EXPECT_GE(a["applied"].get<int>(), 0.95 * used) << a.dump();
+  EXPECT_LE(a["applied"].get<int>(), 1.05 * used + 20) << a.dump();
+  EXPECT_GT(a["frames_scored"].get<int>(), 100) << a.dump();
+  EXPECT_LE(a["error_rate"].get<double>(), 0.05) << a.dump();
 }
 
 // Also --viz: the viz container's viz_bridge draws the launched swarm on
