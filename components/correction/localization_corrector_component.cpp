@@ -27,7 +27,9 @@
 // mount once on /tf_static (transient local: late joiners get it).
 #include <array>
 #include <cmath>
+#include <cstdio>
 
+#include "swarmsight/common/latency_trace.hpp"
 #include "swarmsight/correction/corrector.hpp"
 #include "swarmsight/correction/localization_corrector_params.hpp"
 #include "swarmsight/correction/tf_frames.hpp"
@@ -67,6 +69,8 @@ class LocalizationCorrector : public Component {
     params_ = load_params<LocalizationCorrectorParams>();
     tf_gate_ = correction::RateGate(params_.tf_max_rate_hz);
     drift_schedule_ = correction::DriftTfSchedule(params_.tf_drift_period_s);
+    latency_trace_ = common::LatencyTrace(params_.latency_trace, drone_id(), "latency_trace",
+                                          "leader_id,term,seq,received_time_s,lists_this_drone");
     out_ = create_publisher<nav_msgs::msg::Odometry>(topics::kOdometry, QosPreset::kViz);
     if (params_.tf) {
       tf_ = create_publisher<tf2_msgs::msg::TFMessage>(topics::kTf, QosPreset::kTf);
@@ -85,6 +89,7 @@ class LocalizationCorrector : public Component {
     drift_ = create_subscription<swarmsight_msgs::msg::DriftEstimate>(
         topics::kDrift, QosPreset::kReliableState,
         [this](const swarmsight_msgs::msg::DriftEstimate& m, const MessageInfo& info) {
+          const double received = common::LatencyTrace::wall_now();
           if (!sent_by_drone(info, m.leader_id()))
             return drop("drift_sender_mismatch", "drift estimate of leader " + std::to_string(m.leader_id()) +
                                                      " from participant " + info.sender_text());
@@ -92,6 +97,7 @@ class LocalizationCorrector : public Component {
             return drop("drift_not_from_elected_leader", "drift estimate of drone " + std::to_string(m.leader_id()) +
                                                              ", which this container's election does not follow");
           on_drift(m);
+          if (latency_trace_.on()) trace(m, received);
         });
     uses_shared(election::kElectedLeader, "election::ElectedLeader");
   }
@@ -117,6 +123,16 @@ class LocalizationCorrector : public Component {
     if (!elected_) return true;
     std::lock_guard<std::mutex> l(elected_->mu);
     return elected_->id && *elected_->id == id;
+  }
+
+  void trace(const swarmsight_msgs::msg::DriftEstimate& m, double received) {
+    bool listed = false;
+    for (const auto& d : m.drifts()) listed = listed || d.drone_id() == drone_id();
+    char line[160];
+    std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%d", m.leader_id(),
+                  static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()), received,
+                  listed ? 1 : 0);
+    latency_trace_.line(line);
   }
 
   void on_drift(const swarmsight_msgs::msg::DriftEstimate& m) {
@@ -207,6 +223,7 @@ class LocalizationCorrector : public Component {
   correction::DriftTfSchedule drift_schedule_{params_.tf_drift_period_s};
   std::shared_ptr<Publisher<tf2_msgs::msg::TFMessage>> tf_;
   std::shared_ptr<Publisher<tf2_msgs::msg::TFMessage>> tf_static_;
+  common::LatencyTrace latency_trace_;  ///< params_.latency_trace (measurement; usually off)
   builtin_interfaces::msg::Time prev_stamp_;  ///< the previous VIO sample's stamp
   correction::Corrector corrector_;
   std::shared_ptr<Publisher<nav_msgs::msg::Odometry>> out_;

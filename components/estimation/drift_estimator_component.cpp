@@ -45,12 +45,14 @@
 // and the pending frames (inside LeaderFusion) are this component's alone (its
 // callbacks run one at a time).
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
 
+#include "swarmsight/common/latency_trace.hpp"
 #include "swarmsight/common/term_bound.hpp"
 #include "swarmsight/estimation/drift_estimator_params.hpp"
 #include "swarmsight/estimation/drift_send_policy.hpp"
@@ -85,6 +87,8 @@ class DriftEstimator : public Component {
     shared_ = std::make_shared<estimation::SharedDriftFilter>();
     shared_->filter = estimation::DriftFilter(params_.filter);
     share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
+    latency_trace_ = common::LatencyTrace(params_.latency_trace, drone_id(), "latency_trace",
+                                          "leader_id,term,seq,detection_source_time_s,drift_sent_time_s");
 
     drift_out_ = create_publisher<DriftEstimate>(topics::kDrift, QosPreset::kReliableState);
     snapshot_out_ = create_publisher<FilterSnapshot>(topics::kFilterSnapshot, QosPreset::kSnapshot);
@@ -106,7 +110,7 @@ class DriftEstimator : public Component {
           if (!sent_by_drone_or(info, m.observer_id(), "sim"))
             return drop("detection_sender_mismatch", "detections of drone " + std::to_string(m.observer_id()) +
                                                          " from participant " + info.sender_text());
-          on_detections(m);
+          on_detections(m, info.source_time);
         });
     snapshots_ = create_subscription<FilterSnapshot>(
         topics::kFilterSnapshot, QosPreset::kSnapshot,
@@ -199,9 +203,10 @@ class DriftEstimator : public Component {
   }
 
   // ---- detections --------------------------------------------------------
-  void on_detections(const DetectionArray& m) {
+  void on_detections(const DetectionArray& m, double source_time) {
     if (!active()) return;  // the leader fuses; nothing to keep (detections are not replayed)
     estimation::FusionFrame frame = fusion_frame(m);
+    frame.source_time = source_time;
     const double t_now = now();
     // Not queued: a frame that can never become ready would only push honest
     // frames out of the bounded queue (max_pending_frames) before their states.
@@ -241,7 +246,7 @@ class DriftEstimator : public Component {
     for (const auto& d : r.drops) drop(d.reason, d.detail);
     if (r.updates_applied > 0) {
       updates_since_activation_ += r.updates_applied;
-      publish_drift();
+      publish_drift(r.newest_fused_source_time);
     }
   }
 
@@ -324,7 +329,9 @@ class DriftEstimator : public Component {
   }
 
   // ---- drift -------------------------------------------------------------
-  void publish_drift() {
+  /// `detection_source_time` [s]: the DDS source time of the newest frame
+  /// fused since the last estimate (0 = not after a fused frame); only traced.
+  void publish_drift(double detection_source_time = 0.0) {
     DriftEstimate m;
     const double t = now();
     {
@@ -353,6 +360,13 @@ class DriftEstimator : public Component {
     m.leader_term(leader_term());
     m.seq(++drift_seq_);
     drift_out_->publish(m);
+    if (latency_trace_.on() && detection_source_time > 0.0) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%.6f", drone_id(),
+                    static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()),
+                    detection_source_time, common::LatencyTrace::wall_now());
+      latency_trace_.line(line);
+    }
   }
 
   DriftEstimatorParams params_;
@@ -373,6 +387,7 @@ class DriftEstimator : public Component {
   uint64_t snapshots_imported_ = 0;
   uint64_t drift_seq_ = 0;
   uint64_t snapshot_seq_ = 0;
+  common::LatencyTrace latency_trace_;  ///< params_.latency_trace (measurement; usually off)
 };
 
 }  // namespace swarmsight::components

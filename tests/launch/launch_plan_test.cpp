@@ -269,6 +269,41 @@ TEST(LaunchPlan, DdsLossGoesIntoEveryContainer) {
   }
 }
 
+// --discovery-servers (issue 18): every container of the run is a client of
+// the same servers, primary first; without the option nothing changes.
+TEST(LaunchPlan, DiscoveryServersMakeEveryContainerAClientOfThemInOrder) {
+  LaunchOptions o = line4_options();
+  o.perception = "rendered";
+  o.viz = true;
+  const sim::Scenario s = load_effective_scenario(o);
+  EXPECT_FALSE(drone_container_config(s, "active", o)["dds"]["discovery"]);
+  o.discovery_servers = parse_discovery_servers("127.0.0.1:24811,127.0.0.1:24812");
+  const std::vector<std::string> want{"127.0.0.1:24811", "127.0.0.1:24812"};
+  const auto load = [](const YAML::Node& n, const char* file, int id) {
+    return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
+  };
+  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
+                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
+                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
+                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)}) {
+    EXPECT_EQ(c.dds.discovery, "client");
+    EXPECT_EQ(c.dds.discovery_servers, want);
+  }
+}
+
+TEST(LaunchPlan, DiscoveryServerListIsCheckedEntryByEntry) {
+  EXPECT_EQ(parse_discovery_servers("10.0.0.1:11811"), std::vector<std::string>{"10.0.0.1:11811"});
+  for (const char* bad : {"", "127.0.0.1", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0:11811", "127.0.0.256:1",
+                          "localhost:11811", "127.0.0.1:11811,,127.0.0.1:11812", "127.0.0.1:x"}) {
+    try {
+      parse_discovery_servers(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--discovery-servers"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(LaunchPlan, ParametersComeFromTheScenarioAndItsComponentsSection) {
   const std::string dir = testing::temp_dir("launch_plan");
   const std::string path = dir + "/s.yaml";

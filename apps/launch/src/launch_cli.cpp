@@ -128,9 +128,11 @@ class Launcher {
       std::ofstream pids(fs::path(out_) / "pids.txt", std::ios::app);
       for (const auto& c : group.children()) pids << mode << " " << c.name << " " << c.pid << "\n";
     }
-    std::fprintf(stderr, "[launch] %s: sim%s%s + %d drone containers started (domain %d, %.0f%% DDS loss, logs in %s)\n",
+    std::fprintf(stderr,
+                 "[launch] %s: sim%s%s + %d drone containers started (domain %d, %.0f%% DDS loss, %s discovery, logs "
+                 "in %s)\n",
                  mode.c_str(), cameras ? " + cameras" : "", viz ? " + viz" : "", s_.drones(), o_.domain,
-                 o_.dds_loss_percent, dir.c_str());
+                 o_.dds_loss_percent, o_.discovery_servers.empty() ? "simple" : "discovery-server client", dir.c_str());
     std::fprintf(stderr, "[launch] %s: watch it with: %s\n", mode.c_str(), watch_command(o_.domain, mode).c_str());
     if (viz)
       std::fprintf(stderr, "[launch] %s: markers on /swarm/markers (frame swarm/odom), ROS_DOMAIN_ID=%d\n", mode.c_str(),
@@ -266,6 +268,10 @@ int launch_main(int argc, char** argv) {
                  "TESTING: every container drops PERCENT of its outgoing DDS datagrams (discovery too)")
       ->check(CLI::Range(0.0, 99.0));
   app.add_option("--dds-loss-seed", o.dds_loss_seed, "seed of the --dds-loss drops")->check(CLI::Range(0, 1 << 29));
+  std::string discovery_servers;
+  app.add_option("--discovery-servers", discovery_servers,
+                 "ip:port[,ip:port]: every container is a client of these Fast DDS discovery servers (primary "
+                 "first: fast-discovery-server -i 0, -i 1 ...; start them yourself); default: simple discovery");
   app.add_flag("--viz", o.viz,
                "also run viz_bridge (MarkerArray on /swarm/markers: point rviz2 or Foxglove at the run's domain)");
   std::string foxglove_port;
@@ -289,6 +295,14 @@ int launch_main(int argc, char** argv) {
         throw std::out_of_range("port");
     } catch (const std::exception&) {
       std::fprintf(stderr, "error: --foxglove %s: not a TCP port (0..65535)\n", foxglove_port.c_str());
+      return 2;
+    }
+  }
+  if (!discovery_servers.empty()) {
+    try {
+      o.discovery_servers = parse_discovery_servers(discovery_servers);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
       return 2;
     }
   }
@@ -396,7 +410,9 @@ int launch_main(int argc, char** argv) {
                         {"interrupted", interrupted},
                         {"processes", "one sim container + one container per drone"},
                         {"dds_loss_percent", o.dds_loss_percent},
-                        {"dds_loss_seed", o.dds_loss_seed}};
+                        {"dds_loss_seed", o.dds_loss_seed},
+                        {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
+                        {"discovery_servers", o.discovery_servers}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

@@ -24,6 +24,10 @@ YAML::Node dds_section(const LaunchOptions& o, int seed_offset = 0) {
     d["loss_percent"] = o.dds_loss_percent;
     d["loss_seed"] = o.dds_loss_seed + seed_offset;
   }
+  if (!o.discovery_servers.empty()) {
+    d["discovery"] = "client";
+    for (const auto& s : o.discovery_servers) d["discovery_servers"].push_back(s);
+  }
   return d;
 }
 
@@ -65,6 +69,31 @@ YAML::Node component(const std::string& name, const YAML::Node& params, const si
 void check_mode(const std::string& mode) {
   if (mode != "vio" && mode != "passive" && mode != "active" && mode != "omni")
     throw std::invalid_argument("unknown mode '" + mode + "' (vio|passive|active|omni|all)");
+}
+
+std::vector<std::string> parse_discovery_servers(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  for (std::string e; std::getline(ss, e, ',');) {
+    const auto bad = [&](const std::string& why) {
+      return std::invalid_argument("--discovery-servers: '" + e + "' is not ip:port (" + why + ")");
+    };
+    const auto colon = e.rfind(':');
+    if (colon == std::string::npos) throw bad("no port");
+    int octets = 0;
+    std::stringstream ip(e.substr(0, colon));
+    for (std::string o; std::getline(ip, o, '.'); ++octets)
+      if (o.empty() || o.size() > 3 || o.find_first_not_of("0123456789") != std::string::npos || std::stoi(o) > 255)
+        throw bad("IPv4 address");
+    if (octets != 4) throw bad("IPv4 address");
+    const std::string port = e.substr(colon + 1);
+    if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoi(port) < 1 || std::stoi(port) > 65535)
+      throw bad("port in [1, 65535]");
+    out.push_back(e);
+  }
+  if (out.empty()) throw std::invalid_argument("--discovery-servers: empty list");
+  return out;
 }
 
 sim::Scenario load_effective_scenario(const LaunchOptions& o) {

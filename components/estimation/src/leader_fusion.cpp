@@ -1,5 +1,6 @@
 #include "swarmsight/estimation/leader_fusion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -171,6 +172,12 @@ bool LeaderFusion::ready(const FusionFrame& f, const DriftFilter& filter) const 
 }
 
 void LeaderFusion::process(const FusionFrame& f, DriftFilter& filter, FusionReport& r) {
+  const std::size_t applied_before = r.updates_applied;
+  process_detections(f, filter, r);
+  if (r.updates_applied > applied_before) r.newest_fused_source_time = std::max(r.newest_fused_source_time, f.source_time);
+}
+
+void LeaderFusion::process_detections(const FusionFrame& f, DriftFilter& filter, FusionReport& r) {
   const DroneId observer = f.observer;
   const std::string frame = "frame of drone " + std::to_string(observer) + " seq " + std::to_string(f.seq);
   std::vector<AnonymousDetection> anonymous;

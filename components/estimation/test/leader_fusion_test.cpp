@@ -125,6 +125,32 @@ TEST_F(LeaderFusionTest, FrameWaitsAtMostDetectionWaitThenIsTriedAndCountedTooNe
   EXPECT_NE(r.drops[0].detail.find("frame of drone 1 seq 1"), std::string::npos) << r.drops[0].detail;
 }
 
+TEST_F(LeaderFusionTest, ReportCarriesTheSourceTimeOfTheNewestFrameThatApplied) {
+  two_drones();
+  // A waiting frame keeps its source time until it is fused.
+  FusionFrame waiting = frame(1, 1, 1.5, 2, kZ12);
+  waiting.source_time = 100.25;
+  sut.on_detections(waiting, 5.0, filter, r);
+  EXPECT_EQ(r.newest_fused_source_time, 0.0);
+  ASSERT_TRUE(sut.on_state(state(1, 2.0), &filter, r));
+  ASSERT_TRUE(sut.on_state(state(2, 2.0), &filter, r));
+  ASSERT_TRUE(sut.process_next_pending(5.1, filter, r));
+  ASSERT_EQ(r.updates_applied, 1u);
+  EXPECT_EQ(r.newest_fused_source_time, 100.25);
+
+  // A frame whose only detection is refused does not count, however new.
+  r = {};
+  FusionFrame refused = frame(1, 2, 1.8, 1, kZ12);  // target = observer: same_drone
+  refused.source_time = 200.0;
+  sut.on_detections(refused, 5.2, filter, r);
+  FusionFrame applied = frame(1, 3, 1.9, 2, kZ12);
+  applied.source_time = 150.5;
+  sut.on_detections(applied, 5.3, filter, r);
+  EXPECT_EQ(count(r, "same_drone"), 1u);
+  EXPECT_EQ(r.updates_applied, 1u);
+  EXPECT_EQ(r.newest_fused_source_time, 150.5);
+}
+
 TEST_F(LeaderFusionTest, FullQueueForcesTheOldestFrameOut) {
   two_drones();
   for (std::uint64_t seq = 1; seq <= 3; ++seq) sut.on_detections(frame(1, seq, 1.5, 2, kZ12), 5.0, filter, r);

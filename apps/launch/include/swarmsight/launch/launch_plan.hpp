@@ -53,6 +53,10 @@ struct LaunchOptions {
   /// container's outgoing UDP datagrams (DdsConfig::loss_percent); 0 = none.
   double dds_loss_percent = 0.0;
   int dds_loss_seed = 1;              ///< DdsConfig::loss_seed of the drone/camera containers
+  /// --discovery-servers: every container is a Discovery Server client of
+  /// these `ip:port`s (primary first; server k = `fast-discovery-server -i k`,
+  /// docs/networking.md), which the user starts; empty = simple discovery.
+  std::vector<std::string> discovery_servers;
   bool viz = false;                   ///< --viz: a viz container (viz_bridge -> /swarm/markers for rviz2 / Foxglove)
   /// --foxglove [PORT]: the viz container (implied) also runs foxglove_bridge on
   /// ws://127.0.0.1:PORT (0 = a free port, logged in viz.log); -1 = off.
@@ -65,6 +69,10 @@ constexpr int kSimLossSeedOffset = 1000;
 
 /// "vio" | "passive" | "active" (throws std::invalid_argument otherwise).
 void check_mode(const std::string& mode);
+
+/// "ip:port,ip:port" (IPv4, port 1..65535, primary first) -> the list;
+/// throws std::invalid_argument naming the bad entry.
+std::vector<std::string> parse_discovery_servers(const std::string& list);
 
 /// The scenario as the run uses it (seed/duration/distance overrides applied).
 /// Throws params::ParamError naming the file and key.

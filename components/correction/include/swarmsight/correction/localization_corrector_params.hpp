@@ -3,6 +3,7 @@
 // docs) and tests without DDS.
 
 #include <array>
+#include <string>
 
 #include "swarmsight/common/params.hpp"
 
@@ -16,6 +17,11 @@ struct LocalizationCorrectorParams {
   double tf_drift_period_s = 1.0; ///< [s] swarm/odom -> odom republished at least this often (VIO stamp time)
   /// [m] camera optical centre in the body frame (FLU): the camera config's p_BC.
   std::array<double, 3> p_BC = {0.08, 0.0, 0.02};
+  /// Measurement only (scripts/scale_study.py): a CSV file (`{id}` = drone id)
+  /// with one line per drift estimate received from the elected leader:
+  /// leader_id, term, seq, reception time (system time [s]), whether it lists
+  /// this drone. "" = off.
+  std::string latency_trace;
 
   template <class V>
   void visit(V& v) {
@@ -28,6 +34,8 @@ struct LocalizationCorrectorParams {
       params::range(0.01, 1.0));
     v("p_BC", p_BC, "m", "camera optical centre in the body frame (FLU), as the camera config",
       params::range(-1.0, 1.0));
+    v("latency_trace", latency_trace, "",
+      "measurement: CSV of the drift estimates received ({id} = drone id; empty = off)");
   }
 };
 

@@ -2,6 +2,8 @@
 // Parameters of the drift_estimator component: the filter's and the pose
 // history's own fields (flat keys, forwarded to their visit()) plus the
 // component's rates and the wait for late states.
+#include <string>
+
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
 #include "swarmsight/estimation/drift_send_policy.hpp"
@@ -29,6 +31,11 @@ struct DriftEstimatorParams {
   /// is dropped (future_state): one far-future stamp of an honest drone's id
   /// would make all its real states "too old" for ever.
   double max_state_future_s = 1.0;
+  /// Measurement only (scripts/scale_study.py): a CSV file (`{id}` = drone id)
+  /// that gets one line per drift estimate sent after a fused frame:
+  /// leader_id, term, seq, the DDS source time of the newest fused frame, the
+  /// send time (system time [s]). "" = off.
+  std::string latency_trace;
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +56,8 @@ struct DriftEstimatorParams {
       params::range(1, 100000));
     v("max_state_future_s", max_state_future_s, "s",
       "a state stamped further ahead of this container's clock is dropped", params::positive());
+    v("latency_trace", latency_trace, "",
+      "measurement: CSV of the drift estimates sent after a fused frame ({id} = drone id; empty = off)");
   }
 };
 

@@ -85,6 +85,10 @@ struct FusionFrame {
   std::uint64_t seq = 0;
   double t = 0.0;  ///< [s] IMAGE time
   std::vector<FusionDetection> detections;
+  /// [s] system time at which the frame's writer sent it (the DDS source
+  /// timestamp; 0 = unknown). Only measured, never used for fusion: the
+  /// detection -> drift latency trace (drift_estimator `latency_trace`).
+  double source_time = 0.0;
 };
 
 /// A VIO reset (VINS re-initialising: its position jumps by metres) seen in
@@ -152,6 +156,9 @@ struct FusionReport {
   /// Drones added to the filter, with the filter's size right after.
   std::vector<std::pair<DroneId, std::size_t>> joined;
   std::vector<FusionDrop> drops;
+  /// [s] the largest FusionFrame::source_time of the frames that applied at
+  /// least one update in this report (0 = none, or none known).
+  double newest_fused_source_time = 0.0;
 };
 
 class LeaderFusion {
@@ -194,7 +201,10 @@ class LeaderFusion {
   /// (within the history's future tolerance), or can never have one (no state
   /// at all: unknown, counted as such when fused).
   bool ready(const FusionFrame& f, const DriftFilter& filter) const;
+  /// One frame's detections (process_detections), and the frame's source
+  /// time into the report if it applied an update.
   void process(const FusionFrame& f, DriftFilter& filter, FusionReport& r);
+  void process_detections(const FusionFrame& f, DriftFilter& filter, FusionReport& r);
   void associate_and_apply(const FusionFrame& f, const std::vector<AnonymousDetection>& dets,
                            const std::vector<std::size_t>& index, const std::string& frame, DriftFilter& filter,
                            FusionReport& r);
