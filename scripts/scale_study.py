@@ -51,6 +51,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -187,16 +188,31 @@ def log_time(line, day0):
     return t
 
 
-def parse_drone_log(path, t_spawn):
-    r = {"leader_line_s": None, "leader": None, "discovery": None, "discovery_complete_s": None}
+def parse_drone_log(path, t_spawn, t_op):
+    """The drone's leader changes (leader_election lines) and its discovery summary.
+
+    leader_line_s: spawn -> its last leader change before the swarm was
+    operational (t_op; every line if None); leader: whom it followed then
+    ("self" = it led); leader_changes: every change line before t_op."""
+    r = {"leader_line_s": None, "leader": None, "discovery": None, "discovery_complete_s": None,
+         "leader_changes": [], "first_leader_line_s": None}
     try:
         with open(path, errors="replace") as f:
             for line in f:
-                if r["leader_line_s"] is None and ("] following drone_" in line or "this drone is leader" in line):
+                if ".leader_election] [info]" in line and ("following drone_" in line or "became leader" in line
+                                                          or "step" in line):
                     t = log_time(line, t_spawn)
-                    r["leader_line_s"] = None if t is None else t - t_spawn
-                    m = re.search(r"following drone_(\d+)", line)
-                    r["leader"] = int(m.group(1)) if m else "self"
+                    if t is not None and (t_op is None or t <= t_op):
+                        m = re.search(r"following drone_(\d+)", line)
+                        r["leader_line_s"] = t - t_spawn
+                        if r["first_leader_line_s"] is None:
+                            r["first_leader_line_s"] = t - t_spawn
+                        r["leader"] = int(m.group(1)) if m else ("self" if "became leader" in line else None)
+                        r["leader_changes"].append("%.2f %s" % (t - t_spawn, line.split("] ", 3)[-1].strip()))
+                if "[info] loaded component" in line or "running" in line and line.startswith("swarmsight container"):
+                    t = log_time(line, t_spawn)
+                    if t is not None:
+                        r["loaded_s"] = t - t_spawn
                 m = re.search(r"container: discovery (knew all (\d+) peers \(([\d.]+) s after start\)|knew at most .*)",
                               line)
                 if m and line.startswith("summary"):
@@ -230,6 +246,7 @@ def latencies(trace_dir, t_begin, t_end):
                     if len(p) >= 4:
                         sent[(int(p[0]), int(p[1]), int(p[2]))] = (float(p[3]), float(p[4]) if len(p) > 4 else None)
     per_drone = {}
+    hops = {"to_leader_sent": [], "leader_to_drone": []}
     for name in os.listdir(trace_dir):
         if name.startswith("drift_rx_") and name.endswith(".csv"):
             d = int(name[len("drift_rx_"):-4])
@@ -245,8 +262,11 @@ def latencies(trace_dir, t_begin, t_end):
                     t_rx = float(p[3])
                     if key in sent and t_begin <= t_rx <= t_end:
                         xs.append(t_rx - sent[key][0])
+                        if sent[key][1] is not None:
+                            hops["leader_to_drone"].append(t_rx - sent[key][1])
             per_drone[d] = xs
-    return sent, per_drone
+    hops["to_leader_sent"] = [b - a for a, b in sent.values() if b is not None and t_begin <= b <= t_end]
+    return sent, per_drone, hops
 
 
 # ---- one point --------------------------------------------------------------
@@ -256,6 +276,8 @@ def run_point(args, n, disc, out_root, index):
     name = "n%03d_%s" % (n, disc)
     d = os.path.abspath(os.path.join(out_root, name))
     trace = os.path.join(d, "trace")
+    if os.path.isdir(os.path.join(d, "launch")):
+        shutil.rmtree(os.path.join(d, "launch"))  # no stale sim.log / pids.txt of an earlier run
     os.makedirs(trace, exist_ok=True)
     for f in os.listdir(trace):
         os.remove(os.path.join(trace, f))
@@ -304,14 +326,17 @@ def run_point(args, n, disc, out_root, index):
         deadline = t_spawn + args.timeout
         while launch.poll() is None and time.time() < deadline:
             time.sleep(0.2)
-            if not pids and os.path.exists(pids_txt):
+            if len(pids) < n + 1 + len(servers) and os.path.exists(pids_txt):
+                got = {}
                 with open(pids_txt) as f:
                     for line in f:
                         p = line.split()
                         if len(p) == 3 and p[0] == args.mode:
-                            pids[p[1]] = int(p[2])
-                for k, s in enumerate(servers):
-                    pids["ds_%d" % k] = s.pid
+                            got[p[1]] = int(p[2])
+                if len(got) >= n + 1:  # launch writes the file once every container is spawned
+                    pids = got
+                    for k, s in enumerate(servers):
+                        pids["ds_%d" % k] = s.pid
             for pname, pid in pids.items():
                 m = proc_mem(pid)
                 if m:
@@ -326,6 +351,11 @@ def run_point(args, n, disc, out_root, index):
                             t = log_time(line, t_spawn)
                             t_op = t if t is not None else time.time()
                             res["sim_operational_after_s"] = float(m.group(1))
+                            c = re.search(r"sim clock ([\d.]+) s", line)
+                            # The clock starts once the simulator's every output is matched by
+                            # a drone's reader, and runs at --speed in the pre-flight.
+                            if c:
+                                res["spawn_to_sim_clock_start_s"] = t_op - float(c.group(1)) / args.speed - t_spawn
                             res["spawn_to_operational_s"] = t_op - t_spawn
                             res["discovery_phase"] = {"lo": diff(lo_counters(), net0),
                                                       "nft": diff_nft(nft_read(), nft0) if res["nft"] else None}
@@ -378,6 +408,8 @@ def run_point(args, n, disc, out_root, index):
             nf = diff_nft(win["nft1"], win["nft0"])
             res["window"]["nft_bytes_per_s"] = {k: v["bytes"] / dt for k, v in nf.items()}
             res["window"]["nft_packets_per_s"] = {k: v["packets"] / dt for k, v in nf.items()}
+            res["window"]["swarm_bytes_per_s"] = sum(v["bytes"] for v in nf.values()) / dt
+            res["window"]["swarm_packets_per_s"] = sum(v["packets"] for v in nf.values()) / dt
         cpu = {}
         for p in pids:
             a, b = win["cpu0"].get(p), win["cpu1"].get(p)
@@ -387,20 +419,28 @@ def run_point(args, n, disc, out_root, index):
     res["mem_kib_peak"] = peak
     drones = {}
     for i in range(n):
-        drones[i] = parse_drone_log(os.path.join(d, "launch", args.mode, "drone_%d.log" % i), t_spawn)
+        drones[i] = parse_drone_log(os.path.join(d, "launch", args.mode, "drone_%d.log" % i), t_spawn, t_op)
     res["drones"] = drones
+    loaded = [v.get("loaded_s") for v in drones.values()]
+    res["spawn_to_all_loaded_s"] = max(loaded) if loaded and None not in loaded else None
     lead = [v["leader_line_s"] for v in drones.values()]
     res["spawn_to_all_following_s"] = max(lead) if lead and None not in lead else None
     leaders = set(v["leader"] if v["leader"] != "self" else i for i, v in drones.items())
-    res["leaders_seen"] = sorted(str(x) for x in leaders)
+    res["leaders_at_operational"] = sorted(str(x) for x in leaders)
+    res["drones_that_led_at_start"] = sorted(i for i, v in drones.items()
+                                             if any("became leader" in c for c in v["leader_changes"]))
     disc_t = [v["discovery_complete_s"] for v in drones.values()]
     res["discovery_complete_all"] = None not in disc_t
     res["discovery_complete_max_s"] = max(disc_t) if None not in disc_t else None
     res["discovery_incomplete"] = [i for i, v in drones.items() if v["discovery_complete_s"] is None]
     if res.get("window"):
-        sent, per = latencies(trace, res["window"]["t0"], res["window"]["t1"])
+        sent, per, hops = latencies(trace, res["window"]["t0"], res["window"]["t1"])
         allx = [x for xs in per.values() for x in xs]
         res["latency"] = {"drift_messages_after_fusion": len(sent), "pairs": len(allx),
+                          "detection_to_drift_sent_p50_ms": ms(percentile(hops["to_leader_sent"], 50)),
+                          "detection_to_drift_sent_p99_ms": ms(percentile(hops["to_leader_sent"], 99)),
+                          "drift_sent_to_received_p50_ms": ms(percentile(hops["leader_to_drone"], 50)),
+                          "drift_sent_to_received_p99_ms": ms(percentile(hops["leader_to_drone"], 99)),
                           "p50_ms": ms(percentile(allx, 50)), "p90_ms": ms(percentile(allx, 90)),
                           "p99_ms": ms(percentile(allx, 99)), "max_ms": ms(max(allx) if allx else None),
                           "per_drone_p50_ms": {k: ms(percentile(v, 50)) for k, v in sorted(per.items())},
@@ -498,11 +538,11 @@ def summary(r):
     w = r.get("window") or {}
     lat = r.get("latency") or {}
     print("[scale] N=%d %s: exit %s, load %s -> %s, all following %.2f s, operational %.2f s, discovery complete %s "
-          "(max %s s), lo %.0f pkt/s %.1f kB/s, CPU total %s, follower %s, leader %s, latency p50 %s p99 %s ms (%s)" % (
+          "(max %s s), swarm %.0f pkt/s %.1f kB/s, CPU total %s, follower %s, leader %s, latency p50 %s p99 %s ms (%s)" % (
               r["n"], r["discovery"], r.get("launch_exit"), r.get("loadavg_before"), r.get("loadavg_after"),
               r.get("spawn_to_all_following_s") or -1, r.get("spawn_to_operational_s") or -1,
-              r.get("discovery_complete_all"), r.get("discovery_complete_max_s"), w.get("lo_packets_per_s", -1),
-              w.get("lo_bytes_per_s", -1) / 1000.0, fmt(s["total_cpu"]), fmt(s["follower_cpu_mean"]),
+              r.get("discovery_complete_all"), r.get("discovery_complete_max_s"), w.get("swarm_packets_per_s", -1),
+              w.get("swarm_bytes_per_s", -1) / 1000.0, fmt(s["total_cpu"]), fmt(s["follower_cpu_mean"]),
               fmt(s["leader_cpu"]), fmt(lat.get("p50_ms")), fmt(lat.get("p99_ms")), r.get("error", "")),
           file=sys.stderr, flush=True)
 
@@ -550,8 +590,10 @@ def fit_quadratic(ns, ys):
 
 FIGURES = [
     # key, title, unit, getter
-    ("lo_bytes", "loopback bytes/s (all traffic)", "kB/s", lambda r, s: (r.get("window") or {}).get("lo_bytes_per_s", 0) / 1000.0 or None),
-    ("lo_packets", "loopback packets/s", "packets/s", lambda r, s: (r.get("window") or {}).get("lo_packets_per_s")),
+    ("swarm_bytes", "bytes/s of the run on lo (its domain's ports + servers)", "kB/s",
+     lambda r, s: (r.get("window") or {}).get("swarm_bytes_per_s", 0) / 1000.0 or None),
+    ("swarm_packets", "datagrams/s of the run on lo", "packets/s",
+     lambda r, s: (r.get("window") or {}).get("swarm_packets_per_s")),
     ("disc_bytes", "discovery bytes/s (metatraffic + server ports)", "kB/s",
      lambda r, s: ((lambda b: (b.get("meta", 0) + b.get("ds", 0)) / 1000.0)((r.get("window") or {}).get("nft_bytes_per_s") or {})) or None),
     ("user_bytes", "user-data bytes/s", "kB/s",
@@ -644,9 +686,10 @@ def cmd_report(args):
     with open(os.path.join(os.path.dirname(args.results), "fits.json"), "w") as f:
         json.dump(fits, f, indent=1)
     lines = []
-    hdr = ("| N | discovery | exit | load before → after | spawn → all follow one leader [s] | spawn → operational [s] "
-           "| containers with complete discovery (slowest, s after its start) | lo packets/s | lo kB/s | of which "
-           "discovery kB/s | user data kB/s | CPU all processes [s/s] | CPU follower mean / max | CPU leader | CPU sim "
+    hdr = ("| N | discovery | exit | load before → after | spawn → all containers loaded [s] | spawn → sim clock "
+           "(every reader matched) [s] | spawn → all follow one leader [s] | spawn → operational [s] "
+           "| containers with complete discovery | packets/s | kB/s | of which discovery kB/s | user data kB/s "
+           "| lo, all sessions, kB/s | CPU all processes [s/s] | CPU follower mean / max | CPU leader | CPU sim "
            "| CPU servers | RssAnon drone mean / max [MiB] | VmRSS drone mean [MiB] | detection → drift p50 / p99 [ms] "
            "(pairs) |")
     lines.append(hdr)
@@ -657,14 +700,16 @@ def cmd_report(args):
         nb = w.get("nft_bytes_per_s") or {}
         lat = r.get("latency") or {}
         ndisc = r["n"] - len(r.get("discovery_incomplete", []))
-        lines.append("| %d | %s | %s | %s → %s | %s | %s | %d of %d (%s) | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s "
-                     "| %s / %s | %s | %s / %s (%s) |" % (
+        lines.append("| %d | %s | %s | %s → %s | %s | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
+                     "| %s | %s / %s | %s | %s / %s (%s) |" % (
                          r["n"], r["discovery"], r.get("launch_exit"), r["loadavg_before"][0], r["loadavg_after"][0],
+                         fmt(r.get("spawn_to_all_loaded_s"), "%.2f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.2f"),
                          fmt(r.get("spawn_to_all_following_s"), "%.2f"), fmt(r.get("spawn_to_operational_s"), "%.2f"),
-                         ndisc, r["n"], fmt(r.get("discovery_complete_max_s"), "%.1f"),
-                         fmt(w.get("lo_packets_per_s"), "%.0f"), fmt((w.get("lo_bytes_per_s") or 0) / 1000.0, "%.0f"),
+                         ndisc, r["n"],
+                         fmt(w.get("swarm_packets_per_s"), "%.0f"), fmt((w.get("swarm_bytes_per_s") or 0) / 1000.0, "%.0f"),
                          fmt((nb.get("meta", 0) + nb.get("ds", 0)) / 1000.0 if nb else None, "%.1f"),
                          fmt(nb.get("user", 0) / 1000.0 if nb else None, "%.0f"),
+                         fmt((w.get("lo_bytes_per_s") or 0) / 1000.0, "%.0f"),
                          fmt(s["total_cpu"], "%.2f"), fmt(s["follower_cpu_mean"], "%.3f"),
                          fmt(s["follower_cpu_max"], "%.3f"), fmt(s["leader_cpu"], "%.3f"), fmt(s["sim_cpu"], "%.3f"),
                          fmt(s["ds_cpu"], "%.3f"), fmt(s["anon_mean"], "%.1f"), fmt(s["anon_max"], "%.1f"),
@@ -707,7 +752,7 @@ def main():
     p = sub.add_parser("report")
     p.add_argument("results")
     p.add_argument("--figures", default="docs/figures")
-    p.add_argument("--plots", default="lo_bytes,disc_bytes,total_cpu,following,lat_p99")
+    p.add_argument("--plots", default="swarm_bytes,disc_bytes,total_cpu,leader_cpu,operational,lat_p99")
     p.add_argument("--md", default="")
     p.set_defaults(func=cmd_report)
     args = ap.parse_args()
