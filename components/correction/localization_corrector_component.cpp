@@ -223,7 +223,7 @@ class LocalizationCorrector : public Component {
   correction::DriftTfSchedule drift_schedule_{params_.tf_drift_period_s};
   std::shared_ptr<Publisher<tf2_msgs::msg::TFMessage>> tf_;
   std::shared_ptr<Publisher<tf2_msgs::msg::TFMessage>> tf_static_;
-  common::LatencyTrace latency_trace_;  ///< params_.latency_trace (measurement; usually off)
+  common::LatencyTrace latency_trace_;        ///< params_.latency_trace (measurement; usually off)
   builtin_interfaces::msg::Time prev_stamp_;  ///< the previous VIO sample's stamp
   correction::Corrector corrector_;
   std::shared_ptr<Publisher<nav_msgs::msg::Odometry>> out_;

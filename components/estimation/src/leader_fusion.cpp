@@ -174,7 +174,8 @@ bool LeaderFusion::ready(const FusionFrame& f, const DriftFilter& filter) const 
 void LeaderFusion::process(const FusionFrame& f, DriftFilter& filter, FusionReport& r) {
   const std::size_t applied_before = r.updates_applied;
   process_detections(f, filter, r);
-  if (r.updates_applied > applied_before) r.newest_fused_source_time = std::max(r.newest_fused_source_time, f.source_time);
+  if (r.updates_applied > applied_before)
+    r.newest_fused_source_time = std::max(r.newest_fused_source_time, f.source_time);
 }
 
 void LeaderFusion::process_detections(const FusionFrame& f, DriftFilter& filter, FusionReport& r) {
