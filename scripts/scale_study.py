@@ -446,16 +446,40 @@ def run_point(args, n, disc, out_root, index):
                           "per_drone_p50_ms": {k: ms(percentile(v, 50)) for k, v in sorted(per.items())},
                           "per_drone_p99_ms": {k: ms(percentile(v, 99)) for k, v in sorted(per.items())},
                           "drones_with_samples": sum(1 for v in per.values() if v)}
+    res["report"] = read_report(d, args.mode)
+    return res
+
+
+def achieved_speed(d, mode, t_spawn):
+    """Sim seconds per wall second over the flight, from the simulator's progress lines."""
+    pts = []
+    try:
+        with open(os.path.join(d, "launch", mode, "sim.log"), errors="replace") as f:
+            for line in f:
+                m = re.search(r"progress: \[\w+\] t = +([\d.]+) s", line)
+                t = log_time(line, t_spawn) if m else None
+                if t is not None:
+                    pts.append((t, float(m.group(1))))
+    except OSError:
+        return None
+    if len(pts) < 2 or pts[-1][0] <= pts[0][0]:
+        return None
+    return (pts[-1][1] - pts[0][1]) / (pts[-1][0] - pts[0][0])
+
+
+def read_report(d, mode):
+    """The flight's own figures from launch's report.json (the run was a real flight)."""
     try:
         with open(os.path.join(d, "launch", "report.json")) as f:
             rep = json.load(f)
-        m = rep["modes"][0] if isinstance(rep.get("modes"), list) else None
-        res["report"] = {"failures": rep.get("failures"),
-                         "summary": m.get("summary") if m else None,
-                         "detections_used": m.get("detections_used") if m else None}
+        m = rep["modes"][mode]
+        return {"failures": rep.get("failures"),
+                "rpe_paper_final": m.get("rpe_paper_final"), "rpe_paper_mean": m.get("rpe_paper_mean"),
+                "rpe_pair_mean_final": m.get("rpe_pair_mean_final"),
+                "detections_used": m.get("detections_used"), "collisions": m.get("collisions"),
+                "metrics_duration_s": m.get("metrics_duration_s")}
     except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
-        res["report"] = {"error": str(e)}
-    return res
+        return {"error": str(e)}
 
 
 def ms(x):
@@ -666,6 +690,10 @@ def cmd_report(args):
     with open(args.results) as f:
         data = json.load(f)
     pts = sorted(data["points"], key=lambda r: (r["discovery"], r["n"]))
+    for r in pts:
+        r["report"] = read_report(r["dir"], r["mode"])
+        t0 = (r.get("window") or {}).get("t0") or time.time()
+        r["achieved_speed"] = achieved_speed(r["dir"], r["mode"], t0 - 100)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
     for key, title, unit, get in FIGURES:
@@ -691,9 +719,9 @@ def cmd_report(args):
            "| containers with complete discovery | packets/s | kB/s | of which discovery kB/s | user data kB/s "
            "| lo, all sessions, kB/s | CPU all processes [s/s] | CPU follower mean / max | CPU leader | CPU sim "
            "| CPU servers | RssAnon drone mean / max [MiB] | VmRSS drone mean [MiB] | detection → drift p50 / p99 [ms] "
-           "(pairs) |")
+           "(pairs) | detections used | final RPE per pair [m] | sim speed reached |")
     lines.append(hdr)
-    lines.append("|" + " --- |" * hdr.count("|")[:-1] if False else "|" + " --- |" * (hdr.count("|") - 1))
+    lines.append("|" + " --- |" * (hdr.count("|") - 1))
     for r in pts:
         s = drone_stats(r)
         w = r.get("window") or {}
@@ -701,7 +729,7 @@ def cmd_report(args):
         lat = r.get("latency") or {}
         ndisc = r["n"] - len(r.get("discovery_incomplete", []))
         lines.append("| %d | %s | %s | %s → %s | %s | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
-                     "| %s | %s / %s | %s | %s / %s (%s) |" % (
+                     "| %s | %s / %s | %s | %s / %s (%s) | %s | %s | %s |" % (
                          r["n"], r["discovery"], r.get("launch_exit"), r["loadavg_before"][0], r["loadavg_after"][0],
                          fmt(r.get("spawn_to_all_loaded_s"), "%.2f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.2f"),
                          fmt(r.get("spawn_to_all_following_s"), "%.2f"), fmt(r.get("spawn_to_operational_s"), "%.2f"),
@@ -714,7 +742,8 @@ def cmd_report(args):
                          fmt(s["follower_cpu_max"], "%.3f"), fmt(s["leader_cpu"], "%.3f"), fmt(s["sim_cpu"], "%.3f"),
                          fmt(s["ds_cpu"], "%.3f"), fmt(s["anon_mean"], "%.1f"), fmt(s["anon_max"], "%.1f"),
                          fmt(s["rss_mean"], "%.1f"), fmt(lat.get("p50_ms"), "%.2f"), fmt(lat.get("p99_ms"), "%.2f"),
-                         lat.get("pairs", "—")))
+                         lat.get("pairs", "—"), (r["report"] or {}).get("detections_used", "—"),
+                         fmt((r["report"] or {}).get("rpe_pair_mean_final"), "%.2f"), fmt(r.get("achieved_speed"), "%.2f×")))
     lines.append("")
     lines.append("| figure | discovery | points | a·n^k: k (R²) | a + b·n + c·n² |")
     lines.append("| --- | --- | --- | --- | --- |")
