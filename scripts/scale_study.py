@@ -622,6 +622,11 @@ FIGURES = [
      lambda r, s: ((lambda b: (b.get("meta", 0) + b.get("ds", 0)) / 1000.0)((r.get("window") or {}).get("nft_bytes_per_s") or {})) or None),
     ("user_bytes", "user-data bytes/s", "kB/s",
      lambda r, s: ((r.get("window") or {}).get("nft_bytes_per_s") or {}).get("user", 0) / 1000.0 or None),
+    ("user_per_sim_s", "user-data bytes per simulated second", "kB per sim s",
+     lambda r, s: (((r.get("window") or {}).get("nft_bytes_per_s") or {}).get("user", 0) / 1000.0 / r["achieved_speed"])
+     if r.get("achieved_speed") else None),
+    ("cpu_per_sim_s", "CPU of all processes per simulated second", "CPU s per sim s",
+     lambda r, s: s["total_cpu"] / r["achieved_speed"] if r.get("achieved_speed") and s["total_cpu"] else None),
     ("total_cpu", "CPU of all processes", "CPU s/s", lambda r, s: s["total_cpu"]),
     ("follower_cpu", "CPU per follower container (mean)", "CPU s/s", lambda r, s: s["follower_cpu_mean"]),
     ("leader_cpu", "CPU of the leader container", "CPU s/s", lambda r, s: s["leader_cpu"]),
@@ -727,13 +732,16 @@ def cmd_report(args):
         w = r.get("window") or {}
         nb = w.get("nft_bytes_per_s") or {}
         lat = r.get("latency") or {}
-        ndisc = r["n"] - len(r.get("discovery_incomplete", []))
-        lines.append("| %d | %s | %s | %s → %s | %s | %s | %s | %s | %d of %d | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
+        dr = r.get("drones", {}).values()
+        complete = sum(1 for v in dr if v.get("discovery_complete_s") is not None)
+        nosum = sum(1 for v in dr if v.get("discovery") is None)
+        disc_text = "%d of %d%s" % (complete, r["n"], " (%d no summary)" % nosum if nosum else "")
+        lines.append("| %d | %s | %s | %s → %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
                      "| %s | %s / %s | %s | %s / %s (%s) | %s | %s | %s |" % (
                          r["n"], r["discovery"], r.get("launch_exit"), r["loadavg_before"][0], r["loadavg_after"][0],
                          fmt(r.get("spawn_to_all_loaded_s"), "%.2f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.2f"),
                          fmt(r.get("spawn_to_all_following_s"), "%.2f"), fmt(r.get("spawn_to_operational_s"), "%.2f"),
-                         ndisc, r["n"],
+                         disc_text,
                          fmt(w.get("swarm_packets_per_s"), "%.0f"), fmt((w.get("swarm_bytes_per_s") or 0) / 1000.0, "%.0f"),
                          fmt((nb.get("meta", 0) + nb.get("ds", 0)) / 1000.0 if nb else None, "%.1f"),
                          fmt(nb.get("user", 0) / 1000.0 if nb else None, "%.0f"),
@@ -781,7 +789,7 @@ def main():
     p = sub.add_parser("report")
     p.add_argument("results")
     p.add_argument("--figures", default="docs/figures")
-    p.add_argument("--plots", default="swarm_bytes,disc_bytes,total_cpu,leader_cpu,operational,lat_p99")
+    p.add_argument("--plots", default="swarm_bytes,disc_bytes,user_per_sim_s,cpu_per_sim_s,operational,lat_p99")
     p.add_argument("--md", default="")
     p.set_defaults(func=cmd_report)
     args = ap.parse_args()
