@@ -153,7 +153,7 @@ def nft_teardown():
 # ---- scenario ---------------------------------------------------------------
 
 
-def write_scenario(path, n, trace_dir):
+def write_scenario(path, n, trace_dir, start_timeout_s=None):
     """swarm100.yaml with n drones in a square grid, and the latency traces on."""
     with open(os.path.join(ROOT, "config/scenarios/swarm100.yaml")) as f:
         text = f.read()
@@ -167,6 +167,10 @@ def write_scenario(path, n, trace_dir):
     text += ("\ncomponents:\n"
              "  drift_estimator: {latency_trace: \"%s/leader_{id}.csv\"}\n"
              "  localization_corrector: {latency_trace: \"%s/drift_rx_{id}.csv\"}\n" % (trace_dir, trace_dir))
+    if start_timeout_s:
+        # The simulator's wait for an operational swarm (wall time; 60 s by
+        # default): the flight itself is unchanged.
+        text += "  world_sim: {start_timeout_s: %g}\n" % start_timeout_s
     with open(path, "w") as f:
         f.write(text)
 
@@ -282,7 +286,7 @@ def run_point(args, n, disc, out_root, index):
     for f in os.listdir(trace):
         os.remove(os.path.join(trace, f))
     scen = os.path.join(d, "scenario.yaml")
-    write_scenario(scen, n, trace)
+    write_scenario(scen, n, trace, args.start_timeout)
     domain = args.domain_base + index
     exe = os.path.join(ROOT, args.build, "bin/swarmsight")
     cmd = [exe, "launch", scen, "--mode", args.mode, "--speed", str(args.speed), "--distance", str(args.distance),
@@ -292,6 +296,7 @@ def run_point(args, n, disc, out_root, index):
         ds_ports = [args.ds_port + 2 * index, args.ds_port + 2 * index + 1]
         cmd += ["--discovery-servers", "127.0.0.1:%d,127.0.0.1:%d" % tuple(ds_ports)]
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
+           "start_timeout_s": args.start_timeout or 60.0,
            "mode": args.mode, "command": " ".join(cmd), "dir": d}
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
@@ -780,6 +785,8 @@ def main():
     r.add_argument("--settle", type=float, default=5.0, help="wall s after operational before the window")
     r.add_argument("--window", type=float, default=20.0, help="steady window [wall s]")
     r.add_argument("--timeout", type=float, default=900.0)
+    r.add_argument("--start-timeout", type=float, default=0.0,
+                   help="world_sim start_timeout_s [wall s] (0 = the default 60 s)")
     r.add_argument("--domain-base", type=int, default=120)
     r.add_argument("--ds-port", type=int, default=24811)
     r.add_argument("--build", default="build")
