@@ -697,9 +697,11 @@ def svg_plot(path, title, unit, series):
 
 
 def cmd_report(args):
-    with open(args.results) as f:
-        data = json.load(f)
-    pts = sorted(data["points"], key=lambda r: (r["discovery"], r["n"]))
+    points = []
+    for path in args.results:
+        with open(path) as f:
+            points += json.load(f)["points"]
+    pts = sorted(points, key=lambda r: (r["discovery"], r["n"], r.get("start_timeout_s", 60.0)))
     for r in pts:
         r["report"] = read_report(r["dir"], r["mode"])
         t0 = (r.get("window") or {}).get("t0") or time.time()
@@ -709,8 +711,12 @@ def cmd_report(args):
     for key, title, unit, get in FIGURES:
         series = {}
         for disc in ("simple", "server"):
-            rs = [r for r in pts if r["discovery"] == disc]
-            xy = [(r["n"], get(r, drone_stats(r))) for r in rs]
+            # One point per N: a flight that had a steady window (a failed start has none).
+            rs = {}
+            for r in pts:
+                if r["discovery"] == disc and r.get("window"):
+                    rs[r["n"]] = r
+            xy = [(r["n"], get(r, drone_stats(r))) for r in rs.values()]
             xy = [(n, y) for n, y in xy if y is not None]
             if not xy:
                 continue
@@ -721,10 +727,10 @@ def cmd_report(args):
             fits["%s/%s" % (key, disc)] = {"power": fp, "quadratic": fq, "points": xy, "unit": unit, "title": title}
         if args.figures and series and key in args.plots.split(","):
             svg_plot(os.path.join(args.figures, "scale_%s.svg" % key), title, unit, series)
-    with open(os.path.join(os.path.dirname(args.results), "fits.json"), "w") as f:
+    with open(os.path.join(os.path.dirname(args.results[0]), "fits.json"), "w") as f:
         json.dump(fits, f, indent=1)
     lines = []
-    hdr = ("| N | discovery | exit | load before → after | spawn → all containers loaded [s] | spawn → sim clock "
+    hdr = ("| N | discovery | start budget [s] | exit | load before → after | spawn → all containers loaded [s] | spawn → sim clock "
            "(every reader matched) [s] | spawn → all follow one leader [s] | spawn → operational [s] "
            "| containers with complete discovery | packets/s | kB/s | of which discovery kB/s | user data kB/s "
            "| lo, all sessions, kB/s | CPU all processes [s/s] | CPU follower mean / max | CPU leader | CPU sim "
@@ -741,9 +747,9 @@ def cmd_report(args):
         complete = sum(1 for v in dr if v.get("discovery_complete_s") is not None)
         nosum = sum(1 for v in dr if v.get("discovery") is None)
         disc_text = "%d of %d%s" % (complete, r["n"], " (%d no summary)" % nosum if nosum else "")
-        lines.append("| %d | %s | %s | %s → %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
+        lines.append("| %d | %s | %g | %s | %s → %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
                      "| %s | %s / %s | %s | %s / %s (%s) | %s | %s | %s |" % (
-                         r["n"], r["discovery"], r.get("launch_exit"), r["loadavg_before"][0], r["loadavg_after"][0],
+                         r["n"], r["discovery"], r.get("start_timeout_s", 60.0), r.get("launch_exit"), r["loadavg_before"][0], r["loadavg_after"][0],
                          fmt(r.get("spawn_to_all_loaded_s"), "%.2f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.2f"),
                          fmt(r.get("spawn_to_all_following_s"), "%.2f"), fmt(r.get("spawn_to_operational_s"), "%.2f"),
                          disc_text,
@@ -794,7 +800,7 @@ def main():
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")
     r.set_defaults(func=cmd_run)
     p = sub.add_parser("report")
-    p.add_argument("results")
+    p.add_argument("results", nargs="+", help="results.json of one or more runs")
     p.add_argument("--figures", default="docs/figures")
     p.add_argument("--plots", default="swarm_bytes,disc_bytes,user_per_sim_s,cpu_per_sim_s,operational,lat_p99")
     p.add_argument("--md", default="")
