@@ -730,39 +730,57 @@ def cmd_report(args):
     with open(os.path.join(os.path.dirname(args.results[0]), "fits.json"), "w") as f:
         json.dump(fits, f, indent=1)
     lines = []
-    hdr = ("| N | discovery | start budget [s] | exit | load before → after | spawn → all containers loaded [s] | spawn → sim clock "
-           "(every reader matched) [s] | spawn → all follow one leader [s] | spawn → operational [s] "
-           "| containers with complete discovery | packets/s | kB/s | of which discovery kB/s | user data kB/s "
-           "| lo, all sessions, kB/s | CPU all processes [s/s] | CPU follower mean / max | CPU leader | CPU sim "
-           "| CPU servers | RssAnon drone mean / max [MiB] | VmRSS drone mean [MiB] | detection → drift p50 / p99 [ms] "
-           "(pairs) | detections used | final RPE per pair [m] | sim speed reached |")
-    lines.append(hdr)
-    lines.append("|" + " --- |" * (hdr.count("|") - 1))
+
+    def table(header, rows):
+        lines.append("| " + " | ".join(header) + " |")
+        lines.append("|" + " --- |" * len(header))
+        for row in rows:
+            lines.append("| " + " | ".join(str(x) for x in row) + " |")
+        lines.append("")
+
+    rows_a, rows_b = [], []
     for r in pts:
         s = drone_stats(r)
         w = r.get("window") or {}
         nb = w.get("nft_bytes_per_s") or {}
         lat = r.get("latency") or {}
+        rep = r.get("report") or {}
         dr = r.get("drones", {}).values()
         complete = sum(1 for v in dr if v.get("discovery_complete_s") is not None)
         nosum = sum(1 for v in dr if v.get("discovery") is None)
         disc_text = "%d of %d%s" % (complete, r["n"], " (%d no summary)" % nosum if nosum else "")
-        lines.append("| %d | %s | %g | %s | %s → %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s "
-                     "| %s | %s / %s | %s | %s / %s (%s) | %s | %s | %s |" % (
-                         r["n"], r["discovery"], r.get("start_timeout_s", 60.0), r.get("launch_exit"), r["loadavg_before"][0], r["loadavg_after"][0],
-                         fmt(r.get("spawn_to_all_loaded_s"), "%.2f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.2f"),
-                         fmt(r.get("spawn_to_all_following_s"), "%.2f"), fmt(r.get("spawn_to_operational_s"), "%.2f"),
-                         disc_text,
-                         fmt(w.get("swarm_packets_per_s"), "%.0f"), fmt((w.get("swarm_bytes_per_s") or 0) / 1000.0, "%.0f"),
-                         fmt((nb.get("meta", 0) + nb.get("ds", 0)) / 1000.0 if nb else None, "%.1f"),
-                         fmt(nb.get("user", 0) / 1000.0 if nb else None, "%.0f"),
-                         fmt((w.get("lo_bytes_per_s") or 0) / 1000.0, "%.0f"),
-                         fmt(s["total_cpu"], "%.2f"), fmt(s["follower_cpu_mean"], "%.3f"),
-                         fmt(s["follower_cpu_max"], "%.3f"), fmt(s["leader_cpu"], "%.3f"), fmt(s["sim_cpu"], "%.3f"),
-                         fmt(s["ds_cpu"], "%.3f"), fmt(s["anon_mean"], "%.1f"), fmt(s["anon_max"], "%.1f"),
-                         fmt(s["rss_mean"], "%.1f"), fmt(lat.get("p50_ms"), "%.2f"), fmt(lat.get("p99_ms"), "%.2f"),
-                         lat.get("pairs", "—"), (r["report"] or {}).get("detections_used", "—"),
-                         fmt((r["report"] or {}).get("rpe_pair_mean_final"), "%.2f"), fmt(r.get("achieved_speed"), "%.2f×")))
+        sp = r.get("achieved_speed")
+        rows_a.append([r["n"], r["discovery"], "%g" % r.get("start_timeout_s", 60.0), r.get("launch_exit"),
+                       "%s → %s" % (r["loadavg_before"][0], r["loadavg_after"][0]),
+                       fmt(r.get("spawn_to_all_loaded_s"), "%.1f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.1f"),
+                       fmt(r.get("spawn_to_all_following_s"), "%.1f"), fmt(r.get("spawn_to_operational_s"), "%.1f"),
+                       len(r.get("drones_that_led_at_start") or []), disc_text])
+        if not w:
+            continue
+        user = nb.get("user", 0) / 1000.0 if nb else None
+        rows_b.append([r["n"], r["discovery"], fmt(sp, "%.2f×"), fmt(w.get("swarm_packets_per_s"), "%.0f"),
+                       fmt((w.get("swarm_bytes_per_s") or 0) / 1000.0, "%.0f"),
+                       fmt((nb.get("meta", 0) + nb.get("ds", 0)) / 1000.0 if nb else None, "%.1f"),
+                       "%s (%s)" % (fmt(user, "%.0f"), fmt(user / sp if user is not None and sp else None, "%.0f")),
+                       "%s (%s)" % (fmt(s["total_cpu"], "%.2f"),
+                                    fmt(s["total_cpu"] / sp if s["total_cpu"] and sp else None, "%.2f")),
+                       "%s / %s" % (fmt(s["follower_cpu_mean"], "%.3f"), fmt(s["follower_cpu_max"], "%.3f")),
+                       fmt(s["leader_cpu"], "%.3f"), fmt(s["sim_cpu"], "%.3f"), fmt(s["ds_cpu"], "%.3f"),
+                       "%s / %s" % (fmt(s["anon_mean"], "%.1f"), fmt(s["rss_mean"], "%.1f")),
+                       "%s / %s" % (fmt(lat.get("p50_ms"), "%.2f"), fmt(lat.get("p99_ms"), "%.1f")),
+                       "%s / %s" % (fmt(lat.get("detection_to_drift_sent_p50_ms"), "%.2f"),
+                                    fmt(lat.get("detection_to_drift_sent_p99_ms"), "%.1f")),
+                       "%s / %s" % (fmt(lat.get("drift_sent_to_received_p50_ms"), "%.2f"),
+                                    fmt(lat.get("drift_sent_to_received_p99_ms"), "%.1f")),
+                       lat.get("pairs", "—"), rep.get("detections_used", "—"), fmt(rep.get("rpe_pair_mean_final"), "%.2f")])
+    table(["N", "discovery", "start budget [s]", "launch exit", "load before → after", "spawn → all loaded [s]",
+           "→ sim clock starts (every reader matched) [s]", "→ all follow one leader [s]", "→ operational [s]",
+           "drones that became leader at start", "containers whose summary says discovery complete"], rows_a)
+    table(["N", "discovery", "sim speed reached", "datagrams/s", "kB/s", "of which discovery kB/s",
+           "user data kB/s (per sim s)", "CPU all processes s/s (per sim s)", "CPU follower mean / max", "CPU leader",
+           "CPU sim", "CPU servers", "RssAnon / VmRSS per drone [MiB]", "detection → drift at every drone p50 / p99 [ms]",
+           "of which detection → drift sent", "drift sent → received", "pairs", "detections used",
+           "final RPE per pair [m]"], rows_b)
     lines.append("")
     lines.append("| figure | discovery | points | a·n^k: k (R²) | a + b·n + c·n² |")
     lines.append("| --- | --- | --- | --- | --- |")
