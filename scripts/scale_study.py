@@ -711,10 +711,12 @@ def cmd_report(args):
     for key, title, unit, get in FIGURES:
         series = {}
         for disc in ("simple", "server"):
-            # One point per N: a flight that had a steady window (a failed start has none).
+            # One point per N: a flight that had a steady window (a failed start has none)
+            # in which every drone received drift estimates (the swarm worked).
             rs = {}
             for r in pts:
-                if r["discovery"] == disc and r.get("window"):
+                if (r["discovery"] == disc and r.get("window")
+                        and (r.get("latency") or {}).get("drones_with_samples", 0) == r["n"]):
                     rs[r["n"]] = r
             xy = [(r["n"], get(r, drone_stats(r))) for r in rs.values()]
             xy = [(n, y) for n, y in xy if y is not None]
