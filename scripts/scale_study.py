@@ -788,6 +788,8 @@ def cmd_report(args):
     lines.append("| --- | --- | --- | --- | --- |")
     for key, f in fits.items():
         p, q = f["power"], f["quadratic"]
+        if len(f["points"]) < 4:
+            continue  # no law from fewer than 4 points (fits.json still lists them)
         lines.append("| %s [%s] | %s | %d | %s | %s |" % (
             f["title"], f["unit"], key.split("/")[1], len(f["points"]),
             "a = %.4g, k = %.2f (%.3f)" % (p["a"], p["k"], p["r2"]) if p else "—",
