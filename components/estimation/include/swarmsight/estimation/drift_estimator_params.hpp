@@ -2,6 +2,8 @@
 // Parameters of the drift_estimator component: the filter's and the pose
 // history's own fields (flat keys, forwarded to their visit()) plus the
 // component's rates and the wait for late states.
+#include <string>
+
 #include "swarmsight/common/params.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
 #include "swarmsight/estimation/drift_send_policy.hpp"
@@ -34,6 +36,11 @@ struct DriftEstimatorParams {
   /// that knows the truth can score the association (`swarmsight launch`).
   /// Off on a real swarm: nobody there knows the truth, and it costs radio.
   bool publish_associations = false;
+  /// Measurement only (scripts/scale_study.py): a CSV file (`{id}` = drone id)
+  /// that gets one line per drift estimate sent after a fused frame:
+  /// leader_id, term, seq, the DDS source time of the newest fused frame, the
+  /// send time (system time [s]). "" = off.
+  std::string latency_trace;
 
   template <class V>
   void visit(V& v) {
@@ -56,6 +63,8 @@ struct DriftEstimatorParams {
       "a state stamped further ahead of this container's clock is dropped", params::positive());
     v("publish_associations", publish_associations, "",
       "evaluation: publish the association of each fused anonymous frame on /swarm/associations");
+    v("latency_trace", latency_trace, "",
+      "measurement: CSV of the drift estimates sent after a fused frame ({id} = drone id; empty = off)");
   }
 };
 
