@@ -34,7 +34,7 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 # own (scripts/test.sh, scripts/sanitize.sh). Every report aborts the test.
 set(SWARMSIGHT_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...), empty = none")
 if(SWARMSIGHT_SANITIZE)
-  add_compile_options(-fsanitize=${SWARMSIGHT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=${SWARMSIGHT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=${SWARMSIGHT_SANITIZE} -fno-sanitize-recover=all)
 endif()
 # libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): clang only. Everything is

@@ -29,8 +29,12 @@ export TSAN_OPTIONS="suppressions=$supp/tsan.supp:halt_on_error=1:second_deadloc
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
+# -O1 -g1 (line tables: file:line in every report) instead of RelWithDebInfo's
+# -O2 -g: full debug info of the Eigen-heavy tests made single files take
+# minutes to compile with instrumentation, and the reports need no more.
 configure() {  # dir dds sanitizers
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMSIGHT_BUILD_BENCH=OFF -DSWARMSIGHT_WITH_DDS="$2" \
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DSWARMSIGHT_BUILD_BENCH=OFF -DSWARMSIGHT_WITH_DDS="$2" \
     -DSWARMSIGHT_SANITIZE="$3" "${launcher[@]}" > "/tmp/swarmsight-$(basename "$1")-cmake.log" 2>&1 \
     || { cat "/tmp/swarmsight-$(basename "$1")-cmake.log"; exit 1; }
 }
