@@ -46,10 +46,18 @@ timed() {  # label command...
 clean_shm() { [[ -x "$1/bin/swarmsight" ]] && "$1/bin/swarmsight" clean-shm > /dev/null 2>&1 || true; }
 
 status=0
+# Not run instrumented: a byte-for-byte comparison with a CSV written by the
+# normal build. With -march=native (FMA) and GCC's default -ffp-contract=fast,
+# whether a*b+c becomes one fused operation depends on the optimisation level
+# and on inlining, which instrumentation changes; the last digits of the RPE
+# then differ (seen: the only failure of 612 under ASan + UBSan, no report).
+# It runs in the normal suite.
+not_instrumented='^ClosedLoopRunner\.IdealFidelityReproducesTheEarlierRpeCsvByteForByte$'
 run_asan_pure() {
   configure build-asan OFF address,undefined
   timed "asan-pure build" cmake --build build-asan -j "$jobs"
-  timed "asan-pure tests" ctest --test-dir build-asan --output-on-failure -j "$jobs" -L unit --timeout 600 "$@" || status=1
+  timed "asan-pure tests" ctest --test-dir build-asan --output-on-failure -j "$jobs" -L unit -E "$not_instrumented" \
+    --timeout 600 "$@" || status=1
 }
 run_asan() {
   configure build-asan-dds ON address,undefined
