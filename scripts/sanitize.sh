@@ -47,11 +47,11 @@ clean_shm() { [[ -x "$1/bin/swarmsight" ]] && "$1/bin/swarmsight" clean-shm > /d
 
 status=0
 # Not run instrumented: a byte-for-byte comparison with a CSV written by the
-# normal build. With -march=native (FMA) and GCC's default -ffp-contract=fast,
-# whether a*b+c becomes one fused operation depends on the optimisation level
-# and on inlining, which instrumentation changes; the last digits of the RPE
-# then differ (seen: the only failure of 612 under ASan + UBSan, no report).
-# It runs in the normal suite.
+# normal build. It differed under ASan + UBSan at -O1 (the only failure of
+# 612, with no sanitizer report). The likely cause, not verified: with
+# -march=native (FMA) and GCC's default -ffp-contract=fast, whether a*b+c is
+# fused depends on the optimisation level and on inlining, which
+# instrumentation changes, so last digits differ. It runs in the normal suite.
 not_instrumented='^ClosedLoopRunner\.IdealFidelityReproducesTheEarlierRpeCsvByteForByte$'
 run_asan_pure() {
   configure build-asan OFF address,undefined
