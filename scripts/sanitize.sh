@@ -13,6 +13,10 @@
 #                                   container), leader election and drift
 #                                   estimator tests, DDS on: build-tsan/.
 #   scripts/sanitize.sh tsan-pure   ThreadSanitizer of the pure tests (no DDS): build-tsan-pure/.
+#   scripts/sanitize.sh tsan-runtime ThreadSanitizer of runtime_test (executor, participant,
+#                                   DiscoveryHub; DDS on): build-tsan-runtime/.
+#   scripts/sanitize.sh ci          asan-pure + tsan-pure + tsan-runtime: what CI runs
+#                                   (scripts/test.sh, unless SWARMSIGHT_SANITIZE_CI=0).
 #   scripts/sanitize.sh all         asan + tsan (the rest beyond CI's subset).
 # Extra arguments go to ctest. SWARMSIGHT_JOBS sets the build/test jobs.
 set -euo pipefail
@@ -85,12 +89,26 @@ run_tsan_pure() {
   timed "tsan-pure tests" ctest --test-dir build-tsan-pure --output-on-failure -j "$jobs" --timeout 600 \
     -R '^(Election|DriftFilter|LeaderFusion|ObservationExecutor)[A-Za-z]*\.' "$@" || status=1
 }
+# The threaded core under TSan, DDS on: the executor (timers, posts from other
+# threads, stop), the participant and the DiscoveryHub (Fast DDS listener
+# threads against the executor), container config and QoS. Small enough for
+# CI, unlike `tsan` (which also builds the binary and every component).
+run_tsan_runtime() {
+  configure build-tsan-runtime ON thread
+  timed "tsan-runtime build" cmake --build build-tsan-runtime -j "$jobs" --target runtime_test
+  timed "tsan-runtime tests" ctest --test-dir build-tsan-runtime --output-on-failure -j "$jobs" --timeout 600 \
+    -R '^(BuiltinParameters|Clock|ContainerConfig|DdsConfig|DiscoveryCheck|DiscoveryHub|DiscoverySummary|Executor|InitialPeersRange|NodeParameters|ParticipantQos|QosPresets|ServiceTopics|Topics|UserData)\.' \
+    "$@" || status=1
+  clean_shm build-tsan-runtime
+}
 case "$mode" in
   asan-pure) run_asan_pure "$@" ;;
   asan) run_asan "$@" ;;
   tsan) run_tsan "$@" ;;
   tsan-pure) run_tsan_pure "$@" ;;
+  tsan-runtime) run_tsan_runtime "$@" ;;
+  ci) run_asan_pure "$@"; run_tsan_pure "$@"; run_tsan_runtime "$@" ;;
   all) run_asan "$@"; run_tsan "$@" ;;
-  *) echo "usage: scripts/sanitize.sh asan-pure|asan|tsan|tsan-pure|all [ctest args]"; exit 2 ;;
+  *) echo "usage: scripts/sanitize.sh asan-pure|asan|tsan|tsan-pure|tsan-runtime|ci|all [ctest args]"; exit 2 ;;
 esac
 exit $status
