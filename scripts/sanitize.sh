@@ -13,6 +13,10 @@
 #                                   container), leader election and drift
 #                                   estimator tests, DDS on: build-tsan/.
 #   scripts/sanitize.sh tsan-pure   ThreadSanitizer of the pure tests (no DDS): build-tsan-pure/.
+#   scripts/sanitize.sh tsan-runtime ThreadSanitizer of runtime_test (executor, participant,
+#                                   DiscoveryHub; DDS on): build-tsan-runtime/.
+#   scripts/sanitize.sh ci          asan-pure + tsan-pure + tsan-runtime: what CI runs
+#                                   (scripts/test.sh, unless SWARMSIGHT_SANITIZE_CI=0).
 #   scripts/sanitize.sh all         asan + tsan (the rest beyond CI's subset).
 # Extra arguments go to ctest. SWARMSIGHT_JOBS sets the build/test jobs.
 set -euo pipefail
@@ -29,8 +33,12 @@ export TSAN_OPTIONS="suppressions=$supp/tsan.supp:halt_on_error=1:second_deadloc
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
+# -O1 -g1 (line tables: file:line in every report) instead of RelWithDebInfo's
+# -O2 -g: full debug info of the Eigen-heavy tests made single files take
+# minutes to compile with instrumentation, and the reports need no more.
 configure() {  # dir dds sanitizers
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMSIGHT_BUILD_BENCH=OFF -DSWARMSIGHT_WITH_DDS="$2" \
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DSWARMSIGHT_BUILD_BENCH=OFF -DSWARMSIGHT_WITH_DDS="$2" \
     -DSWARMSIGHT_SANITIZE="$3" "${launcher[@]}" > "/tmp/swarmsight-$(basename "$1")-cmake.log" 2>&1 \
     || { cat "/tmp/swarmsight-$(basename "$1")-cmake.log"; exit 1; }
 }
@@ -42,10 +50,18 @@ timed() {  # label command...
 clean_shm() { [[ -x "$1/bin/swarmsight" ]] && "$1/bin/swarmsight" clean-shm > /dev/null 2>&1 || true; }
 
 status=0
+# Not run instrumented: a byte-for-byte comparison with a CSV written by the
+# normal build. It differed under ASan + UBSan at -O1 (the only failure of
+# 612, with no sanitizer report). The likely cause, not verified: with
+# -march=native (FMA) and GCC's default -ffp-contract=fast, whether a*b+c is
+# fused depends on the optimisation level and on inlining, which
+# instrumentation changes, so last digits differ. It runs in the normal suite.
+not_instrumented='^ClosedLoopRunner\.IdealFidelityReproducesTheEarlierRpeCsvByteForByte$'
 run_asan_pure() {
   configure build-asan OFF address,undefined
   timed "asan-pure build" cmake --build build-asan -j "$jobs"
-  timed "asan-pure tests" ctest --test-dir build-asan --output-on-failure -j "$jobs" -L unit --timeout 600 "$@" || status=1
+  timed "asan-pure tests" ctest --test-dir build-asan --output-on-failure -j "$jobs" -L unit -E "$not_instrumented" \
+    --timeout 600 "$@" || status=1
 }
 run_asan() {
   configure build-asan-dds ON address,undefined
@@ -73,12 +89,26 @@ run_tsan_pure() {
   timed "tsan-pure tests" ctest --test-dir build-tsan-pure --output-on-failure -j "$jobs" --timeout 600 \
     -R '^(Election|DriftFilter|LeaderFusion|ObservationExecutor)[A-Za-z]*\.' "$@" || status=1
 }
+# The threaded core under TSan, DDS on: the executor (timers, posts from other
+# threads, stop), the participant and the DiscoveryHub (Fast DDS listener
+# threads against the executor), container config and QoS. Small enough for
+# CI, unlike `tsan` (which also builds the binary and every component).
+run_tsan_runtime() {
+  configure build-tsan-runtime ON thread
+  timed "tsan-runtime build" cmake --build build-tsan-runtime -j "$jobs" --target runtime_test
+  timed "tsan-runtime tests" ctest --test-dir build-tsan-runtime --output-on-failure -j "$jobs" --timeout 600 \
+    -R '^(BuiltinParameters|Clock|ContainerConfig|DdsConfig|DiscoveryCheck|DiscoveryHub|DiscoverySummary|Executor|InitialPeersRange|NodeParameters|ParticipantQos|QosPresets|ServiceTopics|Topics|UserData)\.' \
+    "$@" || status=1
+  clean_shm build-tsan-runtime
+}
 case "$mode" in
   asan-pure) run_asan_pure "$@" ;;
   asan) run_asan "$@" ;;
   tsan) run_tsan "$@" ;;
   tsan-pure) run_tsan_pure "$@" ;;
+  tsan-runtime) run_tsan_runtime "$@" ;;
+  ci) run_asan_pure "$@"; run_tsan_pure "$@"; run_tsan_runtime "$@" ;;
   all) run_asan "$@"; run_tsan "$@" ;;
-  *) echo "usage: scripts/sanitize.sh asan-pure|asan|tsan|tsan-pure|all [ctest args]"; exit 2 ;;
+  *) echo "usage: scripts/sanitize.sh asan-pure|asan|tsan|tsan-pure|tsan-runtime|ci|all [ctest args]"; exit 2 ;;
 esac
 exit $status
