@@ -9,7 +9,8 @@
 //    receive the same samples but cannot be timed from outside). "Resulting":
 //    the first estimate whose drift values differ from the reader's previous
 //    one (drift values change only on an update; periodic estimates repeat
-//    them). One frame at a time, the next after all 4 saw the result or
+//    them). The leader sends every update (drift_tolerance_m: 0; the default
+//    send policy holds back sub-centimetre changes on purpose). One frame at a time, the next after all 4 saw the result or
 //    after 500 ms (counted as no_update: a detection the filter's chi^2 gate
 //    rejects changes no drift, about 0.1% of detections by design -- the
 //    leader's log names every such drop).
@@ -51,10 +52,10 @@ double percentile(std::vector<double> v, double p) {
 struct Swarm {
   std::string dir;
   runtime::ProcessGroup group;
-  explicit Swarm(const std::string& tag) {
+  explicit Swarm(const std::string& tag, const std::string& estimator_extra = "") {
     testing::unique_domain();
     dir = testing::temp_dir(tag);
-    std::ofstream(dir + "/drone.yaml") << swarm_config();
+    std::ofstream(dir + "/drone.yaml") << swarm_config(0.0, 1, "", "", estimator_extra);
   }
   ~Swarm() {
     group.stop_all(3s);
@@ -159,7 +160,12 @@ Latencies measure(int frames, Next next_frame, Publish publish, std::vector<std:
 
 void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
-  Swarm swarm("bench_latency");
+  // drift_tolerance_m 0: every update is sent at once, as before the send
+  // policy. With the default (1 cm) an update that moves no drone by more
+  // than 1 cm is deliberately not sent until the 1 s refresh or the next
+  // news (docs/algorithms_drift_filter.md): that is a bandwidth choice, not
+  // path latency, and it would make this benchmark time the refresh.
+  Swarm swarm("bench_latency", ", drift_tolerance_m: 0");
   testing::TestParticipant observer("observer");
   Recorder<LeaderState> leader(observer, runtime::topics::kLeader, runtime::QosPreset::kReliableState);
   Waker waker;

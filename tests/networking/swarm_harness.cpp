@@ -219,7 +219,7 @@ EstimateCheck check_estimate(const DriftEstimate& m, const Flight& f) {
 }
 
 std::string swarm_config(double loss_percent, int loss_seed, const std::string& dds_extra,
-                         const std::string& extra_components) {
+                         const std::string& extra_components, const std::string& estimator_extra) {
   std::ostringstream s;
   s << "container: {leader: election, status_period_s: 0.25}\n"
     << "dds: {loss_percent: " << loss_percent << ", loss_seed: " << loss_seed << dds_extra << "}\n"
@@ -228,7 +228,7 @@ std::string swarm_config(double loss_percent, int loss_seed, const std::string& 
     << "  - component: drift_estimator\n"
     // A random walk of 0.063 m per sqrt(m) covers the flight's drift of up to
     // 2.5% of the distance over the tens of metres of a test.
-    << "    params: {q_distance: [0.004, 0.004, 0.001], q_time: [1.0e-5, 1.0e-5, 1.0e-6]}\n"
+    << "    params: {q_distance: [0.004, 0.004, 0.001], q_time: [1.0e-5, 1.0e-5, 1.0e-6]" << estimator_extra << "}\n"
     << "  - component: localization_corrector\n"
     << extra_components;
   return s.str();

@@ -199,8 +199,9 @@ struct EstimateCheck {
 EstimateCheck check_estimate(const DriftEstimate& m, const Flight& f);
 
 /// A per-drone config: leader_election + drift_estimator + localization_corrector.
+/// `estimator_extra`: more drift_estimator params (", key: value" pairs).
 std::string swarm_config(double loss_percent = 0.0, int loss_seed = 1, const std::string& dds_extra = "",
-                         const std::string& extra_components = "");
+                         const std::string& extra_components = "", const std::string& estimator_extra = "");
 
 /// Leader with the highest term among the samples (nullopt if none).
 std::optional<LeaderState> newest_leader(const std::vector<Recorder<LeaderState>::Sample>& v);
