@@ -293,7 +293,11 @@ def run_point(args, n, disc, out_root, index):
            "--domain", str(domain), "--out", os.path.join(d, "launch"), "--progress", "10"]
     ds_ports = []
     if disc == "server":
-        ds_ports = [args.ds_port + 2 * index, args.ds_port + 2 * index + 1]
+        # Inside the run's own domain port block (DDS uses +0/+1 and +10+2p /
+        # +11+2p for participant p < 115), which the domain lock below keeps
+        # to this run: no other test's participants or servers are there.
+        base = 7400 + 250 * domain
+        ds_ports = [base + 240, base + 241]
         cmd += ["--discovery-servers", "127.0.0.1:%d,127.0.0.1:%d" % tuple(ds_ports)]
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
            "start_timeout_s": args.start_timeout or 60.0,
@@ -301,6 +305,11 @@ def run_point(args, n, disc, out_root, index):
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
     fcntl.flock(lockf, fcntl.LOCK_EX)
+    # The test suites take their DDS domains with the same lock files
+    # (tests/support/test_domain.hpp): hold this run's domain too.
+    domain_lock = open("/tmp/swarmsight-domain-%d.lock" % domain, "a")
+    print("[scale] %s: waiting for domain %d" % (name, domain), file=sys.stderr, flush=True)
+    fcntl.flock(domain_lock, fcntl.LOCK_EX)
     servers = []
     launch = None
     try:
@@ -319,8 +328,11 @@ def run_point(args, n, disc, out_root, index):
         net0 = lo_counters()
         nft0 = nft_read() if res["nft"] else None
         t_spawn = time.time()
+        # TZ=UTC: the containers' log times ("[HH:MM:SS.mmm]", local time)
+        # are read as UTC by log_time().
         launch = subprocess.Popen(cmd, stdout=open(os.path.join(d, "launch.out"), "w"),
-                                  stderr=open(os.path.join(d, "launch.err"), "w"), cwd=ROOT)
+                                  stderr=open(os.path.join(d, "launch.err"), "w"), cwd=ROOT,
+                                  env=dict(os.environ, TZ="UTC"))
         sim_log = os.path.join(d, "launch", args.mode, "sim.log")
         pids_txt = os.path.join(d, "launch", "pids.txt")
         t_op = None
@@ -395,6 +407,7 @@ def run_point(args, n, disc, out_root, index):
             launch.kill()
         if res.get("nft"):
             nft_teardown()
+        domain_lock.close()  # drops its lock
         fcntl.flock(lockf, fcntl.LOCK_UN)
         lockf.close()
 
@@ -815,7 +828,6 @@ def main():
     r.add_argument("--start-timeout", type=float, default=0.0,
                    help="world_sim start_timeout_s [wall s] (0 = the default 60 s)")
     r.add_argument("--domain-base", type=int, default=120)
-    r.add_argument("--ds-port", type=int, default=24811)
     r.add_argument("--build", default="build")
     r.add_argument("--out", default="out/scale")
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")

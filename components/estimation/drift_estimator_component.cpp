@@ -56,6 +56,7 @@
 // logged and the drift published after the lock is released. The pose history
 // and the pending frames (inside LeaderFusion) are this component's alone (its
 // callbacks run one at a time).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -370,8 +371,11 @@ class DriftEstimator : public Component {
 
   // ---- drift -------------------------------------------------------------
   /// `detection_source_time` [s]: the DDS source time of the newest frame
-  /// fused since the last estimate (0 = not after a fused frame); only traced.
+  /// fused by the caller (0 = none); only traced. A frame whose update the
+  /// send policy holds back is carried by the next estimate that is sent
+  /// (news or the refresh), and that one traces it.
   void publish_drift(double detection_source_time = 0.0) {
+    untraced_source_time_ = std::max(untraced_source_time_, detection_source_time);
     DriftEstimate m;
     const double t = now();
     {
@@ -400,13 +404,14 @@ class DriftEstimator : public Component {
     m.leader_term(leader_term());
     m.seq(++drift_seq_);
     drift_out_->publish(m);
-    if (latency_trace_.on() && detection_source_time > 0.0) {
+    if (latency_trace_.on() && untraced_source_time_ > 0.0) {
       char line[160];
       std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%.6f", drone_id(),
                     static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()),
-                    detection_source_time, common::LatencyTrace::wall_now());
+                    untraced_source_time_, common::LatencyTrace::wall_now());
       latency_trace_.line(line);
     }
+    untraced_source_time_ = 0.0;
   }
 
   DriftEstimatorParams params_;
@@ -429,6 +434,8 @@ class DriftEstimator : public Component {
   uint64_t drift_seq_ = 0;
   uint64_t snapshot_seq_ = 0;
   common::LatencyTrace latency_trace_;  ///< params_.latency_trace (measurement; usually off)
+  /// [s] DDS source time of the newest fused frame no sent estimate has carried yet (0: none).
+  double untraced_source_time_ = 0.0;
 };
 
 }  // namespace swarmsight::components

@@ -90,7 +90,8 @@ common::Status WorldSimRun::on_associations(uint32_t observer, uint64_t seq, con
   if (phase_ != Phase::kFlying && phase_ != Phase::kDraining) return {};
   if (!params_.score_associations) return common::Status::error("associations_not_scored");
   const auto it = sent_frames_.find(seq);
-  if (it == sent_frames_.end()) return common::Status::error("association_unknown_frame");
+  if (it == sent_frames_.end())
+    return common::Status::error(seq < forgotten_below_ ? "association_too_old" : "association_unknown_frame");
   SentFrame& f = it->second;
   if (f.observer != observer || f.truth.size() != targets.size())
     return common::Status::error("association_frame_mismatch");
@@ -350,11 +351,18 @@ void WorldSimRun::send_due_frames(double t) {
     if (params_.score_associations) {
       SentFrame& sent = sent_frames_[f.seq];
       sent.observer = f.observer;
+      sent.t_sent = t;
       for (const SimDetection& d : f.z) sent.truth.push_back(d.truth_id);
     }
     out_.detections(f.observer, f.t_image + t0_, f.seq, f.z, true);  // stamped at the image time
   }
   pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(k));
+  // Forget frames sent long ago (seqs grow with the send order, up to the
+  // jitter's swaps, so the oldest are at the front).
+  while (!sent_frames_.empty() && t - sent_frames_.begin()->second.t_sent > kSentFrameKeepS) {
+    forgotten_below_ = std::max(forgotten_below_, sent_frames_.begin()->first + 1);
+    sent_frames_.erase(sent_frames_.begin());
+  }
 }
 
 // ---- the end ------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/null_sink.h>
@@ -303,6 +304,31 @@ TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
   EXPECT_EQ(refused["association_repeated"], static_cast<int>(fed));
   EXPECT_EQ(refused["association_frame_mismatch"], static_cast<int>(2 * fed));
   EXPECT_EQ(refused["association_unknown_frame"], static_cast<int>(fed));
+}
+
+// The frames kept for scoring stay bounded: a frame sent more than 10 s ago
+// is forgotten (it is past every pose history), and its association is
+// refused as too old rather than unknown.
+TEST(WorldSimRun, AssociationsOfFramesSentLongAgoAreTooOldAndForgotten) {
+  ss::WorldSimParams p = pair_params("omni");
+  p.score_associations = true;
+  p.duration_s = 14.0;  // longer than the 10 s a sent frame is kept
+  p.distance = 20.0;
+  Flight f(p);
+  f.out.ready = true;
+  std::optional<std::string> late;
+  f.tick_until([&] {
+    if (!f.out.frames.empty() && !f.out.clock_stamps.empty() &&
+        f.out.clock_stamps.back() - f.out.frames.front().sent_at > 11.0) {
+      const auto& first = f.out.frames.front();
+      const auto st = f.run.on_associations(first.observer, first.seq, std::vector<std::int64_t>(first.z.size(), -1));
+      late = st.ok() ? "ok" : st.reason();
+      return true;
+    }
+    return f.run.phase() == ss::WorldSimRun::Phase::kDone;
+  });
+  ASSERT_TRUE(late.has_value()) << "the flight ended before 11 s after its first frame";
+  EXPECT_EQ(*late, "association_too_old");
 }
 
 // Realistic, active: each drone's obstacle cloud is its own camera's view

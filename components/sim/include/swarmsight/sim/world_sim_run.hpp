@@ -96,8 +96,9 @@ class WorldSimRun {
   /// The leader's association of realistic frame `seq` of `observer`: per
   /// detection of the frame, in its order, the drone it was associated with
   /// and applied to (-1: not applied). Scored against the truth of the frame
-  /// as sent (params score_associations); refused: unknown or repeated frame,
-  /// other observer or size, or before/after the flight.
+  /// as sent (params score_associations); refused: unknown, too old (sent
+  /// more than 10 s before) or repeated frame, other observer or size.
+  /// Before and after the flight it is ignored (not counted).
   common::Status on_associations(uint32_t observer, uint64_t seq, const std::vector<std::int64_t>& targets);
 
   Phase phase() const { return phase_; }
@@ -149,13 +150,19 @@ class WorldSimRun {
     std::vector<SimDetection> z;
   };
   std::vector<PendingFrame> pending_;
-  /// Realistic frames sent, by seq: observer and true id per detection (-1: a trunk).
+  /// Realistic frames sent, by seq: observer and true id per detection (-1: a
+  /// trunk). Kept for kSentFrameKeepS of sim time after sending (a frame that
+  /// old is past every pose history and cannot be fused), so the map stays
+  /// bounded on any flight length; seqs below forgotten_below_ are too old.
   struct SentFrame {
     uint32_t observer = 0;
     std::vector<int> truth;
     bool scored = false;
+    double t_sent = 0.0;  ///< [s] sim time
   };
+  static constexpr double kSentFrameKeepS = 10.0;
   std::map<uint64_t, SentFrame> sent_frames_;
+  uint64_t forgotten_below_ = 0;
   /// Applied anonymous detections of the leader scored against the truth (score_associations).
   struct AssociationTally {
     std::int64_t applied = 0, wrong = 0, false_positive_applied = 0;
