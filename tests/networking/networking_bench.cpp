@@ -10,10 +10,11 @@
 //    the first estimate whose drift values differ from the reader's previous
 //    one (drift values change only on an update; periodic estimates repeat
 //    them). The leader sends every update (drift_tolerance_m: 0; the default
-//    send policy holds back sub-centimetre changes on purpose). One frame at a time, the next after all 4 saw the result or
-//    after 500 ms (counted as no_update: a detection the filter's chi^2 gate
-//    rejects changes no drift, about 0.1% of detections by design -- the
-//    leader's log names every such drop).
+//    send policy holds back sub-centimetre changes on purpose). One frame at
+//    a time, the next after all 4 saw the result or after 500 ms (counted
+//    as no_update: a detection the filter's chi^2 gate rejects changes no
+//    drift, about 0.1% of detections by design -- the leader's log names
+//    every such drop).
 //    In the same run, after the swarm is stopped, the floor: the same frames
 //    through raw Fast DDS (benchmark writer -> swarmsight_dds_relay "relay"
 //    process -> 8 readers: its own, 3 "reader" processes', 4 here), same
