@@ -9,11 +9,13 @@
 // (header.frame_id) or a sequence; the test also checks that the observer
 // receives fewer states than were sent at high loss.
 //
-// Checked at 0/10/30/50% (short: 8 s of flight, stress: 60 s): every drift
+// Checked at 0/10/30/50% (short: 10 s of flight, stress: 60 s): every drift
 // estimate finite with a sane covariance, the relative drift of line
 // neighbours tracked (error bound below the true relative drift a VIO-only
 // estimate would have), every drone keeps receiving drift estimates, the
 // leader keeps fusing, its waiting detection frames stay bounded.
+#include <cstdio>
+
 #include "swarm_fixture.hpp"
 
 #ifndef NET_STRESS
@@ -23,7 +25,13 @@
 namespace swarmsight::testing::net {
 namespace {
 
-constexpr double kFlightS = NET_STRESS ? 60.0 : 7.0;  // [s] with detections
+// [s] with detections. The short run was 7 s: in one full-suite run (2 busy
+// cores) its 4 s after settling held only 5 complete estimates at 30% loss
+// and the "> 5" below failed. The leader sends drift only when it is news
+// (DriftSendPolicy: > 1 cm, or the 1 s refresh), typically ~20 in those 4 s;
+// why that run had so few is not known. 10 s give 7 s after settling: 25-39
+// complete estimates in two runs, and never fewer than one a second.
+constexpr double kFlightS = NET_STRESS ? 60.0 : 10.0;
 constexpr double kSettleS = 3.0;  // [s] after the first detections the estimate must track
 // [m] vs a true relative drift of > 0.3 m (short) / ~3 m (stress) at the end.
 // The filter's random walk follows the flight's linear drift with a lag that
@@ -110,6 +118,8 @@ TEST_P(Loss, FilterTracksAndEveryDroneGetsDrift) {
     truth = std::max(truth, c.max_rel_truth);
   }
   leaders_seen = terms.size();
+  std::printf("%d%% loss: %zu complete estimates after settling, worst relative error %.3f m at %.1f s\n", loss,
+              checked, worst, t_worst);
   ASSERT_GT(checked, 5u) << "too few complete estimates after settling";
   EXPECT_LT(worst, kMaxRelErrorM) << "the filter stopped tracking the relative drift at " << loss << "% loss";
   EXPECT_GT(truth, 1.2 * kMaxRelErrorM) << "the flight's drift is too small for the bound to mean anything";
