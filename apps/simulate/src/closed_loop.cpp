@@ -162,11 +162,9 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
     for (; scored < fusion_report.associations.size(); ++scored) {
       const estimation::FusionAssociation& a = fusion_report.associations[scored];
       if (!a.applied) continue;
-      ++score.applied;
       const auto it = truth_by_seq.find(a.seq);
       const int truth = (it != truth_by_seq.end() && a.index < it->second.size()) ? it->second[a.index] : -2;
-      if (truth == -1) ++score.false_positive_applied;
-      if (truth != static_cast<int>(a.target)) ++score.wrong;
+      score.add_applied(truth, static_cast<int>(a.target));
     }
   };
   auto deliver_due_frames = [&](double now) {

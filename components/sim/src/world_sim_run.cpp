@@ -97,13 +97,9 @@ common::Status WorldSimRun::on_associations(uint32_t observer, uint64_t seq, con
     return common::Status::error("association_frame_mismatch");
   if (f.scored) return common::Status::error("association_repeated");
   f.scored = true;
-  ++association_.frames;
-  for (std::size_t k = 0; k < targets.size(); ++k) {
-    if (targets[k] < 0) continue;  // not applied
-    ++association_.applied;
-    if (f.truth[k] < 0) ++association_.false_positive_applied;
-    if (f.truth[k] != targets[k]) ++association_.wrong;
-  }
+  ++association_frames_;
+  for (std::size_t k = 0; k < targets.size(); ++k)
+    if (targets[k] >= 0) association_.add_applied(f.truth[k], targets[k]);  // < 0: not applied
   return {};
 }
 
@@ -386,19 +382,19 @@ void WorldSimRun::finish() {
                               {"published", counters_.detections_published},
                               {"false_positives_published", counters_.false_positives_published}};
     if (params_.score_associations) {
-      // As simulate's AssociationScore: wrong / applied anonymous detections.
+      // The same tally as simulate's: wrong / applied anonymous detections.
       std::int64_t unassociated = 0;
       for (const auto& [drone, by_reason] : fusion_drops_) {
         const auto u = by_reason.find("unassociated");
         if (u != by_reason.end()) unassociated += static_cast<std::int64_t>(u->second);
       }
-      const AssociationTally& a = association_;
+      const AssociationScore& a = association_;
       r.extra["association"].update({{"applied", a.applied},
                                      {"wrong", a.wrong},
                                      {"false_positives_applied", a.false_positive_applied},
                                      {"unassociated", unassociated},
-                                     {"frames_scored", a.frames},
-                                     {"error_rate", a.applied > 0 ? static_cast<double>(a.wrong) / a.applied : 0.0}});
+                                     {"frames_scored", association_frames_},
+                                     {"error_rate", a.rate()}});
     }
   }
   if (mode != "vio") {

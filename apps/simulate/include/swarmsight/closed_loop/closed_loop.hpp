@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmsight/sim/association_score.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
 #include "swarmsight/sim/report.hpp"
 #include "swarmsight/sim/scenario.hpp"
@@ -33,13 +34,7 @@ const char* to_string(Mode m);
 Mode mode_from_string(const std::string& s);
 
 /// Applied anonymous detections scored against the simulator's truth.
-struct AssociationScore {
-  std::int64_t applied = 0;  ///< anonymous detections whose update was applied
-  std::int64_t wrong = 0;    ///< ... associated with a drone that was not the one seen (incl. false positives)
-  std::int64_t false_positive_applied = 0;  ///< ... that were a trunk
-  std::int64_t unassociated = 0;            ///< detections the association left unassigned
-  double rate() const { return applied > 0 ? static_cast<double>(wrong) / static_cast<double>(applied) : 0.0; }
-};
+using AssociationScore = sim::AssociationScore;
 
 struct RunOptions {
   double step_dt = 0.02;        ///< [s] harness step

@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "swarmsight/sim/association_score.hpp"
 #include "swarmsight/common/stamped_history.hpp"
 #include "swarmsight/common/status.hpp"
 #include "swarmsight/sim/metrics.hpp"
@@ -163,12 +164,10 @@ class WorldSimRun {
   static constexpr double kSentFrameKeepS = 10.0;
   std::map<uint64_t, SentFrame> sent_frames_;
   uint64_t forgotten_below_ = 0;
-  /// Applied anonymous detections of the leader scored against the truth (score_associations).
-  struct AssociationTally {
-    std::int64_t applied = 0, wrong = 0, false_positive_applied = 0;
-    std::int64_t frames = 0;  ///< association messages scored
-  };
-  AssociationTally association_;
+  /// Applied anonymous detections of the leader scored against the truth
+  /// (score_associations), and the association messages scored.
+  AssociationScore association_;
+  std::int64_t association_frames_ = 0;
   /// Latest drop.<reason> counters of each drone's active drift_estimator (its fusion drops).
   std::map<uint32_t, std::map<std::string, uint64_t>> fusion_drops_;
   SimPacer pacer_;
