@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "swarmsight/sim/association_score.hpp"
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/sim/association_score.hpp"
 #include "swarmsight/sim/report.hpp"
 #include "swarmsight/sim/scenario.hpp"
 

@@ -30,9 +30,9 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "swarmsight/sim/association_score.hpp"
 #include "swarmsight/common/stamped_history.hpp"
 #include "swarmsight/common/status.hpp"
+#include "swarmsight/sim/association_score.hpp"
 #include "swarmsight/sim/metrics.hpp"
 #include "swarmsight/sim/obstacle_rays.hpp"
 #include "swarmsight/sim/realistic_detector.hpp"
