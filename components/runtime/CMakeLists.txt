@@ -21,6 +21,7 @@ add_library(swarmsight_runtime SHARED
   src/registry.cpp
   src/ros_discovery.cpp
   src/rosout.cpp
+  src/status_throttle.cpp
   src/topics.cpp)
 target_include_directories(swarmsight_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -33,6 +34,7 @@ set_target_properties(swarmsight_runtime PROPERTIES BUILD_RPATH "$ORIGIN" INSTAL
 swarmsight_add_gtest(NAME runtime_test
   SOURCES test/qos_test.cpp test/topics_test.cpp test/executor_test.cpp test/participant_test.cpp
           test/container_config_test.cpp test/parameters_test.cpp test/discovery_hub_test.cpp
+          test/status_throttle_test.cpp
   LIBS swarmsight_runtime)
 
 # The component author's header includes no Fast DDS (issue 13): DDS entities are

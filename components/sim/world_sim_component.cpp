@@ -120,7 +120,7 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
       comp_status_in_ = create_subscription<swarmsight_msgs::msg::ComponentStatus>(
           topics::kStatus, QosPreset::kStatus,
           [this](const swarmsight_msgs::msg::ComponentStatus& m, const MessageInfo&) {
-            sim::StatusRecord r{m.drone_id(), m.component_name(), m.active(), {}};
+            sim::StatusRecord r{m.drone_id(), m.component_name(), m.active(), {}, from_msg_time(m.header().stamp())};
             for (std::size_t k = 0; k < m.counter_names().size() && k < m.counter_values().size(); ++k)
               r.counters.emplace_back(m.counter_names()[k], m.counter_values()[k]);
             run_.on_component_status(r);

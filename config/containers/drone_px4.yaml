@@ -14,6 +14,7 @@ container:
   leader: election
   can_lead: true
   status_period_s: 1.0
+  status_heartbeat_s: 5.0   # news at once, the rest every 5 s (the radio's budget, docs/benchmarks.md)
   ros_discovery_info: true
   ros_discovery_layout: auto
 dds:

@@ -11,6 +11,7 @@ container:
   leader: election      # leader_election activates filter + planner on exactly one drone
   can_lead: true
   status_period_s: 1.0
+  status_heartbeat_s: 5.0   # news at once, the rest every 5 s (the radio's budget, docs/benchmarks.md)
   ros_discovery_info: true   # components show up in `ros2 node list` as /drone_<id>/<name>
   ros_discovery_layout: auto # follow the ROS 2 tools seen (jazzy until one is); or jazzy (= iron) | humble
 dds:

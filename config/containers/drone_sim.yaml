@@ -8,6 +8,7 @@ container:
   use_sim_time: true     # follow the simulator's /clock
   leader: election       # leader_election activates drift_estimator and yaw_planner on one drone
   status_period_s: 1     # sim s; world_sim reads drift_estimator's updates_applied from /swarm/status
+  status_heartbeat_s: 5  # a status without news goes out every 5 s only (StatusThrottle)
   role: drone
   bind_senders: true     # a drone's swarm outputs count only from its own container (docs/security.md)
 dds:

@@ -193,6 +193,8 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   root["container"]["use_sim_time"] = true;
   root["container"]["leader"] = mode == "vio" ? "off" : "election";
   root["container"]["status_period_s"] = 1.0;  // sim seconds: world_sim reads drift_estimator's counters
+  // On news at once, else every 5 s: what a radio would carry (issue 18); world_sim waits for the final tallies.
+  root["container"]["status_heartbeat_s"] = 5.0;
   root["container"]["role"] = "drone";
   // A drone's states, leader announcements, drift, snapshots, tasks and
   // statuses count only from that drone's container (docs/security.md).

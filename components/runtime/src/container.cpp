@@ -226,6 +226,7 @@ Container::Container(ContainerConfig cfg)
     auto qos = writer_qos(QosPreset::kStatus, cfg_.dds.qos_tuning());
     announce_type_hash(qos, msgs::Traits<swarmsight_msgs::msg::ComponentStatus>::type_hash());
     status_writer_ = publisher_->create_datawriter(topic, qos);
+    status_throttle_ = StatusThrottle(cfg_.settings.status_heartbeat_s);
   }
   if (cfg_.settings.ros_discovery_info) {
     const bool automatic = cfg_.settings.ros_discovery_layout == "auto";
@@ -395,43 +396,43 @@ void Container::publish_status() {
       expected = discovery_check_.expected_peers();
       incomplete = discovery_check_.incomplete();
     }
-    const std::pair<const char*, uint64_t> counters[] = {{"peers_known", known},
-                                                         {"peers_expected", expected},
-                                                         {"swarm_size", static_cast<uint64_t>(cfg_.dds.swarm_size)},
-                                                         {"discovery_incomplete", incomplete ? 1u : 0u}};
+    StatusThrottle::Counters counters;
     if (cfg_.dds.swarm_size > 0)
-      for (const auto& [k, v] : counters) {
-        s.counter_names().push_back(k);
-        s.counter_values().push_back(v);
-      }
+      counters = {{"peers_known", known},
+                  {"peers_expected", expected},
+                  {"swarm_size", static_cast<uint64_t>(cfg_.dds.swarm_size)},
+                  {"discovery_incomplete", incomplete ? 1u : 0u}};
     std::string summary;
     if (cfg_.dds.swarm_size > 0)
       summary = "knows " + std::to_string(known) + " of " + std::to_string(expected) + " peers" +
                 (incomplete ? " (discovery incomplete)" : "");
     if (clock_.is_sim()) {
-      s.counter_names().push_back("clock.backwards");
-      s.counter_values().push_back(clock_.sim_time_backwards());
+      counters.emplace_back("clock.backwards", clock_.sim_time_backwards());
       summary += std::string(summary.empty() ? "" : "; ") + "sim clock at " + std::to_string(clock_.now()) + " s";
     }
-    s.summary(summary);
-    status_writer_->write(&s);
+    if (status_throttle_.should_send("container", clock_.now(), true, counters)) {
+      for (const auto& [k, v] : counters) {
+        s.counter_names().push_back(k);
+        s.counter_values().push_back(v);
+      }
+      s.summary(summary);
+      status_writer_->write(&s);
+    }
   }
   for (auto& c : components_) {
+    const bool active = !c->leader_only() || c->active();
+    StatusThrottle::Counters counters;
+    for (const auto& [k, v] : c->drops().snapshot()) counters.emplace_back("drop." + k, v);
+    for (auto& kv : c->counters()) counters.push_back(std::move(kv));
+    for (auto& kv : c->matched_counts()) counters.push_back(std::move(kv));
+    if (!status_throttle_.should_send(c->name(), clock_.now(), active, counters)) continue;
     swarmsight_msgs::msg::ComponentStatus s;
     s.header().stamp(to_msg_time(clock_.now()));
     s.header().frame_id(drone_ns(cfg_.drone_id));
     s.drone_id(cfg_.drone_id);
     s.component_name(c->name());
-    s.active(!c->leader_only() || c->active());
-    for (const auto& [k, v] : c->drops().snapshot()) {
-      s.counter_names().push_back("drop." + k);
-      s.counter_values().push_back(v);
-    }
-    for (const auto& [k, v] : c->counters()) {
-      s.counter_names().push_back(k);
-      s.counter_values().push_back(v);
-    }
-    for (const auto& [k, v] : c->matched_counts()) {
+    s.active(active);
+    for (const auto& [k, v] : counters) {
       s.counter_names().push_back(k);
       s.counter_values().push_back(v);
     }

@@ -110,6 +110,12 @@ void WorldSimRun::on_component_status(const StatusRecord& r) {
       if (k == name) return v;
     return uint64_t{0};
   };
+  if (r.component == "yaw_planner" || r.component == "drift_estimator") {
+    if (r.active)
+      tally_stamps_[{r.drone_id, r.component}] = r.stamp_s;
+    else
+      tally_stamps_.erase({r.drone_id, r.component});  // no longer the leader's: its tallies stop
+  }
   if (r.component == "yaw_planner")
     ledger_.on_planner_status(r.drone_id, r.active, value("timeouts_no_ack"), value("timeouts_no_result"),
                               value("active_tasks"));
@@ -131,10 +137,20 @@ void WorldSimRun::tick(double w) {
     case Phase::kFlying:
       return fly(w);
     case Phase::kDraining: {
-      const double t = pacer_.drain_time(w, drain_wall_start_, end_time_, params_.drain_s);
+      // The clock runs on past drain_s only while the tallies are awaited.
+      const double t = pacer_.drain_time(w, drain_wall_start_, end_time_, params_.drain_s + params_.tally_wait_s);
       out_.clock(t + t0_);
-      send_due_frames(t);  // the last frames' latency ends in the drain
-      if (t >= end_time_ + params_.drain_s - 1e-9) finish();
+      send_due_frames(std::min(t, end_time_ + params_.drain_s));  // the last frames' latency ends in the drain
+      if (t < end_time_ + params_.drain_s - 1e-9) return;
+      // The tallies the report takes from /swarm/status must postdate the
+      // drain (every frame sent and fused), else the last seconds are missing.
+      std::string stale;
+      if (tallies_fresh(t0_ + end_time_ + params_.drain_s, stale)) return finish();
+      if (t >= end_time_ + params_.drain_s + params_.tally_wait_s - 1e-9) {
+        log_->warn("no status after the flight from {}within {} s: the report's tallies may miss its last seconds",
+                   stale, params_.tally_wait_s);
+        finish();
+      }
       return;
     }
     case Phase::kDone:
@@ -362,6 +378,13 @@ void WorldSimRun::send_due_frames(double t) {
 }
 
 // ---- the end ------------------------------------------------------------------------
+
+bool WorldSimRun::tallies_fresh(double stamp_s, std::string& stale) const {
+  stale.clear();
+  for (const auto& [key, stamp] : tally_stamps_)
+    if (stamp < stamp_s - 1e-9) stale += "drone_" + std::to_string(key.first) + " " + key.second + ", ";
+  return stale.empty();
+}
 
 void WorldSimRun::finish() {
   phase_ = Phase::kDone;

@@ -114,6 +114,48 @@ TEST(WorldSimRun, WaitsForTheReadersThenFliesDrainsAndReports) {
   EXPECT_GT(f.out.truths, 0u);
 }
 
+// The report's tallies come from /swarm/status; a container with a status
+// heartbeat sends them late, so the drain waits (boundedly) for a status of
+// the leader's drift_estimator stamped after it.
+TEST(WorldSimRun, TheDrainWaitsForTheLeadersStatusAfterTheFlight) {
+  ss::WorldSimParams p = pair_params("passive");
+  Flight f(p);
+  f.out.ready = true;
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kFlying; });
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kFlying);
+  auto status = [&](uint64_t applied) {
+    ss::StatusRecord r{0, "drift_estimator", true, {{"updates_applied", applied}}, f.out.clock_stamps.back()};
+    f.run.on_component_status(r);
+  };
+  status(10);
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDraining; });
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDraining);
+  const double drain_end = f.out.clock_stamps.back() + p.drain_s;
+  // Past drain_s without a new status: still draining, the clock runs on.
+  f.tick_until([&] { return f.out.clock_stamps.back() > drain_end + 2.0; });
+  EXPECT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDraining);
+  status(42);  // stamped after the drain: the tally is final
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDone; }, 1.0);
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDone);
+  EXPECT_EQ(f.run.result()["detections_used"], 42) << f.run.result().dump();
+}
+
+TEST(WorldSimRun, TheTallyWaitIsBounded) {
+  ss::WorldSimParams p = pair_params("passive");
+  p.tally_wait_s = 2.0;
+  Flight f(p);
+  f.out.ready = true;
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kFlying; });
+  // A leader's status before the flight; none after it (its container died).
+  f.run.on_component_status({1, "drift_estimator", true, {{"updates_applied", 5}}, f.out.clock_stamps.back()});
+  f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kDone; });
+  ASSERT_EQ(f.run.phase(), ss::WorldSimRun::Phase::kDone);
+  const double t_end = f.run.result()["extra"]["world_sim"]["preflight_clock_s"].get<double>() +
+                       f.run.result()["extra"]["world_sim"]["sim_time_s"].get<double>();
+  EXPECT_NEAR(f.out.clock_stamps.back(), t_end + p.drain_s + p.tally_wait_s, 0.05);
+  EXPECT_EQ(f.run.result()["detections_used"], 5);
+}
+
 TEST(WorldSimRun, CorrectedOdometryMatchesTheVioSampleItCorrects) {
   Flight f(pair_params("passive"));
   f.out.ready = true;

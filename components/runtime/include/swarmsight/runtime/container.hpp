@@ -21,6 +21,7 @@
 #include "swarmsight/runtime/executor.hpp"
 #include "swarmsight/runtime/participant.hpp"
 #include "swarmsight/runtime/ros_discovery.hpp"
+#include "swarmsight/runtime/status_throttle.hpp"
 #include "swarmsight/runtime/topic_cache.hpp"
 
 namespace swarmsight::runtime {
@@ -45,6 +46,10 @@ struct ContainerSettings {
   std::string leader = "election";
   bool can_lead = true;                ///< announced in USER_DATA
   double status_period_s = 1.0;        ///< ComponentStatus on /swarm/status [s]; 0 = off
+  /// > 0: between looks (status_period_s), a component's status goes out only
+  /// when it is news (StatusThrottle: activity, counter names, a counter that
+  /// started or stopped changing), else once per heartbeat [s]; 0 = every look.
+  double status_heartbeat_s = 0.0;
   std::string role = "drone";          ///< drone | sim | tool (announced in USER_DATA)
   /// Components take a drone's swarm outputs only from the participant that
   /// announces that drone (Component::sent_by_drone, docs/security.md).
@@ -76,6 +81,8 @@ struct ContainerSettings {
     v("leader", leader, "", "who activates leader-only components", params::one_of({"off", "on", "election"}));
     v("can_lead", can_lead, "", "this drone may become leader");
     v("status_period_s", status_period_s, "s", "component status period (0 = off)", params::range(0, 3600));
+    v("status_heartbeat_s", status_heartbeat_s, "s",
+      "longest time between two statuses of a component without news (0 = every period)", params::range(0, 3600));
     v("role", role, "", "participant role", params::one_of({"drone", "sim", "tool"}));
     v("bind_senders", bind_senders, "",
       "take a drone's states, leader announcements, drift, snapshots, tasks and statuses only from the participant "
@@ -174,6 +181,7 @@ class Container {
   eprosima::fastdds::dds::DataReader* clock_reader_ = nullptr;
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
   uint64_t status_timer_ = 0;
+  StatusThrottle status_throttle_;  ///< status_heartbeat_s; used by the status timer only
   std::unique_ptr<RosDiscoveryPublisher> ros_discovery_;
   std::unique_ptr<RosoutPublisher> rosout_;
   std::unique_ptr<ParameterEventPublisher> parameter_events_;

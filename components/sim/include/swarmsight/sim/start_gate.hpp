@@ -26,6 +26,7 @@ struct StatusRecord {
   std::string component;  ///< component instance name, e.g. "drift_estimator"
   bool active = false;
   std::vector<std::pair<std::string, uint64_t>> counters;  ///< counters and matched_* endpoint counts
+  double stamp_s = 0.0;  ///< [s] the status's header stamp (the container's clock: sim time in a launch)
 };
 
 struct StartGateConfig {

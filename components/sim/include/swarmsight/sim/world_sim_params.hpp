@@ -33,6 +33,12 @@ struct WorldSimParams {
   double obstacle_fov_v = 0.28;     ///< [rad] vertical spread of the obstacle rays (±8°)
   double obstacle_range = 8.0;      ///< [m] = local_mapper max_range
   double drain_s = 1.5;             ///< [s] sim time the clock runs on after the flight
+  /// [s] sim time the drain may run on, past drain_s, until the leader's
+  /// drift_estimator and yaw_planner have sent a status stamped after it: the
+  /// report's tallies (detections used, task time-outs) come from
+  /// /swarm/status, which a container with status_heartbeat_s sends
+  /// only on news or once per heartbeat.
+  double tally_wait_s = 10.0;
   /// nav_msgs: VIO on /drone_<i>/vio/odometry; px4: as a simulated PX4 on
   /// /drone_<i>/fmu/out/vehicle_odometry (+ vehicle_status_v1, offboard) for px4_bridge.
   std::string vio_output = "nav_msgs";
@@ -73,6 +79,8 @@ struct WorldSimParams {
     v("obstacle_range", obstacle_range, "m", "obstacle hits beyond this are free rays (= mapper max_range)",
       params::positive());
     v("drain_s", drain_s, "s", "sim time the clock runs on after the flight", params::range(0, 60));
+    v("tally_wait_s", tally_wait_s, "s",
+      "sim time the drain may run on for statuses with the final tallies (0: do not wait)", params::range(0, 600));
     v("vio_output", vio_output, "", "nav_msgs: ~/vio/odometry; px4: PX4's VehicleOdometry + VehicleStatus per drone",
       params::one_of({"nav_msgs", "px4"}));
     v("score_associations", score_associations, "",

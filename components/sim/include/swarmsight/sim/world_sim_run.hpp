@@ -170,6 +170,10 @@ class WorldSimRun {
   std::int64_t association_frames_ = 0;
   /// Latest drop.<reason> counters of each drone's active drift_estimator (its fusion drops).
   std::map<uint32_t, std::map<std::string, uint64_t>> fusion_drops_;
+  /// Stamp of the latest status of each active drift_estimator / yaw_planner
+  /// (drone, component): the sources of the report's tallies.
+  std::map<std::pair<uint32_t, std::string>, double> tally_stamps_;
+  bool tallies_fresh(double stamp_s, std::string& stale) const;
   SimPacer pacer_;
   StartGate gate_;
   TaskLedger ledger_;
