@@ -6,7 +6,7 @@
 //   in:  /swarm/detections       swarmsight_msgs/DetectionArray  [event]     updates (named / anonymous)
 //   in:  /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  other leaders' (failover)
 //   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  news: updates, drift_rate_hz
-//   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz
+//   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz, ≤ snapshot_max_bytes_per_s
 //   out: /swarm/associations     swarmsight_msgs/DetectionArray  [event]     publish_associations only: per fused anonymous frame
 //   shares: drift_estimator.filter  estimation::SharedDriftFilter  (blackboard; read by yaw_planner)
 //   @endcomponent
@@ -97,6 +97,7 @@ class DriftEstimator : public Component {
     params_ = load_params<DriftEstimatorParams>();
     fusion_ = estimation::LeaderFusion(estimation::leader_fusion_params(params_));
     send_policy_ = estimation::DriftSendPolicy(params_.send);
+    snapshot_pacer_ = estimation::SnapshotPacer(params_.snapshot_rate_hz, params_.snapshot_max_bytes_per_s);
     shared_ = std::make_shared<estimation::SharedDriftFilter>();
     shared_->filter = estimation::DriftFilter(params_.filter);
     share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
@@ -136,7 +137,7 @@ class DriftEstimator : public Component {
       publish_drift();
     });
     create_timer(1.0 / params_.snapshot_rate_hz, [this] {
-      if (active()) publish_snapshot();
+      if (active() && snapshot_pacer_.due(now())) publish_snapshot();
     });
   }
 
@@ -152,6 +153,7 @@ class DriftEstimator : public Component {
       import_best("on activation");
     own_term_ = leader_term();
     send_policy_.reset();  // a new term: every corrector gets every drone at once
+    snapshot_pacer_ = estimation::SnapshotPacer(params_.snapshot_rate_hz, params_.snapshot_max_bytes_per_s);
     publish_drift();
   }
 
@@ -367,6 +369,11 @@ class DriftEstimator : public Component {
     m.leader_term(leader_term());
     m.seq(++snapshot_seq_);
     snapshot_out_->publish(m);
+    // The payload's size (CDR, without alignment and headers): what paces the next one.
+    const std::size_t bytes = 64 + 4 * m.drone_ids().size() +
+                              8 * (m.drift().size() + m.covariance_upper().size() + m.last_time().size() +
+                                   m.last_position().size() + m.counters().size());
+    snapshot_pacer_.sent(now(), bytes);
   }
 
   // ---- drift -------------------------------------------------------------
@@ -433,6 +440,8 @@ class DriftEstimator : public Component {
   uint64_t snapshots_imported_ = 0;
   uint64_t drift_seq_ = 0;
   uint64_t snapshot_seq_ = 0;
+  /// snapshot_max_bytes_per_s: the period grows with the snapshot's size.
+  estimation::SnapshotPacer snapshot_pacer_{1.0, 0.0};
   common::LatencyTrace latency_trace_;  ///< params_.latency_trace (measurement; usually off)
   /// [s] DDS source time of the newest fused frame no sent estimate has carried yet (0: none).
   double untraced_source_time_ = 0.0;

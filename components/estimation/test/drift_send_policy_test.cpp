@@ -92,5 +92,43 @@ TEST(DriftSendPolicy, NonFiniteDriftIsListedNotHidden) {
   EXPECT_EQ(p.select(a, 0.1).size(), 1u);
 }
 
+// The snapshot's bytes per second stay under the cap whatever its size: its
+// period grows with the size (∝ n²), never below 1/rate.
+TEST(SnapshotPacer, SmallSnapshotsGoAtTheRateLargeOnesWithinTheByteBudget) {
+  SnapshotPacer small(1.0, 2000.0);
+  EXPECT_TRUE(small.due(0.0)) << "the first one at once";
+  small.sent(0.0, 1331);  // n = 4
+  EXPECT_FALSE(small.due(0.5));
+  EXPECT_TRUE(small.due(1.0));
+  EXPECT_DOUBLE_EQ(small.interval_s(), 1.0);
+
+  SnapshotPacer large(1.0, 2000.0);
+  // n = 100: 3n(3n+1)/2 doubles of covariance and 14 numbers per drone.
+  const std::size_t n = 100, bytes = 64 + 4 * n + 8 * (3 * n * (3 * n + 1) / 2 + 3 * n + n + 3 * n + 7 * n);
+  large.sent(10.0, bytes);
+  EXPECT_NEAR(large.interval_s(), static_cast<double>(bytes) / 2000.0, 1e-9);
+  EXPECT_GT(large.interval_s(), 170.0);
+  EXPECT_FALSE(large.due(10.0 + 100.0));
+  EXPECT_TRUE(large.due(10.0 + large.interval_s()));
+  // Over a long run the bytes per second are within the cap.
+  double t = 10.0, sent_bytes = 0.0;
+  for (double now = 10.0; now < 10.0 + 3600.0; now += 1.0)
+    if (large.due(now)) {
+      large.sent(now, bytes);
+      sent_bytes += static_cast<double>(bytes);
+      t = now;
+    }
+  EXPECT_LE(sent_bytes / 3600.0, 2000.0 * 1.05);
+  EXPECT_GT(t, 10.0) << "it still sends";
+}
+
+TEST(SnapshotPacer, NoCapMeansTheRateAloneAndABackwardClockSends) {
+  SnapshotPacer p(2.0, 0.0);
+  p.sent(5.0, 1000000);
+  EXPECT_DOUBLE_EQ(p.interval_s(), 0.5);
+  EXPECT_TRUE(p.due(5.5));
+  EXPECT_TRUE(p.due(1.0)) << "a clock that went back: send, do not go silent";
+}
+
 }  // namespace
 }  // namespace swarmsight::estimation

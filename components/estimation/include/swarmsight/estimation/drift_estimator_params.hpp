@@ -19,6 +19,9 @@ struct DriftEstimatorParams {
   estimation::DriftSendParams send;        ///< drift_tolerance_m, drift_sigma_tolerance, drift_refresh_s
   double drift_rate_hz = 10.0;     ///< [Hz] /swarm/drift at least this often (also after every update)
   double snapshot_rate_hz = 1.0;   ///< [Hz] /swarm/filter_snapshot (failover)
+  /// [B/s] the snapshots' share of the radio at most (SnapshotPacer): the
+  /// period grows with the snapshot's size, ∝ n². 0 = no cap.
+  double snapshot_max_bytes_per_s = 2000.0;
   /// [s] a detection newer than a drone's newest state waits this long (component clock) for
   /// the states that bracket its image time, then is tried anyway (and counted too_new).
   double detection_wait_s = 0.3;
@@ -52,6 +55,9 @@ struct DriftEstimatorParams {
       params::range(0.1, 1000));
     v("snapshot_rate_hz", snapshot_rate_hz, "Hz", "filter snapshots published per second (failover)",
       params::range(0.01, 100));
+    v("snapshot_max_bytes_per_s", snapshot_max_bytes_per_s, "B/s",
+      "filter snapshots put at most this many bytes per second on the radio (period grows with n^2; 0 = no cap)",
+      params::non_negative());
     v("detection_wait_s", detection_wait_s, "s",
       "how long a detection newer than the states waits for the states around its image time",
       params::range(0, 10));

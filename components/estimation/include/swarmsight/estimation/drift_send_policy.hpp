@@ -79,4 +79,41 @@ class DriftSendPolicy {
   std::size_t listed_ = 0, skipped_ = 0;
 };
 
+/// The failover snapshot's share of the radio (issue 18). A snapshot carries
+/// the packed upper covariance, 3n(3n+1)/2 doubles: 1.3 kB at n = 4 but
+/// ~360 kB at n = 100, every second at snapshot_rate_hz = 1. The pacer sends
+/// one at most every max(1/rate_hz, S/max_bytes_per_s) seconds, S the size
+/// of the last one sent, so the snapshot's bytes per second stay under
+/// max_bytes_per_s whatever n (the period grows as n²: 1 s up to n ≈ 5 at
+/// 2000 B/s, 19 s at n = 32, 3 min at n = 100). The cost is the failover's:
+/// a new leader resumes from an older snapshot and the updates since are lost
+/// (its covariance grows over the gap by propagation, so it stays consistent).
+/// max_bytes_per_s = 0: no cap (snapshot_rate_hz alone). Pure: time is an argument.
+class SnapshotPacer {
+ public:
+  SnapshotPacer(double rate_hz, double max_bytes_per_s) : rate_hz_(rate_hz), max_bytes_per_s_(max_bytes_per_s) {}
+
+  /// May a snapshot go out at time t [s]? (The first one always may.)
+  bool due(double t) const { return !sent_ || t - last_t_ >= interval_s() - 1e-9 || t < last_t_; }
+  /// A snapshot of `bytes` went out at t.
+  void sent(double t, std::size_t bytes) {
+    sent_ = true;
+    last_t_ = t;
+    last_bytes_ = bytes;
+  }
+  /// [s] the period that applies after the last snapshot sent.
+  double interval_s() const {
+    const double by_rate = 1.0 / rate_hz_;
+    if (max_bytes_per_s_ <= 0.0) return by_rate;
+    const double by_bytes = static_cast<double>(last_bytes_) / max_bytes_per_s_;
+    return by_bytes > by_rate ? by_bytes : by_rate;
+  }
+
+ private:
+  double rate_hz_, max_bytes_per_s_;
+  bool sent_ = false;
+  double last_t_ = 0.0;
+  std::size_t last_bytes_ = 0;
+};
+
 }  // namespace swarmsight::estimation
