@@ -98,7 +98,8 @@ TEST(SnapshotPacer, SmallSnapshotsGoAtTheRateLargeOnesWithinTheByteBudget) {
   SnapshotPacer small(1.0, 2000.0);
   EXPECT_TRUE(small.due(0.0)) << "the first one at once";
   small.sent(0.0, 1331);  // n = 4
-  EXPECT_FALSE(small.due(0.5));
+  EXPECT_FALSE(small.due(0.45));
+  EXPECT_TRUE(small.due(0.999)) << "a timer tick a little early still sends";
   EXPECT_TRUE(small.due(1.0));
   EXPECT_DOUBLE_EQ(small.interval_s(), 1.0);
 
@@ -127,6 +128,7 @@ TEST(SnapshotPacer, NoCapMeansTheRateAloneAndABackwardClockSends) {
   p.sent(5.0, 1000000);
   EXPECT_DOUBLE_EQ(p.interval_s(), 0.5);
   EXPECT_TRUE(p.due(5.5));
+  EXPECT_TRUE(p.due(5.499));
   EXPECT_TRUE(p.due(1.0)) << "a clock that went back: send, do not go silent";
 }
 

@@ -93,8 +93,10 @@ class SnapshotPacer {
  public:
   SnapshotPacer(double rate_hz, double max_bytes_per_s) : rate_hz_(rate_hz), max_bytes_per_s_(max_bytes_per_s) {}
 
-  /// May a snapshot go out at time t [s]? (The first one always may.)
-  bool due(double t) const { return !sent_ || t - last_t_ >= interval_s() - 1e-9 || t < last_t_; }
+  /// May a snapshot go out at time t [s]? (The first one always may.) Asked
+  /// by a timer at rate_hz: half a tick of slack, so a timer that fires a
+  /// little early does not skip a whole tick.
+  bool due(double t) const { return !sent_ || t - last_t_ >= interval_s() - 0.5 / rate_hz_ || t < last_t_; }
   /// A snapshot of `bytes` went out at t.
   void sent(double t, std::size_t bytes) {
     sent_ = true;
