@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "component_status.hpp"
 #include "container_test.hpp"
 
 namespace swarmsight {
@@ -85,6 +86,48 @@ TEST_F(MultiProcess, TwoContainersDiscoverEachOtherAndStopCleanlyOnSigterm) {
   EXPECT_THAT(log_of(1), HasSubstr("summary drone_1 swarm_monitor: 1 peer(s); drone_2"));
   EXPECT_THAT(log_of(2), HasSubstr("summary drone_2 swarm_monitor: 1 peer(s); drone_1"));
   EXPECT_THAT(log_of(1), HasSubstr("stopped on SIGTERM"));
+}
+
+// status_heartbeat_s (issue 18's radio budget): a status that is news goes
+// out at the next look, one that is not waits for the heartbeat. With a
+// heartbeat far beyond the test, everything seen after the first statuses
+// was sent as news: the election's result must be among it, and a component
+// whose counters only grow must fall silent.
+TEST_F(MultiProcess, StatusHeartbeatSendsNewsAtOnceAndHoldsTheRest) {
+  const auto cfg = write_config("throttled.yaml",
+                                "container: {leader: election, status_period_s: 0.2, status_heartbeat_s: 300}\n"
+                                "dds: {domain_id: 0, transport: udp, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+                                "components:\n"
+                                "  - component: state_publisher\n"
+                                "    params: {source: hover, rate_hz: 20}\n"
+                                "  - component: leader_election\n");
+  testing::TestParticipant tp;
+  testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus,
+                                                               runtime::QosPreset::kStatus);
+  start_drone(4, cfg);
+  auto of = [](const std::vector<swarmsight_msgs::msg::ComponentStatus>& v, const std::string& comp) {
+    std::vector<swarmsight_msgs::msg::ComponentStatus> out;
+    for (const auto& s : v)
+      if (s.component_name() == comp) out.push_back(s);
+    return out;
+  };
+  // The drone alone elects itself after the start-up grace (1 s): a change of
+  // levels (has_leader, is_leader, term), so news, long before the heartbeat.
+  ASSERT_TRUE(status.wait_for(
+      [&](const auto& v) { return testing::status_counter(of(v, "leader_election"), "leader_election", "is_leader") == 1; },
+      20s))
+      << testing::describe_status(status.samples(), "leader_election") << "\n" << log_of(4);
+  // state_publisher's `published` grows at 20 Hz: news at its first status
+  // and when it started growing (the second), then nothing until the
+  // heartbeat. Over a 3 s window (15 looks at 0.2 s; without the throttle 15
+  // statuses) at most one more may come (a look that saw no new state).
+  ASSERT_TRUE(status.wait_for([&](const auto& v) { return of(v, "state_publisher").size() >= 2; }, 10s))
+      << log_of(4);
+  const size_t before = of(status.samples(), "state_publisher").size();
+  // An observation window, not a synchronisation: it ends early only if the tally turns out to be news.
+  const bool chatty = status.wait_for([&](const auto& v) { return of(v, "state_publisher").size() > before + 1; }, 3s);
+  EXPECT_FALSE(chatty) << of(status.samples(), "state_publisher").size() - before
+                       << " statuses of a steadily growing tally within 3 s";
 }
 
 TEST_F(MultiProcess, SigintStopsCleanlyToo) {
