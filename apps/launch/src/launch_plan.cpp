@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "swarmsight/common/net_address.hpp"
 #include "swarmsight/execution/validity_checks.hpp"
 
 namespace swarmsight::launch {
@@ -78,27 +79,16 @@ void check_mode(const std::string& mode) {
 }
 
 std::vector<std::string> parse_discovery_servers(const std::string& list) {
+  // getline drops a trailing empty entry ("a,"): empty entries are checked on the text.
+  if (list.empty() || list.front() == ',' || list.back() == ',' || list.find(",,") != std::string::npos)
+    throw std::invalid_argument("--discovery-servers: '" + list + "' has an empty entry (ip:port,ip:port,...)");
   std::vector<std::string> out;
   std::stringstream ss(list);
   for (std::string e; std::getline(ss, e, ',');) {
-    const auto bad = [&](const std::string& why) {
-      return std::invalid_argument("--discovery-servers: '" + e + "' is not ip:port (" + why + ")");
-    };
-    const auto colon = e.rfind(':');
-    if (colon == std::string::npos) throw bad("no port");
-    int octets = 0;
-    std::stringstream ip(e.substr(0, colon));
-    for (std::string o; std::getline(ip, o, '.'); ++octets)
-      if (o.empty() || o.size() > 3 || o.find_first_not_of("0123456789") != std::string::npos || std::stoi(o) > 255)
-        throw bad("IPv4 address");
-    if (octets != 4) throw bad("IPv4 address");
-    const std::string port = e.substr(colon + 1);
-    if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(port) < 1 || std::stoi(port) > 65535)
-      throw bad("port in [1, 65535]");
+    const std::string why = common::ipv4_port_error(e);
+    if (!why.empty()) throw std::invalid_argument("--discovery-servers: '" + e + "' is not ip:port (" + why + ")");
     out.push_back(e);
   }
-  if (out.empty()) throw std::invalid_argument("--discovery-servers: empty list");
   return out;
 }
 

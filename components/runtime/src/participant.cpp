@@ -21,6 +21,8 @@
 #include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include "swarmsight/common/net_address.hpp"
+
 namespace swarmsight::runtime {
 
 namespace dds = eprosima::fastdds::dds;
@@ -268,19 +270,12 @@ dds::DomainParticipantQos participant_qos(const DdsConfig& cfg, const std::strin
     b.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
     uint32_t server_id = 0;
     for (const auto& s : cfg.discovery_servers) {
+      const std::string why = common::ipv4_port_error(s);
+      if (!why.empty())
+        throw params::ParamError("dds: parameter 'discovery_servers' = " + s + " violates rule: ip:port, " + why);
       const auto colon = s.rfind(':');
-      if (colon == std::string::npos)
-        throw params::ParamError("dds: parameter 'discovery_servers' = " + s + " violates rule: ip:port");
       const std::string ip = s.substr(0, colon);
-      check_ipv4("discovery_servers", ip);
-      int port = 0;
-      try {
-        port = std::stoi(s.substr(colon + 1));
-      } catch (const std::exception&) {
-        port = -1;
-      }
-      if (port <= 0 || port > 65535)
-        throw params::ParamError("dds: parameter 'discovery_servers' = " + s + " violates rule: port in [1, 65535]");
+      const int port = std::stoi(s.substr(colon + 1));
       rtps::RemoteServerAttributes server;
       // `fast-discovery-server -i N` uses the default prefix with id N.
       rtps::get_server_client_default_guidPrefix(static_cast<int>(server_id++), server.guidPrefix);

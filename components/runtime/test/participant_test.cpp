@@ -47,6 +47,10 @@ TEST(ParticipantQos, DiscoveryServerClientNeedsIpAndPort) {
   cfg.discovery = "client";
   cfg.discovery_servers = {"127.0.0.1"};
   EXPECT_THROW(participant_qos(cfg, "x", {}), params::ParamError);
+  for (const char* bad : {"127.0.0.1:11811x", "127.0.0.1.:11811", "127.0.0.1:", "127.0.0.1:0"}) {
+    cfg.discovery_servers = {bad};
+    EXPECT_THROW(participant_qos(cfg, "x", {}), params::ParamError) << bad;
+  }
   cfg.discovery_servers = {"127.0.0.1:11811", "127.0.0.1:11812"};
   const auto q = participant_qos(cfg, "x", {});
   EXPECT_EQ(q.wire_protocol().builtin.discovery_config.m_DiscoveryServers.size(), 2u);
