@@ -348,6 +348,21 @@ TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
   EXPECT_EQ(refused["association_unknown_frame"], static_cast<int>(fed));
 }
 
+TEST(WorldSimRun, ScoringAssociationsWithoutAnonymousFramesIsRefused) {
+  for (const char* what : {"ideal", "rendered", "vio"}) {
+    ss::WorldSimParams p = pair_params(std::string(what) == "vio" ? "vio" : "omni");
+    p.score_associations = true;
+    if (std::string(what) == "ideal") p.fidelity = "ideal";
+    if (std::string(what) == "rendered") p.detections = "rendered";
+    try {
+      Flight f(p);
+      ADD_FAILURE() << "accepted score_associations with " << what;
+    } catch (const swarmsight::params::ParamError& e) {
+      EXPECT_NE(std::string(e.what()).find("score_associations"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The frames kept for scoring stay bounded: a frame sent more than 10 s ago
 // is forgotten (it is past every pose history), and its association is
 // refused as too old rather than unknown.
