@@ -3,6 +3,7 @@
 # hostile peer (garbage on every topic the containers read).
 add_library(swarmsight_swarm_watch STATIC swarm_watch.cpp)
 target_link_libraries(swarmsight_swarm_watch PUBLIC swarmsight_test_support)
+swarmsight_add_gtest(NAME swarm_watch_test SOURCES swarm_watch_test.cpp LIBS swarmsight_swarm_watch)
 
 # 3 minutes of flight at 1x in the default suite.
 swarmsight_add_gtest(NAME soak_test
