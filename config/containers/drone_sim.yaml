@@ -31,6 +31,8 @@ components:
   # leader only: /swarm/states + /swarm/detections -> /swarm/drift (the swarm drift filter)
   - component: drift_estimator
     params:
+      vio_position_noise: [0, 0, 0]  # the scenario's vio.position_noise, as simulate tells the filter
+      vio_attitude_noise: 0          # the simulated attitude has no white noise
       publish_associations: true   # realistic: its associations -> /swarm/associations, scored by world_sim
   # ~/vio/odometry + /swarm/drift -> ~/odometry (corrected; the simulated flight controller flies on it)
   - component: localization_corrector

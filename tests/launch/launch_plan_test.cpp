@@ -324,6 +324,19 @@ TEST(LaunchPlan, DiscoveryServersMakeEveryContainerAClientOfThemInOrder) {
   }
 }
 
+TEST(LaunchPlan, TheFilterIsToldTheSimulatedVioNoiseAsSimulateTellsIt) {
+  sim::Scenario s = sim::load_scenario_file(testing::source_dir() + "/config/scenarios/line4.yaml");
+  s.vio.position_noise = {0.02, 0.03, 0.01};
+  const YAML::Node cfg = drone_container_config(s, "passive", LaunchOptions{});
+  for (const auto& c : cfg["components"])
+    if (c["component"].as<std::string>() == "drift_estimator") {
+      EXPECT_EQ(c["params"]["vio_position_noise"].as<std::vector<double>>(), (std::vector<double>{0.02, 0.03, 0.01}));
+      EXPECT_EQ(c["params"]["vio_attitude_noise"].as<double>(), 0.0);
+      return;
+    }
+  ADD_FAILURE() << "no drift_estimator";
+}
+
 TEST(LaunchPlan, DiscoveryServerListIsCheckedEntryByEntry) {
   EXPECT_EQ(parse_discovery_servers("10.0.0.1:11811"), std::vector<std::string>{"10.0.0.1:11811"});
   for (const char* bad : {"", "127.0.0.1", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0:11811", "127.0.0.256:1",

@@ -213,6 +213,12 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   le["startup_grace_s"] = 0.2;
   comps.push_back(component("leader_election", le, s));
   YAML::Node de(YAML::NodeType::Map);
+  // The filter is told the simulated VIO's white position noise (and that the
+  // simulated attitude has none), as simulate's closed loop tells it: the same
+  // filter in both, so launch and simulate compare.
+  for (const double sigma : s.vio.position_noise) de["vio_position_noise"].push_back(sigma);
+  de["vio_position_noise"].SetStyle(YAML::EmitterStyle::Flow);
+  de["vio_attitude_noise"] = 0.0;
   // The leader's associations go to world_sim, which knows the truth of each frame.
   if (scores_associations(s, mode, o)) de["publish_associations"] = true;
   comps.push_back(component("drift_estimator", de, s));
