@@ -57,6 +57,7 @@
 // and the pending frames (inside LeaderFusion) are this component's alone (its
 // callbacks run one at a time).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -102,7 +103,8 @@ class DriftEstimator : public Component {
     shared_->filter = estimation::DriftFilter(params_.filter);
     share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
     latency_trace_ = common::LatencyTrace(params_.latency_trace, drone_id(), "latency_trace",
-                                          "leader_id,term,seq,detection_source_time_s,drift_sent_time_s");
+                                          "leader_id,term,seq,detection_source_time_s,drift_sent_time_s,"
+                                          "detection_received_time_s,detection_taken_time_s");
 
     drift_out_ = create_publisher<DriftEstimate>(topics::kDrift, QosPreset::kReliableState);
     snapshot_out_ = create_publisher<FilterSnapshot>(topics::kFilterSnapshot, QosPreset::kSnapshot);
@@ -126,6 +128,7 @@ class DriftEstimator : public Component {
           if (!sent_by_drone_or(info, m.observer_id(), "sim"))
             return drop("detection_sender_mismatch", "detections of drone " + std::to_string(m.observer_id()) +
                                                          " from participant " + info.sender_text());
+          if (latency_trace_.on()) last_frame_times_ = {info.source_time, info.reception_time, info.taken_time};
           on_detections(m, info.source_time);
         });
     snapshots_ = create_subscription<FilterSnapshot>(
@@ -412,10 +415,14 @@ class DriftEstimator : public Component {
     m.seq(++drift_seq_);
     drift_out_->publish(m);
     if (latency_trace_.on() && untraced_source_time_ > 0.0) {
-      char line[160];
-      std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%.6f", drone_id(),
+      // The frame's reception (Fast DDS) and hand-off (executor) times when
+      // the traced frame is the last one received (else unknown: -1).
+      const bool same = last_frame_times_[0] == untraced_source_time_;
+      char line[240];
+      std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%.6f,%.6f,%.6f", drone_id(),
                     static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()),
-                    untraced_source_time_, common::LatencyTrace::wall_now());
+                    untraced_source_time_, common::LatencyTrace::wall_now(), same ? last_frame_times_[1] : -1.0,
+                    same ? last_frame_times_[2] : -1.0);
       latency_trace_.line(line);
     }
     untraced_source_time_ = 0.0;
@@ -445,6 +452,8 @@ class DriftEstimator : public Component {
   common::LatencyTrace latency_trace_;  ///< params_.latency_trace (measurement; usually off)
   /// [s] DDS source time of the newest fused frame no sent estimate has carried yet (0: none).
   double untraced_source_time_ = 0.0;
+  /// latency_trace: source, Fast DDS reception and executor take times [s] of the last frame received.
+  std::array<double, 3> last_frame_times_{0.0, 0.0, 0.0};
 };
 
 }  // namespace swarmsight::components

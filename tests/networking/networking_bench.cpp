@@ -31,9 +31,11 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <numeric>
+#include <sstream>
 
 #include "swarm_harness.hpp"
 
@@ -56,7 +58,9 @@ struct Swarm {
   explicit Swarm(const std::string& tag, const std::string& estimator_extra = "") {
     testing::unique_domain();
     dir = testing::temp_dir(tag);
-    std::ofstream(dir + "/drone.yaml") << swarm_config(0.0, 1, "", "", estimator_extra);
+    std::string extra = estimator_extra;  // "{dir}": this swarm's directory
+    for (auto p = extra.find("{dir}"); p != std::string::npos; p = extra.find("{dir}")) extra.replace(p, 5, dir);
+    std::ofstream(dir + "/drone.yaml") << swarm_config(0.0, 1, "", "", extra);
   }
   ~Swarm() {
     group.stop_all(3s);
@@ -85,28 +89,34 @@ struct Waker {
 
 /// A drone's drift reader: arrival times of estimates with new drift values.
 struct DriftReader {
+  struct Change {
+    Clock::time_point t;     ///< arrival (steady clock)
+    double source_s = 0.0;   ///< the writer's source timestamp (system time)
+    double received_s = 0.0; ///< arrival (system time)
+    bool operator<(const Clock::time_point& x) const { return t < x; }
+  };
   testing::TestParticipant tp;
   Recorder<DriftEstimate> rec;
   std::mutex mu;
-  std::vector<Clock::time_point> changes;
+  std::vector<Change> changes;
   std::vector<double> last;
   DriftReader(const std::string& name, Waker& waker, const std::string& topic = runtime::topics::kDrift)
       : tp(name), rec(tp, topic, runtime::QosPreset::kReliableState) {
     rec.keep(false);
-    rec.on_sample([this, &waker](Clock::time_point t, const DriftEstimate& m) {
+    rec.on_sample_timed([this, &waker](Clock::time_point t, double src, double rx, const DriftEstimate& m) {
       std::vector<double> x;
       for (const auto& d : m.drifts()) x.insert(x.end(), {d.drift().x(), d.drift().y(), d.drift().z()});
       bool changed = false;
       {
         std::lock_guard<std::mutex> l(mu);
         changed = x != last && !last.empty();
-        if (changed) changes.push_back(t);
+        if (changed) changes.push_back({t, src, rx});
         last = std::move(x);
       }
       if (changed) waker.notify();
     });
   }
-  std::optional<Clock::time_point> first_change_after(Clock::time_point t) {
+  std::optional<Change> first_change_after(Clock::time_point t) {
     std::lock_guard<std::mutex> l(mu);
     auto it = std::lower_bound(changes.begin(), changes.end(), t);
     if (it == changes.end()) return std::nullopt;
@@ -120,6 +130,9 @@ constexpr const char* kRawOut = "/bench/raw_drift";
 struct Latencies {
   std::vector<double> all, first;  ///< [ms] per frame: the slowest / the fastest reader
   int missed = 0;                  ///< frames whose result no reader (or not all) saw within 500 ms
+  /// Per frame in `all`: the system time of the publish [s], and the slowest
+  /// reader's sample: its writer's source timestamp and its arrival [s].
+  std::vector<double> sent_s, result_source_s, result_received_s;
 };
 
 /// One frame at a time: publish, wait (without spinning) until every reader
@@ -132,17 +145,21 @@ Latencies measure(int frames, Next next_frame, Publish publish, std::vector<std:
     auto f = next_frame();
     if (!f) continue;
     const auto t0 = Clock::now();
+    const double t0_s = wall_now();
     publish(*f);
     std::vector<double> per(readers.size(), NAN);
+    std::vector<DriftReader::Change> got(readers.size());
     std::unique_lock<std::mutex> wl(waker.mu);
     const bool ok = waker.cv.wait_until(wl, t0 + 500ms, [&] {
       bool all = true;
       for (size_t r = 0; r < readers.size(); ++r) {
         if (!std::isnan(per[r])) continue;
-        if (auto t = readers[r]->first_change_after(t0))
-          per[r] = std::chrono::duration<double, std::milli>(*t - t0).count();
-        else
+        if (auto c = readers[r]->first_change_after(t0)) {
+          per[r] = std::chrono::duration<double, std::milli>(c->t - t0).count();
+          got[r] = *c;
+        } else {
           all = false;
+        }
       }
       return all;
     });
@@ -151,12 +168,90 @@ Latencies measure(int frames, Next next_frame, Publish publish, std::vector<std:
       ++out.missed;
       continue;
     }
-    out.all.push_back(*std::max_element(per.begin(), per.end()));
+    const auto slowest = std::max_element(per.begin(), per.end());
+    out.all.push_back(*slowest);
     out.first.push_back(*std::min_element(per.begin(), per.end()));
+    const auto& c = got[static_cast<size_t>(slowest - per.begin())];
+    out.sent_s.push_back(t0_s);
+    out.result_source_s.push_back(c.source_s);
+    out.result_received_s.push_back(c.received_s);
     // Space frames so each result is seen alone (and the filter is not saturated).
     std::this_thread::sleep_for(20ms);
   }
   return out;
+}
+
+/// The leader's trace lines (drift_estimator latency_trace): detection source,
+/// Fast DDS reception and executor take times [s] of each traced frame.
+struct LeaderTimes {
+  double source_s, received_s, taken_s;
+};
+std::vector<LeaderTimes> read_leader_traces(const std::string& dir) {
+  std::vector<LeaderTimes> out;
+  for (uint32_t id = 1; id <= 4; ++id) {
+    std::ifstream in(dir + "/leader_" + std::to_string(id) + ".csv");
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      double v[7];
+      int k = 0;
+      std::stringstream ss(line);
+      std::string cell;
+      while (k < 7 && std::getline(ss, cell, ',')) v[k++] = std::atof(cell.c_str());
+      if (k == 7 && v[5] > 0.0 && v[6] > 0.0) out.push_back({v[3], v[5], v[6]});
+    }
+  }
+  return out;
+}
+
+/// Where the time goes (issue 18 item 5), per frame, on one system clock:
+///   components: detection write -> leader's Fast DDS reception (hop 1)
+///               -> its executor takes it (hand-off) -> the estimate's write
+///               starts (filter update, policy) -> the slowest reader has it
+///               (the reliable write to 8 readers and hop 2);
+///   raw:        detection write -> the relay's write starts (hop 1 and the
+///               relay) -> the slowest reader has it.
+/// p50/p99 of each segment, and each segment's mean over the frames whose
+/// total is at or above the p99 (what the tail is made of).
+void split_counters(benchmark::State& state, const Latencies& comp, const Latencies& raw, const std::string& dir) {
+  const auto leader = read_leader_traces(dir);
+  std::vector<double> hop1, handoff, compute, send, total;
+  for (size_t k = 0; k < comp.all.size(); ++k) {
+    const LeaderTimes* m = nullptr;
+    for (const auto& l : leader)
+      if (std::abs(l.source_s - comp.sent_s[k]) < 0.002) m = &l;
+    if (!m) continue;
+    hop1.push_back(1e3 * (m->received_s - m->source_s));
+    handoff.push_back(1e3 * (m->taken_s - m->received_s));
+    compute.push_back(1e3 * (comp.result_source_s[k] - m->taken_s));
+    send.push_back(1e3 * (comp.result_received_s[k] - comp.result_source_s[k]));
+    total.push_back(comp.all[k]);
+  }
+  state.counters["split_frames"] = static_cast<double>(total.size());
+  auto put = [&](const std::string& name, const std::vector<double>& v, const std::vector<double>& tot) {
+    state.counters[name + "_p50_ms"] = percentile(v, 0.5);
+    state.counters[name + "_p99_ms"] = percentile(v, 0.99);
+    const double cut = percentile(tot, 0.99);
+    double sum = 0.0;
+    int n = 0;
+    for (size_t k = 0; k < v.size(); ++k)
+      if (tot[k] >= cut) {
+        sum += v[k];
+        ++n;
+      }
+    state.counters[name + "_in_tail_ms"] = n ? sum / n : NAN;
+  };
+  put("c_hop1", hop1, total);
+  put("c_handoff", handoff, total);
+  put("c_compute", compute, total);
+  put("c_send", send, total);
+  std::vector<double> r_relay, r_send;
+  for (size_t k = 0; k < raw.all.size(); ++k) {
+    r_relay.push_back(1e3 * (raw.result_source_s[k] - raw.sent_s[k]));
+    r_send.push_back(1e3 * (raw.result_received_s[k] - raw.result_source_s[k]));
+  }
+  put("r_hop1_relay", r_relay, raw.all);
+  put("r_send", r_send, raw.all);
 }
 
 void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
@@ -166,7 +261,9 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   // than 1 cm is deliberately not sent until the 1 s refresh or the next
   // news (docs/algorithms_drift_filter.md): that is a bandwidth choice, not
   // path latency, and it would make this benchmark time the refresh.
-  Swarm swarm("bench_latency", ", drift_tolerance_m: 0");
+  // latency_trace: the leader's times of each frame (Fast DDS reception,
+  // executor take) and of the estimate it caused, for the split below.
+  Swarm swarm("bench_latency", ", drift_tolerance_m: 0, latency_trace: \"{dir}/leader_{id}.csv\"");
   testing::TestParticipant observer("observer");
   Recorder<LeaderState> leader(observer, runtime::topics::kLeader, runtime::QosPreset::kReliableState);
   Waker waker;
@@ -218,7 +315,11 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   Latencies comp;
   for (auto _ : state)
     comp = measure(frames, next_frame, [&](const DetectionArray& f) { world.publish_frame(f); }, readers, waker);
-  world.stop();
+  // Diagnostic (not the reported floor): SWARMSIGHT_BENCH_RAW_UNDER_LOAD=1
+  // keeps the containers and the world's 20 Hz states running through the raw
+  // part, to see how much of the components' tail is that background.
+  const bool raw_under_load = std::getenv("SWARMSIGHT_BENCH_RAW_UNDER_LOAD") != nullptr;
+  if (!raw_under_load) world.stop();
   state.counters["p50_ms"] = percentile(comp.all, 0.5);
   state.counters["p90_ms"] = percentile(comp.all, 0.90);
   state.counters["p99_ms"] = percentile(comp.all, 0.99);
@@ -233,8 +334,9 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   // types and QoS presets, 8 readers of the relayed topic (one per process of
   // the 4, and 4 here), the same frames; no components, no executor, no
   // filter: the relay writes from Fast DDS's listener thread (dds_relay.cpp).
-  swarm.group.stop_all(3s);
+  if (!raw_under_load) swarm.group.stop_all(3s);
   readers.clear();
+  state.counters["raw_under_load"] = raw_under_load;
   Waker raw_waker;
   std::vector<std::unique_ptr<DriftReader>> raw_readers;
   for (int k = 0; k < 4; ++k)
@@ -271,6 +373,7 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   const Latencies floor = measure(frames, next_frame, raw_publish, raw_readers, raw_waker);
   world_tp.publisher()->delete_datawriter(raw_writer);
   raw.stop_all(3s);
+  if (raw_under_load) world.stop();
   state.counters["raw_p50_ms"] = percentile(floor.all, 0.5);
   state.counters["raw_p99_ms"] = percentile(floor.all, 0.99);
   state.counters["raw_max_ms"] = percentile(floor.all, 1.0);
@@ -278,6 +381,7 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   state.counters["raw_missed"] = floor.missed;
   state.counters["p50_over_raw"] = percentile(comp.all, 0.5) / percentile(floor.all, 0.5);
   state.counters["p99_over_raw"] = percentile(comp.all, 0.99) / percentile(floor.all, 0.99);
+  split_counters(state, comp, floor, swarm.dir);
 }
 BENCHMARK(BM_DetectionToDriftEveryDrone)->Arg(300)->Iterations(1)->Unit(benchmark::kSecond);
 

@@ -88,6 +88,8 @@ class Recorder : public eprosima::fastdds::dds::DataReaderListener {
         if (keep_) samples_.push_back({now, m});
         ++count_;
         if (on_sample_) on_sample_(now, m);
+        if (on_sample_timed_)
+          on_sample_timed_(now, si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9, wall_now(), m);
       }
   }
   std::vector<Sample> samples() const {
@@ -107,6 +109,12 @@ class Recorder : public eprosima::fastdds::dds::DataReaderListener {
     std::lock_guard<std::mutex> l(mu_);
     on_sample_ = std::move(fn);
   }
+  /// Also the writer's source timestamp and the system time of the take [s]
+  /// (one clock for every process on this host: the split of a latency).
+  void on_sample_timed(std::function<void(Clock::time_point, double source_s, double received_s, const Msg&)> fn) {
+    std::lock_guard<std::mutex> l(mu_);
+    on_sample_timed_ = std::move(fn);
+  }
   void clear() {
     std::lock_guard<std::mutex> l(mu_);
     samples_.clear();
@@ -120,6 +128,7 @@ class Recorder : public eprosima::fastdds::dds::DataReaderListener {
   size_t count_ = 0;
   bool keep_ = true;
   std::function<void(Clock::time_point, const Msg&)> on_sample_;
+  std::function<void(Clock::time_point, double, double, const Msg&)> on_sample_timed_;
 };
 
 /// The latest counters every container reports on /swarm/status, by

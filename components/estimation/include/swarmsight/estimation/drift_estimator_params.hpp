@@ -42,7 +42,8 @@ struct DriftEstimatorParams {
   /// Measurement only (scripts/scale_study.py): a CSV file (`{id}` = drone id)
   /// that gets one line per drift estimate sent after a fused frame:
   /// leader_id, term, seq, the DDS source time of the newest fused frame, the
-  /// send time (system time [s]). "" = off.
+  /// send time, and that frame's Fast DDS reception and executor take times
+  /// (-1 when it was not the last frame received) (system time [s]). "" = off.
   std::string latency_trace;
 
   template <class V>

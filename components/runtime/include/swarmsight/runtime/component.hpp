@@ -120,6 +120,12 @@ struct SharedInfo {
 /// Metadata of a received sample.
 struct MessageInfo {
   double source_time = 0.0;  ///< writer's source timestamp [s] (system time)
+  /// [s] system time at which Fast DDS received the sample (its listener
+  /// thread), and at which this component's executor took it (the callback
+  /// starts): their difference is the hand-off to the executor. For latency
+  /// measurements (docs/benchmarks.md, "Where the rest goes").
+  double reception_time = 0.0;
+  double taken_time = 0.0;
   bool from_self = false;    ///< written by this container's participant
   /// The writer's participant GUID prefix (the key of DiscoveryHub::identity_of).
   GuidPrefix sender{};
