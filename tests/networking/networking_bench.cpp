@@ -11,7 +11,8 @@
 //    one (drift values change only on an update; periodic estimates repeat
 //    them). The leader sends every update (drift_tolerance_m: 0; the default
 //    send policy holds back sub-centimetre changes on purpose). One frame at
-//    a time, the next after all 4 saw the result or after 500 ms (counted
+//    a time (1000 frames, so that the p99 is the 10th worst, not the 3rd),
+//    the next after all 4 saw the result or after 500 ms (counted
 //    as no_update: a detection the filter's chi^2 gate rejects changes no
 //    drift, about 0.1% of detections by design -- the leader's log names
 //    every such drop).
@@ -263,7 +264,13 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   // path latency, and it would make this benchmark time the refresh.
   // latency_trace: the leader's times of each frame (Fast DDS reception,
   // executor take) and of the estimate it caused, for the split below.
-  Swarm swarm("bench_latency", ", drift_tolerance_m: 0, latency_trace: \"{dir}/leader_{id}.csv\"");
+  // Experiment (docs/benchmarks.md): SWARMSIGHT_BENCH_DRIFT_TOLERANCE_M=0.000001
+  // sends every update at once but, unlike 0, no full re-send at each 10 Hz tick.
+  const char* tol_env = std::getenv("SWARMSIGHT_BENCH_DRIFT_TOLERANCE_M");
+  const std::string tolerance = tol_env ? tol_env : "0";
+  state.counters["drift_tolerance_m"] = std::atof(tolerance.c_str());
+  Swarm swarm("bench_latency",
+              ", drift_tolerance_m: " + tolerance + ", latency_trace: \"{dir}/leader_{id}.csv\"");
   testing::TestParticipant observer("observer");
   Recorder<LeaderState> leader(observer, runtime::topics::kLeader, runtime::QosPreset::kReliableState);
   Waker waker;
@@ -383,7 +390,7 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   state.counters["p99_over_raw"] = percentile(comp.all, 0.99) / percentile(floor.all, 0.99);
   split_counters(state, comp, floor, swarm.dir);
 }
-BENCHMARK(BM_DetectionToDriftEveryDrone)->Arg(300)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_DetectionToDriftEveryDrone)->Arg(1000)->Iterations(1)->Unit(benchmark::kSecond);
 
 /// Seconds of the day of a container log line "[HH:MM:SS.mmm] ..." containing `what` (NAN if none).
 double log_time_of(const std::string& log, const std::string& what) {
