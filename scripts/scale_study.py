@@ -312,14 +312,25 @@ def run_point(args, n, disc, out_root, index):
     fcntl.flock(domain_lock, fcntl.LOCK_EX)
     servers = []
     launch = None
+    spdp = None
     try:
         res["loadavg_before"] = loadavg()
         res["nft"] = nft_setup(domain, ds_ports)
+        res["server_backup"] = bool(ds_ports) and bool(args.server_backup)
+        if args.spdp_trace:
+            # Every participant announcement of the run's domain and servers
+            # (scripts/spdp_trace.py): a diagnostic, off by default.
+            spdp = subprocess.Popen([sys.executable, os.path.join(ROOT, "scripts/spdp_trace.py"), "capture",
+                                     "--domain", str(domain), "--ports", ",".join(str(x) for x in ds_ports),
+                                     "--out", os.path.join(d, "spdp.csv"), "--duration", str(args.timeout + 60)],
+                                    stderr=open(os.path.join(d, "spdp.err"), "w"))
+            res["spdp_trace"] = os.path.join(d, "spdp.csv")
+            time.sleep(0.5)  # the capture socket exists before the first datagram (not a measurement)
         for k, port in enumerate(ds_ports):
             sd = os.path.join(d, "server_%d" % k)
             os.makedirs(sd, exist_ok=True)
             argv = ["/usr/bin/fast-discovery-server", "-i", str(k), "-l", "127.0.0.1", "-p", str(port)]
-            if k == 1:
+            if k == 1 and args.server_backup:
                 argv.append("-b")
             servers.append(subprocess.Popen(argv, cwd=sd, stdout=open(os.path.join(sd, "server.log"), "w"),
                                             stderr=subprocess.STDOUT))
@@ -374,6 +385,9 @@ def run_point(args, n, disc, out_root, index):
                             if c:
                                 res["spawn_to_sim_clock_start_s"] = t_op - float(c.group(1)) / args.speed - t_spawn
                             res["spawn_to_operational_s"] = t_op - t_spawn
+                            # CPU each process used from its start to the operational swarm [s]
+                            # (the discovery servers' start-up work shows here, not in the window).
+                            res["cpu_s_to_operational"] = {p: proc_cpu(pid) for p, pid in pids.items()}
                             res["discovery_phase"] = {"lo": diff(lo_counters(), net0),
                                                       "nft": diff_nft(nft_read(), nft0) if res["nft"] else None}
             now = time.time()
@@ -396,6 +410,12 @@ def run_point(args, n, disc, out_root, index):
         res["wall_s"] = time.time() - t_spawn
         res["loadavg_after"] = loadavg()
     finally:
+        if spdp is not None and spdp.poll() is None:
+            spdp.send_signal(signal.SIGINT)
+            try:
+                spdp.wait(10)
+            except subprocess.TimeoutExpired:
+                spdp.kill()
         for s in servers:
             if s.poll() is None:
                 s.terminate()
@@ -830,6 +850,10 @@ def main():
     r.add_argument("--domain-base", type=int, default=120)
     r.add_argument("--build", default="build")
     r.add_argument("--out", default="out/scale")
+    r.add_argument("--server-backup", type=int, default=0,
+                   help="1: the second discovery server is a BACKUP server (-b, persists its database); 0: a plain SERVER")
+    r.add_argument("--spdp-trace", action="store_true",
+                   help="capture every participant announcement into <point>/spdp.csv (scripts/spdp_trace.py)")
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")
     r.set_defaults(func=cmd_run)
     p = sub.add_parser("report")
