@@ -485,6 +485,7 @@ def run_point(args, n, disc, out_root, index):
                           "per_drone_p99_ms": {k: ms(percentile(v, 99)) for k, v in sorted(per.items())},
                           "drones_with_samples": sum(1 for v in per.values() if v)}
     res["report"] = read_report(d, args.mode)
+    res["achieved_speed"] = achieved_speed(d, args.mode, t_spawn)
     return res
 
 
@@ -728,16 +729,28 @@ def svg_plot(path, title, unit, series):
     return True
 
 
+def mode_of(r):
+    """simple | server (two plain servers) | server -b (the second a BACKUP server).
+
+    Points measured before --server-backup existed had no key and ran with -b."""
+    if r["discovery"] != "server":
+        return r["discovery"]
+    return "server -b" if r.get("server_backup", True) else "server"
+
+
 def cmd_report(args):
     points = []
     for path in args.results:
         with open(path) as f:
             points += json.load(f)["points"]
-    pts = sorted(points, key=lambda r: (r["discovery"], r["n"], r.get("start_timeout_s", 60.0)))
+    pts = sorted(points, key=lambda r: (mode_of(r), r["n"], r.get("start_timeout_s", 60.0)))
     for r in pts:
-        r["report"] = read_report(r["dir"], r["mode"])
-        t0 = (r.get("window") or {}).get("t0") or time.time()
-        r["achieved_speed"] = achieved_speed(r["dir"], r["mode"], t0 - 100)
+        # The run's folder (logs) may be gone (results.json copied to
+        # docs/figures): then the figures stored in the point are used.
+        if os.path.isdir(r["dir"]):
+            r["report"] = read_report(r["dir"], r["mode"])
+            t0 = (r.get("window") or {}).get("t0") or time.time()
+            r["achieved_speed"] = achieved_speed(r["dir"], r["mode"], t0 - 100)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
     for key, title, unit, get in FIGURES:
@@ -747,7 +760,7 @@ def cmd_report(args):
             # in which every drone received drift estimates (the swarm worked).
             rs = {}
             for r in pts:
-                if (r["discovery"] == disc and r.get("window")
+                if (mode_of(r) == disc and r.get("window")
                         and (r.get("latency") or {}).get("drones_with_samples", 0) == r["n"]):
                     rs[r["n"]] = r
             xy = [(r["n"], get(r, drone_stats(r))) for r in rs.values()]
@@ -784,7 +797,7 @@ def cmd_report(args):
         nosum = sum(1 for v in dr if v.get("discovery") is None)
         disc_text = "%d of %d%s" % (complete, r["n"], " (%d no summary)" % nosum if nosum else "")
         sp = r.get("achieved_speed")
-        rows_a.append([r["n"], r["discovery"], "%g" % r.get("start_timeout_s", 60.0), r.get("launch_exit"),
+        rows_a.append([r["n"], mode_of(r), "%g" % r.get("start_timeout_s", 60.0), r.get("launch_exit"),
                        "%s → %s" % (r["loadavg_before"][0], r["loadavg_after"][0]),
                        fmt(r.get("spawn_to_all_loaded_s"), "%.1f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.1f"),
                        fmt(r.get("spawn_to_all_following_s"), "%.1f"), fmt(r.get("spawn_to_operational_s"), "%.1f"),
@@ -792,7 +805,7 @@ def cmd_report(args):
         if not w:
             continue
         user = nb.get("user", 0) / 1000.0 if nb else None
-        rows_b.append([r["n"], r["discovery"], fmt(sp, "%.2f×"), fmt(w.get("swarm_packets_per_s"), "%.0f"),
+        rows_b.append([r["n"], mode_of(r), fmt(sp, "%.2f×"), fmt(w.get("swarm_packets_per_s"), "%.0f"),
                        fmt((w.get("swarm_bytes_per_s") or 0) / 1000.0, "%.0f"),
                        fmt((nb.get("meta", 0) + nb.get("ds", 0)) / 1000.0 if nb else None, "%.1f"),
                        "%s (%s)" % (fmt(user, "%.0f"), fmt(user / sp if user is not None and sp else None, "%.0f")),

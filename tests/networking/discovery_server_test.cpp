@@ -6,11 +6,12 @@
 // once the servers are up and exchange /swarm/states, and after kill -9 of the
 // primary a newly started container still joins through the backup.
 //
-// The backup runs with -b (Fast DDS's BACKUP server: it persists its discovery
-// database to a file in its working directory, here the test's folder, and
-// reloads it on restart). Clients list both servers (primary first), so each
-// client is linked to both at once: that is the redundancy, as in the Fast DDS
-// documentation's "server redundancy" use case.
+// The backup is a second plain SERVER (-i 1), not a Fast DDS BACKUP server
+// (-b, which persists its database on every change): in the scaling study a
+// -b server fell seconds behind at 16 clients and removed live ones for good
+// (docs/networking.md, "Discovery Server"). Clients list both servers (primary
+// first), so each client is linked to both at once: that is the redundancy,
+// as in the Fast DDS documentation's "server redundancy" use case.
 #include <signal.h>
 #include <unistd.h>
 
@@ -81,7 +82,7 @@ TEST_F(DiscoveryServer, ClientsDiscoverThroughPrimaryAndBackupAndSurviveThePrima
       << "clients discovered each other without a discovery server";
 
   const size_t primary = start_server(0, port0_, false);
-  start_server(1, port1_, true);
+  start_server(1, port1_, false);
   const auto t_servers = Clock::now();
   ASSERT_TRUE(wait_until([&] { return heard(states, 1) && heard(states, 2); }, 15s))
       << "no states through the discovery servers";
