@@ -291,6 +291,8 @@ def run_point(args, n, disc, out_root, index):
     exe = os.path.join(ROOT, args.build, "bin/swarmsight")
     cmd = [exe, "launch", scen, "--mode", args.mode, "--speed", str(args.speed), "--distance", str(args.distance),
            "--domain", str(domain), "--out", os.path.join(d, "launch"), "--progress", "10"]
+    if args.dds_lease:
+        cmd += ["--dds-lease", str(args.dds_lease)]
     ds_ports = []
     if disc == "server":
         # Inside the run's own domain port block (DDS uses +0/+1 and +10+2p /
@@ -301,7 +303,7 @@ def run_point(args, n, disc, out_root, index):
         cmd += ["--discovery-servers", "127.0.0.1:%d,127.0.0.1:%d" % tuple(ds_ports)]
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
            "start_timeout_s": args.start_timeout or 60.0,
-           "mode": args.mode, "command": " ".join(cmd), "dir": d}
+           "mode": args.mode, "command": " ".join(cmd), "dir": d, "dds_lease_s": args.dds_lease or 2.0}
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
     fcntl.flock(lockf, fcntl.LOCK_EX)
@@ -865,6 +867,8 @@ def main():
     r.add_argument("--out", default="out/scale")
     r.add_argument("--server-backup", type=int, default=0,
                    help="1: the second discovery server is a BACKUP server (-b, persists its database); 0: a plain SERVER")
+    r.add_argument("--dds-lease", type=float, default=0.0,
+                   help="launch --dds-lease: every container's participant lease [s] (0 = the default, 2 s)")
     r.add_argument("--spdp-trace", action="store_true",
                    help="capture every participant announcement into <point>/spdp.csv (scripts/spdp_trace.py)")
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")

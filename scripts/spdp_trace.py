@@ -20,12 +20,13 @@ sent about another participant, with the time since that participant's last
 own announcement to that server.
 
   scripts/spdp_trace.py capture --domain 121 --ports 37890,37891 --out spdp.csv -- <command...>
-  scripts/spdp_trace.py analyse spdp.csv --ports 37890,37891
+  scripts/spdp_trace.py analyse spdp.csv[.gz] --ports 37890,37891
 
 Python standard library only.
 """
 import argparse
 import ctypes
+import gzip
 import signal
 import socket
 import struct
@@ -224,7 +225,8 @@ def analyse(a):
     ports = [int(x) for x in a.ports.split(",") if x]
     rows = []
     names = {}
-    with open(a.csv) as f:
+    opener = gzip.open if a.csv.endswith(".gz") else open
+    with opener(a.csv, "rt") as f:
         for line in f:
             if line.startswith("#"):
                 if "kernel_drops" in line:

@@ -324,6 +324,28 @@ TEST(LaunchPlan, DiscoveryServersMakeEveryContainerAClientOfThemInOrder) {
   }
 }
 
+// --dds-lease (issue 18): every container of the run announces that lease;
+// without the option the DdsConfig default stays.
+TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
+  LaunchOptions o = line4_options();
+  o.perception = "rendered";
+  o.viz = true;
+  const sim::Scenario s = load_effective_scenario(o);
+  const auto load = [](const YAML::Node& n, const char* file, int id) {
+    return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
+  };
+  EXPECT_EQ(load(drone_container_config(s, "active", o), "drone.yaml", 2).dds.lease_duration_s,
+            runtime::DdsConfig{}.lease_duration_s);
+  o.dds_lease_s = 8.0;
+  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
+                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
+                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
+                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)}) {
+    EXPECT_EQ(c.dds.lease_duration_s, 8.0);
+    EXPECT_EQ(c.dds.announcement_period_s, runtime::DdsConfig{}.announcement_period_s);
+  }
+}
+
 TEST(LaunchPlan, DiscoveryServerListIsCheckedEntryByEntry) {
   EXPECT_EQ(parse_discovery_servers("10.0.0.1:11811"), std::vector<std::string>{"10.0.0.1:11811"});
   for (const char* bad : {"", "127.0.0.1", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0:11811", "127.0.0.256:1",

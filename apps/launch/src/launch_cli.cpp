@@ -272,6 +272,10 @@ int launch_main(int argc, char** argv) {
   app.add_option("--discovery-servers", discovery_servers,
                  "ip:port[,ip:port]: every container is a client of these Fast DDS discovery servers (primary "
                  "first: fast-discovery-server -i 0, -i 1 ...; start them yourself); default: simple discovery");
+  app.add_option("--dds-lease", o.dds_lease_s,
+                 "participant lease of every container [s] (default 2; a discovery server removes a client it has "
+                 "not heard for this long)")
+      ->check(CLI::Range(1.0, 600.0));
   app.add_flag("--viz", o.viz,
                "also run viz_bridge (MarkerArray on /swarm/markers: point rviz2 or Foxglove at the run's domain)");
   std::string foxglove_port;
@@ -412,7 +416,8 @@ int launch_main(int argc, char** argv) {
                         {"dds_loss_percent", o.dds_loss_percent},
                         {"dds_loss_seed", o.dds_loss_seed},
                         {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
-                        {"discovery_servers", o.discovery_servers}};
+                        {"discovery_servers", o.discovery_servers},
+                        {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

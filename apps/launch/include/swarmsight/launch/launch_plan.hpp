@@ -57,6 +57,10 @@ struct LaunchOptions {
   /// these `ip:port`s (primary first; server k = `fast-discovery-server -i k`,
   /// docs/networking.md), which the user starts; empty = simple discovery.
   std::vector<std::string> discovery_servers;
+  /// --dds-lease [s]: every container's participant lease
+  /// (DdsConfig::lease_duration_s: how long a silent peer counts as alive,
+  /// also how soon a dead one is noticed); 0 = the DdsConfig default (2 s).
+  double dds_lease_s = 0.0;
   bool viz = false;                   ///< --viz: a viz container (viz_bridge -> /swarm/markers for rviz2 / Foxglove)
   /// --foxglove [PORT]: the viz container (implied) also runs foxglove_bridge on
   /// ws://127.0.0.1:PORT (0 = a free port, logged in viz.log); -1 = off.
