@@ -735,9 +735,10 @@ def mode_of(r):
     """simple | server (two plain servers) | server -b (the second a BACKUP server).
 
     Points measured before --server-backup existed had no key and ran with -b."""
+    lease = "" if r.get("dds_lease_s", 2.0) == 2.0 else ", lease %g s" % r["dds_lease_s"]
     if r["discovery"] != "server":
-        return r["discovery"]
-    return "server -b" if r.get("server_backup", True) else "server"
+        return r["discovery"] + lease
+    return ("server -b" if r.get("server_backup", True) else "server") + lease
 
 
 def cmd_report(args):
