@@ -30,8 +30,13 @@ state_publisher) — and measures, per point:
 
 Discovery modes: `simple` (the runtime's unicast SPDP with the probe range
 sized from the swarm) and `server` (two `fast-discovery-server`s started by
-this script, primary -i 0 and backup -i 1 -b, and every container a client of
-both through `swarmsight launch --discovery-servers`).
+this script, primary -i 0 and backup -i 1 — a plain SERVER; `--server-backup
+1` starts it -b, a Fast DDS BACKUP server, which removed live clients in the
+study: docs/networking.md, "Discovery Server" — and every container a client
+of both through `swarmsight launch --discovery-servers`). `--dds-lease S`
+passes `launch --dds-lease` (every container's participant lease);
+`--spdp-trace` captures every participant announcement of a point
+(scripts/spdp_trace.py).
 
 Each point runs at nice 0 inside the measurement lock (fcntl.flock on
 /tmp/swarmsight-measure.lock, as `flock` does) and records /proc/loadavg
