@@ -30,8 +30,13 @@ state_publisher) — and measures, per point:
 
 Discovery modes: `simple` (the runtime's unicast SPDP with the probe range
 sized from the swarm) and `server` (two `fast-discovery-server`s started by
-this script, primary -i 0 and backup -i 1 -b, and every container a client of
-both through `swarmsight launch --discovery-servers`).
+this script, primary -i 0 and backup -i 1 — a plain SERVER; `--server-backup
+1` starts it -b, a Fast DDS BACKUP server, which removed live clients in the
+study: docs/networking.md, "Discovery Server" — and every container a client
+of both through `swarmsight launch --discovery-servers`). `--dds-lease S`
+passes `launch --dds-lease` (every container's participant lease);
+`--spdp-trace` captures every participant announcement of a point
+(scripts/spdp_trace.py).
 
 Each point runs at nice 0 inside the measurement lock (fcntl.flock on
 /tmp/swarmsight-measure.lock, as `flock` does) and records /proc/loadavg
@@ -291,6 +296,8 @@ def run_point(args, n, disc, out_root, index):
     exe = os.path.join(ROOT, args.build, "bin/swarmsight")
     cmd = [exe, "launch", scen, "--mode", args.mode, "--speed", str(args.speed), "--distance", str(args.distance),
            "--domain", str(domain), "--out", os.path.join(d, "launch"), "--progress", "10"]
+    if args.dds_lease:
+        cmd += ["--dds-lease", str(args.dds_lease)]
     ds_ports = []
     if disc == "server":
         # Inside the run's own domain port block (DDS uses +0/+1 and +10+2p /
@@ -301,7 +308,7 @@ def run_point(args, n, disc, out_root, index):
         cmd += ["--discovery-servers", "127.0.0.1:%d,127.0.0.1:%d" % tuple(ds_ports)]
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
            "start_timeout_s": args.start_timeout or 60.0,
-           "mode": args.mode, "command": " ".join(cmd), "dir": d}
+           "mode": args.mode, "command": " ".join(cmd), "dir": d, "dds_lease_s": args.dds_lease or 2.0}
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
     fcntl.flock(lockf, fcntl.LOCK_EX)
@@ -312,14 +319,25 @@ def run_point(args, n, disc, out_root, index):
     fcntl.flock(domain_lock, fcntl.LOCK_EX)
     servers = []
     launch = None
+    spdp = None
     try:
         res["loadavg_before"] = loadavg()
         res["nft"] = nft_setup(domain, ds_ports)
+        res["server_backup"] = bool(ds_ports) and bool(args.server_backup)
+        if args.spdp_trace:
+            # Every participant announcement of the run's domain and servers
+            # (scripts/spdp_trace.py): a diagnostic, off by default.
+            spdp = subprocess.Popen([sys.executable, os.path.join(ROOT, "scripts/spdp_trace.py"), "capture",
+                                     "--domain", str(domain), "--ports", ",".join(str(x) for x in ds_ports),
+                                     "--out", os.path.join(d, "spdp.csv"), "--duration", str(args.timeout + 60)],
+                                    stderr=open(os.path.join(d, "spdp.err"), "w"))
+            res["spdp_trace"] = os.path.join(d, "spdp.csv")
+            time.sleep(0.5)  # the capture socket exists before the first datagram (not a measurement)
         for k, port in enumerate(ds_ports):
             sd = os.path.join(d, "server_%d" % k)
             os.makedirs(sd, exist_ok=True)
             argv = ["/usr/bin/fast-discovery-server", "-i", str(k), "-l", "127.0.0.1", "-p", str(port)]
-            if k == 1:
+            if k == 1 and args.server_backup:
                 argv.append("-b")
             servers.append(subprocess.Popen(argv, cwd=sd, stdout=open(os.path.join(sd, "server.log"), "w"),
                                             stderr=subprocess.STDOUT))
@@ -374,6 +392,9 @@ def run_point(args, n, disc, out_root, index):
                             if c:
                                 res["spawn_to_sim_clock_start_s"] = t_op - float(c.group(1)) / args.speed - t_spawn
                             res["spawn_to_operational_s"] = t_op - t_spawn
+                            # CPU each process used from its start to the operational swarm [s]
+                            # (the discovery servers' start-up work shows here, not in the window).
+                            res["cpu_s_to_operational"] = {p: proc_cpu(pid) for p, pid in pids.items()}
                             res["discovery_phase"] = {"lo": diff(lo_counters(), net0),
                                                       "nft": diff_nft(nft_read(), nft0) if res["nft"] else None}
             now = time.time()
@@ -396,6 +417,12 @@ def run_point(args, n, disc, out_root, index):
         res["wall_s"] = time.time() - t_spawn
         res["loadavg_after"] = loadavg()
     finally:
+        if spdp is not None and spdp.poll() is None:
+            spdp.send_signal(signal.SIGINT)
+            try:
+                spdp.wait(10)
+            except subprocess.TimeoutExpired:
+                spdp.kill()
         for s in servers:
             if s.poll() is None:
                 s.terminate()
@@ -465,6 +492,7 @@ def run_point(args, n, disc, out_root, index):
                           "per_drone_p99_ms": {k: ms(percentile(v, 99)) for k, v in sorted(per.items())},
                           "drones_with_samples": sum(1 for v in per.values() if v)}
     res["report"] = read_report(d, args.mode)
+    res["achieved_speed"] = achieved_speed(d, args.mode, t_spawn)
     return res
 
 
@@ -708,16 +736,29 @@ def svg_plot(path, title, unit, series):
     return True
 
 
+def mode_of(r):
+    """simple | server (two plain servers) | server -b (the second a BACKUP server).
+
+    Points measured before --server-backup existed had no key and ran with -b."""
+    lease = "" if r.get("dds_lease_s", 2.0) == 2.0 else ", lease %g s" % r["dds_lease_s"]
+    if r["discovery"] != "server":
+        return r["discovery"] + lease
+    return ("server -b" if r.get("server_backup", True) else "server") + lease
+
+
 def cmd_report(args):
     points = []
     for path in args.results:
         with open(path) as f:
             points += json.load(f)["points"]
-    pts = sorted(points, key=lambda r: (r["discovery"], r["n"], r.get("start_timeout_s", 60.0)))
+    pts = sorted(points, key=lambda r: (mode_of(r), r["n"], r.get("start_timeout_s", 60.0)))
     for r in pts:
-        r["report"] = read_report(r["dir"], r["mode"])
-        t0 = (r.get("window") or {}).get("t0") or time.time()
-        r["achieved_speed"] = achieved_speed(r["dir"], r["mode"], t0 - 100)
+        # The run's folder (logs) may be gone (results.json copied to
+        # docs/figures): then the figures stored in the point are used.
+        if os.path.isdir(r["dir"]):
+            r["report"] = read_report(r["dir"], r["mode"])
+            t0 = (r.get("window") or {}).get("t0") or time.time()
+            r["achieved_speed"] = achieved_speed(r["dir"], r["mode"], t0 - 100)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
     for key, title, unit, get in FIGURES:
@@ -727,7 +768,7 @@ def cmd_report(args):
             # in which every drone received drift estimates (the swarm worked).
             rs = {}
             for r in pts:
-                if (r["discovery"] == disc and r.get("window")
+                if (mode_of(r) == disc and r.get("window")
                         and (r.get("latency") or {}).get("drones_with_samples", 0) == r["n"]):
                     rs[r["n"]] = r
             xy = [(r["n"], get(r, drone_stats(r))) for r in rs.values()]
@@ -764,7 +805,7 @@ def cmd_report(args):
         nosum = sum(1 for v in dr if v.get("discovery") is None)
         disc_text = "%d of %d%s" % (complete, r["n"], " (%d no summary)" % nosum if nosum else "")
         sp = r.get("achieved_speed")
-        rows_a.append([r["n"], r["discovery"], "%g" % r.get("start_timeout_s", 60.0), r.get("launch_exit"),
+        rows_a.append([r["n"], mode_of(r), "%g" % r.get("start_timeout_s", 60.0), r.get("launch_exit"),
                        "%s → %s" % (r["loadavg_before"][0], r["loadavg_after"][0]),
                        fmt(r.get("spawn_to_all_loaded_s"), "%.1f"), fmt(r.get("spawn_to_sim_clock_start_s"), "%.1f"),
                        fmt(r.get("spawn_to_all_following_s"), "%.1f"), fmt(r.get("spawn_to_operational_s"), "%.1f"),
@@ -772,7 +813,7 @@ def cmd_report(args):
         if not w:
             continue
         user = nb.get("user", 0) / 1000.0 if nb else None
-        rows_b.append([r["n"], r["discovery"], fmt(sp, "%.2f×"), fmt(w.get("swarm_packets_per_s"), "%.0f"),
+        rows_b.append([r["n"], mode_of(r), fmt(sp, "%.2f×"), fmt(w.get("swarm_packets_per_s"), "%.0f"),
                        fmt((w.get("swarm_bytes_per_s") or 0) / 1000.0, "%.0f"),
                        fmt((nb.get("meta", 0) + nb.get("ds", 0)) / 1000.0 if nb else None, "%.1f"),
                        "%s (%s)" % (fmt(user, "%.0f"), fmt(user / sp if user is not None and sp else None, "%.0f")),
@@ -830,6 +871,12 @@ def main():
     r.add_argument("--domain-base", type=int, default=120)
     r.add_argument("--build", default="build")
     r.add_argument("--out", default="out/scale")
+    r.add_argument("--server-backup", type=int, default=0,
+                   help="1: the second discovery server is a BACKUP server (-b, persists its database); 0: a plain SERVER")
+    r.add_argument("--dds-lease", type=float, default=0.0,
+                   help="launch --dds-lease: every container's participant lease [s] (0 = the default, 2 s)")
+    r.add_argument("--spdp-trace", action="store_true",
+                   help="capture every participant announcement into <point>/spdp.csv (scripts/spdp_trace.py)")
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")
     r.set_defaults(func=cmd_run)
     p = sub.add_parser("report")
