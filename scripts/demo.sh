@@ -4,8 +4,10 @@
 # forest) three times with the same seed — vio (no correction), passive
 # (filter, only detections that happen) and active (the full method) — as
 # real processes over Fast DDS on loopback (`swarmsight launch`: a simulator
-# container and one container per drone, sim time 4x wall time), then writes
-# report.json, rpe.csv, summary.md and PNG plots to out/line4/.
+# container and one container per drone, sim time 4x wall time: the highest
+# --speed that gives line4 the same results as 1x on this 2-core machine,
+# docs/benchmarks.md "The launcher at speed"), then writes report.json,
+# rpe.csv, summary.md and PNG plots to out/line4/.
 # Extra arguments go to `swarmsight launch` (e.g. --seed 7, --speed 2).
 # The same flights in one process, in seconds: swarmsight simulate (README).
 set -euo pipefail
@@ -14,7 +16,10 @@ cd "$here"
 # Only what the flight needs (the executable and the component libraries); the
 # test command builds the rest.
 bash scripts/setup.sh swarmsight
-./build/bin/swarmsight launch config/scenarios/line4.yaml --mode all --seed 1 --out out/line4 "$@"
+# --speed 4 unless the caller gives one (the launcher takes it once).
+speed=(--speed 4)
+for a in "$@"; do [[ "$a" == --speed || "$a" == --speed=* ]] && speed=(); done
+./build/bin/swarmsight launch config/scenarios/line4.yaml --mode all --seed 1 "${speed[@]}" --out out/line4 "$@"
 echo
 cat out/line4/summary.md 2>/dev/null || true
 echo

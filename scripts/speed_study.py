@@ -215,7 +215,7 @@ def cmd_report(args):
     print("| speed | seed | runs | final: mean (Δ vs 1×, bound) | flight-mean: mean (Δ vs 1×, bound) | tasks, collisions,"
           " failures | reached ≥ 0.9×speed | passes |")
     print("|---|---|---|---|---|---|---|---|")
-    verdict = {}
+    verdict, accurate = {}, {}
     for sp in speeds:
         for seed in seeds:
             rs = [r for r in runs if r["speed"] == sp and r["seed"] == seed and r.get("final") is not None]
@@ -228,10 +228,13 @@ def cmd_report(args):
             clean = all(tasks_ok(r) and not r.get("collisions") and not failed_in_flight(r) for r in rs)
             held = sp == 1 or all((r.get("reached_speed") or 0) >= 0.9 * sp for r in rs)
             ok = okf and okm and clean and held
-            verdict.setdefault(sp, []).append(ok)
+            if sp != 1:  # 1x is the reference (its runs are in it)
+                verdict.setdefault(sp, []).append(ok)
+                accurate.setdefault(sp, []).append(okf and okm and clean)
             print("| %g | %d | %d | %.3f (%+.3f, ±%.3f) %s | %.3f (%+.3f, ±%.3f) %s | %s | %s | %s |" % (
                 sp, seed, len(rs), mf, df, bf, "ok" if okf else "**out**", mm, dm, bm, "ok" if okm else "**out**",
-                "clean" if clean else "**not clean**", "yes" if held else "**no**", "yes" if ok else "**no**"))
+                "clean" if clean else "**not clean**", "yes" if held else "**no**",
+                "reference" if sp == 1 else ("yes" if ok else "**no**")))
     print()
     for seed in seeds:
         mf, sf = mean_std([x[0] for x in ref[seed]])
@@ -240,6 +243,19 @@ def cmd_report(args):
             seed, len(ref[seed]), mf, sf, mm, sm))
     passing = [sp for sp, v in verdict.items() if all(v) and len(v) == len(seeds)]
     print("speeds passing on every seed: %s" % ", ".join("%g" % s for s in sorted(passing)))
+    acc = [sp for sp, v in accurate.items() if all(v) and len(v) == len(seeds)]
+    print("(criteria 1-3 only, speed not required to hold: %s)" % ", ".join("%g" % s for s in sorted(acc)))
+    others = [r for r in read_runs(args.out) if r["mode"] != "active"]
+    if others:
+        print()
+        print("| mode | seed | speed | UTC | load before → after | final / flight-mean RPE [m] | detections used |"
+              " collisions | reached speed | leader's fusion drops | wall [s] |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in others:
+            print("| %s | %d | %g | %s | %s → %s | %s / %s | %s | %s | %s | %s | %.0f |" % (
+                r["mode"], r["seed"], r["speed"], r["utc"], r["load_before"].split()[0], r["load_after"].split()[0],
+                fmt(r.get("final")), fmt(r.get("mean")), r.get("detections_used", "—"), r.get("collisions"),
+                fmt(r.get("reached_speed"), "%.2f"), drops_text(r), r["wall_s"]))
     if args.svg:
         svg(args.svg, runs, ref, speeds, seeds)
 
@@ -296,13 +312,17 @@ def svg(path, runs, ref, speeds, seeds):
                         lx(sp * 2 ** dx), ly(yv), c))
                 if ys:
                     means.append((sp, sum(ys) / len(ys)))
+            for p in DOC_1X.get(s, []):  # the documented 1x runs: hollow
+                o.append('<circle cx="%.1f" cy="%.1f" r="2.5" fill="none" stroke="%s"/>' % (lx(2 ** dx), ly(p[idx]), c))
             if means:
                 o.append('<polyline fill="none" stroke="%s" stroke-width="1.5" points="%s"/>' % (
                     c, " ".join("%.1f,%.1f" % (lx(sp * 2 ** dx), ly(m)) for sp, m in means)))
     for s in seeds:
         o.append('<text x="%d" y="%d" fill="%s">seed %d</text>' % (W - R + 10, T + 14 + 18 * (s - 1), colors.get(s), s))
     o.append('<text x="%d" y="%d" fill="#555">dots: runs</text>' % (W - R + 10, T + 80))
-    o.append('<text x="%d" y="%d" fill="#555">line: their mean</text>' % (W - R + 10, T + 96))
+    o.append('<text x="%d" y="%d" fill="#555">hollow: 1× runs of</text>' % (W - R + 10, T + 96))
+    o.append('<text x="%d" y="%d" fill="#555">docs/experiments.md</text>' % (W - R + 10, T + 110))
+    o.append('<text x="%d" y="%d" fill="#555">line: mean per speed</text>' % (W - R + 10, T + 126))
     o.append("</svg>")
     with open(path, "w") as fh:
         fh.write("\n".join(o) + "\n")
