@@ -254,7 +254,7 @@ def cmd_report(args):
         for r in others:
             print("| %s | %d | %g | %s | %s → %s | %s / %s | %s | %s | %s | %s | %.0f |" % (
                 r["mode"], r["seed"], r["speed"], r["utc"], r["load_before"].split()[0], r["load_after"].split()[0],
-                fmt(r.get("final")), fmt(r.get("mean")), r.get("detections_used", "—"), r.get("collisions"),
+                fmt(r.get("final")), fmt(r.get("mean")), r.get("detections_used") if r.get("detections_used") is not None else "—", r.get("collisions"),
                 fmt(r.get("reached_speed"), "%.2f"), drops_text(r), r["wall_s"]))
     if args.svg:
         svg(args.svg, runs, ref, speeds, seeds)
