@@ -2,13 +2,13 @@
 // clean stop on SIGTERM/SIGINT, and load failures as exit codes.
 #include <signal.h>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "component_status.hpp"
 #include "container_test.hpp"
@@ -94,13 +94,14 @@ TEST_F(MultiProcess, TwoContainersDiscoverEachOtherAndStopCleanlyOnSigterm) {
 // was sent as news: the election's result must be among it, and a component
 // whose counters only grow must fall silent.
 TEST_F(MultiProcess, StatusHeartbeatSendsNewsAtOnceAndHoldsTheRest) {
-  const auto cfg = write_config("throttled.yaml",
-                                "container: {leader: election, status_period_s: 0.2, status_heartbeat_s: 300}\n"
-                                "dds: {domain_id: 0, transport: udp, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
-                                "components:\n"
-                                "  - component: state_publisher\n"
-                                "    params: {source: hover, rate_hz: 20}\n"
-                                "  - component: leader_election\n");
+  const auto cfg =
+      write_config("throttled.yaml",
+                   "container: {leader: election, status_period_s: 0.2, status_heartbeat_s: 300}\n"
+                   "dds: {domain_id: 0, transport: udp, interfaces: [127.0.0.1], initial_peers: [127.0.0.1]}\n"
+                   "components:\n"
+                   "  - component: state_publisher\n"
+                   "    params: {source: hover, rate_hz: 20}\n"
+                   "  - component: leader_election\n");
   testing::TestParticipant tp;
   testing::Probe<swarmsight_msgs::msg::ComponentStatus> status(tp, runtime::topics::kStatus,
                                                                runtime::QosPreset::kStatus);
@@ -114,15 +115,17 @@ TEST_F(MultiProcess, StatusHeartbeatSendsNewsAtOnceAndHoldsTheRest) {
   // The drone alone elects itself after the start-up grace (1 s): a change of
   // levels (has_leader, is_leader, term), so news, long before the heartbeat.
   ASSERT_TRUE(status.wait_for(
-      [&](const auto& v) { return testing::status_counter(of(v, "leader_election"), "leader_election", "is_leader") == 1; },
+      [&](const auto& v) {
+        return testing::status_counter(of(v, "leader_election"), "leader_election", "is_leader") == 1;
+      },
       20s))
-      << testing::describe_status(status.samples(), "leader_election") << "\n" << log_of(4);
+      << testing::describe_status(status.samples(), "leader_election") << "\n"
+      << log_of(4);
   // state_publisher's `published` grows at 20 Hz: news at its first status
   // and when it started growing (the second), then nothing until the
   // heartbeat. Over a 3 s window (15 looks at 0.2 s; without the throttle 15
   // statuses) at most one more may come (a look that saw no new state).
-  ASSERT_TRUE(status.wait_for([&](const auto& v) { return of(v, "state_publisher").size() >= 2; }, 10s))
-      << log_of(4);
+  ASSERT_TRUE(status.wait_for([&](const auto& v) { return of(v, "state_publisher").size() >= 2; }, 10s)) << log_of(4);
   const size_t before = of(status.samples(), "state_publisher").size();
   // An observation window, not a synchronisation: it ends early only if the tally turns out to be news.
   const bool chatty = status.wait_for([&](const auto& v) { return of(v, "state_publisher").size() > before + 1; }, 3s);

@@ -362,8 +362,8 @@ TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
 TEST(LaunchPlan, DiscoveryServerListIsCheckedEntryByEntry) {
   EXPECT_EQ(parse_discovery_servers("10.0.0.1:11811"), std::vector<std::string>{"10.0.0.1:11811"});
   for (const char* bad : {"", "127.0.0.1", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0:11811", "127.0.0.256:1",
-                          "localhost:11811", "127.0.0.1:11811,,127.0.0.1:11812", "127.0.0.1:x",
-                          "127.0.0.1:11811,", ",127.0.0.1:11811", "127.0.0.1.:11811", "127.0.0.1:11811x"}) {
+                          "localhost:11811", "127.0.0.1:11811,,127.0.0.1:11812", "127.0.0.1:x", "127.0.0.1:11811,",
+                          ",127.0.0.1:11811", "127.0.0.1.:11811", "127.0.0.1:11811x"}) {
     try {
       parse_discovery_servers(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";

@@ -26,7 +26,6 @@
 //
 // Run: build/bin/swarmsight_bench --benchmark_filter='Detection|Leader'
 // (build targets swarmsight_bench and swarmsight_dds_relay)
-#include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -37,6 +36,8 @@
 #include <fstream>
 #include <numeric>
 #include <sstream>
+
+#include <benchmark/benchmark.h>
 
 #include "swarm_harness.hpp"
 
@@ -91,9 +92,9 @@ struct Waker {
 /// A drone's drift reader: arrival times of estimates with new drift values.
 struct DriftReader {
   struct Change {
-    Clock::time_point t;     ///< arrival (steady clock)
-    double source_s = 0.0;   ///< the writer's source timestamp (system time)
-    double received_s = 0.0; ///< arrival (system time)
+    Clock::time_point t;      ///< arrival (steady clock)
+    double source_s = 0.0;    ///< the writer's source timestamp (system time)
+    double received_s = 0.0;  ///< arrival (system time)
     bool operator<(const Clock::time_point& x) const { return t < x; }
   };
   testing::TestParticipant tp;
@@ -269,8 +270,7 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   const char* tol_env = std::getenv("SWARMSIGHT_BENCH_DRIFT_TOLERANCE_M");
   const std::string tolerance = tol_env ? tol_env : "0";
   state.counters["drift_tolerance_m"] = std::atof(tolerance.c_str());
-  Swarm swarm("bench_latency",
-              ", drift_tolerance_m: " + tolerance + ", latency_trace: \"{dir}/leader_{id}.csv\"");
+  Swarm swarm("bench_latency", ", drift_tolerance_m: " + tolerance + ", latency_trace: \"{dir}/leader_{id}.csv\"");
   testing::TestParticipant observer("observer");
   Recorder<LeaderState> leader(observer, runtime::topics::kLeader, runtime::QosPreset::kReliableState);
   Waker waker;

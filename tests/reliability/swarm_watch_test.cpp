@@ -1,10 +1,10 @@
 // The soak's judgement rests on ls_slope: slope and its standard error.
 #include "swarm_watch.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 namespace swarmsight::testing {
 namespace {

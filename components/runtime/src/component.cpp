@@ -95,8 +95,7 @@ bool SubscriptionBase::take(void* sample, MessageInfo* info) {
     if (!si.valid_data) continue;  // a dispose / unregister notice, no sample
     info->source_time = si.source_timestamp.seconds() + si.source_timestamp.nanosec() * 1e-9;
     info->reception_time = si.reception_timestamp.seconds() + si.reception_timestamp.nanosec() * 1e-9;
-    info->taken_time =
-        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    info->taken_time = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     info->sender = to_prefix_bytes(si.sample_identity.writer_guid().guidPrefix);
     info->from_self = info->sender == self_;
     return true;

@@ -1,7 +1,5 @@
 #include "swarmsight/runtime/participant.hpp"
 
-#include <arpa/inet.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <climits>
@@ -13,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/flowcontrol/FlowControllerDescriptor.hpp>

@@ -68,11 +68,11 @@ TEST(StatusThrottle, ActivityAndCounterNamesAreNews) {
   Looks l;
   EXPECT_TRUE(l.look(false, {{"a", 1}}));
   EXPECT_FALSE(l.look(false, {{"a", 1}}));
-  EXPECT_TRUE(l.look(true, {{"a", 1}}));                       // became active (leader)
+  EXPECT_TRUE(l.look(true, {{"a", 1}}));  // became active (leader)
   EXPECT_FALSE(l.look(true, {{"a", 1}}));
-  EXPECT_TRUE(l.look(true, {{"a", 1}, {"drop.gate", 1}}));     // a new drop reason
+  EXPECT_TRUE(l.look(true, {{"a", 1}, {"drop.gate", 1}}));  // a new drop reason
   EXPECT_FALSE(l.look(true, {{"a", 1}, {"drop.gate", 1}}));
-  EXPECT_TRUE(l.look(true, {{"drop.gate", 1}, {"a", 1}}));     // same set, other order: another layout
+  EXPECT_TRUE(l.look(true, {{"drop.gate", 1}, {"a", 1}}));  // same set, other order: another layout
 }
 
 TEST(StatusThrottle, NeverCostsMoreThanOneStatusPerLook) {

@@ -47,9 +47,10 @@ WorldSimRun::WorldSimRun(const WorldSimParams& params, Scenario scenario, WorldS
   // Only realistic geometric frames are anonymous and known to the simulator:
   // elsewhere there would be nothing to score, and a silent "not scored" hides a typo.
   if (params_.score_associations && (params_.mode == "vio" || params_.detections == "rendered" || !realistic_))
-    throw params::ParamError("world_sim: parameter 'score_associations' needs realistic geometric detections in a "
-                             "mode with detections (mode " + params_.mode + ", detections " + params_.detections +
-                             ", fidelity " + scenario_.header.fidelity + ")");
+    throw params::ParamError(
+        "world_sim: parameter 'score_associations' needs realistic geometric detections in a "
+        "mode with detections (mode " +
+        params_.mode + ", detections " + params_.detections + ", fidelity " + scenario_.header.fidelity + ")");
   metrics_ = std::make_unique<MetricsAccumulator>(world_->controller().offsets(), scenario_.flight.safety_radius,
                                                   scenario_.flight.drone_radius, &world_->forest(), true);
 }

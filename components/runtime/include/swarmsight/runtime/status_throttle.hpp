@@ -46,7 +46,7 @@ class StatusThrottle {
   bool should_send(const std::string& key, double now_s, bool active, const Counters& counters);
 
   double heartbeat_s() const { return heartbeat_s_; }
-  uint64_t sent() const { return sent_; }        ///< statuses this throttle let through
+  uint64_t sent() const { return sent_; }          ///< statuses this throttle let through
   uint64_t withheld() const { return withheld_; }  ///< statuses it held back (no news, heartbeat not due)
 
  private:
