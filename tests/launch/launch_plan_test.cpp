@@ -359,6 +359,21 @@ TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
   }
 }
 
+// The launcher's patience includes the simulator's start budget: at N = 100
+// (issue 18) the world_sim was given 1500 s to become operational and the
+// launcher gave up after 660 s.
+TEST(LaunchPlan, WallBudgetIncludesTheSimulatorsStartBudget) {
+  LaunchOptions o = line4_options();
+  o.speed = 0.1;
+  sim::Scenario s = load_effective_scenario(o);
+  s.flight.distance = 10.0;
+  s.header.duration_s = 0.0;
+  const double flight_s = 10.0 / s.flight.speed + 10.0;
+  EXPECT_NEAR(launch_wall_budget_s(s, "active", o), 3.0 * flight_s / 0.1 + 60.0 + 10.0, 1e-9);
+  s.components["world_sim"]["start_timeout_s"] = 1500.0;
+  EXPECT_NEAR(launch_wall_budget_s(s, "active", o), 3.0 * flight_s / 0.1 + 1500.0 + 10.0, 1e-9);
+}
+
 TEST(LaunchPlan, DiscoveryServerListIsCheckedEntryByEntry) {
   EXPECT_EQ(parse_discovery_servers("10.0.0.1:11811"), std::vector<std::string>{"10.0.0.1:11811"});
   for (const char* bad : {"", "127.0.0.1", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0:11811", "127.0.0.256:1",

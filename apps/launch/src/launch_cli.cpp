@@ -144,11 +144,8 @@ class Launcher {
       std::fprintf(stderr, "[launch] %s: Foxglove: the bridge's port is in %s\n", mode.c_str(),
                    (dir / "viz.log").c_str());
 
-    // Wall budget: the flight at the requested speed three times over, plus start-up.
-    const double flight_s = s_.header.duration_s > 0.0
-                                ? s_.header.duration_s
-                                : (s_.flight.distance / s_.flight.speed) + 10.0;
-    const double budget = 3.0 * flight_s / o_.speed + 60.0;
+    // Wall budget: the flight at the requested speed three times over, plus the start budget.
+    const double budget = launch_wall_budget_s(s_, mode, o_);
     LogTail tail((dir / "sim.log").string());
     bool done = false, failed = false;
     while (true) {

@@ -6,6 +6,7 @@
 
 #include "swarmsight/common/net_address.hpp"
 #include "swarmsight/execution/validity_checks.hpp"
+#include "swarmsight/sim/world_sim_params.hpp"
 
 namespace swarmsight::launch {
 namespace {
@@ -91,6 +92,16 @@ std::vector<std::string> parse_discovery_servers(const std::string& list) {
     out.push_back(e);
   }
   return out;
+}
+
+double launch_wall_budget_s(const sim::Scenario& s, const std::string& mode, const LaunchOptions& o) {
+  const double flight_s = s.header.duration_s > 0.0 ? s.header.duration_s : (s.flight.distance / s.flight.speed) + 10.0;
+  double start_s = sim::WorldSimParams{}.start_timeout_s;
+  const YAML::Node cfg = sim_container_config(s, mode, o, "");
+  for (const auto& c : cfg["components"])
+    if (c["component"].as<std::string>() == "world_sim" && c["params"]["start_timeout_s"])
+      start_s = c["params"]["start_timeout_s"].as<double>();
+  return 3.0 * flight_s / o.speed + start_s + 10.0;
 }
 
 sim::Scenario load_effective_scenario(const LaunchOptions& o) {

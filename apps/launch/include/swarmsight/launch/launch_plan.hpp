@@ -89,6 +89,12 @@ sim::Scenario load_effective_scenario(const LaunchOptions& options);
 /// The sim container of one mode; `result_path` = where world_sim writes the mode report.
 YAML::Node sim_container_config(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options,
                                 const std::string& result_path);
+/// [s] wall time the launcher waits for a mode's result before it gives up:
+/// the flight at the requested speed three times over, plus the simulator's
+/// start budget (world_sim `start_timeout_s`, from the scenario's
+/// `components:` section or its default 60 s) and 10 s. A swarm of 100 that
+/// needs 20 min to become operational must not be given up after 11.
+double launch_wall_budget_s(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options);
 /// The camera container (one camera_sim per drone, sim time) with
 /// `--perception rendered` in passive/active; nullopt otherwise.
 std::optional<YAML::Node> cameras_container_config(const sim::Scenario& scenario, const std::string& mode,
