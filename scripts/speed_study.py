@@ -25,9 +25,11 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from scale_study import log_time  # noqa: E402  (one parser of the containers' "[HH:MM:SS.mmm]" lines)
+
 LOCK = "/tmp/swarmsight-measure.lock"
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TS = re.compile(r"^\[(\d\d):(\d\d):(\d\d)\.(\d\d\d)\]")
 PROGRESS_T = re.compile(r"progress: \[\w+\] t = +([\d.]+) s")
 OPERATIONAL = re.compile(r"progress: \[\w+\] swarm operational after ([\d.]+) s")
 
@@ -43,18 +45,6 @@ DOC_1X = {
 def loadavg():
     with open("/proc/loadavg") as f:
         return " ".join(f.read().split()[:3])
-
-
-def log_time(line, day0):
-    """Wall time of a "[HH:MM:SS.mmm]" log line, on the UTC day of `day0`."""
-    m = TS.match(line)
-    if not m:
-        return None
-    h, mi, s, ms = (int(x) for x in m.groups())
-    t = day0 - (day0 % 86400) + h * 3600 + mi * 60 + s + ms / 1000.0
-    if t < day0 - 43200:
-        t += 86400
-    return t
 
 
 def sim_log_figures(path, day0):
