@@ -27,6 +27,7 @@ Python standard library only.
 import argparse
 import ctypes
 import gzip
+import os
 import signal
 import socket
 import struct
@@ -34,6 +35,9 @@ import subprocess
 import sys
 import time
 from collections import defaultdict
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from wire_budget import submessage_header  # noqa: E402  (one RTPS submessage walker)
 
 ETH_P_ALL = 0x0003
 SO_ATTACH_FILTER = 26
@@ -129,11 +133,7 @@ def spdp_records(payload):
     off = 20
     out = []
     while off + 4 <= len(payload):
-        sid, flags = payload[off], payload[off + 1]
-        le = flags & 1
-        ln = struct.unpack_from("<H" if le else ">H", payload, off + 2)[0]
-        body = off + 4
-        end = len(payload) if ln == 0 else min(len(payload), body + ln)
+        sid, flags, le, body, end, ln = submessage_header(payload, off)
         if sid == INFO_DST and end - body >= 12:
             dst = bytes(payload[body:body + 12])
         elif sid == INFO_SRC and end - body >= 20:

@@ -59,6 +59,16 @@ ACKNACK, NACK_FRAG = 0x06, 0x12
 INFO_TS, INFO_DST, INFO_SRC, PAD = 0x09, 0x0E, 0x0C, 0x01
 
 
+def submessage_header(payload, off):
+    """The RTPS submessage at `off`: (id, flags, little endian?, body start, end, length; 0 = to the end)."""
+    sid, flags = payload[off], payload[off + 1]
+    le = flags & 1
+    ln = struct.unpack_from("<H" if le else ">H", payload, off + 2)[0]
+    body = off + 4
+    end = len(payload) if ln == 0 else min(len(payload), body + ln)
+    return sid, flags, le, body, end, ln
+
+
 def parse_plist(buf, off, end):
     """RTPS parameter list with its 4-byte encapsulation header -> {pid: [bytes]}."""
     if end - off < 4:
@@ -138,11 +148,7 @@ class Attribution:
         parts = []   # [kind, key, nbytes, unique_key] ; key = (prefix, eid, is_reader)
         carry = 0    # INFO_* bytes waiting for the next submessage
         while off + 4 <= len(payload):
-            sid, flags = payload[off], payload[off + 1]
-            le = flags & 1
-            ln = struct.unpack_from("<H" if le else ">H", payload, off + 2)[0]
-            body = off + 4
-            end = len(payload) if ln == 0 else min(len(payload), body + ln)
+            sid, flags, le, body, end, ln = submessage_header(payload, off)
             size = end - off
             u32 = "<I" if le else ">I"
             if sid in (INFO_TS, INFO_DST, INFO_SRC, PAD):
