@@ -36,7 +36,8 @@ study: docs/networking.md, "Discovery Server" — and every container a client
 of both through `swarmsight launch --discovery-servers`). `--dds-lease S`
 passes `launch --dds-lease` (every container's participant lease);
 `--spdp-trace` captures every participant announcement of a point
-(scripts/spdp_trace.py).
+(scripts/spdp_trace.py); `--drone-nice N` passes `launch --drone-nice`
+(the drone containers N nicer than the simulator: swarm100 on 2 cores).
 
 Each point runs at nice 0 inside the measurement lock (fcntl.flock on
 /tmp/swarmsight-measure.lock, as `flock` does) and records /proc/loadavg
@@ -298,6 +299,8 @@ def run_point(args, n, disc, out_root, index):
            "--domain", str(domain), "--out", os.path.join(d, "launch"), "--progress", "10"]
     if args.dds_lease:
         cmd += ["--dds-lease", str(args.dds_lease)]
+    if args.drone_nice:
+        cmd += ["--drone-nice", str(args.drone_nice)]
     ds_ports = []
     if disc == "server":
         # Inside the run's own domain port block (DDS uses +0/+1 and +10+2p /
@@ -308,7 +311,8 @@ def run_point(args, n, disc, out_root, index):
         cmd += ["--discovery-servers", "127.0.0.1:%d,127.0.0.1:%d" % tuple(ds_ports)]
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
            "start_timeout_s": args.start_timeout or 60.0,
-           "mode": args.mode, "command": " ".join(cmd), "dir": d, "dds_lease_s": args.dds_lease or 2.0}
+           "mode": args.mode, "command": " ".join(cmd), "dir": d, "dds_lease_s": args.dds_lease or 2.0,
+           "drone_nice": args.drone_nice}
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
     fcntl.flock(lockf, fcntl.LOCK_EX)
@@ -875,6 +879,9 @@ def main():
                    help="1: the second discovery server is a BACKUP server (-b, persists its database); 0: a plain SERVER")
     r.add_argument("--dds-lease", type=float, default=0.0,
                    help="launch --dds-lease: every container's participant lease [s] (0 = the default, 2 s)")
+    r.add_argument("--drone-nice", type=int, default=0,
+                   help="launch --drone-nice: the drone containers run this much nicer than the simulator and the "
+                        "discovery servers (0 = all at nice 0)")
     r.add_argument("--spdp-trace", action="store_true",
                    help="capture every participant announcement into <point>/spdp.csv (scripts/spdp_trace.py)")
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")

@@ -1,10 +1,13 @@
 // `swarmsight container`: runs one drone's container until SIGINT/SIGTERM or --duration.
 #include <signal.h>
+#include <unistd.h>
 #include <time.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <regex>
 #include <set>
@@ -97,6 +100,7 @@ int run_container(int argc, char** argv) {
   double duration = 0.0;
   int domain = -1;
   int swarm_size = -1;
+  int nice_increment = 0;
   std::vector<std::string> list_names;
   std::string list_format = "text";
   app.add_option("--drone-id", drone_id, "this drone's id (also in the participant's USER_DATA); 0 with --list-ports NAME");
@@ -108,6 +112,11 @@ int run_container(int argc, char** argv) {
   app.add_option("--swarm-size", swarm_size,
                  "participants of the whole swarm, every role (overrides dds.swarm_size; launchers set it)")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--nice", nice_increment,
+                 "raise this process's niceness by N before any thread starts (every thread inherits it); "
+                 "`launch --drone-nice` uses it so that on one shared host the simulator, the world, is not "
+                 "starved by 100 drones")
+      ->check(CLI::Range(0, 19));
   auto* list_opt = app.add_option("--list-ports", list_names,
                                   "print the ports (topic, type, QoS preset, direction) and blackboard objects of every "
                                   "component after loading, then run; with component NAMEs and no --config: load only "
@@ -129,6 +138,15 @@ int run_container(int argc, char** argv) {
   if (!list_only && app.count("--drone-id") == 0) {
     std::fprintf(stderr, "swarmsight container: --drone-id is required\n");
     return 2;
+  }
+
+  // Before any thread exists: threads take the niceness of the thread that creates them.
+  if (nice_increment > 0) {
+    errno = 0;
+    if (nice(nice_increment) == -1 && errno != 0) {
+      std::fprintf(stderr, "swarmsight container: --nice %d: %s\n", nice_increment, std::strerror(errno));
+      return 2;
+    }
   }
 
   // Block the stop signals before any thread exists, so every thread inherits

@@ -359,6 +359,22 @@ TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
   }
 }
 
+// --drone-nice (issue 18, swarm100 on one host): only the drone containers
+// get `--nice`; without the option none does.
+TEST(LaunchPlan, DroneNiceGoesToTheDroneContainersOnly) {
+  LaunchOptions o = line4_options();
+  const std::vector<std::string> plain = drone_container_args(3, "d.yaml", 6, o);
+  EXPECT_EQ(plain, (std::vector<std::string>{"container", "--drone-id", "3", "--config", "d.yaml", "--swarm-size", "6"}));
+  o.drone_nice = 10;
+  const std::vector<std::string> nicer = drone_container_args(3, "d.yaml", 6, o);
+  ASSERT_EQ(nicer.size(), plain.size() + 2);
+  EXPECT_EQ(nicer[plain.size()], "--nice");
+  EXPECT_EQ(nicer[plain.size() + 1], "10");
+  // The sim container's config carries no niceness: the launcher spawns it at its own.
+  const sim::Scenario s = load_effective_scenario(o);
+  EXPECT_EQ(to_yaml_text(sim_container_config(s, "active", o, "r.json"), "x").find("nice"), std::string::npos);
+}
+
 // The launcher's patience includes the simulator's start budget: at N = 100
 // (issue 18) the world_sim was given 1500 s to become operational and the
 // launcher gave up after 660 s.

@@ -74,3 +74,9 @@ if(SWARMSIGHT_BUILD_BENCH)
   add_executable(swarmsight_dds_relay dds_relay.cpp)
   target_link_libraries(swarmsight_dds_relay PRIVATE swarmsight_runtime)
 endif()
+# Issue 18: `container --nice` reaches every thread (launch --drone-nice).
+swarmsight_add_gtest(NAME net_nice_test SOURCES nice_test.cpp LIBS swarmsight_net_harness LABELS integration
+  TIMEOUT 60)
+if(TARGET net_nice_test)
+  add_dependencies(net_nice_test swarmsight swarmsight_component_state_publisher swarmsight_component_swarm_monitor)
+endif()

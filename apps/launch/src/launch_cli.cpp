@@ -102,7 +102,8 @@ class Launcher {
     const std::string exe = self_exe();
     const std::vector<std::string> env{"SWARMSIGHT_DOMAIN_ID=" + std::to_string(o_.domain)};
     // Every container probes (and checks discovery of) the whole run.
-    const std::string swarm_size = std::to_string(launch_participants(s_, mode, o_));
+    const int participants = launch_participants(s_, mode, o_);
+    const std::string swarm_size = std::to_string(participants);
     const auto t0 = std::chrono::steady_clock::now();
     try {
       group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg, "--swarm-size", swarm_size}, env,
@@ -114,11 +115,11 @@ class Launcher {
       if (viz)
         group.spawn("viz", {exe, "container", "--drone-id", "0", "--config", viz_cfg, "--swarm-size", swarm_size},
                     env, (dir / "viz.log").string());
-      for (int i = 0; i < s_.drones(); ++i)
-        group.spawn("drone_" + std::to_string(i),
-                    {exe, "container", "--drone-id", std::to_string(i), "--config", drone_cfg, "--swarm-size",
-                     swarm_size},
-                    env, (dir / ("drone_" + std::to_string(i) + ".log")).string());
+      for (int i = 0; i < s_.drones(); ++i) {
+        std::vector<std::string> argv{exe};
+        for (auto& a : drone_container_args(i, drone_cfg, participants, o_)) argv.push_back(std::move(a));
+        group.spawn("drone_" + std::to_string(i), argv, env, (dir / ("drone_" + std::to_string(i) + ".log")).string());
+      }
     } catch (const std::exception& e) {
       failures_.push_back({{"mode", mode}, {"process", "launcher"}, {"end", e.what()}});
       group.stop_all(std::chrono::seconds(3));
@@ -273,6 +274,10 @@ int launch_main(int argc, char** argv) {
                  "participant lease of every container [s] (default 2; a discovery server removes a client it has "
                  "not heard for this long)")
       ->check(CLI::Range(1.0, 600.0));
+  app.add_option("--drone-nice", o.drone_nice,
+                 "run the drone containers N nicer than the simulator (0..19): on one shared host 100 drones at "
+                 "the simulator's priority starve it (the world) and its start-up takes many minutes")
+      ->check(CLI::Range(0, 19));
   app.add_flag("--viz", o.viz,
                "also run viz_bridge (MarkerArray on /swarm/markers: point rviz2 or Foxglove at the run's domain)");
   std::string foxglove_port;
@@ -414,7 +419,8 @@ int launch_main(int argc, char** argv) {
                         {"dds_loss_seed", o.dds_loss_seed},
                         {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
                         {"discovery_servers", o.discovery_servers},
-                        {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s}};
+                        {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s},
+                        {"drone_nice", o.drone_nice}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

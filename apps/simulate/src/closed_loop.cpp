@@ -188,7 +188,8 @@ sim::ModeReport run_mode(const sim::Scenario& s, Mode mode, const RunOptions& op
     char line[200];
     std::snprintf(line, sizeof line, "[%s] t = %6.1f s  x = %6.1f m  RPE(paper) = %.3f m  detections %lld",
                   to_string(mode), w.time(), w.reference().s, paper_rpe(w.true_positions(), w.estimated_positions()),
-                  static_cast<long long>(used));
+                  // Realistic frames are fused by LeaderFusion, which keeps its own count.
+                  static_cast<long long>(realistic ? static_cast<std::int64_t>(fusion_report.updates_applied) : used));
     if (opt.progress) opt.progress(line); else std::fprintf(stderr, "%s\n", line);
   };
 

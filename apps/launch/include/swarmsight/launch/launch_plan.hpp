@@ -61,6 +61,12 @@ struct LaunchOptions {
   /// (DdsConfig::lease_duration_s: how long a silent peer counts as alive,
   /// also how soon a dead one is noticed); 0 = the DdsConfig default (2 s).
   double dds_lease_s = 0.0;
+  /// --drone-nice N: the drone containers run N nicer than the launcher
+  /// (`container --nice`, every thread); the simulator, camera and viz
+  /// containers keep the launcher's priority. On one shared host the simulator
+  /// is the world: 100 drones at its priority starve it (swarm100,
+  /// docs/benchmarks.md). 0 = all at the same priority.
+  int drone_nice = 0;
   bool viz = false;                   ///< --viz: a viz container (viz_bridge -> /swarm/markers for rviz2 / Foxglove)
   /// --foxglove [PORT]: the viz container (implied) also runs foxglove_bridge on
   /// ws://127.0.0.1:PORT (0 = a free port, logged in viz.log); -1 = off.
@@ -113,6 +119,11 @@ YAML::Node drone_container_config(const sim::Scenario& scenario, const std::stri
 /// per drone): what each container gets as `--swarm-size` (dds.swarm_size),
 /// which sizes its unicast discovery probing and its discovery check.
 int launch_participants(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options);
+
+/// Arguments after the executable of drone `id`'s `swarmsight container`
+/// (its config file, the run's swarm size, and `--nice` with --drone-nice).
+std::vector<std::string> drone_container_args(int id, const std::string& config_path, int swarm_size,
+                                              const LaunchOptions& options);
 
 /// Registered component names of a container config, in order.
 std::vector<std::string> component_names(const YAML::Node& container_config);
