@@ -301,6 +301,8 @@ def run_point(args, n, disc, out_root, index):
         cmd += ["--dds-lease", str(args.dds_lease)]
     if args.drone_nice:
         cmd += ["--drone-nice", str(args.drone_nice)]
+    if args.no_parameter_services:
+        cmd += ["--no-parameter-services"]
     ds_ports = []
     if disc == "server":
         # Inside the run's own domain port block (DDS uses +0/+1 and +10+2p /
@@ -312,7 +314,7 @@ def run_point(args, n, disc, out_root, index):
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
            "start_timeout_s": args.start_timeout or 60.0,
            "mode": args.mode, "command": " ".join(cmd), "dir": d, "dds_lease_s": args.dds_lease or 2.0,
-           "drone_nice": args.drone_nice}
+           "drone_nice": args.drone_nice, "parameter_services": not args.no_parameter_services}
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
     fcntl.flock(lockf, fcntl.LOCK_EX)
@@ -882,6 +884,8 @@ def main():
     r.add_argument("--drone-nice", type=int, default=0,
                    help="launch --drone-nice: the drone containers run this much nicer than the simulator and the "
                         "discovery servers (0 = all at nice 0)")
+    r.add_argument("--no-parameter-services", action="store_true",
+                   help="launch --no-parameter-services: ~108 fewer endpoints per drone container")
     r.add_argument("--spdp-trace", action="store_true",
                    help="capture every participant announcement into <point>/spdp.csv (scripts/spdp_trace.py)")
     r.add_argument("--append", action="store_true", help="keep the other points of an earlier results.json")

@@ -93,7 +93,7 @@ int run_swarm(int argc, char** argv) {
     }
   }
   std::fprintf(stderr, "[swarm] %s, stopping containers\n", interrupted ? "interrupted" : "time is up");
-  group.stop_all(std::chrono::seconds(3));
+  group.stop_all(stop_grace(drones));
   const int cleaned = clean_stale_shm();
   if (cleaned) std::fprintf(stderr, "[swarm] removed %d stale shared-memory files\n", cleaned);
 

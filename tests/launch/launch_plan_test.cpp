@@ -2,6 +2,7 @@
 // must pass the container's own validation, carry the right components per
 // mode and the scenario's parameters) and the lossless mode-report JSON.
 #include "swarmsight/launch/launch_plan.hpp"
+#include "swarmsight/runtime/process_group.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -373,6 +374,36 @@ TEST(LaunchPlan, DroneNiceGoesToTheDroneContainersOnly) {
   // The sim container's config carries no niceness: the launcher spawns it at its own.
   const sim::Scenario s = load_effective_scenario(o);
   EXPECT_EQ(to_yaml_text(sim_container_config(s, "active", o, "r.json"), "x").find("nice"), std::string::npos);
+}
+
+// --no-parameter-services (issue 18, swarm100): every container of the run
+// without them; by default every one serves them.
+TEST(LaunchPlan, NoParameterServicesReachesEveryContainer) {
+  LaunchOptions o = line4_options();
+  o.perception = "rendered";
+  o.viz = true;
+  const sim::Scenario s = load_effective_scenario(o);
+  const auto load = [](const YAML::Node& n, const char* file, int id) {
+    return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
+  };
+  EXPECT_TRUE(load(drone_container_config(s, "active", o), "drone.yaml", 2).settings.parameter_services);
+  EXPECT_TRUE(load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0).settings.parameter_services);
+  o.parameter_services = false;
+  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
+                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
+                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
+                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)})
+    EXPECT_FALSE(c.settings.parameter_services);
+}
+
+// The launcher's stop grace grows with the run (issue 18): 48 containers on
+// 2 cores did not stop within a fixed 3 s and the run was reported failed.
+TEST(LaunchPlan, StopGraceGrowsWithTheNumberOfContainers) {
+  using std::chrono::duration;
+  EXPECT_DOUBLE_EQ(duration<double>(runtime::stop_grace(0)).count(), 3.0);
+  EXPECT_DOUBLE_EQ(duration<double>(runtime::stop_grace(5)).count(), 4.25);
+  EXPECT_DOUBLE_EQ(duration<double>(runtime::stop_grace(101)).count(), 28.25);
+  EXPECT_DOUBLE_EQ(duration<double>(runtime::stop_grace(-3)).count(), 3.0);
 }
 
 // The launcher's patience includes the simulator's start budget: at N = 100

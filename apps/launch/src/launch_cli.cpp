@@ -104,6 +104,7 @@ class Launcher {
     // Every container probes (and checks discovery of) the whole run.
     const int participants = launch_participants(s_, mode, o_);
     const std::string swarm_size = std::to_string(participants);
+    const auto grace = runtime::stop_grace(participants);
     const auto t0 = std::chrono::steady_clock::now();
     try {
       group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg, "--swarm-size", swarm_size}, env,
@@ -122,7 +123,7 @@ class Launcher {
       }
     } catch (const std::exception& e) {
       failures_.push_back({{"mode", mode}, {"process", "launcher"}, {"end", e.what()}});
-      group.stop_all(std::chrono::seconds(3));
+      group.stop_all(grace);
       return run;
     }
     {
@@ -186,7 +187,7 @@ class Launcher {
       }
     }
     run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    group.stop_all(std::chrono::seconds(3));
+    group.stop_all(grace);
     // A process that had to be killed, or that failed on the way out, is a failure too.
     for (const auto& c : group.children()) {
       const bool recorded = std::any_of(failures_.begin(), failures_.end(), [&](const nlohmann::json& f) {
@@ -278,6 +279,9 @@ int launch_main(int argc, char** argv) {
                  "run the drone containers N nicer than the simulator (0..19): on one shared host 100 drones at "
                  "the simulator's priority starve it (the world) and its start-up takes many minutes")
       ->check(CLI::Range(0, 19));
+  app.add_flag("!--no-parameter-services", o.parameter_services,
+               "no ROS 2 parameter services or /parameter_events in any container of the run (`ros2 param` will not "
+               "see them): ~108 fewer endpoints per drone container for discovery to carry, for large swarms");
   app.add_flag("--viz", o.viz,
                "also run viz_bridge (MarkerArray on /swarm/markers: point rviz2 or Foxglove at the run's domain)");
   std::string foxglove_port;
@@ -420,7 +424,8 @@ int launch_main(int argc, char** argv) {
                         {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
                         {"discovery_servers", o.discovery_servers},
                         {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s},
-                        {"drone_nice", o.drone_nice}};
+                        {"drone_nice", o.drone_nice},
+                        {"parameter_services", o.parameter_services}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

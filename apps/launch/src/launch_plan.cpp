@@ -50,6 +50,7 @@ YAML::Node support_container(const LaunchOptions& o, bool use_sim_time, const ch
   root["container"]["can_lead"] = false;
   root["container"]["status_period_s"] = 0.0;
   root["container"]["role"] = role;
+  if (!o.parameter_services) root["container"]["parameter_services"] = false;
   root["dds"] = dds_section(o, seed_offset);
   return root;
 }
@@ -198,6 +199,7 @@ YAML::Node drone_container_config(const sim::Scenario& s, const std::string& mod
   // On news at once, else every 5 s: what a radio would carry (issue 18); world_sim waits for the final tallies.
   root["container"]["status_heartbeat_s"] = 5.0;
   root["container"]["role"] = "drone";
+  if (!o.parameter_services) root["container"]["parameter_services"] = false;
   // A drone's states, leader announcements, drift, snapshots, tasks and
   // statuses count only from that drone's container (docs/security.md).
   root["container"]["bind_senders"] = true;

@@ -6,6 +6,8 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+
+#include <algorithm>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -145,6 +147,11 @@ double resident_mib(pid_t pid, const char* field) {
       return kb / 1024.0;
     }
   return 0.0;
+}
+
+std::chrono::steady_clock::duration stop_grace(int containers) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(3.0 + 0.25 * std::max(0, containers)));
 }
 
 std::string describe_end(const ProcessGroup::Child& c) {

@@ -67,6 +67,12 @@ struct LaunchOptions {
   /// is the world: 100 drones at its priority starve it (swarm100,
   /// docs/benchmarks.md). 0 = all at the same priority.
   int drone_nice = 0;
+  /// --no-parameter-services: every container of the run without the ROS 2
+  /// parameter services and /parameter_events (`container.parameter_services:
+  /// false`): 12 endpoints per node, ~108 per drone container, that every
+  /// participant (or every discovery server) must carry; at 100 drones they
+  /// are ~70% of the swarm's endpoints (docs/benchmarks.md, swarm100).
+  bool parameter_services = true;
   bool viz = false;                   ///< --viz: a viz container (viz_bridge -> /swarm/markers for rviz2 / Foxglove)
   /// --foxglove [PORT]: the viz container (implied) also runs foxglove_bridge on
   /// ws://127.0.0.1:PORT (0 = a free port, logged in viz.log); -1 = off.

@@ -48,6 +48,14 @@ class ProcessGroup {
   std::vector<Child> children_;
 };
 
+/// How long a launcher waits after SIGTERM before it SIGKILLs the containers
+/// of a run of `containers` processes: 3 s plus 0.25 s per container. Every
+/// participant that leaves makes every other one drop its endpoints, so
+/// stopping n containers at once costs ~n² on one shared host (48 on 2 cores
+/// did not stop within 3 s: the run was reported failed and its containers
+/// wrote no summaries).
+std::chrono::steady_clock::duration stop_grace(int containers);
+
 /// Human-readable end of a child: "exit 0", "exit 3", "killed by SIGKILL".
 std::string describe_end(const ProcessGroup::Child& c);
 
