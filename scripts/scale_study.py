@@ -299,6 +299,8 @@ def run_point(args, n, disc, out_root, index):
            "--domain", str(domain), "--out", os.path.join(d, "launch"), "--progress", "10"]
     if args.dds_lease:
         cmd += ["--dds-lease", str(args.dds_lease)]
+    if args.dds_announce:
+        cmd += ["--dds-announce", str(args.dds_announce)]
     if args.drone_nice:
         cmd += ["--drone-nice", str(args.drone_nice)]
     if args.no_parameter_services:
@@ -314,7 +316,7 @@ def run_point(args, n, disc, out_root, index):
     res = {"n": n, "discovery": disc, "domain": domain, "speed": args.speed, "distance_m": args.distance,
            "start_timeout_s": args.start_timeout or 60.0,
            "mode": args.mode, "command": " ".join(cmd), "dir": d, "dds_lease_s": args.dds_lease or 2.0,
-           "drone_nice": args.drone_nice, "parameter_services": not args.no_parameter_services}
+           "dds_announce_s": args.dds_announce or 0.5, "drone_nice": args.drone_nice, "parameter_services": not args.no_parameter_services}
     lockf = open(LOCK, "a")
     print("[scale] %s: waiting for the measurement lock" % name, file=sys.stderr, flush=True)
     fcntl.flock(lockf, fcntl.LOCK_EX)
@@ -881,6 +883,8 @@ def main():
                    help="1: the second discovery server is a BACKUP server (-b, persists its database); 0: a plain SERVER")
     r.add_argument("--dds-lease", type=float, default=0.0,
                    help="launch --dds-lease: every container's participant lease [s] (0 = the default, 2 s)")
+    r.add_argument("--dds-announce", type=float, default=0.0,
+                   help="launch --dds-announce: every container's announcement period [s] (0 = the default, 0.5 s)")
     r.add_argument("--drone-nice", type=int, default=0,
                    help="launch --drone-nice: the drone containers run this much nicer than the simulator and the "
                         "discovery servers (0 = all at nice 0)")

@@ -358,6 +358,15 @@ TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
     EXPECT_EQ(c.dds.lease_duration_s, 8.0);
     EXPECT_EQ(c.dds.announcement_period_s, runtime::DdsConfig{}.announcement_period_s);
   }
+  // --dds-announce too; a period over half the lease is the containers' config error.
+  o.dds_announce_s = 3.0;
+  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
+                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
+                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
+                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)})
+    EXPECT_EQ(c.dds.announcement_period_s, 3.0);
+  o.dds_announce_s = 5.0;
+  EXPECT_THROW(load(drone_container_config(s, "active", o), "drone.yaml", 2), std::exception);
 }
 
 // --drone-nice (issue 18, swarm100 on one host): only the drone containers

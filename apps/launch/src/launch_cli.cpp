@@ -275,6 +275,10 @@ int launch_main(int argc, char** argv) {
                  "participant lease of every container [s] (default 2; a discovery server removes a client it has "
                  "not heard for this long)")
       ->check(CLI::Range(1.0, 600.0));
+  app.add_option("--dds-announce", o.dds_announce_s,
+                 "participant announcement period of every container [s] (default 0.5; at most half the lease): "
+                 "simple discovery sends one to every probed port per period")
+      ->check(CLI::Range(0.05, 300.0));
   app.add_option("--drone-nice", o.drone_nice,
                  "run the drone containers N nicer than the simulator (0..19): on one shared host 100 drones at "
                  "the simulator's priority starve it (the world) and its start-up takes many minutes")
@@ -424,6 +428,8 @@ int launch_main(int argc, char** argv) {
                         {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
                         {"discovery_servers", o.discovery_servers},
                         {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s},
+                        {"dds_announce_s", o.dds_announce_s > 0.0 ? o.dds_announce_s
+                                                                  : runtime::DdsConfig{}.announcement_period_s},
                         {"drone_nice", o.drone_nice},
                         {"parameter_services", o.parameter_services}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot

@@ -27,6 +27,7 @@ YAML::Node dds_section(const LaunchOptions& o, int seed_offset = 0) {
     d["loss_seed"] = o.dds_loss_seed + seed_offset;
   }
   if (o.dds_lease_s > 0.0) d["lease_duration_s"] = o.dds_lease_s;
+  if (o.dds_announce_s > 0.0) d["announcement_period_s"] = o.dds_announce_s;
   if (!o.discovery_servers.empty()) {
     d["discovery"] = "client";
     for (const auto& s : o.discovery_servers) d["discovery_servers"].push_back(s);

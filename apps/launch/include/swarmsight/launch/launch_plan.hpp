@@ -61,6 +61,11 @@ struct LaunchOptions {
   /// (DdsConfig::lease_duration_s: how long a silent peer counts as alive,
   /// also how soon a dead one is noticed); 0 = the DdsConfig default (2 s).
   double dds_lease_s = 0.0;
+  /// --dds-announce [s]: every container's participant announcement period
+  /// (DdsConfig::announcement_period_s); 0 = the DdsConfig default (0.5 s).
+  /// With simple discovery every participant sends one to every probed port
+  /// per period: 101 x 108 every 0.5 s at swarm100.
+  double dds_announce_s = 0.0;
   /// --drone-nice N: the drone containers run N nicer than the launcher
   /// (`container --nice`, every thread); the simulator, camera and viz
   /// containers keep the launcher's priority. On one shared host the simulator
