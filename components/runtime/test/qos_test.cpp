@@ -27,6 +27,17 @@ TEST(QosPresets, StateHasLifespanAndDeepReaderHistory) {
   EXPECT_EQ(r.history().depth, 300);
 }
 
+// A status reader holds one burst of the whole swarm (100 drones x 9 statuses
+// on the same sim tick); the writer keeps 10, as ros2 topic echo expects.
+TEST(QosPresets, StatusReaderHoldsAWholeSwarmsBurst) {
+  EXPECT_EQ(writer_qos(QosPreset::kStatus).history().depth, 10);
+  EXPECT_GE(reader_qos(QosPreset::kStatus).history().depth, 100 * 9);
+  EXPECT_EQ(reader_qos(QosPreset::kStatus).reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
+  QosTuning t;
+  t.status_reader_depth = 64;
+  EXPECT_EQ(reader_qos(QosPreset::kStatus, t).history().depth, 64);
+}
+
 TEST(QosPresets, ReliableStateIsTransientLocalKeepLastOne) {
   for (auto p : {QosPreset::kReliableState, QosPreset::kSnapshot}) {
     const auto w = writer_qos(p);

@@ -61,6 +61,12 @@ struct QosTuning {
   double command_lifespan_s = 3.0;
   int state_reader_depth = 256;  ///< >= drones x samples between two takes
   int event_depth = 50;
+  /// Readers of `status` (world_sim's start gate and tallies, swarm_monitor):
+  /// every drone's components report on the same sim-clock tick, so one
+  /// reader gets drones x (components + 1) samples at once; with 10 a swarm of
+  /// 100 lost most of every burst and the gate waited ~12 min for the last
+  /// drones' statuses (swarm100, docs/benchmarks.md).
+  int status_reader_depth = 1024;
 };
 
 /// The flow controller kSnapshot writers use; every participant registers it
