@@ -1,11 +1,11 @@
 // `swarmsight container`: runs one drone's container until SIGINT/SIGTERM or --duration.
 #include <signal.h>
-#include <unistd.h>
 #include <time.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>

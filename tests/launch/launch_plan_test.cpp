@@ -2,7 +2,6 @@
 // must pass the container's own validation, carry the right components per
 // mode and the scenario's parameters) and the lossless mode-report JSON.
 #include "swarmsight/launch/launch_plan.hpp"
-#include "swarmsight/runtime/process_group.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -12,6 +11,7 @@
 
 #include "swarmsight/perception/drone_detector_params.hpp"
 #include "swarmsight/runtime/container.hpp"
+#include "swarmsight/runtime/process_group.hpp"
 #include "swarmsight/sim/mode_report_io.hpp"
 #include "test_support.hpp"
 
@@ -374,7 +374,8 @@ TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
 TEST(LaunchPlan, DroneNiceGoesToTheDroneContainersOnly) {
   LaunchOptions o = line4_options();
   const std::vector<std::string> plain = drone_container_args(3, "d.yaml", 6, o);
-  EXPECT_EQ(plain, (std::vector<std::string>{"container", "--drone-id", "3", "--config", "d.yaml", "--swarm-size", "6"}));
+  EXPECT_EQ(plain,
+            (std::vector<std::string>{"container", "--drone-id", "3", "--config", "d.yaml", "--swarm-size", "6"}));
   o.drone_nice = 10;
   const std::vector<std::string> nicer = drone_container_args(3, "d.yaml", 6, o);
   ASSERT_EQ(nicer.size(), plain.size() + 2);

@@ -4,14 +4,13 @@
 // component's executor) has it, not only the main thread. `launch
 // --drone-nice` passes it to the drone containers so that 100 of them on
 // 2 cores leave the simulator (the world) its share of the CPU.
-#include <sys/resource.h>
-
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include "container_test.hpp"
 
@@ -46,9 +45,9 @@ TEST_F(ContainerNice, EveryThreadOfTheContainerRunsAtTheRaisedNiceness) {
                                        "  - component: state_publisher\n"
                                        "    params: {source: hover, rate_hz: 20}\n"
                                        "  - component: swarm_monitor\n");
-  const size_t k = group_.spawn("drone_1",
-                                {swarmsight_binary(), "container", "--drone-id", "1", "--config", cfg, "--nice", "7"},
-                                {}, dir_ + "/drone_1.log");
+  const size_t k =
+      group_.spawn("drone_1", {swarmsight_binary(), "container", "--drone-id", "1", "--config", cfg, "--nice", "7"}, {},
+                   dir_ + "/drone_1.log");
   const pid_t pid = group_.children()[k].pid;
   ASSERT_TRUE(wait_until([&] { return log_of(1).find("running 2 component(s)") != std::string::npos; }, 20s))
       << log_of(1);

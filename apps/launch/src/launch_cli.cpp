@@ -414,24 +414,24 @@ int launch_main(int argc, char** argv) {
   }
   const double total_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   in.extra["failures"] = launcher.failures();
-  in.extra["launch"] = {{"speed", o.speed},
-                        {"domain", o.domain},
-                        {"perception", o.perception},
-                        {"vio", o.vio},
-                        {"detector", o.detector},
-                        {"wall_time_s", walls},
-                        {"total_wall_time_s", total_wall},
-                        {"interrupted", interrupted},
-                        {"processes", "one sim container + one container per drone"},
-                        {"dds_loss_percent", o.dds_loss_percent},
-                        {"dds_loss_seed", o.dds_loss_seed},
-                        {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
-                        {"discovery_servers", o.discovery_servers},
-                        {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s},
-                        {"dds_announce_s", o.dds_announce_s > 0.0 ? o.dds_announce_s
-                                                                  : runtime::DdsConfig{}.announcement_period_s},
-                        {"drone_nice", o.drone_nice},
-                        {"parameter_services", o.parameter_services}};
+  in.extra["launch"] = {
+      {"speed", o.speed},
+      {"domain", o.domain},
+      {"perception", o.perception},
+      {"vio", o.vio},
+      {"detector", o.detector},
+      {"wall_time_s", walls},
+      {"total_wall_time_s", total_wall},
+      {"interrupted", interrupted},
+      {"processes", "one sim container + one container per drone"},
+      {"dds_loss_percent", o.dds_loss_percent},
+      {"dds_loss_seed", o.dds_loss_seed},
+      {"discovery", o.discovery_servers.empty() ? "simple" : "client"},
+      {"discovery_servers", o.discovery_servers},
+      {"dds_lease_s", o.dds_lease_s > 0.0 ? o.dds_lease_s : runtime::DdsConfig{}.lease_duration_s},
+      {"dds_announce_s", o.dds_announce_s > 0.0 ? o.dds_announce_s : runtime::DdsConfig{}.announcement_period_s},
+      {"drone_nice", o.drone_nice},
+      {"parameter_services", o.parameter_services}};
   const sim::SimWorld world(s);  // the forest for the trajectory plot
   in.forest = &world.forest();
   try {

@@ -332,8 +332,8 @@ std::string watch_command(int domain, const std::string& mode) {
 
 std::vector<std::string> drone_container_args(int id, const std::string& config_path, int swarm_size,
                                               const LaunchOptions& options) {
-  std::vector<std::string> args{"container",    "--drone-id", std::to_string(id), "--config",
-                                config_path,    "--swarm-size", std::to_string(swarm_size)};
+  std::vector<std::string> args{"container", "--drone-id",   std::to_string(id),        "--config",
+                                config_path, "--swarm-size", std::to_string(swarm_size)};
   if (options.drone_nice > 0) args.insert(args.end(), {"--nice", std::to_string(options.drone_nice)});
   return args;
 }

@@ -1,21 +1,20 @@
 #include "swarmsight/runtime/process_group.hpp"
 
-#include <sys/prctl.h>
-#include <cstdlib>
-
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
-
-#include <algorithm>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
+
+#include <sys/prctl.h>
+#include <sys/wait.h>
 
 extern char** environ;
 

@@ -30,7 +30,8 @@ Shape shape_of(QosPreset p, const QosTuning& t, bool reader) {
     case QosPreset::kEvent: return {true, false, t.event_depth, 0.0};
     case QosPreset::kViz: return {true, false, 10, 0.0};
     case QosPreset::kClock: return {false, false, 1, 0.0};
-    case QosPreset::kStatus: return {false, false, reader ? t.status_reader_depth : 10, 0.0};
+    case QosPreset::kStatus:
+      return {false, false, reader ? t.status_reader_depth : 10, 0.0};
     case QosPreset::kTf: return {true, false, 100, 0.0};
     case QosPreset::kTfStatic: return {true, true, reader ? 100 : 1, 0.0};
     case QosPreset::kRosout: return {true, true, 1000, 10.0};
