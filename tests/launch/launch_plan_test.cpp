@@ -338,6 +338,18 @@ TEST(LaunchPlan, TheFilterIsToldTheSimulatedVioNoiseAsSimulateTellsIt) {
   ADD_FAILURE() << "no drift_estimator";
 }
 
+// Every container of a rendered --viz run (drone, sim, cameras, viz), parsed
+// as the containers parse their configs.
+std::vector<runtime::ContainerConfig> every_container(const sim::Scenario& s, const LaunchOptions& o) {
+  const auto load = [](const YAML::Node& n, const char* file, int id) {
+    return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
+  };
+  return {load(drone_container_config(s, "active", o), "drone.yaml", 2),
+          load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
+          load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
+          load(*viz_container_config(s, "active", o), "viz.yaml", 0)};
+}
+
 // --dds-lease (issue 18): every container of the run announces that lease;
 // without the option the DdsConfig default stays.
 TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
@@ -345,28 +357,17 @@ TEST(LaunchPlan, DdsLeaseReachesEveryContainer) {
   o.perception = "rendered";
   o.viz = true;
   const sim::Scenario s = load_effective_scenario(o);
-  const auto load = [](const YAML::Node& n, const char* file, int id) {
-    return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
-  };
-  EXPECT_EQ(load(drone_container_config(s, "active", o), "drone.yaml", 2).dds.lease_duration_s,
-            runtime::DdsConfig{}.lease_duration_s);
+  EXPECT_EQ(every_container(s, o)[0].dds.lease_duration_s, runtime::DdsConfig{}.lease_duration_s);
   o.dds_lease_s = 8.0;
-  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
-                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
-                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
-                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)}) {
+  for (const auto& c : every_container(s, o)) {
     EXPECT_EQ(c.dds.lease_duration_s, 8.0);
     EXPECT_EQ(c.dds.announcement_period_s, runtime::DdsConfig{}.announcement_period_s);
   }
   // --dds-announce too; a period over half the lease is the containers' config error.
   o.dds_announce_s = 3.0;
-  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
-                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
-                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
-                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)})
-    EXPECT_EQ(c.dds.announcement_period_s, 3.0);
+  for (const auto& c : every_container(s, o)) EXPECT_EQ(c.dds.announcement_period_s, 3.0);
   o.dds_announce_s = 5.0;
-  EXPECT_THROW(load(drone_container_config(s, "active", o), "drone.yaml", 2), std::exception);
+  EXPECT_THROW(every_container(s, o), std::exception);
 }
 
 // --drone-nice (issue 18, swarm100 on one host): only the drone containers
@@ -393,17 +394,9 @@ TEST(LaunchPlan, NoParameterServicesReachesEveryContainer) {
   o.perception = "rendered";
   o.viz = true;
   const sim::Scenario s = load_effective_scenario(o);
-  const auto load = [](const YAML::Node& n, const char* file, int id) {
-    return runtime::ContainerConfig::from_yaml(YAML::Load(to_yaml_text(n, "x")), file, id);
-  };
-  EXPECT_TRUE(load(drone_container_config(s, "active", o), "drone.yaml", 2).settings.parameter_services);
-  EXPECT_TRUE(load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0).settings.parameter_services);
+  for (const auto& c : every_container(s, o)) EXPECT_TRUE(c.settings.parameter_services);
   o.parameter_services = false;
-  for (const auto& c : {load(drone_container_config(s, "active", o), "drone.yaml", 2),
-                        load(sim_container_config(s, "active", o, "r.json"), "sim.yaml", 0),
-                        load(*cameras_container_config(s, "active", o), "cameras.yaml", 0),
-                        load(*viz_container_config(s, "active", o), "viz.yaml", 0)})
-    EXPECT_FALSE(c.settings.parameter_services);
+  for (const auto& c : every_container(s, o)) EXPECT_FALSE(c.settings.parameter_services);
 }
 
 // The launcher's stop grace grows with the run (issue 18): 48 containers on

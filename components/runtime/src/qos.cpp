@@ -1,5 +1,7 @@
 #include "swarmsight/runtime/qos.hpp"
 
+#include <algorithm>
+
 #include <stdexcept>
 
 namespace swarmsight::runtime {
@@ -47,6 +49,14 @@ void apply_common(Q& q, const Shape& s) {
   q.durability().kind = s.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = s.depth;
+  // Fast DDS caps a KEEP_LAST depth at resource_limits().max_samples_per_instance
+  // (400 by default) with only a log warning, so the deep histories (status
+  // readers 1024, rosout and parameter_events 1000) raise the limit themselves.
+  auto& limits = q.resource_limits();
+  if (limits.max_samples_per_instance > 0 && s.depth > limits.max_samples_per_instance) {
+    limits.max_samples_per_instance = s.depth;
+    if (limits.max_samples > 0) limits.max_samples = std::max(limits.max_samples, limits.max_instances * s.depth);
+  }
   if (s.lifespan_s > 0.0) q.lifespan().duration = seconds(s.lifespan_s);
   // Variable-size types (images, snapshots, marker arrays): grow buffers on demand.
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;

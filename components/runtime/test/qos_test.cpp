@@ -38,6 +38,23 @@ TEST(QosPresets, StatusReaderHoldsAWholeSwarmsBurst) {
   EXPECT_EQ(reader_qos(QosPreset::kStatus, t).history().depth, 64);
 }
 
+// Fast DDS would silently use max_samples_per_instance (400 by default) as the
+// depth: every deep history raises the limit with it, consistently
+// (max_samples >= max_instances x max_samples_per_instance, else Fast DDS
+// refuses the QoS).
+TEST(QosPresets, DeepHistoriesRaiseTheirResourceLimits) {
+  for (auto p : all_presets()) {
+    for (const auto& [limits, depth] :
+         {std::pair{reader_qos(p).resource_limits(), reader_qos(p).history().depth},
+          std::pair{writer_qos(p).resource_limits(), writer_qos(p).history().depth}}) {
+      EXPECT_GE(limits.max_samples_per_instance, depth) << to_string(p);
+      EXPECT_GE(limits.max_samples, limits.max_instances * limits.max_samples_per_instance) << to_string(p);
+    }
+  }
+  EXPECT_EQ(reader_qos(QosPreset::kStatus).resource_limits().max_samples_per_instance, 1024);
+  EXPECT_EQ(reader_qos(QosPreset::kRosout).resource_limits().max_samples_per_instance, 1000);
+}
+
 TEST(QosPresets, ReliableStateIsTransientLocalKeepLastOne) {
   for (auto p : {QosPreset::kReliableState, QosPreset::kSnapshot}) {
     const auto w = writer_qos(p);
