@@ -1,7 +1,6 @@
 #include "swarmsight/runtime/qos.hpp"
 
 #include <algorithm>
-
 #include <stdexcept>
 
 namespace swarmsight::runtime {

@@ -44,9 +44,8 @@ TEST(QosPresets, StatusReaderHoldsAWholeSwarmsBurst) {
 // refuses the QoS).
 TEST(QosPresets, DeepHistoriesRaiseTheirResourceLimits) {
   for (auto p : all_presets()) {
-    for (const auto& [limits, depth] :
-         {std::pair{reader_qos(p).resource_limits(), reader_qos(p).history().depth},
-          std::pair{writer_qos(p).resource_limits(), writer_qos(p).history().depth}}) {
+    for (const auto& [limits, depth] : {std::pair{reader_qos(p).resource_limits(), reader_qos(p).history().depth},
+                                        std::pair{writer_qos(p).resource_limits(), writer_qos(p).history().depth}}) {
       EXPECT_GE(limits.max_samples_per_instance, depth) << to_string(p);
       EXPECT_GE(limits.max_samples, limits.max_instances * limits.max_samples_per_instance) << to_string(p);
     }
