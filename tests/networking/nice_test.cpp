@@ -6,8 +6,6 @@
 // 2 cores leave the simulator (the world) its share of the CPU.
 #include <cerrno>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -19,17 +17,10 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// Field 19 of /proc/<pid>/task/<tid>/stat (after the ")" that ends the name).
+// Field 19 of /proc/<pid>/task/<tid>/stat; -100 if it cannot be read.
 int thread_nice(const std::filesystem::path& stat) {
-  std::ifstream f(stat);
-  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  const auto close = text.rfind(')');
-  if (close == std::string::npos) return -100;
-  std::istringstream rest(text.substr(close + 2));
-  std::string field;
-  for (int k = 3; k <= 19 && rest >> field; ++k)
-    if (k == 19) return std::stoi(field);
-  return -100;
+  const std::vector<std::string> f = proc_stat_fields(stat.string());
+  return f.size() > 16 ? std::stoi(f[16]) : -100;
 }
 
 class ContainerNice : public ContainerTest {};

@@ -19,16 +19,8 @@ namespace fs = std::filesystem;
 using swarmsight_msgs::msg::ComponentStatus;
 
 std::optional<ProcSample> read_proc(pid_t pid) {
-  std::ifstream st("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(st, line)) return std::nullopt;
-  // Fields after the command name (which may hold spaces): state is field 3,
-  // utime field 14, stime field 15 (proc(5)).
-  const auto close = line.rfind(')');
-  if (close == std::string::npos) return std::nullopt;
-  std::istringstream rest(line.substr(close + 2));
-  std::vector<std::string> f;
-  for (std::string w; rest >> w;) f.push_back(w);
+  // State is field 3, utime field 14, stime field 15 (proc(5)).
+  const std::vector<std::string> f = proc_stat_fields("/proc/" + std::to_string(pid) + "/stat");
   if (f.size() < 13 || f[0] == "Z") return std::nullopt;  // a zombie has no memory to speak of
   ProcSample s;
   const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));

@@ -64,6 +64,16 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
+std::vector<std::string> proc_stat_fields(const std::string& stat_path) {
+  const std::string text = read_file(stat_path);
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return {};
+  std::istringstream rest(text.substr(close + 1));
+  std::vector<std::string> fields;
+  for (std::string w; rest >> w;) fields.push_back(w);
+  return fields;
+}
+
 std::string temp_dir(const std::string& tag) {
   namespace fs = std::filesystem;
   const auto p = fs::temp_directory_path() / ("swarmsight_" + tag + "_" + std::to_string(getpid()));

@@ -123,6 +123,10 @@ class Injector {
 
 /// Reads a whole file ("" if missing).
 std::string read_file(const std::string& path);
+/// The fields of a /proc/<pid>/stat or /proc/<pid>/task/<tid>/stat file after
+/// the command name (which may hold spaces): [0] is field 3 (state), [k] is
+/// field k + 3 (proc(5)); empty if the file is gone or malformed.
+std::vector<std::string> proc_stat_fields(const std::string& stat_path);
 /// A fresh temporary directory for this test.
 std::string temp_dir(const std::string& tag);
 
