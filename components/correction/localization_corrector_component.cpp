@@ -93,10 +93,11 @@ class LocalizationCorrector : public Component {
           if (!sent_by_drone(info, m.leader_id()))
             return drop("drift_sender_mismatch", "drift estimate of leader " + std::to_string(m.leader_id()) +
                                                      " from participant " + info.sender_text());
-          if (!from_elected_leader(m.leader_id()))
+          std::optional<uint32_t> followed;
+          if (!from_elected_leader(m.leader_id(), followed))
             return drop("drift_not_from_elected_leader", "drift estimate of drone " + std::to_string(m.leader_id()) +
                                                              ", which this container's election does not follow");
-          on_drift(m);
+          on_drift(m, followed);
           if (latency_trace_.on()) trace(m, received);
         });
     uses_shared(election::kElectedLeader, "election::ElectedLeader");
@@ -118,10 +119,12 @@ class LocalizationCorrector : public Component {
   /// With a leader_election in this container, only its leader's estimates
   /// count (a drone that is not the leader cannot capture the correction with
   /// a higher seq, docs/security.md); without one (a corrector alone), all do.
-  bool from_elected_leader(uint32_t id) {
+  /// `followed`: the elected leader, for the corrector's order (leader_order.hpp).
+  bool from_elected_leader(uint32_t id, std::optional<uint32_t>& followed) {
     if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
     if (!elected_) return true;
     std::lock_guard<std::mutex> l(elected_->mu);
+    followed = elected_->id;
     return elected_->id && *elected_->id == id;
   }
 
@@ -135,16 +138,17 @@ class LocalizationCorrector : public Component {
     latency_trace_.line(line);
   }
 
-  void on_drift(const swarmsight_msgs::msg::DriftEstimate& m) {
+  void on_drift(const swarmsight_msgs::msg::DriftEstimate& m, std::optional<uint32_t> followed) {
     for (const auto& d : m.drifts()) {
       if (d.drone_id() != drone_id()) continue;
       correction::DriftSample s;
+      s.leader_id = m.leader_id();
       s.leader_term = m.leader_term();
       s.seq = m.seq();
       s.stamp = from_msg_time(m.header().stamp());
       s.drift = {d.drift().x(), d.drift().y(), d.drift().z()};
       for (int i = 0; i < 9; ++i) s.covariance(i / 3, i % 3) = d.covariance()[i];
-      const auto v = corrector_.offer(s, now());
+      const auto v = corrector_.offer(s, now(), followed);
       if (v == correction::DriftVerdict::kOk)
         ++drifts_accepted_;
       else

@@ -44,7 +44,7 @@ if(SWARMSIGHT_WITH_DDS)
   # The leader's DDS component (docs/algorithms_drift_filter.md, "Component").
   swarmsight_add_component(NAME drift_estimator
     SOURCES drift_estimator_component.cpp
-    LIBS swarmsight_estimation_msg)
+    LIBS swarmsight_estimation_msg swarmsight_election)
   swarmsight_add_gtest(NAME drift_estimator_component_test
     SOURCES test/drift_estimator_component_test.cpp
     LIBS swarmsight_test_support swarmsight_estimation_msg

@@ -9,6 +9,7 @@
 //   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz, ≤ snapshot_max_bytes_per_s
 //   out: /swarm/associations     swarmsight_msgs/DetectionArray  [event]     publish_associations only: per fused anonymous frame
 //   shares: drift_estimator.filter  estimation::SharedDriftFilter  (blackboard; read by yaw_planner)
+//   uses: leader_election.leader  election::ElectedLeader  (blackboard; which of two leaders of one term a snapshot is kept from, if present)
 //   @endcomponent
 // clang-format on
 //
@@ -39,7 +40,9 @@
 // a reader matches entries to the /swarm/detections frame by (seq, index).
 // world_sim scores them against the truth it drew the frame from.
 //
-// Failover: the newest foreign snapshot (by term, then seq) is kept while
+// Failover: the newest foreign snapshot (common/leader_order.hpp: by term,
+// then seq within one leader, and between two leaders of one term the one
+// this container's election follows) is kept while
 // inactive and imported on activation; the next state of each drone then
 // propagates from its last odometry in the snapshot. A snapshot that arrives
 // after activation but before any update was applied is imported too (a new
@@ -67,6 +70,7 @@
 #include <utility>
 
 #include "swarmsight/common/latency_trace.hpp"
+#include "swarmsight/common/leader_order.hpp"
 #include "swarmsight/common/term_bound.hpp"
 #include "swarmsight/estimation/drift_estimator_params.hpp"
 #include "swarmsight/estimation/drift_send_policy.hpp"
@@ -74,6 +78,7 @@
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/shared_filter.hpp"
 #include "swarmsight/estimation/snapshot_msg.hpp"
+#include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -87,8 +92,15 @@ using swarmsight_msgs::msg::FilterSnapshot;
 
 namespace {
 
-/// (term, seq): the order of snapshots across leaders.
-using SnapshotKey = std::pair<uint64_t, uint64_t>;
+/// (term, leader, seq): the order of snapshots across leaders (leader_order.hpp).
+using SnapshotKey = LeaderStamp;
+
+SnapshotKey key_of(const FilterSnapshot& m) { return {m.leader_term(), m.leader_id(), m.seq()}; }
+
+/// `m` is newer than `than`, with `followed` deciding between two leaders of one term.
+bool newer(const SnapshotKey& m, const SnapshotKey& than, std::optional<uint32_t> followed) {
+  return order_leader_message(m, than, followed) == LeaderOrder::kNewer;
+}
 
 }  // namespace
 
@@ -102,6 +114,7 @@ class DriftEstimator : public Component {
     shared_ = std::make_shared<estimation::SharedDriftFilter>();
     shared_->filter = estimation::DriftFilter(params_.filter);
     share(estimation::kSharedDriftFilter, shared_, "estimation::SharedDriftFilter");
+    uses_shared(election::kElectedLeader, "election::ElectedLeader");
     latency_trace_ = common::LatencyTrace(params_.latency_trace, drone_id(), "latency_trace",
                                           "leader_id,term,seq,detection_source_time_s,drift_sent_time_s,"
                                           "detection_received_time_s,detection_taken_time_s");
@@ -152,7 +165,10 @@ class DriftEstimator : public Component {
       std::lock_guard<std::mutex> lock(shared_->mu);
       shared_->leader_term = leader_term();
     }
-    if (best_snapshot_ && (!imported_ || best_key() > *imported_) && best_key().first >= own_term_)
+    // The best one was the newest when it came; it is imported unless it is
+    // the one imported already (or older than it).
+    if (best_snapshot_ && (!imported_ || newer(best_key(), *imported_, best_key().leader_id)) &&
+        best_key().term >= own_term_)
       import_best("on activation");
     own_term_ = leader_term();
     send_policy_.reset();  // a new term: every corrector gets every drone at once
@@ -177,7 +193,7 @@ class DriftEstimator : public Component {
     s << "filter of " << n << " drone(s), " << applied << " update(s) applied, " << drift_out_->published()
       << " drift estimate(s) and " << snapshot_out_->published() << " snapshot(s) published, "
       << snapshots_imported_ << " snapshot(s) imported";
-    if (imported_) s << " (last: term " << imported_->first << " seq " << imported_->second << ")";
+    if (imported_) s << " (last: leader " << imported_->leader_id << " term " << imported_->term << " seq " << imported_->seq << ")";
     return s.str();
   }
 
@@ -302,8 +318,8 @@ class DriftEstimator : public Component {
     if (!sent_by_drone(info, m.leader_id()))
       return drop("snapshot_sender_mismatch",
                   "snapshot of leader " + std::to_string(m.leader_id()) + " from participant " + info.sender_text());
-    const SnapshotKey key{m.leader_term(), m.seq()};
-    if (best_snapshot_ && key <= best_key()) return;  // an older leader's, or a repeat
+    const SnapshotKey key = key_of(m);
+    if (best_snapshot_ && !newer(key, best_key(), followed_leader())) return;  // an older leader's, or a repeat
     // Checked on arrival, not only at import: a snapshot that cannot be
     // imported (wrong dimension, NaN) or whose term elections cannot have
     // reached (forged, docs/security.md) must not displace the honest one
@@ -328,7 +344,7 @@ class DriftEstimator : public Component {
     if (!active()) return;
     // Active already: take it only if nothing of ours would be lost (no update
     // since activation); the next states propagate from its last odometries.
-    if (updates_since_activation_ == 0 && (!imported_ || key > *imported_)) {
+    if (updates_since_activation_ == 0 && (!imported_ || newer(key, *imported_, key.leader_id))) {
       import_best("after activation, before any update");
       publish_drift();
     } else {
@@ -337,7 +353,16 @@ class DriftEstimator : public Component {
     }
   }
 
-  SnapshotKey best_key() const { return {best_snapshot_->leader_term(), best_snapshot_->seq()}; }
+  SnapshotKey best_key() const { return key_of(*best_snapshot_); }
+
+  /// The leader this container's election follows (nullopt: none, or no
+  /// leader_election in this container).
+  std::optional<uint32_t> followed_leader() {
+    if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
+    if (!elected_) return std::nullopt;
+    std::lock_guard<std::mutex> l(elected_->mu);
+    return elected_->id;
+  }
 
   void import_best(const char* when) {
     const FilterSnapshot& m = *best_snapshot_;
@@ -353,7 +378,7 @@ class DriftEstimator : public Component {
       best_snapshot_.reset();
       return;
     }
-    imported_ = SnapshotKey{m.leader_term(), m.seq()};
+    imported_ = key_of(m);
     ++snapshots_imported_;
     log()->info("imported filter snapshot {}: leader {} term {} seq {}: {} drone(s), {} update(s) applied so far",
                 when, m.leader_id(), m.leader_term(), m.seq(), s->drone_ids.size(), s->counters.updates_applied);
@@ -440,6 +465,7 @@ class DriftEstimator : public Component {
   std::shared_ptr<Subscription<FilterSnapshot>> snapshots_;
   std::optional<FilterSnapshot> best_snapshot_;  ///< newest foreign snapshot heard
   std::optional<SnapshotKey> imported_;          ///< the last one imported
+  std::shared_ptr<election::ElectedLeader> elected_;  ///< nullptr until found (or none in this container)
   uint64_t own_term_ = 0;                        ///< term under which this filter last ran
   TermBound snapshot_terms_;                     ///< how far a snapshot's term may be ahead
   std::set<DroneId> known_ids_;                  ///< ids of states taken in (at most max_drones)

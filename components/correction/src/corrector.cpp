@@ -10,6 +10,7 @@ const char* to_string(DriftVerdict v) {
       return "accepted";
     case DriftVerdict::kOlderTerm: return "older_term";
     case DriftVerdict::kOlderSeq: return "older_seq";
+    case DriftVerdict::kLosingLeader: return "losing_leader";
     case DriftVerdict::kInvalid: return "invalid";
     case DriftVerdict::kTermJump:
       return "term_jump";
@@ -17,15 +18,20 @@ const char* to_string(DriftVerdict v) {
   return "?";
 }
 
-DriftVerdict Corrector::offer(const DriftSample& s, double now) {
+DriftVerdict Corrector::offer(const DriftSample& s, double now, std::optional<uint32_t> followed) {
   if (!s.drift.allFinite() || !s.covariance.allFinite() || !std::isfinite(s.stamp))
     return DriftVerdict::kInvalid;
   if ((s.covariance - s.covariance.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + s.covariance.cwiseAbs().maxCoeff()) ||
       (s.covariance.diagonal().array() < 0.0).any())
     return DriftVerdict::kInvalid;
   if (current_) {
-    if (s.leader_term < current_->leader_term) return DriftVerdict::kOlderTerm;
-    if (s.leader_term == current_->leader_term && s.seq <= current_->seq) return DriftVerdict::kOlderSeq;
+    switch (order_leader_message({s.leader_term, s.leader_id, s.seq},
+                                 {current_->leader_term, current_->leader_id, current_->seq}, followed)) {
+      case LeaderOrder::kNewer: break;
+      case LeaderOrder::kOlderTerm: return DriftVerdict::kOlderTerm;
+      case LeaderOrder::kOlderSeq: return DriftVerdict::kOlderSeq;
+      case LeaderOrder::kLosingLeader: return DriftVerdict::kLosingLeader;
+    }
   }
   if (!bound_.admit(s.leader_term, now)) return DriftVerdict::kTermJump;
   current_ = s;

@@ -5,8 +5,9 @@
 namespace swarmsight::correction {
 namespace {
 
-DriftSample sample(uint64_t term, uint64_t seq, double dx) {
+DriftSample sample(uint64_t term, uint64_t seq, double dx, uint32_t leader = 0) {
   DriftSample s;
+  s.leader_id = leader;
   s.leader_term = term;
   s.seq = seq;
   s.drift = {dx, 0.0, 0.0};
@@ -33,6 +34,34 @@ TEST(Corrector, IgnoresAnOlderTermAndAnOlderSeq) {
   EXPECT_EQ(sut.offer(sample(2, 9, 9.0)), DriftVerdict::kOlderSeq);
   EXPECT_EQ(sut.offer(sample(3, 1, 0.7)), DriftVerdict::kOk);  // new leader restarts seq
   EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.7);
+}
+
+// The soak test's start-up: drone_2 did not see drone_0 yet and led term 1
+// (this drone followed it and took seq 1..40); then both followed drone_0,
+// which had elected itself in term 1 too. drone_0's estimates were refused as
+// older_seq until its seq passed 40.
+TEST(Corrector, TakesTheFollowedLeaderOfTheSameTermWhateverItsSeq) {
+  Corrector sut;
+  ASSERT_EQ(sut.offer(sample(1, 40, 0.5, /*leader=*/2), 0.0, 2u), DriftVerdict::kOk);
+  EXPECT_EQ(sut.offer(sample(1, 1, 0.7, 0), 0.1, 0u), DriftVerdict::kOk);
+  EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.7);
+  EXPECT_EQ(sut.offer(sample(1, 2, 0.8, 0), 0.2, 0u), DriftVerdict::kOk);
+  EXPECT_EQ(sut.offer(sample(1, 2, 0.9, 0), 0.3, 0u), DriftVerdict::kOlderSeq) << "a repeat of drone_0's seq 2";
+  // drone_2's late estimate of that term does not undo drone_0's.
+  EXPECT_EQ(sut.offer(sample(1, 41, 9.0, 2), 0.4, 0u), DriftVerdict::kLosingLeader);
+  // A partition that outlived drone_0: the election follows drone_2, still in term 1.
+  EXPECT_EQ(sut.offer(sample(1, 50, 0.6, 2), 5.0, 2u), DriftVerdict::kOk);
+  EXPECT_DOUBLE_EQ(sut.current()->drift.x(), 0.6);
+}
+
+// Without an election to ask (a corrector alone), the lower id wins a term,
+// as the election's rule 3.
+TEST(Corrector, WithoutAnElectionTheLowerIdWinsATerm) {
+  Corrector sut;
+  ASSERT_EQ(sut.offer(sample(1, 40, 0.5, 2)), DriftVerdict::kOk);
+  EXPECT_EQ(sut.offer(sample(1, 1, 0.7, 0)), DriftVerdict::kOk);
+  EXPECT_EQ(sut.offer(sample(1, 41, 9.0, 2)), DriftVerdict::kLosingLeader);
+  EXPECT_EQ(sut.offer(sample(2, 1, 0.8, 2)), DriftVerdict::kOk) << "a higher term wins whoever sends it";
 }
 
 // docs/security.md, "A forged leader term": a drift estimate with term 2^63

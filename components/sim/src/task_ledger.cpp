@@ -4,16 +4,18 @@
 
 namespace swarmsight::sim {
 
-void TaskLedger::on_task(uint64_t leader_term, uint64_t task_id) {
-  if (sent_.insert({leader_term, task_id}).second) ++counts_.sent;
+void TaskLedger::on_task(uint32_t leader_id, uint64_t leader_term, uint64_t task_id) {
+  if (sent_.insert({leader_id, leader_term, task_id}).second) ++counts_.sent;
 }
 
-TaskLedger::Result TaskLedger::on_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason) {
+TaskLedger::Result TaskLedger::on_status(uint32_t leader_id, uint64_t leader_term, uint64_t task_id, uint8_t status,
+                                         uint8_t reason) {
   namespace ts = task_status;
   if (status != ts::kAccepted && status != ts::kRejected && status != ts::kDone && status != ts::kAborted)
     return Result::kBadStatus;
-  if (status != ts::kAccepted) finished_.insert({leader_term, task_id});
-  if (!statuses_.insert({task_id, status}).second) return Result::kDuplicate;
+  const TaskKey task{leader_id, leader_term, task_id};
+  if (status != ts::kAccepted) finished_.insert(task);
+  if (!statuses_.insert({task, status}).second) return Result::kDuplicate;
   switch (status) {
     case ts::kAccepted: ++counts_.accepted; break;
     case ts::kRejected:

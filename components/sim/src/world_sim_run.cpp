@@ -82,13 +82,14 @@ common::Status WorldSimRun::on_yaw(int i, double yaw, uint64_t task_id) {
   return {};
 }
 
-void WorldSimRun::on_task(uint64_t leader_term, uint64_t task_id) {
-  if (phase_ != Phase::kWaiting) ledger_.on_task(leader_term, task_id);  // pre-flight: not the flight's
+void WorldSimRun::on_task(uint32_t leader_id, uint64_t leader_term, uint64_t task_id) {
+  if (phase_ != Phase::kWaiting) ledger_.on_task(leader_id, leader_term, task_id);  // pre-flight: not the flight's
 }
 
-common::Status WorldSimRun::on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason) {
+common::Status WorldSimRun::on_task_status(uint32_t leader_id, uint64_t leader_term, uint64_t task_id, uint8_t status,
+                                           uint8_t reason) {
   if (phase_ == Phase::kWaiting) return {};
-  const auto r = ledger_.on_status(leader_term, task_id, status, reason);
+  const auto r = ledger_.on_status(leader_id, leader_term, task_id, status, reason);
   return r == TaskLedger::Result::kBadStatus ? common::Status(r) : common::Status();  // a duplicate is no drop
 }
 

@@ -9,23 +9,41 @@ namespace ts = task_status;
 
 TEST(TaskLedger, CountsEachTaskOncePerTermAndId) {
   TaskLedger sut;
-  sut.on_task(1, 10);
-  sut.on_task(1, 10);  // a retransmission
-  sut.on_task(2, 10);  // the same id from a new leader is another task
+  sut.on_task(0, 1, 10);
+  sut.on_task(0, 1, 10);  // a retransmission
+  sut.on_task(0, 2, 10);  // the same id from a new leader is another task
   EXPECT_EQ(sut.counts().sent, 2);
+}
+
+// Task ids are each planner's own counter: two leaders of one term (a
+// start-up before discovery completed) send the same ids, and a new term's
+// statuses reuse the old term's ids. Each is its own task.
+TEST(TaskLedger, TasksOfTwoLeadersOfOneTermAndOfTwoTermsAreDistinct) {
+  TaskLedger sut;
+  sut.on_task(2, 1, 1);
+  sut.on_task(0, 1, 1);
+  sut.on_task(0, 2, 1);
+  EXPECT_EQ(sut.counts().sent, 3);
+  EXPECT_EQ(sut.on_status(2, 1, 1, ts::kAccepted, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 1, 1, ts::kAccepted, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 2, 1, ts::kAccepted, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 2, 1, ts::kAccepted, 0), TaskLedger::Result::kDuplicate);
+  EXPECT_EQ(sut.counts().accepted, 3);
+  EXPECT_EQ(sut.on_status(2, 1, 1, ts::kDone, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.closure()["sent_without_final_status"], 2) << "drone_0's two tasks have no final status yet";
 }
 
 TEST(TaskLedger, CountsOutcomesAndRejectionReasonsOnce) {
   TaskLedger sut;
-  sut.on_task(1, 1);
-  sut.on_task(1, 2);
-  sut.on_task(1, 3);
-  EXPECT_EQ(sut.on_status(1, 1, ts::kAccepted, 0), TaskLedger::Result::kOk);
-  EXPECT_EQ(sut.on_status(1, 1, ts::kAccepted, 0), TaskLedger::Result::kDuplicate);
-  EXPECT_EQ(sut.on_status(1, 1, ts::kDone, 0), TaskLedger::Result::kOk);
-  EXPECT_EQ(sut.on_status(1, 2, ts::kRejected, ts::kReasonSafety), TaskLedger::Result::kOk);
-  EXPECT_EQ(sut.on_status(1, 3, ts::kRejected, 5), TaskLedger::Result::kOk);
-  EXPECT_EQ(sut.on_status(1, 3, 99, 0), TaskLedger::Result::kBadStatus);
+  sut.on_task(0, 1, 1);
+  sut.on_task(0, 1, 2);
+  sut.on_task(0, 1, 3);
+  EXPECT_EQ(sut.on_status(0, 1, 1, ts::kAccepted, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 1, 1, ts::kAccepted, 0), TaskLedger::Result::kDuplicate);
+  EXPECT_EQ(sut.on_status(0, 1, 1, ts::kDone, 0), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 1, 2, ts::kRejected, ts::kReasonSafety), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 1, 3, ts::kRejected, 5), TaskLedger::Result::kOk);
+  EXPECT_EQ(sut.on_status(0, 1, 3, 99, 0), TaskLedger::Result::kBadStatus);
   EXPECT_EQ(sut.counts().accepted, 1);
   EXPECT_EQ(sut.counts().completed, 1);
   EXPECT_EQ(sut.counts().rejected_safety, 1);
@@ -37,10 +55,10 @@ TEST(TaskLedger, CountsOutcomesAndRejectionReasonsOnce) {
 
 TEST(TaskLedger, ATaskWithoutFinalStatusIsUnresolvedUnlessItsPlannerTimedItOutOrHoldsIt) {
   TaskLedger sut;
-  sut.on_task(1, 1);
-  sut.on_task(1, 2);
-  sut.on_task(1, 3);
-  sut.on_status(1, 1, ts::kAccepted, 0);  // accepted, never finished
+  sut.on_task(0, 1, 1);
+  sut.on_task(0, 1, 2);
+  sut.on_task(0, 1, 3);
+  sut.on_status(0, 1, 1, ts::kAccepted, 0);  // accepted, never finished
   EXPECT_EQ(sut.closure()["sent_without_final_status"], 3);
   EXPECT_EQ(sut.closure()["unresolved"], 3);
   sut.on_planner_status(0, true, /*no_ack=*/1, /*no_result=*/0, /*active=*/1);

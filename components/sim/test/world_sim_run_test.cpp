@@ -206,11 +206,11 @@ TEST(WorldSimRun, ASwarmThatNeverComesUpEndsWithAnErrorResult) {
 
 TEST(WorldSimRun, TaskStatusesBeforeTheFlightAreNotCounted) {
   Flight f(pair_params("active"));
-  EXPECT_TRUE(f.run.on_task_status(1, 1, 200, 0).ok()) << "pre-flight: ignored";
+  EXPECT_TRUE(f.run.on_task_status(0, 1, 1, 200, 0).ok()) << "pre-flight: ignored";
   f.out.ready = true;
   f.tick_until([&] { return f.run.phase() == ss::WorldSimRun::Phase::kFlying; });
-  f.run.on_task(1, 5);
-  EXPECT_STREQ(f.run.on_task_status(1, 5, 200, 0).reason(), "bad_task_status");
+  f.run.on_task(0, 1, 5);
+  EXPECT_STREQ(f.run.on_task_status(0, 1, 5, 200, 0).reason(), "bad_task_status");
 }
 
 // ---- fidelity ---------------------------------------------------------------------

@@ -4,19 +4,23 @@
 //
 // Paper section IV, "corrected localization": x̂_p = VIO_p − d̂_p with
 // d = p_vio − p_true. The drift estimate comes from the leader's filter with a
-// leader term; an estimate from an older term than the one in use is ignored
-// (a deposed leader's late message must not undo the new leader's estimate).
+// leader term; an estimate older than the one in use is ignored (a deposed
+// leader's late message must not undo the new leader's estimate), in the
+// order of common/leader_order.hpp: term, then seq within one leader, and
+// between two leaders of one term the one the election follows.
 #include <cstdint>
 #include <optional>
 #include <string>
 
 #include <Eigen/Core>
 
+#include "swarmsight/common/leader_order.hpp"
 #include "swarmsight/common/term_bound.hpp"
 
 namespace swarmsight::correction {
 
 struct DriftSample {
+  uint32_t leader_id = 0;
   uint64_t leader_term = 0;
   uint64_t seq = 0;
   double stamp = 0.0;  ///< [s] leader time of the estimate
@@ -28,6 +32,7 @@ enum class DriftVerdict {
   kOk,
   kOlderTerm,
   kOlderSeq,
+  kLosingLeader,  ///< the same term from another leader than the one followed (leader_order.hpp)
   kInvalid,
   kTermJump,  ///< term beyond TermBound's limit: forged (docs/security.md)
 };
@@ -36,11 +41,12 @@ const char* to_string(DriftVerdict v);
 class Corrector {
  public:
   explicit Corrector(TermBoundParams bound = {}, double start_time = 0.0) : bound_(bound, start_time) {}
-  /// Accepts a new estimate unless it is from an older term, older than the one
-  /// in use within the same term, has NaN/Inf/non-symmetric covariance, or a
+  /// Accepts a new estimate unless it is older than the one in use
+  /// (order_leader_message with `followed`, the leader this container's
+  /// election follows, if any), has NaN/Inf/non-symmetric covariance, or a
   /// term further ahead than elections can go by `now` [s] (TermBound): a
   /// forged 2⁶³ would otherwise make every honest estimate "older_term".
-  DriftVerdict offer(const DriftSample& s, double now);
+  DriftVerdict offer(const DriftSample& s, double now, std::optional<uint32_t> followed = std::nullopt);
   DriftVerdict offer(const DriftSample& s) { return offer(s, 0.0); }
   bool has_drift() const { return current_.has_value(); }
   const std::optional<DriftSample>& current() const { return current_; }

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -30,10 +31,12 @@ class TaskLedger {
  public:
   enum class Result { kOk, kDuplicate, kBadStatus };
 
-  /// A task seen on /swarm/observation_tasks; counted once per (term, id).
-  void on_task(uint64_t leader_term, uint64_t task_id);
-  /// A status seen on /swarm/task_status; each (task_id, status) counts once.
-  Result on_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
+  /// A task seen on /swarm/observation_tasks; counted once per (leader, term,
+  /// id): task ids are each planner's own counter, and two leaders can share
+  /// a term (common/leader_order.hpp).
+  void on_task(uint32_t leader_id, uint64_t leader_term, uint64_t task_id);
+  /// A status seen on /swarm/task_status; each (leader, term, id, status) counts once.
+  Result on_status(uint32_t leader_id, uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
   /// A yaw_planner's /swarm/status: timeouts only grow within one planner and
   /// the status is best effort, so the largest value seen is kept.
   void on_planner_status(uint32_t drone_id, bool active, uint64_t timeouts_no_ack, uint64_t timeouts_no_result,
@@ -50,10 +53,11 @@ class TaskLedger {
     bool active = false;
     uint64_t timeouts_no_ack = 0, timeouts_no_result = 0, active_tasks = 0;
   };
+  using TaskKey = std::tuple<uint32_t, uint64_t, uint64_t>;  ///< (leader_id, leader_term, task_id)
   TaskCounts counts_;
-  std::set<std::pair<uint64_t, uint64_t>> sent_;      ///< (leader_term, task_id)
-  std::set<std::pair<uint64_t, uint8_t>> statuses_;   ///< (task_id, status)
-  std::set<std::pair<uint64_t, uint64_t>> finished_;  ///< (leader_term, task_id) with a final status
+  std::set<TaskKey> sent_;
+  std::set<std::pair<TaskKey, uint8_t>> statuses_;  ///< (task, status)
+  std::set<TaskKey> finished_;                      ///< tasks with a final status
   std::map<uint32_t, Planner> planners_;
   std::map<int, std::int64_t> rejected_by_reason_;
 };

@@ -91,8 +91,9 @@ class WorldSimRun {
   common::Status on_corrected(int i, double stamp, const Eigen::Vector3d& p_hat);
   /// A yaw command for drone i (task_id 0: back to the flight heading).
   common::Status on_yaw(int i, double yaw, uint64_t task_id);
-  void on_task(uint64_t leader_term, uint64_t task_id);
-  common::Status on_task_status(uint64_t leader_term, uint64_t task_id, uint8_t status, uint8_t reason);
+  void on_task(uint32_t leader_id, uint64_t leader_term, uint64_t task_id);
+  common::Status on_task_status(uint32_t leader_id, uint64_t leader_term, uint64_t task_id, uint8_t status,
+                                uint8_t reason);
   void on_component_status(const StatusRecord& r);
   /// The leader's association of realistic frame `seq` of `observer`: per
   /// detection of the frame, in its order, the drone it was associated with
