@@ -7,7 +7,7 @@ swarmsight_add_library(NAME swarmsight_common
 
 swarmsight_add_gtest(NAME common_test
   SOURCES test/params_test.cpp test/chi2_test.cpp test/angles_test.cpp test/stream_watchdog_test.cpp
-          test/stamped_history_test.cpp test/status_test.cpp test/net_address_test.cpp test/leader_order_test.cpp
+          test/stamped_history_test.cpp test/status_test.cpp test/net_address_test.cpp test/leader_order_test.cpp test/latency_trace_test.cpp
   LIBS swarmsight_common)
 
 # Installed with the SDK (swarmsight::common, linked by swarmsight::runtime).

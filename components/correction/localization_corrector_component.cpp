@@ -109,10 +109,12 @@ class LocalizationCorrector : public Component {
            (corrector_.has_drift() ? "" : " (no drift estimate yet: VIO passed through)");
   }
   std::vector<std::pair<std::string, uint64_t>> counters() const override {
-    return {{"published", out_->published()},
-            {"drifts_accepted", drifts_accepted_},
-            {"drifts_for_others", drifts_for_others_},
-            {"tf_published", tf_ ? tf_->published() : 0}};
+    std::vector<std::pair<std::string, uint64_t>> c{{"published", out_->published()},
+                                                    {"drifts_accepted", drifts_accepted_},
+                                                    {"drifts_for_others", drifts_for_others_},
+                                                    {"tf_published", tf_ ? tf_->published() : 0}};
+    if (latency_trace_.on()) c.emplace_back("latency_trace_dropped", latency_trace_.lines_dropped());
+    return c;
   }
 
  private:
@@ -135,7 +137,10 @@ class LocalizationCorrector : public Component {
     std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%d", m.leader_id(),
                   static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()), received,
                   listed ? 1 : 0);
-    latency_trace_.line(line);
+    const auto w = latency_trace_.line(line);
+    if (latency_trace_.first_drop(w))
+      log()->warn("latency trace {}: {}; its further lines are counted (latency_trace_dropped), not written",
+                  latency_trace_.path(), common::LatencyTrace::to_string(w));
   }
 
   void on_drift(const swarmsight_msgs::msg::DriftEstimate& m, std::optional<uint32_t> followed) {

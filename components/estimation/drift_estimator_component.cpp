@@ -204,12 +204,14 @@ class DriftEstimator : public Component {
       applied = shared_->filter.counters().updates_applied;
       drones = shared_->filter.size();
     }
-    return {{"updates_applied", applied},
-            {"filter_drones", drones},
-            {"drift_published", drift_out_->published()},
-            {"snapshots_published", snapshot_out_->published()},
-            {"snapshots_imported", snapshots_imported_},
-            {"pending_frames", fusion_.pending_frames()}};
+    std::vector<std::pair<std::string, uint64_t>> c{{"updates_applied", applied},
+                                                    {"filter_drones", drones},
+                                                    {"drift_published", drift_out_->published()},
+                                                    {"snapshots_published", snapshot_out_->published()},
+                                                    {"snapshots_imported", snapshots_imported_},
+                                                    {"pending_frames", fusion_.pending_frames()}};
+    if (latency_trace_.on()) c.emplace_back("latency_trace_dropped", latency_trace_.lines_dropped());
+    return c;
   }
 
  private:
@@ -448,7 +450,10 @@ class DriftEstimator : public Component {
                     static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()),
                     untraced_source_time_, common::LatencyTrace::wall_now(), same ? last_frame_times_[1] : -1.0,
                     same ? last_frame_times_[2] : -1.0);
-      latency_trace_.line(line);
+      const auto w = latency_trace_.line(line);
+      if (latency_trace_.first_drop(w))
+        log()->warn("latency trace {}: {}; its further lines are counted (latency_trace_dropped), not written",
+                    latency_trace_.path(), common::LatencyTrace::to_string(w));
     }
     untraced_source_time_ = 0.0;
   }

@@ -129,17 +129,17 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
       associations_in_ = create_subscription<swarmsight_msgs::msg::DetectionArray>(
           topics::kAssociations, QosPreset::kEvent,
           [this](const swarmsight_msgs::msg::DetectionArray& m, const MessageInfo& info) {
-            // Only a drone's container (the leader's drift_estimator) speaks here.
-            bool from_a_drone = false;
-            for (std::size_t i = 0; i < drones_.size() && !from_a_drone; ++i)
-              from_a_drone = sent_by_drone(info, static_cast<uint32_t>(i));
-            if (!from_a_drone)
+            // Only the leader's drift_estimator speaks here: the sender must be
+            // a drone's container, and the run takes it only from a drone
+            // whose drift_estimator is active.
+            const std::optional<uint32_t> sender = sender_drone(info);
+            if (!sender || *sender >= drones_.size())
               return drop("not_from_drone", "associations of frame " + std::to_string(m.seq()) + " from participant " +
                                                 info.sender_text());
             std::vector<std::int64_t> targets;
             targets.reserve(m.detections().size());
             for (const auto& d : m.detections()) targets.push_back(d.target_id());
-            count(run_.on_associations(m.observer_id(), m.seq(), targets),
+            count(run_.on_associations(*sender, m.observer_id(), m.seq(), targets),
                   "associations of frame " + std::to_string(m.seq()) + " of drone " + std::to_string(m.observer_id()));
           });
     log()->info("scenario '{}' ({} drones, seed {}), mode {}, speed {}x, detections {}, fidelity {}", sc.name(), n,

@@ -120,6 +120,14 @@ bool Component::sent_by_drone_or(const MessageInfo& info, uint32_t id, const std
   return who && ((who->role == "drone" && who->drone_id == id) || who->role == role);
 }
 
+std::optional<uint32_t> Component::sender_drone(const MessageInfo& info) const {
+  if (info.from_self) return ctx_.drone_id;
+  if (!ctx_.discovery) return std::nullopt;
+  const auto who = ctx_.discovery->identity_of(info.sender);
+  if (!who || who->role != "drone") return std::nullopt;
+  return who->drone_id;
+}
+
 std::string MessageInfo::sender_text() const {
   eprosima::fastrtps::rtps::GuidPrefix_t prefix;
   std::memcpy(prefix.value, sender.data(), sender.size());

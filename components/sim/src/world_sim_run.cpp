@@ -93,10 +93,12 @@ common::Status WorldSimRun::on_task_status(uint32_t leader_id, uint64_t leader_t
   return r == TaskLedger::Result::kBadStatus ? common::Status(r) : common::Status();  // a duplicate is no drop
 }
 
-common::Status WorldSimRun::on_associations(uint32_t observer, uint64_t seq, const std::vector<std::int64_t>& targets) {
+common::Status WorldSimRun::on_associations(uint32_t sender, uint32_t observer, uint64_t seq,
+                                            const std::vector<std::int64_t>& targets) {
   // The drain carries the last frames' latency (and their fusion) too.
   if (phase_ != Phase::kFlying && phase_ != Phase::kDraining) return {};
   if (!params_.score_associations) return common::Status::error("associations_not_scored");
+  if (!tally_stamps_.count({sender, "drift_estimator"})) return common::Status::error("association_not_from_leader");
   const auto it = sent_frames_.find(seq);
   if (it == sent_frames_.end())
     return common::Status::error(seq < forgotten_below_ ? "association_too_old" : "association_unknown_frame");

@@ -301,6 +301,8 @@ TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
   p.score_associations = true;
   Flight f(p);
   f.out.ready = true;
+  f.run.on_component_status({0, "drift_estimator", true, {}, 0.0});  // drone_0 leads
+  f.run.on_component_status({1, "drift_estimator", false, {}, 0.0});
   std::size_t fed = 0;
   std::int64_t applied = 0, wrong = 0, false_positives = 0;
   std::map<std::string, int> refused;
@@ -319,12 +321,16 @@ TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
         if (d.truth_id < 0) ++false_positives;
         if (target != d.truth_id) ++wrong;
       }
-      EXPECT_TRUE(f.run.on_associations(fr.observer, fr.seq, targets).ok()) << "frame " << fed;
+      // Refused first: the same from drone_1, whose drift_estimator is not
+      // active (it must not take the frame in the leader's place).
+      const auto not_leader = f.run.on_associations(1, fr.observer, fr.seq, targets);
+      ++refused[not_leader.ok() ? "ok" : not_leader.reason()];
+      EXPECT_TRUE(f.run.on_associations(0, fr.observer, fr.seq, targets).ok()) << "frame " << fed;
       // Refused: a repeat, another observer, another size, a frame never sent.
-      for (const auto& st : {f.run.on_associations(fr.observer, fr.seq, targets),
-                             f.run.on_associations(1 - fr.observer, fr.seq, targets),
-                             f.run.on_associations(fr.observer, fr.seq, std::vector<std::int64_t>(fr.z.size() + 1, -1)),
-                             f.run.on_associations(fr.observer, fr.seq + 1000000, targets)})
+      for (const auto& st : {f.run.on_associations(0, fr.observer, fr.seq, targets),
+                             f.run.on_associations(0, 1 - fr.observer, fr.seq, targets),
+                             f.run.on_associations(0, fr.observer, fr.seq, std::vector<std::int64_t>(fr.z.size() + 1, -1)),
+                             f.run.on_associations(0, fr.observer, fr.seq + 1000000, targets)})
         ++refused[st.ok() ? "ok" : st.reason()];
     }
     return f.run.phase() == ss::WorldSimRun::Phase::kDone;
@@ -346,6 +352,7 @@ TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
   EXPECT_EQ(refused["association_repeated"], static_cast<int>(fed));
   EXPECT_EQ(refused["association_frame_mismatch"], static_cast<int>(2 * fed));
   EXPECT_EQ(refused["association_unknown_frame"], static_cast<int>(fed));
+  EXPECT_EQ(refused["association_not_from_leader"], static_cast<int>(fed));
 }
 
 TEST(WorldSimRun, ScoringAssociationsWithoutAnonymousFramesIsRefused) {
@@ -373,12 +380,14 @@ TEST(WorldSimRun, AssociationsOfFramesSentLongAgoAreTooOldAndForgotten) {
   p.distance = 20.0;
   Flight f(p);
   f.out.ready = true;
+  f.run.on_component_status({0, "drift_estimator", true, {}, 0.0});
   std::optional<std::string> late;
   f.tick_until([&] {
     if (!f.out.frames.empty() && !f.out.clock_stamps.empty() &&
         f.out.clock_stamps.back() - f.out.frames.front().sent_at > 11.0) {
       const auto& first = f.out.frames.front();
-      const auto st = f.run.on_associations(first.observer, first.seq, std::vector<std::int64_t>(first.z.size(), -1));
+      const auto st =
+          f.run.on_associations(0, first.observer, first.seq, std::vector<std::int64_t>(first.z.size(), -1));
       late = st.ok() ? "ok" : st.reason();
       return true;
     }

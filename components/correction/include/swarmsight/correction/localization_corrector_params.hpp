@@ -35,7 +35,8 @@ struct LocalizationCorrectorParams {
     v("p_BC", p_BC, "m", "camera optical centre in the body frame (FLU), as the camera config",
       params::range(-1.0, 1.0));
     v("latency_trace", latency_trace, "",
-      "measurement: CSV of the drift estimates received ({id} = drone id; empty = off)");
+      "measurement: CSV of the drift estimates received ({id} = drone id; empty = off; stops at 256 MiB, "
+      "lines past it or after a failed write counted as latency_trace_dropped)");
   }
 };
 

@@ -71,7 +71,8 @@ struct DriftEstimatorParams {
     v("publish_associations", publish_associations, "",
       "evaluation: publish the association of each fused anonymous frame on /swarm/associations");
     v("latency_trace", latency_trace, "",
-      "measurement: CSV of the drift estimates sent after a fused frame ({id} = drone id; empty = off)");
+      "measurement: CSV of the drift estimates sent after a fused frame ({id} = drone id; empty = off; stops at "
+      "256 MiB, lines past it or after a failed write counted as latency_trace_dropped)");
   }
 };
 

@@ -33,6 +33,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -252,6 +253,11 @@ class Component {
   /// Like sent_by_drone, but a participant announcing role `role` (e.g. "sim":
   /// the simulator renders every drone's camera) may speak for any drone.
   bool sent_by_drone_or(const MessageInfo& info, uint32_t id, const std::string& role) const;
+  /// The drone whose container wrote the message: this container's drone if
+  /// it wrote it itself, else the id a participant announcing role "drone"
+  /// has in USER_DATA (nullopt: another role, or not discovered yet). Unlike
+  /// sent_by_drone, this does not depend on bind_senders.
+  std::optional<uint32_t> sender_drone(const MessageInfo& info) const;
   /// Extra counters a component reports besides drops (published on /swarm/status).
   virtual std::vector<std::pair<std::string, uint64_t>> counters() const { return {}; }
   /// One line of what the component saw (printed at shutdown, on /swarm/status).

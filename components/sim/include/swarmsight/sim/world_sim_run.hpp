@@ -99,9 +99,13 @@ class WorldSimRun {
   /// detection of the frame, in its order, the drone it was associated with
   /// and applied to (-1: not applied). Scored against the truth of the frame
   /// as sent (params score_associations); refused: unknown, too old (sent
-  /// more than 10 s before) or repeated frame, other observer or size.
+  /// more than 10 s before) or repeated frame, other observer or size, and
+  /// from `sender`, a drone whose drift_estimator is not active by its last
+  /// /swarm/status (association_not_from_leader: another drone's would
+  /// score, or take, the frame in the leader's place).
   /// Before and after the flight it is ignored (not counted).
-  common::Status on_associations(uint32_t observer, uint64_t seq, const std::vector<std::int64_t>& targets);
+  common::Status on_associations(uint32_t sender, uint32_t observer, uint64_t seq,
+                                 const std::vector<std::int64_t>& targets);
 
   Phase phase() const { return phase_; }
   const Scenario& scenario() const { return scenario_; }
