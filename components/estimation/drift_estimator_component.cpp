@@ -399,11 +399,7 @@ class DriftEstimator : public Component {
     m.leader_term(leader_term());
     m.seq(++snapshot_seq_);
     snapshot_out_->publish(m);
-    // The payload's size (CDR, without alignment and headers): what paces the next one.
-    const std::size_t bytes = 64 + 4 * m.drone_ids().size() +
-                              8 * (m.drift().size() + m.covariance_upper().size() + m.last_time().size() +
-                                   m.last_position().size() + m.counters().size());
-    snapshot_pacer_.sent(now(), bytes);
+    snapshot_pacer_.sent(now(), payload_bytes(m));  // what paces the next one
   }
 
   // ---- drift -------------------------------------------------------------

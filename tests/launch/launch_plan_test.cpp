@@ -382,7 +382,10 @@ TEST(LaunchPlan, DroneNiceGoesToTheDroneContainersOnly) {
   ASSERT_EQ(nicer.size(), plain.size() + 2);
   EXPECT_EQ(nicer[plain.size()], "--nice");
   EXPECT_EQ(nicer[plain.size() + 1], "10");
-  // The sim container's config carries no niceness: the launcher spawns it at its own.
+  // The sim, cameras and viz containers are spawned with container_args at
+  // the launcher's own niceness (launch_cli), and their configs carry none.
+  EXPECT_EQ(container_args(0, "s.yaml", 6),
+            (std::vector<std::string>{"container", "--drone-id", "0", "--config", "s.yaml", "--swarm-size", "6"}));
   const sim::Scenario s = load_effective_scenario(o);
   EXPECT_EQ(to_yaml_text(sim_container_config(s, "active", o, "r.json"), "x").find("nice"), std::string::npos);
 }

@@ -103,24 +103,19 @@ class Launcher {
     const std::vector<std::string> env{"SWARMSIGHT_DOMAIN_ID=" + std::to_string(o_.domain)};
     // Every container probes (and checks discovery of) the whole run.
     const int participants = launch_participants(s_, mode, o_);
-    const std::string swarm_size = std::to_string(participants);
     const auto grace = runtime::stop_grace(participants);
     const auto t0 = std::chrono::steady_clock::now();
+    // The simulator, cameras and viz keep the launcher's priority (--drone-nice is the drones').
+    const auto spawn = [&](const std::string& name, std::vector<std::string> args) {
+      args.insert(args.begin(), exe);
+      group.spawn(name, args, env, (dir / (name + ".log")).string());
+    };
     try {
-      group.spawn("sim", {exe, "container", "--drone-id", "0", "--config", sim_cfg, "--swarm-size", swarm_size}, env,
-                  (dir / "sim.log").string());
-      if (cameras)
-        group.spawn("cameras",
-                    {exe, "container", "--drone-id", "0", "--config", cameras_cfg, "--swarm-size", swarm_size}, env,
-                    (dir / "cameras.log").string());
-      if (viz)
-        group.spawn("viz", {exe, "container", "--drone-id", "0", "--config", viz_cfg, "--swarm-size", swarm_size},
-                    env, (dir / "viz.log").string());
-      for (int i = 0; i < s_.drones(); ++i) {
-        std::vector<std::string> argv{exe};
-        for (auto& a : drone_container_args(i, drone_cfg, participants, o_)) argv.push_back(std::move(a));
-        group.spawn("drone_" + std::to_string(i), argv, env, (dir / ("drone_" + std::to_string(i) + ".log")).string());
-      }
+      spawn("sim", container_args(0, sim_cfg, participants));
+      if (cameras) spawn("cameras", container_args(0, cameras_cfg, participants));
+      if (viz) spawn("viz", container_args(0, viz_cfg, participants));
+      for (int i = 0; i < s_.drones(); ++i)
+        spawn("drone_" + std::to_string(i), drone_container_args(i, drone_cfg, participants, o_));
     } catch (const std::exception& e) {
       failures_.push_back({{"mode", mode}, {"process", "launcher"}, {"end", e.what()}});
       group.stop_all(grace);

@@ -330,12 +330,16 @@ std::string watch_command(int domain, const std::string& mode) {
          (mode == "vio" ? "/drone_0/vio/odometry" : "/drone_0/odometry");
 }
 
-std::vector<std::string> drone_container_args(int id, const std::string& config_path, int swarm_size,
-                                              const LaunchOptions& options) {
+std::vector<std::string> container_args(int id, const std::string& config_path, int swarm_size, int nice) {
   std::vector<std::string> args{"container", "--drone-id",   std::to_string(id),        "--config",
                                 config_path, "--swarm-size", std::to_string(swarm_size)};
-  if (options.drone_nice > 0) args.insert(args.end(), {"--nice", std::to_string(options.drone_nice)});
+  if (nice > 0) args.insert(args.end(), {"--nice", std::to_string(nice)});
   return args;
+}
+
+std::vector<std::string> drone_container_args(int id, const std::string& config_path, int swarm_size,
+                                              const LaunchOptions& options) {
+  return container_args(id, config_path, swarm_size, options.drone_nice);
 }
 
 }  // namespace swarmsight::launch

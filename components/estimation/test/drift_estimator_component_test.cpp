@@ -18,6 +18,7 @@
 // component's published covariance shows it propagated through the last state
 // (re-sending that state meanwhile; a duplicate is dropped as out of order),
 // and after it until the published drift equals the reference's update.
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -347,6 +348,29 @@ TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {
       << log();
   EXPECT_TRUE(drift.samples().empty());
   EXPECT_TRUE(snapshots.samples().empty());
+}
+
+// The pacer's size against the CDR the type support really writes
+// (4 and 100 drones): the snapshots' bytes per second are paced by it.
+TEST(SnapshotPayloadBytes, IsTheSerializedSizeWithinOnePercent) {
+  for (const int n : {4, 100}) {
+    DriftFilter f(estimation::DriftFilterParams{});
+    for (int i = 0; i < n; ++i) {
+      f.add_drone(static_cast<DroneId>(i));
+      f.propagate(static_cast<DroneId>(i), 1.0, Eigen::Vector3d(i, 0, 0));
+    }
+    FilterSnapshot m;
+    components::to_msg(f.export_snapshot(), m);
+    m.header().frame_id("swarm");
+    swarmsight::msgs::Traits<FilterSnapshot>::PubSubType type;
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
+    ASSERT_TRUE(type.serialize(&m, &payload));
+    const double estimate = static_cast<double>(components::payload_bytes(m));
+    EXPECT_NEAR(estimate, payload.length, 0.01 * payload.length) << n << " drones";
+    if (n == 100) {
+      EXPECT_GT(payload.length, 360000u) << "9n²/2 doubles of covariance";
+    }
+  }
 }
 
 TEST_F(DriftEstimatorComponent, ResumesFromAnInjectedSnapshotAndPropagatesFromItsLastOdometry) {

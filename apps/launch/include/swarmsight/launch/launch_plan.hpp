@@ -131,8 +131,12 @@ YAML::Node drone_container_config(const sim::Scenario& scenario, const std::stri
 /// which sizes its unicast discovery probing and its discovery check.
 int launch_participants(const sim::Scenario& scenario, const std::string& mode, const LaunchOptions& options);
 
-/// Arguments after the executable of drone `id`'s `swarmsight container`
-/// (its config file, the run's swarm size, and `--nice` with --drone-nice).
+/// Arguments after the executable of a `swarmsight container` as drone `id`
+/// (0 for the sim, cameras and viz containers) with its config file, the
+/// run's swarm size and, if `nice` > 0, `--nice`.
+std::vector<std::string> container_args(int id, const std::string& config_path, int swarm_size, int nice = 0);
+
+/// container_args of drone `id`'s container (`--nice` with --drone-nice).
 std::vector<std::string> drone_container_args(int id, const std::string& config_path, int swarm_size,
                                               const LaunchOptions& options);
 

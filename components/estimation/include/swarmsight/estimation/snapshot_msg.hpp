@@ -96,4 +96,14 @@ inline std::optional<estimation::DriftFilterSnapshot> from_msg(const swarmsight_
   return s;
 }
 
+/// [B] a snapshot's serialized size (CDR with its encapsulation, without the
+/// RTPS headers), as the generated type support computes it: the drift
+/// estimator's SnapshotPacer paces the next snapshot by it, so the snapshots'
+/// bytes per second stay under snapshot_max_bytes_per_s. 9n²/2 + O(n)
+/// doubles: 360 kB at n = 100.
+inline std::size_t payload_bytes(const swarmsight_msgs::msg::FilterSnapshot& m) {
+  static swarmsight::msgs::Traits<swarmsight_msgs::msg::FilterSnapshot>::PubSubType type;  // sizes only: no state
+  return type.getSerializedSizeProvider(const_cast<swarmsight_msgs::msg::FilterSnapshot*>(&m))();
+}
+
 }  // namespace swarmsight::components
