@@ -72,13 +72,13 @@
 #include "swarmsight/common/latency_trace.hpp"
 #include "swarmsight/common/leader_order.hpp"
 #include "swarmsight/common/term_bound.hpp"
+#include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/estimation/drift_estimator_params.hpp"
 #include "swarmsight/estimation/drift_send_policy.hpp"
 #include "swarmsight/estimation/fusion_msg.hpp"
 #include "swarmsight/estimation/leader_fusion.hpp"
 #include "swarmsight/estimation/shared_filter.hpp"
 #include "swarmsight/estimation/snapshot_msg.hpp"
-#include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/runtime/registry.hpp"
 
 namespace swarmsight::components {
@@ -193,7 +193,8 @@ class DriftEstimator : public Component {
     s << "filter of " << n << " drone(s), " << applied << " update(s) applied, " << drift_out_->published()
       << " drift estimate(s) and " << snapshot_out_->published() << " snapshot(s) published, "
       << snapshots_imported_ << " snapshot(s) imported";
-    if (imported_) s << " (last: leader " << imported_->leader_id << " term " << imported_->term << " seq " << imported_->seq << ")";
+    if (imported_)
+      s << " (last: leader " << imported_->leader_id << " term " << imported_->term << " seq " << imported_->seq << ")";
     return s.str();
   }
 

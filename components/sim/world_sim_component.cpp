@@ -104,7 +104,8 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
       tasks_in_ = create_subscription<swarmsight_msgs::msg::ObservationTask>(
           topics::kObservationTasks, QosPreset::kCommand,
           [this](const swarmsight_msgs::msg::ObservationTask& m, const MessageInfo& info) {
-            if (from_drone(info, static_cast<int>(m.leader_id()), "task")) run_.on_task(m.leader_id(), m.leader_term(), m.task_id());
+            if (from_drone(info, static_cast<int>(m.leader_id()), "task"))
+              run_.on_task(m.leader_id(), m.leader_term(), m.task_id());
           });
       status_in_ = create_subscription<swarmsight_msgs::msg::TaskStatus>(
           topics::kTaskStatus, QosPreset::kEvent,

@@ -1,11 +1,12 @@
 #include "swarmsight/common/latency_trace.hpp"
 
-#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <gtest/gtest.h>
 
 namespace swarmsight::common {
 namespace {

@@ -7,7 +7,8 @@ namespace {
 
 TEST(LeaderOrder, TermFirstThenSeqWithinOneLeader) {
   EXPECT_EQ(order_leader_message({2, 5, 1}, {1, 0, 99}, std::nullopt), LeaderOrder::kNewer);
-  EXPECT_EQ(order_leader_message({1, 0, 99}, {2, 5, 1}, 0u), LeaderOrder::kOlderTerm) << "even from the followed leader";
+  EXPECT_EQ(order_leader_message({1, 0, 99}, {2, 5, 1}, 0u), LeaderOrder::kOlderTerm)
+      << "even from the followed leader";
   EXPECT_EQ(order_leader_message({1, 0, 4}, {1, 0, 3}, std::nullopt), LeaderOrder::kNewer);
   EXPECT_EQ(order_leader_message({1, 0, 3}, {1, 0, 3}, std::nullopt), LeaderOrder::kOlderSeq);
   EXPECT_EQ(order_leader_message({1, 0, 2}, {1, 0, 3}, 0u), LeaderOrder::kOlderSeq);

@@ -10,7 +10,8 @@ const char* to_string(DriftVerdict v) {
       return "accepted";
     case DriftVerdict::kOlderTerm: return "older_term";
     case DriftVerdict::kOlderSeq: return "older_seq";
-    case DriftVerdict::kLosingLeader: return "losing_leader";
+    case DriftVerdict::kLosingLeader:
+      return "losing_leader";
     case DriftVerdict::kInvalid: return "invalid";
     case DriftVerdict::kTermJump:
       return "term_jump";
@@ -27,10 +28,14 @@ DriftVerdict Corrector::offer(const DriftSample& s, double now, std::optional<ui
   if (current_) {
     switch (order_leader_message({s.leader_term, s.leader_id, s.seq},
                                  {current_->leader_term, current_->leader_id, current_->seq}, followed)) {
-      case LeaderOrder::kNewer: break;
-      case LeaderOrder::kOlderTerm: return DriftVerdict::kOlderTerm;
-      case LeaderOrder::kOlderSeq: return DriftVerdict::kOlderSeq;
-      case LeaderOrder::kLosingLeader: return DriftVerdict::kLosingLeader;
+      case LeaderOrder::kNewer:
+        break;
+      case LeaderOrder::kOlderTerm:
+        return DriftVerdict::kOlderTerm;
+      case LeaderOrder::kOlderSeq:
+        return DriftVerdict::kOlderSeq;
+      case LeaderOrder::kLosingLeader:
+        return DriftVerdict::kLosingLeader;
     }
   }
   if (!bound_.admit(s.leader_term, now)) return DriftVerdict::kTermJump;

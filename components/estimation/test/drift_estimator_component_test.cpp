@@ -18,17 +18,17 @@
 // component's published covariance shows it propagated through the last state
 // (re-sending that state meanwhile; a duplicate is dropped as out of order),
 // and after it until the published drift equals the reference's update.
-#include <fastdds/rtps/common/SerializedPayload.h>
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <random>
 
-#include "swarmsight/estimation/snapshot_msg.hpp"
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include "swarmsight/estimation/drift_filter.hpp"
+#include "swarmsight/estimation/snapshot_msg.hpp"
 #include "synthetic_flight.hpp"
 // Angle brackets: this folder has its own test_support.hpp (the filter tests').
 #include <test_support.hpp>

@@ -327,10 +327,11 @@ TEST(WorldSimRun, LeadersAssociationsAreScoredAgainstTheTruthOfEachFrame) {
       ++refused[not_leader.ok() ? "ok" : not_leader.reason()];
       EXPECT_TRUE(f.run.on_associations(0, fr.observer, fr.seq, targets).ok()) << "frame " << fed;
       // Refused: a repeat, another observer, another size, a frame never sent.
-      for (const auto& st : {f.run.on_associations(0, fr.observer, fr.seq, targets),
-                             f.run.on_associations(0, 1 - fr.observer, fr.seq, targets),
-                             f.run.on_associations(0, fr.observer, fr.seq, std::vector<std::int64_t>(fr.z.size() + 1, -1)),
-                             f.run.on_associations(0, fr.observer, fr.seq + 1000000, targets)})
+      for (const auto& st :
+           {f.run.on_associations(0, fr.observer, fr.seq, targets),
+            f.run.on_associations(0, 1 - fr.observer, fr.seq, targets),
+            f.run.on_associations(0, fr.observer, fr.seq, std::vector<std::int64_t>(fr.z.size() + 1, -1)),
+            f.run.on_associations(0, fr.observer, fr.seq + 1000000, targets)})
         ++refused[st.ok() ? "ok" : st.reason()];
     }
     return f.run.phase() == ss::WorldSimRun::Phase::kDone;

@@ -58,10 +58,14 @@ class LatencyTrace {
   /// Why line() did not write: for the caller's one log line.
   static const char* to_string(Write w) {
     switch (w) {
-      case Write::kWritten: return "written";
-      case Write::kOff: return "off";
-      case Write::kFull: return "the file reached its size bound";
-      case Write::kFailed: return "a write failed (disk full?)";
+      case Write::kWritten:
+        return "written";
+      case Write::kOff:
+        return "off";
+      case Write::kFull:
+        return "the file reached its size bound";
+      case Write::kFailed:
+        return "a write failed (disk full?)";
     }
     return "?";
   }

@@ -31,9 +31,9 @@ struct LeaderStamp {
 
 enum class LeaderOrder {
   kNewer,
-  kOlderTerm,   ///< a lower term
-  kOlderSeq,    ///< the same leader and term, not a higher seq (a repeat or reordered)
-  kLosingLeader ///< the same term from another leader, not the one followed (or the higher id)
+  kOlderTerm,    ///< a lower term
+  kOlderSeq,     ///< the same leader and term, not a higher seq (a repeat or reordered)
+  kLosingLeader  ///< the same term from another leader, not the one followed (or the higher id)
 };
 
 /// Where `m` stands against `current`, the newest accepted so far.
