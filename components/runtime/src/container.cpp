@@ -569,6 +569,7 @@ void Container::shutdown() {
     const auto rc_pub = participant_->delete_publisher(publisher_);
     const auto rc_sub = participant_->delete_subscriber(subscriber_);
     participant_->set_listener(nullptr);
+    discovery_listener_.stop_lease_checks();  // the Fast DDS 2.9.1 race at stop (discovery_listener.hpp)
     const auto rc = dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     if (rc != ReturnCode_t::RETCODE_OK || rc_pub != ReturnCode_t::RETCODE_OK || rc_sub != ReturnCode_t::RETCODE_OK)
       logger_->error(

@@ -12,6 +12,7 @@
 namespace swarmsight::runtime {
 
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+using eprosima::fastrtps::rtps::ParticipantProxyData;
 
 void DiscoveryHub::subscribe(Callback cb) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -60,6 +61,18 @@ void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainP
     default:
       return;  // ignored participants carry no liveness news
   }
+  {
+    // The Fast DDS 2.9.1 lease race (discovery_listener.hpp): `info.info` is
+    // the live proxy; a peer that leaves or expired gets no more lease checks.
+    auto* proxy = const_cast<ParticipantProxyData*>(&info.info);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (e.kind == PeerEvent::Kind::kDiscovered) {
+      proxies_.insert(proxy);
+    } else {
+      proxy->should_check_lease_duration = false;
+      proxies_.erase(proxy);
+    }
+  }
   e.prefix = to_prefix_bytes(info.info.m_guid.guidPrefix);
   e.guid_prefix = prefix_text(info.info.m_guid.guidPrefix);
   e.name = info.info.m_participantName.to_string();
@@ -67,6 +80,12 @@ void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainP
   e.identity = decode_user_data(std::vector<uint8_t>(ud.begin(), ud.end()));
   const auto& lease = info.info.m_leaseDuration;  // the peer's own lease, as it announced it
   hub_.handle(std::move(e), refresh, lease.seconds + lease.nanosec * 1e-9);
+}
+
+void DiscoveryListener::stop_lease_checks() {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto* proxy : proxies_) proxy->should_check_lease_duration = false;
+  proxies_.clear();
 }
 
 void DiscoveryHub::handle(PeerEvent e, bool refresh, double peer_lease_s) {
