@@ -100,28 +100,15 @@ TEST_F(DISCOVERY_SCALE_SUITE, EveryContainerOfALargeSwarmDiscoversAndHearsEveryO
 
   for (size_t i = 0; i < group_.children().size(); ++i) group_.signal(i, SIGTERM);
   ASSERT_TRUE(group_.wait_all(30s));
-  int upstream_aborts = 0;
   for (uint32_t id = 1; id <= kDrones; ++id) {
-    // Known Fast DDS 2.9 defect (docs/networking.md): at a mass SIGTERM a lease
-    // check can race the removal of a remote participant and trip an assertion
-    // in PDP.cpp (Debian builds Fast DDS with assertions on). Only that exact
-    // abort, after the container reported complete discovery, is tolerated and
-    // counted; any other non-zero exit fails.
-    const std::string log = log_of(id);
-    const bool upstream_abort = group_.children()[id - 1].exit_code != 0 &&
-                                log.find("check_remote_participant_liveliness") != std::string::npos;
-    if (upstream_abort) {
-      ++upstream_aborts;
-      continue;
-    }
-    EXPECT_EQ(group_.children()[id - 1].exit_code, 0) << log;
+    // Every container exits 0: the Fast DDS 2.9 lease race at a mass stop
+    // (PDP.cpp:1140, once tolerated here) is worked around since
+    // (runtime/discovery_listener.hpp; docs/networking.md).
+    EXPECT_EQ(group_.children()[id - 1].exit_code, 0) << log_of(id);
     // The shutdown summary that `swarmsight swarm` prints: complete, no INCOMPLETE mark.
     EXPECT_THAT(log_of(id), HasSubstr("container: discovery knew all " + std::to_string(kDrones) + " peers"))
         << "drone " << id;
   }
-  if (upstream_aborts > 0)
-    std::printf("NOTE: %d of %d containers aborted at shutdown in the known Fast DDS PDP assertion\n", upstream_aborts,
-                kDrones);
 }
 
 TEST_F(DISCOVERY_SCALE_SUITE, AContainerShortOfItsSwarmSizeWarnsAndSaysWhenComplete) {

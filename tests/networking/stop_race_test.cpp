@@ -9,9 +9,9 @@
 // container must exit 0 (`swarm` exits 1 and names it otherwise).
 //
 // Default run: 2 rounds of 24 containers (the path, and every exit); stress:
-// 8 rounds of 100 with a 4 s lease (lease timers fire 25 times a second per
-// container, so the race has many chances: before the workaround about one
-// round in four lost a container with the 20 s lease).
+// 12 rounds of 100, with swarm100's discovery settings (20 s lease, 4 s
+// announcements), the configuration that reproduced the race
+// (docs/networking.md, "Stopping 100 containers at once").
 #include <gtest/gtest.h>
 
 #include "container_test.hpp"
@@ -22,7 +22,7 @@ namespace {
 using namespace std::chrono_literals;
 
 #ifdef NET_STRESS
-constexpr int kRounds = 8;
+constexpr int kRounds = 12;
 constexpr int kDrones = 100;
 constexpr int kDurationS = 30;
 #else
@@ -43,7 +43,7 @@ using StopRace = StopRaceTest;
 TEST_F(STOP_RACE_SUITE, ContainersSigtermedTogetherAfterDiscoveryAllExitCleanly) {
   const std::string cfg = write_config("bare.yaml",
                                        "container: {log_level: info, leader: \"off\", parameter_services: false}\n"
-                                       "dds: {lease_duration_s: 4, announcement_period_s: 1}\n"
+                                       "dds: {lease_duration_s: 20, announcement_period_s: 4}\n"
                                        "components:\n"
                                        "  - component: state_publisher\n"
                                        "    params: {source: hover, rate_hz: 2}\n");
