@@ -59,9 +59,11 @@ TEST_F(STOP_RACE_SUITE, ContainersSigtermedTogetherAfterDiscoveryAllExitCleanly)
     const std::string out = read_file(c.log_path);
     const auto summary = out.find("Discovery:");
     std::printf("[stop race] round %d: %s\n", round,
-                summary == std::string::npos ? "no discovery summary" : out.substr(summary, out.find('\n', summary) - summary).c_str());
+                summary == std::string::npos ? "no discovery summary"
+                                             : out.substr(summary, out.find('\n', summary) - summary).c_str());
     EXPECT_EQ(c.term_signal, 0);
-    EXPECT_EQ(c.exit_code, 0) << "a container did not exit cleanly:\n" << out.substr(out.size() > 4000 ? out.size() - 4000 : 0);
+    EXPECT_EQ(c.exit_code, 0) << "a container did not exit cleanly:\n"
+                              << out.substr(out.size() > 4000 ? out.size() - 4000 : 0);
   }
 }
 

@@ -1,10 +1,10 @@
 #pragma once
 // The container's participant listener: Fast DDS participant events as
 // PeerEvents for the DiscoveryHub (discovery.hpp).
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
-
 #include <mutex>
 #include <set>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "swarmsight/runtime/discovery.hpp"
 
