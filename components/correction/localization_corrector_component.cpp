@@ -137,10 +137,7 @@ class LocalizationCorrector : public Component {
     std::snprintf(line, sizeof(line), "%u,%llu,%llu,%.6f,%d", m.leader_id(),
                   static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()), received,
                   listed ? 1 : 0);
-    const auto w = latency_trace_.line(line);
-    if (latency_trace_.first_drop(w))
-      log()->warn("latency trace {}: {}; its further lines are counted (latency_trace_dropped), not written",
-                  latency_trace_.path(), common::LatencyTrace::to_string(w));
+    if (const auto msg = latency_trace_.first_drop_message(latency_trace_.line(line))) log()->warn("{}", *msg);
   }
 
   void on_drift(const swarmsight_msgs::msg::DriftEstimate& m, std::optional<uint32_t> followed) {

@@ -447,10 +447,7 @@ class DriftEstimator : public Component {
                     static_cast<unsigned long long>(m.leader_term()), static_cast<unsigned long long>(m.seq()),
                     untraced_source_time_, common::LatencyTrace::wall_now(), same ? last_frame_times_[1] : -1.0,
                     same ? last_frame_times_[2] : -1.0);
-      const auto w = latency_trace_.line(line);
-      if (latency_trace_.first_drop(w))
-        log()->warn("latency trace {}: {}; its further lines are counted (latency_trace_dropped), not written",
-                    latency_trace_.path(), common::LatencyTrace::to_string(w));
+      if (const auto msg = latency_trace_.first_drop_message(latency_trace_.line(line))) log()->warn("{}", *msg);
     }
     untraced_source_time_ = 0.0;
   }

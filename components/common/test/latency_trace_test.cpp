@@ -52,10 +52,11 @@ TEST(LatencyTrace, StopsAtItsSizeBoundAndCountsTheLinesNotWritten) {
     for (int i = 0; i < 3; ++i) EXPECT_EQ(t.line("abc"), LatencyTrace::Write::kWritten);
     const auto w = t.line("abc");
     EXPECT_EQ(w, LatencyTrace::Write::kFull);
-    EXPECT_TRUE(t.first_drop(w));
+    ASSERT_TRUE(t.first_drop_message(w).has_value());
+    EXPECT_NE(t.first_drop_message(w)->find("size bound"), std::string::npos);
     const auto w2 = t.line("abc");
     EXPECT_EQ(w2, LatencyTrace::Write::kFull);
-    EXPECT_FALSE(t.first_drop(w2)) << "logged once";
+    EXPECT_FALSE(t.first_drop_message(w2).has_value()) << "logged once";
     EXPECT_EQ(t.lines_dropped(), 2u);
   }
   EXPECT_EQ(read_all(path), "# x\nabc\nabc\nabc\n");

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <string>
 
 #include "swarmsight/common/params.hpp"
@@ -55,22 +56,14 @@ class LatencyTrace {
   }
 
   bool on() const { return out_.is_open(); }
-  /// Why line() did not write: for the caller's one log line.
-  static const char* to_string(Write w) {
-    switch (w) {
-      case Write::kWritten:
-        return "written";
-      case Write::kOff:
-        return "off";
-      case Write::kFull:
-        return "the file reached its size bound";
-      case Write::kFailed:
-        return "a write failed (disk full?)";
-    }
-    return "?";
+  /// At the first line not written (the bound, or a failed write), the one
+  /// line for the caller's log; nullopt otherwise (written, off, or a later drop).
+  std::optional<std::string> first_drop_message(Write w) const {
+    if ((w != Write::kFull && w != Write::kFailed) || dropped_ != 1) return std::nullopt;
+    return "latency trace " + path_ + ": " +
+           (w == Write::kFull ? "the file reached its size bound" : "a write failed (disk full?)") +
+           "; its further lines are counted (latency_trace_dropped), not written";
   }
-  /// True once, at the first line not written: the moment to log it.
-  bool first_drop(Write w) const { return (w == Write::kFull || w == Write::kFailed) && dropped_ == 1; }
   const std::string& path() const { return path_; }
   /// Lines not written (the bound, or a failed write).
   std::uint64_t lines_dropped() const { return dropped_; }
