@@ -26,6 +26,13 @@ target_compile_definitions(container_load_test PRIVATE SWARMSIGHT_FAKE_COMPONENT
 add_dependencies(container_load_test fake_throwing fake_misnamed swarmsight_component_state_publisher
   swarmsight_component_swarm_monitor)
 
+# On-demand subscriptions: only the active drift_estimator subscribes to detections.
+swarmsight_add_gtest(NAME on_demand_subscription_test
+  SOURCES integration/on_demand_subscription_test.cpp
+  LIBS swarmsight_test_support
+  LABELS integration)
+add_dependencies(on_demand_subscription_test swarmsight_component_drift_estimator)
+
 swarmsight_add_gtest(NAME multi_process_test
   SOURCES integration/multi_process_test.cpp
   LIBS swarmsight_test_support

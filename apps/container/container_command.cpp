@@ -79,7 +79,8 @@ std::string ports_markdown(const Container& c) {
     std::set<std::string> rows;
     for (const auto& p : comp->ports()) {
       const std::string row = std::string("| ") + (p.direction == PortInfo::Direction::kIn ? "in" : "out") + " | `" +
-                              per_drone(p.ros_topic) + "` | " + p.ros_type + " | " + to_string(p.qos) + " |\n";
+                              per_drone(p.ros_topic) + "` | " + p.ros_type + " | " + to_string(p.qos) +
+                              (p.note.empty() ? "" : " (" + p.note + ")") + " |\n";
       if (rows.insert(row).second) out += row;
     }
     for (const auto& o : comp->shared_objects())

@@ -125,9 +125,8 @@ class LocalizationCorrector : public Component {
   bool from_elected_leader(uint32_t id, std::optional<uint32_t>& followed) {
     if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
     if (!elected_) return true;
-    std::lock_guard<std::mutex> l(elected_->mu);
-    followed = elected_->id;
-    return elected_->id && *elected_->id == id;
+    followed = elected_->get().id;
+    return followed && *followed == id;
   }
 
   void trace(const swarmsight_msgs::msg::DriftEstimate& m, double received) {

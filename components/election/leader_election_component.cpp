@@ -81,11 +81,7 @@ class LeaderElection : public Component {
     const auto before = election_.current();
     const auto d = election_.evaluate(now());
     if (d.is_leader == before.is_leader && d.leader_id == before.leader_id && d.term == before.term) return;
-    {
-      std::lock_guard<std::mutex> l(elected_->mu);
-      elected_->id = d.leader_id;
-      elected_->term = d.term;
-    }
+    elected_->set(d.leader_id, d.term);
     if (d.is_leader)
       log()->info("became leader (term {})", d.term);
     else if (d.leader_id)

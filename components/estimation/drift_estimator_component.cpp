@@ -3,7 +3,7 @@
 // clang-format off
 //   @component drift_estimator  [leader-only]
 //   in:  /swarm/states           swarmsight_msgs/DroneState      [state]     pose history, propagation
-//   in:  /swarm/detections       swarmsight_msgs/DetectionArray  [event]     updates (named / anonymous)
+//   in:  /swarm/detections       swarmsight_msgs/DetectionArray  [event]     updates (named / anonymous); reader only while active unless standby_detections
 //   in:  /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  other leaders' (failover)
 //   out: /swarm/drift            swarmsight_msgs/DriftEstimate   [reliable_state]  news: updates, drift_rate_hz
 //   out: /swarm/filter_snapshot  swarmsight_msgs/FilterSnapshot  [snapshot]  at snapshot_rate_hz, ≤ snapshot_max_bytes_per_s
@@ -17,7 +17,12 @@
 // SharedDriftFilter::latest, so a drone that becomes leader can fuse late
 // detections at once. Only while active (leader) are drones added to the
 // filter (at their first state), states propagated (rate-independent Q),
-// detections fused and estimates published.
+// detections fused and estimates published. Since detections are not kept
+// for a later leader, only the leader has a /swarm/detections reader (made
+// in on_activate, deleted in on_deactivate): the writers then send each frame
+// to one drone, not to every standby (standby_detections: true keeps a
+// reader everywhere, for a failover that fuses the next frame without
+// waiting for endpoint matching).
 //
 // Detections carry the IMAGE time: both drones' VIO poses are interpolated at
 // that time from the history. A frame newer than some drone's newest state
@@ -130,8 +135,12 @@ class DriftEstimator : public Component {
                         "state of drone " + std::to_string(m.drone_id()) + " from participant " + info.sender_text());
           on_state(m);
         });
-    detections_ = create_subscription<DetectionArray>(
-        topics::kDetections, QosPreset::kEvent, [this](const DetectionArray& m, const MessageInfo& info) {
+    // Only the leader fuses detections, so by default only its reader exists:
+    // created in on_activate, deleted in on_deactivate (standby_detections).
+    detections_ = create_subscription_on_demand<DetectionArray>(
+        topics::kDetections, QosPreset::kEvent, params_.standby_detections,
+        params_.standby_detections ? "" : "reader only while active",
+        [this](const DetectionArray& m, const MessageInfo& info) {
           // A frame speaks for its observer: from that drone's participant, or
           // the simulator's (geometric detections of every drone). Without it
           // a peer could fuse detections in an honest observer's name: in the
@@ -160,6 +169,7 @@ class DriftEstimator : public Component {
   bool leader_only() const override { return true; }
 
   void on_activate() override {
+    if (!params_.standby_detections) enable_subscription(*detections_, true);
     updates_since_activation_ = 0;
     {
       std::lock_guard<std::mutex> lock(shared_->mu);
@@ -179,6 +189,7 @@ class DriftEstimator : public Component {
   void on_deactivate() override {
     // Frames waiting for states are the next leader's business now.
     fusion_.clear_pending();
+    if (!params_.standby_detections) enable_subscription(*detections_, false);
   }
 
   std::string summary() const override {
@@ -363,8 +374,7 @@ class DriftEstimator : public Component {
   std::optional<uint32_t> followed_leader() {
     if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
     if (!elected_) return std::nullopt;
-    std::lock_guard<std::mutex> l(elected_->mu);
-    return elected_->id;
+    return elected_->get().id;
   }
 
   void import_best(const char* when) {

@@ -207,8 +207,8 @@ class ObservationExecutorComponent : public Component {
   std::optional<ex::ElectedView> elected_view() {
     if (!elected_) elected_ = blackboard().get<election::ElectedLeader>(election::kElectedLeader);
     if (!elected_) return std::nullopt;
-    std::lock_guard<std::mutex> l(elected_->mu);
-    return ex::ElectedView{elected_->id, elected_->term};
+    const auto v = elected_->get();
+    return ex::ElectedView{v.id, v.term};
   }
 
   bool lookup_map() {

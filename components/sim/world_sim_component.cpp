@@ -246,8 +246,9 @@ class WorldSim : public Component, private sim::WorldSimOutputs {
       if (d.cloud_out && d.cloud_out->matched() < 1)
         missing += "no obstacle reader of drone " + std::to_string(i) + "; ";
     }
-    if (det_out_ && det_out_->matched() < n)
-      missing += std::to_string(det_out_->matched()) + " of " + std::to_string(n) + " detection readers; ";
+    // Not the detection readers: only the leader's drift_estimator has one
+    // (standby_detections), and the leader is elected on this clock. The
+    // start gate checks that the leader's reader matched this writer.
     // Rendered perception: every drone's camera_sim must hear the ground truth.
     if (params_.detections == "rendered" && params_.mode != "vio" && truth_out_->matched() < n)
       missing += std::to_string(truth_out_->matched()) + " of " + std::to_string(n) + " ground-truth readers; ";

@@ -270,7 +270,12 @@ void BM_DetectionToDriftEveryDrone(benchmark::State& state) {
   const char* tol_env = std::getenv("SWARMSIGHT_BENCH_DRIFT_TOLERANCE_M");
   const std::string tolerance = tol_env ? tol_env : "0";
   state.counters["drift_tolerance_m"] = std::atof(tolerance.c_str());
-  Swarm swarm("bench_latency", ", drift_tolerance_m: " + tolerance + ", latency_trace: \"{dir}/leader_{id}.csv\"");
+  // A/B of the detection cut: SWARMSIGHT_BENCH_STANDBY_DETECTIONS=1 gives
+  // every drone a detection reader, as before it (4 readers per frame, not 1).
+  const bool standby = std::getenv("SWARMSIGHT_BENCH_STANDBY_DETECTIONS") != nullptr;
+  state.counters["standby_detections"] = standby ? 1.0 : 0.0;
+  Swarm swarm("bench_latency", ", drift_tolerance_m: " + tolerance + ", latency_trace: \"{dir}/leader_{id}.csv\"" +
+                                   (standby ? ", standby_detections: true" : ""));
   testing::TestParticipant observer("observer");
   Recorder<LeaderState> leader(observer, runtime::topics::kLeader, runtime::QosPreset::kReliableState);
   Waker waker;

@@ -315,7 +315,10 @@ TEST_F(DriftEstimatorComponent, PublishesWhereEachAnonymousDetectionWentWhenAske
 }
 
 TEST_F(DriftEstimatorComponent, NotLeaderPublishesNothing) {
-  start_container("off");
+  // With a detection reader while inactive (standby_detections), so the
+  // frames do reach it: it must still fuse and publish nothing. (By default
+  // an inactive one has no detection reader at all: OnDemandSubscription.)
+  start_container("off", ", standby_detections: true");
   auto& tp = make_ports();
   testing::Probe<DriftEstimate> drift(tp, runtime::topics::kDrift, QosPreset::kReliableState);
   testing::Probe<FilterSnapshot> snapshots(tp, runtime::topics::kFilterSnapshot, QosPreset::kSnapshot);

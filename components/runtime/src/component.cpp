@@ -52,9 +52,12 @@ dds::Topic* TopicCache::get(const std::string& dds_name, dds::TypeSupport type) 
 /// threads; it only tells the subscription, which posts a drain job.
 struct Component::ReaderPort : public dds::DataReaderListener {
   explicit ReaderPort(std::shared_ptr<SubscriptionBase> s) : subscription(std::move(s)) {}
-  void on_data_available(dds::DataReader* r) override { subscription->notify(r); }
-  dds::DataReader* reader = nullptr;
+  void on_data_available(dds::DataReader*) override { subscription->notify(); }
+  dds::DataReader* reader = nullptr;  ///< nullptr while an on-demand port is disabled (readers_mu_)
   std::shared_ptr<SubscriptionBase> subscription;
+  dds::Topic* topic = nullptr;  ///< what an on-demand reader is created from again
+  dds::DataReaderQos qos;
+  std::string ros_topic;
 };
 
 bool PublisherBase::write(const void* sample) {
@@ -78,8 +81,9 @@ SubscriptionBase::SubscriptionBase(Executor* ex, const GuidPrefix& self_prefix) 
 
 SubscriptionBase::~SubscriptionBase() = default;
 
-void SubscriptionBase::notify(dds::DataReader* reader) {
-  if (!reader_.load()) reader_.store(reader);
+void SubscriptionBase::notify() {
+  // The reader is not taken from the listener's argument: a late callback of
+  // an on-demand reader being deleted would hand back a dangling one.
   if (closed_ || pending_.exchange(true)) return;
   std::weak_ptr<SubscriptionBase> weak = weak_from_this();
   executor_->post([weak] {
@@ -143,7 +147,9 @@ Component::Component(ComponentContext ctx) : ctx_(std::move(ctx)), parameters_(s
 Component::~Component() {
   close_ports();
   for (auto id : timers_) ctx_.executor->cancel_timer(id);
+  std::lock_guard<std::mutex> lock(readers_mu_);
   for (auto& port : readers_) {
+    if (!port->reader) continue;
     port->reader->set_listener(nullptr);
     ctx_.subscriber->delete_datareader(port->reader);
   }
@@ -162,7 +168,9 @@ std::string Component::resolve_topic(const std::string& ros_topic) const {
 
 std::vector<EndpointGuid> Component::reader_guids() const {
   std::vector<EndpointGuid> out;
-  for (const auto& port : readers_) out.push_back(to_endpoint_guid(port->reader->guid()));
+  std::lock_guard<std::mutex> lock(readers_mu_);
+  for (const auto& port : readers_)
+    if (port->reader) out.push_back(to_endpoint_guid(port->reader->guid()));
   return out;
 }
 
@@ -179,12 +187,45 @@ std::vector<std::pair<std::string, uint64_t>> Component::matched_counts() const 
     writers_[k]->get_publication_matched_status(st);
     out.emplace_back("matched_readers:" + writer_topics_[k], static_cast<uint64_t>(std::max(0, st.current_count)));
   }
+  std::lock_guard<std::mutex> lock(readers_mu_);
   for (size_t k = 0; k < readers_.size(); ++k) {
+    if (!readers_[k]->reader) continue;  // a disabled on-demand port matches nothing: no count, rather than a 0
     dds::SubscriptionMatchedStatus st;
     readers_[k]->reader->get_subscription_matched_status(st);
     out.emplace_back("matched_writers:" + reader_topics_[k], static_cast<uint64_t>(std::max(0, st.current_count)));
   }
   return out;
+}
+
+void Component::enable_subscription(const SubscriptionBase& sub, bool enabled) {
+  std::lock_guard<std::mutex> lock(readers_mu_);
+  for (auto& port : readers_) {
+    if (port->subscription.get() != &sub) continue;
+    if (enabled == (port->reader != nullptr)) return;
+    if (enabled) {
+      port->reader = create_reader_locked(*port);
+      port->subscription->set_reader(port->reader);
+      port->subscription->notify();  // samples that came while the reader was created
+      ctx_.logger->info("subscribed to {}", port->ros_topic);
+    } else {
+      // Take() runs on this executor too, so nothing takes from the reader
+      // once it is unset; a drain posted before finds no reader.
+      port->subscription->set_reader(nullptr);
+      port->reader->set_listener(nullptr);
+      ctx_.subscriber->delete_datareader(port->reader);
+      port->reader = nullptr;
+      ctx_.logger->info("unsubscribed from {}", port->ros_topic);
+    }
+    return;
+  }
+  throw std::logic_error("enable_subscription: not a subscription of component '" + name() + "'");
+}
+
+bool Component::subscription_enabled(const SubscriptionBase& sub) const {
+  std::lock_guard<std::mutex> lock(readers_mu_);
+  for (const auto& port : readers_)
+    if (port->subscription.get() == &sub) return port->reader != nullptr;
+  return false;
 }
 
 void Component::set_active(bool active, uint64_t term) {
@@ -227,24 +268,36 @@ dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset 
   if (!w) throw std::runtime_error("cannot create writer on '" + ros_topic + "' with QoS " + to_string(preset));
   writers_.push_back(w);
   writer_topics_.push_back(ros_topic);
-  ports_.push_back({PortInfo::Direction::kOut, ros_topic, ros_type, preset});
+  ports_.push_back({PortInfo::Direction::kOut, ros_topic, ros_type, preset, ""});
   return w;
 }
 
 dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset preset,
                                         dds::TopicDataType* type_support, const std::string& ros_type,
-                                        std::shared_ptr<SubscriptionBase> subscription) {
+                                        std::shared_ptr<SubscriptionBase> subscription, bool enabled,
+                                        const std::string& note) {
   dds::TypeSupport type(type_support);  // owns it from here
   auto port = std::make_unique<ReaderPort>(std::move(subscription));
-  dds::Topic* topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
-  auto qos = reader_qos(preset, ctx_.qos);
-  announce_type_hash(qos, msgs::type_hash(ros_type.c_str()));
-  dds::DataReader* r = ctx_.subscriber->create_datareader(topic, qos, port.get(), dds::StatusMask::data_available());
-  if (!r) throw std::runtime_error("cannot create reader on '" + ros_topic + "' with QoS " + to_string(preset));
-  port->reader = r;
+  port->topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
+  port->qos = reader_qos(preset, ctx_.qos);
+  announce_type_hash(port->qos, msgs::type_hash(ros_type.c_str()));
+  port->ros_topic = ros_topic;
+  std::lock_guard<std::mutex> lock(readers_mu_);
+  if (enabled) {
+    port->reader = create_reader_locked(*port);
+    port->subscription->set_reader(port->reader);
+    port->subscription->notify();  // samples that came before set_reader
+  }
+  dds::DataReader* r = port->reader;
   readers_.push_back(std::move(port));
   reader_topics_.push_back(ros_topic);
-  ports_.push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset});
+  ports_.push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset, note});
+  return r;
+}
+
+dds::DataReader* Component::create_reader_locked(ReaderPort& port) {
+  dds::DataReader* r = ctx_.subscriber->create_datareader(port.topic, port.qos, &port, dds::StatusMask::data_available());
+  if (!r) throw std::runtime_error("cannot create reader on '" + port.ros_topic + "'");
   return r;
 }
 

@@ -13,10 +13,26 @@ namespace swarmsight::election {
 
 inline constexpr const char* kElectedLeader = "leader_election.leader";
 
-struct ElectedLeader {
-  mutable std::mutex mu;
-  std::optional<uint32_t> id;  ///< nullopt: no leader known
-  uint64_t term = 0;
+/// Written by leader_election, read by the other components on their own
+/// executors: always through get() / set(), so id and term are one decision.
+class ElectedLeader {
+ public:
+  struct View {
+    std::optional<uint32_t> id;  ///< nullopt: no leader known
+    uint64_t term = 0;
+  };
+  View get() const {
+    std::lock_guard<std::mutex> l(mu_);
+    return view_;
+  }
+  void set(std::optional<uint32_t> id, uint64_t term) {
+    std::lock_guard<std::mutex> l(mu_);
+    view_ = {id, term};
+  }
+
+ private:
+  mutable std::mutex mu_;
+  View view_;
 };
 
 }  // namespace swarmsight::election

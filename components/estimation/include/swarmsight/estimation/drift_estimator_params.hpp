@@ -39,6 +39,14 @@ struct DriftEstimatorParams {
   /// that knows the truth can score the association (`swarmsight launch`).
   /// Off on a real swarm: nobody there knows the truth, and it costs radio.
   bool publish_associations = false;
+  /// Keep a /swarm/detections reader while not the leader too (a hot standby
+  /// for detections). Off: only the leader subscribes, so the detection
+  /// writers send each frame to one drift_estimator rather than to all n
+  /// (radio: n − 1 fewer copies and acknowledgements per frame; latency: one
+  /// datagram and one woken process per frame), at the price of the new
+  /// leader's reader matching the writers after a failover (docs/networking.md,
+  /// "Who subscribes to detections"). Standbys do not fuse detections either way.
+  bool standby_detections = false;
   /// Measurement only (scripts/scale_study.py): a CSV file (`{id}` = drone id)
   /// that gets one line per drift estimate sent after a fused frame:
   /// leader_id, term, seq, the DDS source time of the newest fused frame, the
@@ -70,6 +78,9 @@ struct DriftEstimatorParams {
       "a state stamped further ahead of this container's clock is dropped", params::positive());
     v("publish_associations", publish_associations, "",
       "evaluation: publish the association of each fused anonymous frame on /swarm/associations");
+    v("standby_detections", standby_detections, "",
+      "subscribe to /swarm/detections while not the leader too (off: only the leader's reader exists, so "
+      "detections travel to one drone; a new leader matches the writers after a failover)");
     v("latency_trace", latency_trace, "",
       "measurement: CSV of the drift estimates sent after a fused frame ({id} = drone id; empty = off; stops at "
       "256 MiB, lines past it or after a failed write counted as latency_trace_dropped)");

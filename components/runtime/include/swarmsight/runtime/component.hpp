@@ -108,6 +108,8 @@ struct PortInfo {
   std::string ros_topic;
   std::string ros_type;
   QosPreset qos;
+  /// Said in the docs' QoS column, e.g. "reader only while active" (an on-demand subscription).
+  std::string note;
 };
 
 /// An object shared with the other components of this container through the
@@ -177,12 +179,14 @@ class SubscriptionBase : public std::enable_shared_from_this<SubscriptionBase> {
   SubscriptionBase(const SubscriptionBase&) = delete;
   SubscriptionBase& operator=(const SubscriptionBase&) = delete;
   virtual void drain() = 0;
+  /// The reader samples are taken from (nullptr while an on-demand subscription is disabled).
   void set_reader(eprosima::fastdds::dds::DataReader* r) { reader_ = r; }
   uint64_t received() const { return received_; }
   /// Detach from the executor: later posts become no-ops (shutdown).
   void close() { closed_ = true; }
-  /// Called on a Fast DDS thread when samples arrive: posts one drain().
-  void notify(eprosima::fastdds::dds::DataReader* reader);
+  /// Called on a Fast DDS thread when samples arrive (and once after a reader
+  /// is set, for samples that came while it was created): posts one drain().
+  void notify();
 
  protected:
   /// Takes the next valid sample into `sample` (of the reader's type) with its
@@ -292,6 +296,25 @@ class Component {
       const std::string& ros_topic, QosPreset preset,
       typename Subscription<Msg>::Callback cb);
 
+  /// An on-demand subscription: declared here like any port (--list-ports,
+  /// the docs, with `note`), but its DDS reader exists only while
+  /// enable_subscription(sub, true) holds. Without a reader nothing matches,
+  /// so no writer sends this participant a byte of the topic (and no
+  /// acknowledgements go back): e.g. /swarm/detections at a drone that is
+  /// not the leader (docs/networking.md, "Who subscribes to detections").
+  template <class Msg>
+  std::shared_ptr<Subscription<Msg>> create_subscription_on_demand(
+      const std::string& ros_topic, QosPreset preset, bool enabled, const std::string& note,
+      typename Subscription<Msg>::Callback cb);
+  /// Creates (true) or deletes (false) the DDS reader of `sub`, a subscription
+  /// of this component; call it on the component's executor (on_activate,
+  /// on_deactivate), which is where its samples are taken. A new reader
+  /// matches the writers through discovery, so the first samples can be
+  /// missed. Idempotent.
+  void enable_subscription(const SubscriptionBase& sub, bool enabled);
+  /// Whether `sub` (of this component) has a DDS reader now.
+  bool subscription_enabled(const SubscriptionBase& sub) const;
+
   /// A periodic timer on the component clock and executor; returns its id.
   uint64_t create_timer(double period_s, std::function<void()> cb);
   void cancel_timer(uint64_t id);
@@ -337,7 +360,7 @@ class Component {
   /// and the docs show it like the ports made with create_publisher/create_subscription.
   void declare_port(PortInfo::Direction direction, const std::string& ros_topic, const std::string& ros_type,
                     QosPreset preset) {
-    ports_.push_back({direction, ros_topic, ros_type, preset});
+    ports_.push_back({direction, ros_topic, ros_type, preset, ""});
   }
 
   /// Counts a dropped input by reason and logs it, rate-limited per reason.
@@ -360,10 +383,14 @@ class Component {
   eprosima::fastdds::dds::DataWriter* make_writer(const std::string& ros_topic, QosPreset preset,
                                                   eprosima::fastdds::dds::TopicDataType* type,
                                                   const std::string& ros_type);
+  /// Declares the port; creates the reader now unless `enabled` is false (then nullptr).
   eprosima::fastdds::dds::DataReader* make_reader(const std::string& ros_topic, QosPreset preset,
                                                   eprosima::fastdds::dds::TopicDataType* type,
                                                   const std::string& ros_type,
-                                                  std::shared_ptr<SubscriptionBase> subscription);
+                                                  std::shared_ptr<SubscriptionBase> subscription, bool enabled = true,
+                                                  const std::string& note = "");
+  /// The reader of `port`, created from its topic and QoS (under readers_mu_).
+  eprosima::fastdds::dds::DataReader* create_reader_locked(ReaderPort& port);
   GuidPrefix self_prefix() const;
 
   ComponentContext ctx_;
@@ -371,7 +398,11 @@ class Component {
   std::vector<SharedInfo> shared_;
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<std::string> writer_topics_, reader_topics_;  ///< resolved ROS names, parallel to writers_ / readers_
-  std::vector<std::unique_ptr<ReaderPort>> readers_;
+  std::vector<std::unique_ptr<ReaderPort>> readers_;  ///< appended only while constructing
+  /// Guards each ReaderPort's reader: an on-demand one is created and deleted
+  /// on the component's executor while the container's executor lists the
+  /// GUIDs (ros_discovery_info) and matched counts (/swarm/status).
+  mutable std::mutex readers_mu_;
   std::vector<uint64_t> timers_;
   DropCounters drops_;
   RateLimiter drop_log_limiter_;
@@ -394,8 +425,19 @@ std::shared_ptr<Subscription<Msg>> Component::create_subscription(const std::str
   using Info = msgs::TypeInfo<Msg>;
   const std::string topic = resolve_topic(ros_topic);
   auto sub = std::make_shared<Subscription<Msg>>(ctx_.executor, self_prefix(), std::move(cb));
-  auto* r = make_reader(topic, preset, Info::new_type_support(), Info::ros_name(), sub);
-  sub->set_reader(r);
+  make_reader(topic, preset, Info::new_type_support(), Info::ros_name(), sub);
+  return sub;
+}
+
+template <class Msg>
+std::shared_ptr<Subscription<Msg>> Component::create_subscription_on_demand(const std::string& ros_topic,
+                                                                            QosPreset preset, bool enabled,
+                                                                            const std::string& note,
+                                                                            typename Subscription<Msg>::Callback cb) {
+  using Info = msgs::TypeInfo<Msg>;
+  const std::string topic = resolve_topic(ros_topic);
+  auto sub = std::make_shared<Subscription<Msg>>(ctx_.executor, self_prefix(), std::move(cb));
+  make_reader(topic, preset, Info::new_type_support(), Info::ros_name(), sub, enabled, note);
   return sub;
 }
 
