@@ -4,11 +4,11 @@
 // then and sends a standby nothing; `standby_detections: true` keeps it
 // always. An in-process container (so the test can activate the component
 // itself) and the test's own Fast DDS participant as the writer.
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <cstdio>
 #include <optional>
+
+#include <gtest/gtest.h>
 
 #include "swarmsight/runtime/container.hpp"
 #include "test_support.hpp"
@@ -85,8 +85,7 @@ TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
     const auto t_activate = std::chrono::steady_clock::now();
     est->set_active(true, term);
     ASSERT_TRUE(testing::wait_until(
-        [&] { return detections.matched() == 1 && matched_writers(*est, topics::kDetections).value_or(0) == 1; },
-        15s))
+        [&] { return detections.matched() == 1 && matched_writers(*est, topics::kDetections).value_or(0) == 1; }, 15s))
         << "term " << term;
     // What a failover pays for it (docs/networking.md): on loopback a discovery round trip.
     std::printf("term %llu: the detection reader matched both ways %.1f ms after set_active\n",

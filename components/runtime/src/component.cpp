@@ -296,7 +296,8 @@ dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset 
 }
 
 dds::DataReader* Component::create_reader_locked(ReaderPort& port) {
-  dds::DataReader* r = ctx_.subscriber->create_datareader(port.topic, port.qos, &port, dds::StatusMask::data_available());
+  dds::DataReader* r =
+      ctx_.subscriber->create_datareader(port.topic, port.qos, &port, dds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create reader on '" + port.ros_topic + "'");
   return r;
 }

@@ -303,9 +303,9 @@ class Component {
   /// acknowledgements go back): e.g. /swarm/detections at a drone that is
   /// not the leader (docs/networking.md, "Who subscribes to detections").
   template <class Msg>
-  std::shared_ptr<Subscription<Msg>> create_subscription_on_demand(
-      const std::string& ros_topic, QosPreset preset, bool enabled, const std::string& note,
-      typename Subscription<Msg>::Callback cb);
+  std::shared_ptr<Subscription<Msg>> create_subscription_on_demand(const std::string& ros_topic, QosPreset preset,
+                                                                   bool enabled, const std::string& note,
+                                                                   typename Subscription<Msg>::Callback cb);
   /// Creates (true) or deletes (false) the DDS reader of `sub`, a subscription
   /// of this component; call it on the component's executor (on_activate,
   /// on_deactivate), which is where its samples are taken. A new reader
@@ -398,7 +398,7 @@ class Component {
   std::vector<SharedInfo> shared_;
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<std::string> writer_topics_, reader_topics_;  ///< resolved ROS names, parallel to writers_ / readers_
-  std::vector<std::unique_ptr<ReaderPort>> readers_;  ///< appended only while constructing
+  std::vector<std::unique_ptr<ReaderPort>> readers_;        ///< appended only while constructing
   /// Guards each ReaderPort's reader: an on-demand one is created and deleted
   /// on the component's executor while the container's executor lists the
   /// GUIDs (ros_discovery_info) and matched counts (/swarm/status).
