@@ -6,6 +6,7 @@
 // itself) and the test's own Fast DDS participant as the writer.
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <optional>
 
 #include <gtest/gtest.h>
@@ -53,14 +54,24 @@ DetectionArray frame_of_unknown_observer(uint64_t seq) {
 class OnDemandSubscription : public ::testing::Test {
  protected:
   void SetUp() override { testing::unique_domain(); }
-  void TearDown() override { clean_stale_shm(); }
+  void TearDown() override {
+    if (sut_) sut_->shutdown();
+    sut_.reset();
+    clean_stale_shm();
+  }
+  /// An in-process container with a drift_estimator given `params`, started; its component.
+  Component* start(const std::string& params) {
+    sut_ = std::make_unique<Container>(config(params));
+    sut_->load();
+    sut_->start();
+    return sut_->find("drift_estimator");
+  }
+
+  std::unique_ptr<Container> sut_;
 };
 
 TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
-  Container sut(config(""));
-  sut.load();
-  sut.start();
-  Component* est = sut.find("drift_estimator");
+  Component* est = start("");
   ASSERT_NE(est, nullptr);
   testing::TestParticipant tp;
   testing::Injector<DroneState> states(tp, topics::kStates, QosPreset::kState);
@@ -109,14 +120,10 @@ TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
         << "term " << term;
     EXPECT_EQ(est->reader_guids().size(), inactive_readers);
   }
-  sut.shutdown();
 }
 
 TEST_F(OnDemandSubscription, StandbyDetectionsKeepsTheReaderWhileInactive) {
-  Container sut(config("standby_detections: true"));
-  sut.load();
-  sut.start();
-  Component* est = sut.find("drift_estimator");
+  Component* est = start("standby_detections: true");
   ASSERT_NE(est, nullptr);
   for (const auto& p : est->ports()) {
     if (p.ros_topic == topics::kDetections) {
@@ -135,7 +142,6 @@ TEST_F(OnDemandSubscription, StandbyDetectionsKeepsTheReaderWhileInactive) {
   // (the test above sees it in milliseconds); this one must not.
   EXPECT_FALSE(testing::wait_until([&] { return detections.matched() == 0; }, 1s));
   EXPECT_EQ(est->reader_guids().size(), readers);
-  sut.shutdown();
 }
 
 }  // namespace
