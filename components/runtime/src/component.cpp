@@ -204,8 +204,6 @@ void Component::enable_subscription(const SubscriptionBase& sub, bool enabled) {
     if (enabled == (port->reader != nullptr)) return;
     if (enabled) {
       port->reader = create_reader_locked(*port);
-      port->subscription->set_reader(port->reader);
-      port->subscription->notify();  // samples that came while the reader was created
       ctx_.logger->info("subscribed to {}", port->ros_topic);
     } else {
       // Take() runs on this executor too, so nothing takes from the reader
@@ -283,11 +281,7 @@ dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset 
   announce_type_hash(port->qos, msgs::type_hash(ros_type.c_str()));
   port->ros_topic = ros_topic;
   std::lock_guard<std::mutex> lock(readers_mu_);
-  if (enabled) {
-    port->reader = create_reader_locked(*port);
-    port->subscription->set_reader(port->reader);
-    port->subscription->notify();  // samples that came before set_reader
-  }
+  if (enabled) port->reader = create_reader_locked(*port);
   dds::DataReader* r = port->reader;
   readers_.push_back(std::move(port));
   reader_topics_.push_back(ros_topic);
@@ -299,6 +293,8 @@ dds::DataReader* Component::create_reader_locked(ReaderPort& port) {
   dds::DataReader* r =
       ctx_.subscriber->create_datareader(port.topic, port.qos, &port, dds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create reader on '" + port.ros_topic + "'");
+  port.subscription->set_reader(r);
+  port.subscription->notify();  // samples that came before set_reader
   return r;
 }
 

@@ -389,7 +389,7 @@ class Component {
                                                   const std::string& ros_type,
                                                   std::shared_ptr<SubscriptionBase> subscription, bool enabled = true,
                                                   const std::string& note = "");
-  /// The reader of `port`, created from its topic and QoS (under readers_mu_).
+  /// Creates `port`'s reader from its topic and QoS and hands it to the subscription (under readers_mu_).
   eprosima::fastdds::dds::DataReader* create_reader_locked(ReaderPort& port);
   GuidPrefix self_prefix() const;
 
