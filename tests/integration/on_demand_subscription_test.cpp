@@ -55,19 +55,19 @@ class OnDemandSubscription : public ::testing::Test {
  protected:
   void SetUp() override { testing::unique_domain(); }
   void TearDown() override {
-    if (sut_) sut_->shutdown();
-    sut_.reset();
+    if (container) container->shutdown();
+    container.reset();
     clean_stale_shm();
   }
   /// An in-process container with a drift_estimator given `params`, started; its component.
   Component* start(const std::string& params) {
-    sut_ = std::make_unique<Container>(config(params));
-    sut_->load();
-    sut_->start();
-    return sut_->find("drift_estimator");
+    container = std::make_unique<Container>(config(params));
+    container->load();
+    container->start();
+    return container->find("drift_estimator");
   }
 
-  std::unique_ptr<Container> sut_;
+  std::unique_ptr<Container> container;
 };
 
 TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
