@@ -12,6 +12,8 @@
 //
 // On a change it calls the container's set_leader(leader, term), which
 // activates or deactivates every leader-only component of this container.
+#include <cmath>
+
 #include "swarmsight/election/elected_leader.hpp"
 #include "swarmsight/election/election.hpp"
 #include "swarmsight/election/leader_election_params.hpp"
@@ -28,7 +30,9 @@ class LeaderElection : public Component {
   explicit LeaderElection(ComponentContext ctx)
       : Component(std::move(ctx)),
         params_(load_params<LeaderElectionParams>()),
-        election_(drone_id(), context().can_lead, now(), params_.startup_grace_s,
+        // A simulated clock that has not started yet has no time to start the
+        // grace from: evaluate() starts it at the first time the clock gives.
+        election_(drone_id(), context().can_lead, clock().started() ? now() : NAN, params_.startup_grace_s,
                   swarmsight::TermBoundParams{params_.term_slack, params_.min_election_interval_s}) {
     share(election::kElectedLeader, elected_, "election::ElectedLeader");
     out_ = create_publisher<swarmsight_msgs::msg::LeaderState>(topics::kLeader, QosPreset::kReliableState);
@@ -39,6 +43,14 @@ class LeaderElection : public Component {
           if (!sent_by_drone(info, m.leader_id()))
             return drop("leader_sender_mismatch", "LeaderState of drone_" + std::to_string(m.leader_id()) +
                                                       " from participant " + info.sender_text());
+          // Proof that the sender is up, even before its discovery event runs:
+          // our first drain is posted when the reader is made, so at start it
+          // runs before the participant events queued after it, and a drone
+          // that counted the announcing leader as gone would take over with a
+          // higher term and depose it (seen at 4x: 2-4 terms at every start).
+          // The hub is the authority: a peer that left is no longer in it.
+          if (const auto who = discovery().identity_of(info.sender); who && who->role == "drone")
+            election_.peer_up(info.sender_text(), {who->drone_id, who->can_lead});
           if (!election_.on_announcement(m.leader_id(), m.term(), now()))
             return drop("term_jump", "LeaderState of drone_" + std::to_string(m.leader_id()) + " with term " +
                                          std::to_string(m.term()) + " beyond the bound " +
@@ -78,6 +90,7 @@ class LeaderElection : public Component {
   }
 
   void evaluate() {
+    if (!election_.grace_started() && clock().started()) election_.start_grace(now());
     const auto before = election_.current();
     const auto d = election_.evaluate(now());
     if (d.is_leader == before.is_leader && d.leader_id == before.leader_id && d.term == before.term) return;

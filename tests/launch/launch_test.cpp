@@ -156,6 +156,16 @@ TEST_F(LaunchTest, ModeOrderingOnShortLine4) {
   EXPECT_GT(r["modes"]["active"]["tasks"]["sent"].get<int>(), 0);
   EXPECT_GT(r["modes"]["active"]["tasks"]["completed"].get<int>(), 0);
   EXPECT_EQ(r["modes"]["active"]["collisions"], 0);
+  // One election at start, at 8x too: drone_0 leads term 1 and every drone
+  // decided once. (Before the grace ran from the drone's first /clock and an
+  // announcement counted as proof of its sender's life, drones whose clock
+  // started late took over with higher terms: 2-4 terms per start at 4x.)
+  for (const char* mode : {"passive", "active"}) {
+    const auto& e = r["modes"][mode]["election"];
+    EXPECT_EQ(e["final_term"], 1) << mode << ": " << e.dump();
+    EXPECT_EQ(e["max_changes_per_drone"], 1) << mode << ": " << e.dump();
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(e["leader_of"]["drone_" + std::to_string(i)], 0) << mode << ": " << e.dump();
+  }
   for (const char* f : {"rpe.csv", "summary.md"}) EXPECT_TRUE(fs::exists(out_ + "/" + f)) << f;
   for (const auto& e : read_pids(out_)) EXPECT_FALSE(alive(e.pid)) << e.name;
   EXPECT_EQ(new_stale_shm(shm_before_), std::vector<std::string>{});

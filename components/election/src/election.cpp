@@ -55,7 +55,7 @@ Decision Election::evaluate(double now) {
     if (self_can_lead_) lowest = self_;
     for (const auto& [k, p] : peers_)
       if (p.can_lead && (!lowest || p.drone_id < *lowest)) lowest = p.drone_id;
-    if (lowest && *lowest == self_ && now - start_ >= grace_) {
+    if (lowest && *lowest == self_ && grace_started() && now - start_ >= grace_) {
       next = {true, self_, max_term_ + 1};
     } else {
       next = {false, std::nullopt, current_.term};

@@ -13,6 +13,29 @@ TEST(Election, WaitsForTheStartupGraceBeforeTakingOver) {
   EXPECT_EQ(d.term, 1u);
 }
 
+// A simulated clock that starts at 2.6 s (the simulator ran before this
+// drone's /clock reader matched) has not given 2.6 s of discovery: the grace
+// runs from the first time the clock gives, not from 0.
+TEST(Election, WithoutAStartTimeTheGraceRunsFromStartGraceNotFromZero) {
+  Election sut(3, true, NAN, 1.0);
+  EXPECT_FALSE(sut.evaluate(0.0).is_leader);  // before the clock: may follow, never takes over
+  sut.start_grace(2.6);
+  EXPECT_FALSE(sut.evaluate(2.6).is_leader);
+  sut.peer_up("a", {1, true});
+  sut.on_announcement(1, 1, 2.7);
+  auto d = sut.evaluate(2.7);
+  EXPECT_FALSE(d.is_leader);
+  EXPECT_EQ(d.leader_id, std::optional<uint32_t>(1));
+  // Alone, it takes over once the grace has run from 2.6 s.
+  Election alone(3, true, NAN, 1.0);
+  alone.start_grace(2.6);
+  alone.start_grace(3.0);  // the first call counts
+  EXPECT_FALSE(alone.evaluate(3.5).is_leader);
+  d = alone.evaluate(3.6);
+  EXPECT_TRUE(d.is_leader);
+  EXPECT_EQ(d.term, 1u);
+}
+
 TEST(Election, LowestLiveCandidateLeads) {
   Election two(2, true, 0.0, 1.0);
   two.peer_up("a", {1, true});

@@ -129,6 +129,8 @@ void WorldSimRun::on_component_status(const StatusRecord& r) {
   if (r.component == "yaw_planner")
     ledger_.on_planner_status(r.drone_id, r.active, value("timeouts_no_ack"), value("timeouts_no_result"),
                               value("active_tasks"));
+  if (r.component == "leader_election")
+    election_[r.drone_id] = {value("term"), value("changes"), value("leader_id"), value("has_leader") != 0};
   if (r.component == "drift_estimator" && r.active) {
     updates_applied_ = std::max<std::int64_t>(updates_applied_, static_cast<std::int64_t>(value("updates_applied")));
     // Its fusion drops (gate, unassociated, too_old, ...), cumulative per drone's component.
@@ -435,6 +437,19 @@ void WorldSimRun::finish() {
     for (const auto& [drone, by_reason] : fusion_drops_)
       for (const auto& [reason, n] : by_reason) drops[reason] += n;
     r.extra["fusion_drops"] = drops;
+  }
+  if (!election_.empty()) {
+    // The start-up election: a swarm that started together elects one leader
+    // (term 1) and every drone's decision changes once; more terms mean
+    // drones deposed each other at start (or a failover during the flight).
+    uint64_t term = 0, changes = 0;
+    nlohmann::json leaders = nlohmann::json::object();
+    for (const auto& [drone, e] : election_) {
+      term = std::max(term, e.term);
+      changes = std::max(changes, e.changes);
+      leaders["drone_" + std::to_string(drone)] = e.has_leader ? nlohmann::json(e.leader_id) : nlohmann::json();
+    }
+    r.extra["election"] = {{"final_term", term}, {"max_changes_per_drone", changes}, {"leader_of", leaders}};
   }
   r.extra["world_sim"] = {{"sim_time_s", end_time_},
                           {"preflight_wall_s", flight_wall0_ - wait_start_},

@@ -18,10 +18,14 @@
 //     consistent; measurements fused only by the stepped-down side are lost).
 //  4. At start a drone waits `startup_grace_s` for discovery before it may take
 //     over, so a swarm starting together elects one leader, not each itself.
+//     The grace runs from `start_time`, or, when that is NaN (a simulated
+//     clock that has not started yet), from the first start_grace() call: a
+//     drone whose first /clock says 2.6 s has not had 2.6 s of discovery.
 //  5. A term too far ahead of the highest one accepted (TermBound: each
 //     election adds one, and elections are at least min_election_interval_s
 //     apart) is refused and counted: a forged term of 2⁶³ cannot capture the
 //     swarm or make "term + 1" wrap (docs/security.md).
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -50,7 +54,14 @@ class Election {
         self_can_lead_(self_can_lead),
         start_(start_time),
         grace_(startup_grace_s),
-        bound_(bound, start_time) {}
+        bound_(bound, std::isnan(start_time) ? 0.0 : start_time) {}
+
+  /// Starts the start-up grace at `now` if it has not started (rule 4);
+  /// until then this drone may follow but never takes over.
+  void start_grace(double now) {
+    if (std::isnan(start_)) start_ = now;
+  }
+  bool grace_started() const { return !std::isnan(start_); }
 
   void peer_up(const std::string& key, Peer p) { peers_[key] = p; }
   void peer_down(const std::string& key) { peers_.erase(key); }

@@ -175,6 +175,13 @@ class WorldSimRun {
   std::int64_t association_frames_ = 0;
   /// Latest drop.<reason> counters of each drone's active drift_estimator (its fusion drops).
   std::map<uint32_t, std::map<std::string, uint64_t>> fusion_drops_;
+  /// Per drone, from leader_election's status: its current term, leader and
+  /// how often its decision changed (a swarm that starts cleanly: term 1, one change).
+  struct ElectionTally {
+    uint64_t term = 0, changes = 0, leader_id = 0;
+    bool has_leader = false;
+  };
+  std::map<uint32_t, ElectionTally> election_;
   /// Stamp of the latest status of each active drift_estimator / yaw_planner
   /// (drone, component): the sources of the report's tallies.
   std::map<std::pair<uint32_t, std::string>, double> tally_stamps_;
