@@ -221,7 +221,10 @@ class DriftEstimator : public Component {
                                                     {"drift_published", drift_out_->published()},
                                                     {"snapshots_published", snapshot_out_->published()},
                                                     {"snapshots_imported", snapshots_imported_},
-                                                    {"pending_frames", fusion_.pending_frames()}};
+                                                    {"pending_frames", fusion_.pending_frames()},
+                                                    // 1 while it has a /swarm/detections reader: the
+                                                    // leader, or every drone with standby_detections.
+                                                    {"detections_reader", subscription_enabled(*detections_)}};
     if (latency_trace_.on()) c.emplace_back("latency_trace_dropped", latency_trace_.lines_dropped());
     return c;
   }

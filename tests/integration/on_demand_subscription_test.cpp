@@ -36,6 +36,13 @@ std::optional<uint64_t> matched_writers(const Component& c, const std::string& t
   return std::nullopt;
 }
 
+/// One of the component's /swarm/status counters (nullopt: it has none).
+std::optional<uint64_t> counter(const Component& c, const std::string& name) {
+  for (const auto& [k, v] : c.counters())
+    if (k == name) return v;
+  return std::nullopt;
+}
+
 /// A frame from an observer no state ever introduced: the estimator counts it
 /// as unknown_observer, which shows that the frame reached its callback.
 DetectionArray frame_of_unknown_observer(uint64_t seq) {
@@ -84,6 +91,7 @@ TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
       [&] { return states.matched() == 1 && matched_writers(*est, topics::kStates).value_or(0) == 1; }, 15s));
   EXPECT_EQ(detections.matched(), 0u);
   EXPECT_FALSE(matched_writers(*est, topics::kDetections).has_value());
+  EXPECT_EQ(counter(*est, "detections_reader"), std::optional<uint64_t>(0));
   const size_t inactive_readers = est->reader_guids().size();
   // The port is declared all the same (--list-ports, docs/ports.md).
   bool declared = false;
@@ -103,6 +111,7 @@ TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
                 static_cast<unsigned long long>(term),
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_activate).count());
     EXPECT_EQ(est->reader_guids().size(), inactive_readers + 1);
+    EXPECT_EQ(counter(*est, "detections_reader"), std::optional<uint64_t>(1));
     // Frames reach the callback (re-sent until the reader's side has matched too).
     const uint64_t before = est->drops().get("unknown_observer");
     uint64_t seq = 100 * term;
@@ -119,6 +128,7 @@ TEST_F(OnDemandSubscription, OnlyTheActiveDriftEstimatorHasADetectionReader) {
         [&] { return detections.matched() == 0 && !matched_writers(*est, topics::kDetections).has_value(); }, 15s))
         << "term " << term;
     EXPECT_EQ(est->reader_guids().size(), inactive_readers);
+    EXPECT_EQ(counter(*est, "detections_reader"), std::optional<uint64_t>(0));
   }
 }
 
@@ -142,6 +152,7 @@ TEST_F(OnDemandSubscription, StandbyDetectionsKeepsTheReaderWhileInactive) {
   // (the test above sees it in milliseconds); this one must not.
   EXPECT_FALSE(testing::wait_until([&] { return detections.matched() == 0; }, 1s));
   EXPECT_EQ(est->reader_guids().size(), readers);
+  EXPECT_EQ(counter(*est, "detections_reader"), std::optional<uint64_t>(1));
 }
 
 }  // namespace

@@ -270,10 +270,9 @@ dds::DataWriter* Component::make_writer(const std::string& ros_topic, QosPreset 
   return w;
 }
 
-dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset preset,
-                                        dds::TopicDataType* type_support, const std::string& ros_type,
-                                        std::shared_ptr<SubscriptionBase> subscription, bool enabled,
-                                        const std::string& note) {
+void Component::make_reader(const std::string& ros_topic, QosPreset preset, dds::TopicDataType* type_support,
+                            const std::string& ros_type, std::shared_ptr<SubscriptionBase> subscription, bool enabled,
+                            const std::string& note) {
   dds::TypeSupport type(type_support);  // owns it from here
   auto port = std::make_unique<ReaderPort>(std::move(subscription));
   port->topic = ctx_.topics->get(dds_topic_name(ros_topic), type);
@@ -282,11 +281,9 @@ dds::DataReader* Component::make_reader(const std::string& ros_topic, QosPreset 
   port->ros_topic = ros_topic;
   std::lock_guard<std::mutex> lock(readers_mu_);
   if (enabled) port->reader = create_reader_locked(*port);
-  dds::DataReader* r = port->reader;
   readers_.push_back(std::move(port));
   reader_topics_.push_back(ros_topic);
   ports_.push_back({PortInfo::Direction::kIn, ros_topic, ros_type, preset, note});
-  return r;
 }
 
 dds::DataReader* Component::create_reader_locked(ReaderPort& port) {

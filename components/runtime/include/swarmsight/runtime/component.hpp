@@ -383,12 +383,10 @@ class Component {
   eprosima::fastdds::dds::DataWriter* make_writer(const std::string& ros_topic, QosPreset preset,
                                                   eprosima::fastdds::dds::TopicDataType* type,
                                                   const std::string& ros_type);
-  /// Declares the port; creates the reader now unless `enabled` is false (then nullptr).
-  eprosima::fastdds::dds::DataReader* make_reader(const std::string& ros_topic, QosPreset preset,
-                                                  eprosima::fastdds::dds::TopicDataType* type,
-                                                  const std::string& ros_type,
-                                                  std::shared_ptr<SubscriptionBase> subscription, bool enabled = true,
-                                                  const std::string& note = "");
+  /// Declares the port; creates the reader now unless `enabled` is false.
+  void make_reader(const std::string& ros_topic, QosPreset preset, eprosima::fastdds::dds::TopicDataType* type,
+                   const std::string& ros_type, std::shared_ptr<SubscriptionBase> subscription, bool enabled,
+                   const std::string& note);
   /// Creates `port`'s reader from its topic and QoS and hands it to the subscription (under readers_mu_).
   eprosima::fastdds::dds::DataReader* create_reader_locked(ReaderPort& port);
   GuidPrefix self_prefix() const;
@@ -422,11 +420,7 @@ std::shared_ptr<Publisher<Msg>> Component::create_publisher(const std::string& r
 template <class Msg>
 std::shared_ptr<Subscription<Msg>> Component::create_subscription(const std::string& ros_topic, QosPreset preset,
                                                                   typename Subscription<Msg>::Callback cb) {
-  using Info = msgs::TypeInfo<Msg>;
-  const std::string topic = resolve_topic(ros_topic);
-  auto sub = std::make_shared<Subscription<Msg>>(ctx_.executor, self_prefix(), std::move(cb));
-  make_reader(topic, preset, Info::new_type_support(), Info::ros_name(), sub);
-  return sub;
+  return create_subscription_on_demand<Msg>(ros_topic, preset, true, "", std::move(cb));
 }
 
 template <class Msg>
