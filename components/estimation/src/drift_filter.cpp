@@ -17,15 +17,24 @@ namespace {
 
 using Eigen::Index;
 
-// N must be a covariance: symmetric (to rounding) and PSD. A 3×3 direct
-// eigen-solve is a few hundred flops, negligible next to the O(n²) update.
+constexpr double kMinMeasurementVariance = 1e-8;  ///< [m²] σ = 0.1 mm
+constexpr double kMaxMeasurementVariance = 1e4;   ///< [m²] σ = 100 m
+
+// N must be a covariance a sensor can report: symmetric (to rounding), with
+// every variance in [kMinMeasurementVariance, kMaxMeasurementVariance]
+// (σ from 0.1 mm to 100 m). PSD alone let a peer's 5e-324 m² through, which
+// collapses the filter's uncertainty along that axis, and a 1e300 m² axis,
+// whose rotation into the world frame leaves the other variances below its
+// rounding error. A 3×3 direct eigen-solve is a few hundred flops, negligible
+// next to the O(n²) update.
 bool is_covariance(const Eigen::Matrix3d& N) {
   if (!N.allFinite()) return false;
   const double scale = std::max(1.0, N.cwiseAbs().maxCoeff());
   if ((N - N.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return false;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(0.5 * (N + N.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues().minCoeff() >= -1e-12 * scale;
+  return es.eigenvalues().minCoeff() >= kMinMeasurementVariance &&
+         es.eigenvalues().maxCoeff() <= kMaxMeasurementVariance;
 }
 
 }  // namespace

@@ -198,6 +198,27 @@ TEST(DriftFilter, RejectsNonPsdMeasurementCovariance) {
   EXPECT_EQ(sut.update(m).outcome, UpdateOutcome::kInvalid);
 }
 
+// A detection's covariance must be one a sensor can report: a peer's
+// 5e-324 m² (the smallest double) would collapse the filter's uncertainty
+// along that axis, and a 1e300 m² axis rotated into the world frame leaves
+// the other axes' variances below its rounding error. Each is PSD, so the
+// PSD check alone let them through (docs/security.md).
+TEST(DriftFilter, RefusesAMeasurementVarianceNoSensorReports) {
+  DriftFilter sut = three_moved_drones();
+  for (double v : {5e-324, 1e-300, 1e-12, 1e300, 1e9}) {
+    RelativeMeasurement m = measurement(0, 1, sut);
+    m.N_O = Eigen::Vector3d(v, 0.01, 0.01).asDiagonal();
+    EXPECT_EQ(sut.update(m).outcome, UpdateOutcome::kInvalid) << v;
+  }
+  EXPECT_EQ(sut.counters().updates_invalid, 5u);
+  // Plausible ones still apply: millimetre to tens of metres.
+  for (double v : {1e-6, 1e-4, 0.09, 100.0}) {
+    RelativeMeasurement ok = measurement(0, 1, sut);
+    ok.N_O = v * Eigen::Matrix3d::Identity();
+    EXPECT_EQ(sut.update(ok).outcome, UpdateOutcome::kOk) << v;
+  }
+}
+
 TEST(DriftFilter, RejectsNonSymmetricMeasurementCovariance) {
   DriftFilter sut = three_moved_drones();
   RelativeMeasurement m = measurement(0, 1, sut);
