@@ -46,6 +46,15 @@ bool finite(const DriftEstimate& m) {
   return true;
 }
 
+/// Finite is not enough: a drift of 10^260 m (seen once, 2026-12-25: the
+/// leader's last estimate for two honest drones) is a corrupted filter too.
+/// No VIO drifts 10^5 m (the bound every input is held to).
+bool plausible(const DriftEstimate& m) {
+  for (const auto& d : m.drifts())
+    if (std::abs(d.drift().x()) > 1e5 || std::abs(d.drift().y()) > 1e5 || std::abs(d.drift().z()) > 1e5) return false;
+  return true;
+}
+
 TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHoldsNan) {
   const std::string dir = temp_dir("hostile_peer");
   const std::string out = dir + "/out";
@@ -203,14 +212,17 @@ TEST(HostilePeer, SwarmKeepsFlyingCountsEveryDropStaysBoundedAndTheFilterNeverHo
   }
 
   // 4. The leader's drift estimate never held a NaN or an inf, and never an invented drone past the cap.
-  size_t honest_n = 0, max_drones = 0;
+  size_t honest_n = 0, max_drones = 0, implausible = 0;
+  uint64_t first_implausible = 0;
   for (const auto& m : drift.samples()) {
     if (!honest(m)) continue;
     ++honest_n;
     max_drones = std::max(max_drones, m.drifts().size());
     ASSERT_TRUE(finite(m)) << "drift estimate seq " << m.seq() << " of leader " << m.leader_id();
+    if (!plausible(m) && implausible++ == 0) first_implausible = m.seq();
     ASSERT_LT(m.leader_term(), 1000u) << "a forged term reached the leader";
   }
+  EXPECT_EQ(implausible, 0u) << "drift beyond 1e5 m, first in estimate seq " << first_implausible;
   EXPECT_GT(honest_n, 100u);
   EXPECT_LE(max_drones, 256u);
   std::printf("honest drift estimates: %zu, largest %zu drones\n", honest_n, max_drones);
